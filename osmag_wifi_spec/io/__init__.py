@@ -1,0 +1,25 @@
+"""File input and output: the only layer that touches files.
+
+* :mod:`~osmag_wifi_spec.io.osm_reader` and :mod:`~osmag_wifi_spec.io.osm_xml`: lossless
+  .osm XML (lxml), for read-modify-write;
+* :mod:`~osmag_wifi_spec.io.pbf`: read-only PBF/O5M through pyosmium;
+* :mod:`~osmag_wifi_spec.io.atomic`: atomic writes.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from osmag_wifi_spec.io.osm_reader import read_osm
+from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
+from osmag_wifi_spec.io.pbf import OSMIUM_SUFFIXES, read_osmium
+
+__all__ = ["OsmDocument", "OsmElement", "read_map_document", "read_osm"]
+
+
+def read_map_document(path: str | Path) -> OsmDocument:
+    """Read a map: .osm XML losslessly, PBF/O5M/OPL read-only through pyosmium."""
+    p = Path(path)
+    if p.name.lower().endswith(OSMIUM_SUFFIXES):
+        return read_osmium(p)
+    return read_osm(p)
