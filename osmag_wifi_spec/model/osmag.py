@@ -1,0 +1,389 @@
+"""The osmAG map model: root, levels, areas, passages and WiFi nodes.
+
+Built from an :class:`~osmag_wifi_spec.io.osm_xml.OsmDocument` by
+:meth:`OsmAgMap.from_document`.  Building never fails on a defective map:
+what cannot be resolved (a missing parent, a node reference to nowhere, a
+level that is not an integer) is kept as None next to the raw value, for
+the validator to report.  Deleted objects (``action='delete'``) are left out.
+"""
+
+from __future__ import annotations
+
+import statistics
+from collections import defaultdict
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from osmag_wifi_spec.errors import OsmAgModelError
+from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
+from osmag_wifi_spec.model.frame import LocalFrame
+from osmag_wifi_spec.model.wifi import (
+    NODE_TYPE_KEY,
+    AccessPoint,
+    Fingerprint,
+    parse_level,
+    read_access_point,
+    read_fingerprint,
+)
+from osmag_wifi_spec.spec.keys import key_table
+
+#: Storey height used where a level has no ``height`` tag (osmAG tools' default).
+DEFAULT_STOREY_HEIGHT_M = 3.2
+
+AREA_TYPES = ("room", "corridor", "structure", "stairs", "elevator")
+#: Area types whose passages may join adjacent levels.
+VERTICAL_AREA_TYPES = ("stairs", "elevator")
+
+
+@dataclass(frozen=True)
+class Level:
+    """One level (floor) of the map."""
+
+    number: int
+    #: Floor-to-floor height, metres.
+    height_m: float
+    #: Height of this level's floor above the lowest level's floor, metres.
+    elevation_m: float
+    #: Whether the height came from ``height`` tags (else the default).
+    height_tagged: bool
+
+
+@dataclass(eq=False)
+class Area:
+    """A closed way tagged ``osmAG:type=area``."""
+
+    element: OsmElement
+    name: str | None
+    level: int | None
+    #: Raw ``level`` value (for messages when it is not an integer).
+    level_text: str | None
+    area_type: str | None
+    parent_ref: str | None
+    node_ids: list[int]
+    #: Local x, y of the ring's vertices (closing vertex dropped); NaN for missing nodes.
+    xy: npt.NDArray[np.float64]
+    missing_nodes: list[int] = field(default_factory=list)
+    parent: Area | None = None
+    children: list[Area] = field(default_factory=list)
+
+    @property
+    def id(self) -> int:
+        """The way id."""
+        return self.element.id
+
+    @property
+    def is_closed(self) -> bool:
+        """First node equals last node."""
+        return len(self.node_ids) > 1 and self.node_ids[0] == self.node_ids[-1]
+
+    @property
+    def label(self) -> str:
+        """Name (or way reference) for messages."""
+        return self.name or self.element.ref
+
+    @cached_property
+    def polygon(self) -> shapely.Polygon | None:
+        """The area as a shapely polygon in local metres, or None if degenerate."""
+        if len(self.xy) < 3 or np.isnan(self.xy).any():
+            return None
+        return shapely.Polygon(self.xy)
+
+
+@dataclass(eq=False)
+class Passage:
+    """A 2-node way tagged ``osmAG:type=passage`` (a door or opening)."""
+
+    element: OsmElement
+    name: str | None
+    level: int | None
+    from_ref: str | None
+    to_ref: str | None
+    node_ids: list[int]
+    xy: npt.NDArray[np.float64]
+    missing_nodes: list[int] = field(default_factory=list)
+    from_area: Area | None = None
+    to_area: Area | None = None
+
+    @property
+    def id(self) -> int:
+        """The way id."""
+        return self.element.id
+
+
+@dataclass(eq=False)
+class OsmAgMap:
+    """An osmAG map with its local metric frame.
+
+    Attributes
+    ----------
+    document
+        The document it was built from (edit it, then rebuild the map).
+    roots
+        Every node tagged ``name=root`` (a valid map has exactly one).
+    frame
+        The local frame at the root, or None without a root.
+    """
+
+    document: OsmDocument
+    roots: list[OsmElement]
+    frame: LocalFrame | None
+    levels: dict[int, Level]
+    areas: list[Area]
+    passages: list[Passage]
+    fingerprints: list[Fingerprint]
+    access_points: list[AccessPoint]
+    #: Ways that are neither areas nor passages (kept for the validator).
+    other_ways: list[OsmElement]
+    #: Node id -> row in :attr:`node_xy`.
+    node_index: dict[int, int]
+    node_xy: npt.NDArray[np.float64]
+    #: Nodes with a tag osmAG:node:type of an unknown value.
+    unknown_wifi_nodes: list[OsmElement] = field(default_factory=list)
+
+    @property
+    def root(self) -> OsmElement | None:
+        """The root node when there is exactly one."""
+        return self.roots[0] if len(self.roots) == 1 else None
+
+    def require_frame(self) -> LocalFrame:
+        """The local frame, or an error naming the missing root node."""
+        if self.frame is None:
+            raise OsmAgModelError(
+                "the map has no node tagged name=root, so it has no local frame",
+                path=self.document.path, hint="add the root node (name=root) at the origin",
+            )
+        return self.frame
+
+    def areas_on(self, level: int) -> list[Area]:
+        """Areas of one level."""
+        return [a for a in self.areas if a.level == level]
+
+    @cached_property
+    def areas_by_name(self) -> dict[str, list[Area]]:
+        """Areas grouped by name (names repeat across levels, e.g. stairwells)."""
+        out: dict[str, list[Area]] = defaultdict(list)
+        for a in self.areas:
+            if a.name is not None:
+                out[a.name].append(a)
+        return dict(out)
+
+    def elevation(self, level: int) -> float:
+        """Floor elevation of ``level`` above the lowest level (default storeys if unknown)."""
+        lv = self.levels.get(level)
+        if lv is not None:
+            return lv.elevation_m
+        if not self.levels:
+            return 0.0
+        lo, hi = min(self.levels), max(self.levels)
+        if level < lo:
+            return (level - lo) * DEFAULT_STOREY_HEIGHT_M
+        top = self.levels[hi]
+        return top.elevation_m + top.height_m + (level - hi - 1) * DEFAULT_STOREY_HEIGHT_M
+
+    # -- building --------------------------------------------------------------
+
+    @classmethod
+    def from_document(cls, doc: OsmDocument) -> OsmAgMap:
+        """Build the model of ``doc`` (never raises on map defects)."""
+        nodes = [n for n in doc.elements("node") if not n.is_deleted]
+        roots = [n for n in nodes if n.get("name") == "root"]
+        node_index = {n.id: i for i, n in enumerate(nodes)}
+        lat, lon = _coordinates(nodes)
+        frame = None
+        if roots:
+            r = node_index[roots[0].id]
+            if np.isfinite(lat[r]) and np.isfinite(lon[r]):
+                frame = LocalFrame(float(lat[r]), float(lon[r]))
+        if frame is not None:
+            x, y = frame.to_xy(lat, lon)
+        else:
+            x = y = np.full(len(nodes), np.nan)
+        node_xy = np.column_stack([x, y]) if nodes else np.zeros((0, 2))
+
+        areas, passages, other = _read_ways(doc, node_index, node_xy)
+        _resolve_parents(areas)
+        _resolve_passages(passages, areas)
+        levels = _levels(areas)
+
+        fingerprints: list[Fingerprint] = []
+        aps: list[AccessPoint] = []
+        unknown: list[OsmElement] = []
+        for n in nodes:
+            kind = n.get(NODE_TYPE_KEY)
+            if kind is None:
+                continue
+            kind = key_table().canonical_value(NODE_TYPE_KEY, kind)
+            i = node_index[n.id]
+            args = (n, float(lat[i]), float(lon[i]), float(x[i]), float(y[i]))
+            if kind == "fingerprint":
+                fingerprints.append(read_fingerprint(*args))
+            elif kind == "AP":
+                aps.append(read_access_point(*args))
+            else:
+                unknown.append(n)
+        return cls(
+            document=doc, roots=roots, frame=frame, levels=levels, areas=areas,
+            passages=passages, fingerprints=fingerprints, access_points=aps,
+            other_ways=other, node_index=node_index, node_xy=node_xy,
+            unknown_wifi_nodes=unknown,
+        )
+
+
+def _coordinates(nodes: list[OsmElement]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    lat_s = [n.attrs.get("lat", "nan") for n in nodes]
+    lon_s = [n.attrs.get("lon", "nan") for n in nodes]
+    try:
+        return np.asarray(lat_s, dtype=float), np.asarray(lon_s, dtype=float)
+    except ValueError:
+        def conv(values: list[str]) -> npt.NDArray[np.float64]:
+            out = np.full(len(values), np.nan)
+            for i, v in enumerate(values):
+                try:
+                    out[i] = float(v)
+                except ValueError:
+                    pass
+            return out
+        return conv(lat_s), conv(lon_s)
+
+
+def _read_ways(
+    doc: OsmDocument, node_index: dict[int, int], node_xy: npt.NDArray[np.float64]
+) -> tuple[list[Area], list[Passage], list[OsmElement]]:
+    table = key_table()
+    areas: list[Area] = []
+    passages: list[Passage] = []
+    other: list[OsmElement] = []
+    for way in doc.elements("way"):
+        if way.is_deleted:
+            continue
+        tags = {table.canonical_key(k): v for k, v in reversed(way.tags)}
+        kind = tags.get("osmAG:type")
+        ids = [int(r) for r in way.refs]
+        rows = [node_index.get(i, -1) for i in ids]
+        missing = [i for i, r in zip(ids, rows, strict=True) if r < 0]
+        xy = np.full((len(ids), 2), np.nan)
+        if rows:
+            ok = np.array(rows) >= 0
+            xy[ok] = node_xy[np.array(rows)[ok]]
+        level_text = tags.get("level")
+        if kind == "area":
+            ring = xy[:-1] if len(ids) > 1 and ids[0] == ids[-1] else xy
+            area_type = tags.get("osmAG:areaType")
+            if area_type is not None:
+                area_type = table.canonical_value("osmAG:areaType", area_type)
+            areas.append(Area(
+                element=way, name=tags.get("name"), level=parse_level(level_text),
+                level_text=level_text, area_type=area_type,
+                parent_ref=tags.get("osmAG:parent"), node_ids=ids, xy=ring,
+                missing_nodes=missing,
+            ))
+        elif kind == "passage":
+            passages.append(Passage(
+                element=way, name=tags.get("name"), level=parse_level(level_text),
+                from_ref=tags.get("osmAG:from"), to_ref=tags.get("osmAG:to"),
+                node_ids=ids, xy=xy, missing_nodes=missing,
+            ))
+        else:
+            other.append(way)
+    return areas, passages, other
+
+
+def _lookup(ref: str, by_name: dict[str, list[Area]], by_id: dict[int, Area]) -> list[Area]:
+    """Areas a reference may mean: by name (semantic osmAG) or by way id."""
+    hits = by_name.get(ref)
+    if hits:
+        return hits
+    try:
+        a = by_id.get(int(ref))
+    except ValueError:
+        return []
+    return [a] if a is not None else []
+
+
+def _by_name(areas: list[Area]) -> tuple[dict[str, list[Area]], dict[int, Area]]:
+    by_name: dict[str, list[Area]] = defaultdict(list)
+    for a in areas:
+        if a.name is not None:
+            by_name[a.name].append(a)
+    return by_name, {a.id: a for a in areas}
+
+
+def _distance(area: Area, xy: npt.NDArray[np.float64]) -> float:
+    poly = area.polygon
+    if poly is None or np.isnan(xy).any():
+        return float("inf")
+    return float(shapely.distance(poly, shapely.Point(xy)))
+
+
+def _resolve_parents(areas: list[Area]) -> None:
+    by_name, by_id = _by_name(areas)
+    for a in areas:
+        if a.parent_ref is None:
+            continue
+        hits = [h for h in _lookup(a.parent_ref, by_name, by_id) if h is not a]
+        if not hits:
+            continue
+        centre = np.nanmean(a.xy, axis=0) if len(a.xy) else np.full(2, np.nan)
+        # Names repeat across levels and now and then within one: prefer the
+        # same level, then the candidate nearest to (ideally containing) the child.
+        pick = min(
+            hits,
+            key=lambda h: (h.level != a.level, _distance(h, centre)),
+        )
+        a.parent = pick
+        pick.children.append(a)
+
+
+def _resolve_passages(passages: list[Passage], areas: list[Area]) -> None:
+    by_name, by_id = _by_name(areas)
+
+    def pick(p: Passage, ref: str | None, avoid: Area | None) -> Area | None:
+        if ref is None:
+            return None
+        hits = [h for h in _lookup(ref, by_name, by_id) if h is not avoid]
+        if not hits:
+            return None
+        mid = np.nanmean(p.xy, axis=0) if len(p.xy) else np.full(2, np.nan)
+
+        def rank(h: Area) -> tuple[int, float]:
+            dl = abs(h.level - p.level) if h.level is not None and p.level is not None else 99
+            return dl, _distance(h, mid)
+
+        return min(hits, key=rank)
+
+    for p in passages:
+        p.from_area = pick(p, p.from_ref, None)
+        # A vertical passage names the same stairwell twice: take the other level.
+        p.to_area = pick(p, p.to_ref, p.from_area if p.from_ref == p.to_ref else None)
+
+
+def _levels(areas: list[Area]) -> dict[int, Level]:
+    heights: dict[int, list[float]] = defaultdict(list)
+    numbers = set()
+    for a in areas:
+        if a.level is None:
+            continue
+        numbers.add(a.level)
+        h = a.element.get("height")
+        if h is not None:
+            try:
+                value = float(h)
+            except ValueError:
+                continue
+            if value > 0:
+                heights[a.level].append(value)
+    if not numbers:
+        return {}
+    out: dict[int, Level] = {}
+    elevation = 0.0
+    for n in range(min(numbers), max(numbers) + 1):
+        tagged = bool(heights.get(n))
+        h = statistics.median(heights[n]) if tagged else DEFAULT_STOREY_HEIGHT_M
+        if n in numbers:
+            out[n] = Level(n, h, elevation, tagged)
+        elevation += h
+    return out

@@ -1,0 +1,234 @@
+"""WiFi objects of an osmAG map: fingerprints and access points.
+
+Keys are read through the specification's key table, so aliases found in
+real files (``osmAG:WIFI:...``, dotted band names) mean the same as their
+canonical spelling.  Each object keeps its canonical tag dict (``tags``) and
+the non-canonical keys it used (``aliased``), for the validator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from osmag_wifi_spec.io.osm_xml import OsmElement
+from osmag_wifi_spec.spec.keys import KeyStatus, ResolvedKey, key_table
+
+NODE_TYPE_KEY = "osmAG:node:type"
+FINGERPRINT_LEVEL_KEY = "osmAG:WiFi:Fingerprint:Floor"
+AP_LEVEL_KEY = "osmAG:WiFi:AP:level"
+
+# Reading fields, by the template of their key.
+_READING_FIELDS = {
+    "osmAG:WiFi:BSSID:<i>": 0,
+    "osmAG:WiFi:RSSI:<i>": 1,
+    "osmAG:WiFi:Freq:<i>": 2,
+}
+_AP_BSSID = "osmAG:WiFi:BSSID:<band>:<k>"
+
+
+@dataclass(eq=False)
+class WifiNode:
+    """What fingerprints and access points share."""
+
+    element: OsmElement
+    lat: float
+    lon: float
+    x: float
+    y: float
+    #: Level as an integer, or None if missing or not an integer.
+    level: int | None
+    #: Tags in canonical spelling (first occurrence wins); for fingerprints
+    #: without the reading triplets (see ``raw_readings``).
+    tags: dict[str, str]
+    #: Keys found in a non-canonical spelling, with what they resolve to.
+    aliased: list[ResolvedKey] = field(default_factory=list)
+    #: Canonical keys that occurred more than once after canonicalisation.
+    repeated: list[tuple[str, str, str]] = field(default_factory=list)
+
+    @property
+    def id(self) -> int:
+        """The node id."""
+        return self.element.id
+
+
+@dataclass(eq=False)
+class Fingerprint(WifiNode):
+    """A WiFi scan at a known position (the node's)."""
+
+    #: Reading indices (the i of ``osmAG:WiFi:BSSID:i``) of complete readings.
+    index: list[int] = field(default_factory=list)
+    #: Lower-case BSSIDs of complete readings.
+    bssids: list[str] = field(default_factory=list)
+    rssi: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    freq: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
+    #: Indices with only part of the BSSID/RSSI/Freq triplet: index -> present parts.
+    incomplete: dict[int, tuple[str, ...]] = field(default_factory=dict)
+    #: Reading values as written, index -> text, for BSSID, RSSI and Freq
+    #: (the reading keys are not repeated in :attr:`tags`).
+    raw_readings: tuple[dict[int, str], ...] = ({}, {}, {})
+
+    def reading_tags(self) -> dict[str, str]:
+        """The reading tags in canonical spelling (``osmAG:WiFi:RSSI:3`` -> value)."""
+        out: dict[str, str] = {}
+        for name, d in zip(("BSSID", "RSSI", "Freq"), self.raw_readings, strict=True):
+            out.update({f"osmAG:WiFi:{name}:{i}": v for i, v in d.items()})
+        return out
+
+
+@dataclass(eq=False)
+class AccessPoint(WifiNode):
+    """One physical access point and the BSSIDs it sends, per band."""
+
+    #: band token -> lower-case BSSIDs in list order (duplicates kept).
+    bssids: dict[str, list[str]] = field(default_factory=dict)
+
+    def all_bssids(self) -> list[str]:
+        """Every BSSID of the AP, each once, in band then list order."""
+        seen: dict[str, None] = {}
+        for band in self.bssids.values():
+            for b in band:
+                seen.setdefault(b, None)
+        return list(seen)
+
+
+def parse_level(text: str | None) -> int | None:
+    """An osmAG level number, or None when absent or not an integer."""
+    if text is None:
+        return None
+    try:
+        return int(text.strip())
+    except ValueError:
+        return None
+
+
+# Per raw key: (canonical key, resolution if not canonical, reading slot, index).
+_KeyInfo = tuple[str, "ResolvedKey | None", int, int]
+_KEY_INFO: dict[str, _KeyInfo] = {}
+
+
+def _key_info(key: str) -> _KeyInfo:
+    # Surveys repeat the same few hundred keys on every node: resolve each once.
+    r = key_table().resolve(key)
+    plain = r.status is KeyStatus.CANONICAL or r.status is KeyStatus.UNKNOWN
+    canonical = key if plain or r.canonical is None else r.canonical
+    slot = _READING_FIELDS.get(r.spec.key, -1) if r.spec is not None else -1
+    index = int(r.params["i"]) if slot >= 0 else -1
+    info: _KeyInfo = (canonical, None if plain else r, slot, index)
+    _KEY_INFO[key] = info
+    return info
+
+
+def canonicalize(
+    element: OsmElement,
+) -> tuple[dict[str, str], list[ResolvedKey], list[tuple[str, str, str]]]:
+    """Canonical tag dict of ``element``, its aliased keys, and repeated keys.
+
+    Returns
+    -------
+    tags
+        canonical key -> value (first occurrence wins); deprecated keys
+        without replacement and unknown keys keep their spelling.
+    aliased
+        resolutions of every key not spelled canonically.
+    repeated
+        (canonical key, kept value, dropped value) for keys given twice.
+    """
+    tags, aliased, repeated, parts = _canonicalize(element, split_readings=False)
+    return tags, aliased, repeated
+
+
+def _canonicalize(
+    element: OsmElement, *, split_readings: bool
+) -> tuple[dict[str, str], list[ResolvedKey], list[tuple[str, str, str]], tuple[dict[int, str], ...]]:
+    # The hot loop of reading a survey: keep it to dict operations.
+    tags: dict[str, str] = {}
+    aliased: list[ResolvedKey] = []
+    repeated: list[tuple[str, str, str]] = []
+    parts: tuple[dict[int, str], ...] = ({}, {}, {})
+    memo_get = _KEY_INFO.get
+    for k, v in element.tags:
+        info = memo_get(k)
+        if info is None:
+            info = _key_info(k)
+        ck, resolved, slot, index = info
+        if resolved is not None:
+            aliased.append(resolved)
+        if slot >= 0 and split_readings:
+            d = parts[slot]
+            if index in d:
+                repeated.append((ck, d[index], v))
+            else:
+                d[index] = v
+            continue
+        if ck in tags:
+            repeated.append((ck, tags[ck], v))
+        else:
+            tags[ck] = v
+    return tags, aliased, repeated, parts
+
+
+def read_fingerprint(
+    element: OsmElement, lat: float, lon: float, x: float, y: float
+) -> Fingerprint:
+    """Build a :class:`Fingerprint` from a node tagged as one."""
+    tags, aliased, repeated, parts = _canonicalize(element, split_readings=True)
+    b, rs, fr = parts
+    incomplete: dict[int, tuple[str, ...]] = {}
+    if not (b.keys() == rs.keys() == fr.keys()):
+        for i in b.keys() | rs.keys() | fr.keys():
+            present = tuple(
+                name for name, d in zip(("BSSID", "RSSI", "Freq"), parts, strict=True) if i in d
+            )
+            if len(present) < 3:
+                incomplete[i] = present
+        complete = sorted(b.keys() & rs.keys())
+    else:
+        complete = sorted(b)
+    bssids = [b[i] for i in complete]
+    return Fingerprint(
+        element=element, lat=lat, lon=lon, x=x, y=y,
+        level=parse_level(tags.get(FINGERPRINT_LEVEL_KEY)),
+        tags=tags, aliased=aliased, repeated=repeated,
+        index=complete,
+        bssids="\n".join(bssids).lower().split("\n") if bssids else [],
+        rssi=_floats([rs[i] for i in complete]),
+        freq=_floats([fr.get(i, "nan") for i in complete]),
+        incomplete=incomplete, raw_readings=(b, rs, fr),
+    )
+
+
+def read_access_point(
+    element: OsmElement, lat: float, lon: float, x: float, y: float
+) -> AccessPoint:
+    """Build an :class:`AccessPoint` from a node tagged as one."""
+    tags, aliased, repeated = canonicalize(element)
+    resolve = key_table().resolve
+    lists: dict[str, list[tuple[int, str]]] = {}
+    # Repeated canonical keys (a 5G and a 5.8G spelling of one slot) still name BSSIDs.
+    extra = [(ck, dropped) for ck, _, dropped in repeated]
+    for k, v in [*tags.items(), *extra]:
+        r = resolve(k)
+        if r.spec is not None and r.spec.key == _AP_BSSID:
+            lists.setdefault(r.params["band"], []).append((int(r.params["k"]), v.lower()))
+    bssids = {band: [b for _, b in sorted(items)] for band, items in sorted(lists.items())}
+    return AccessPoint(
+        element=element, lat=lat, lon=lon, x=x, y=y,
+        level=parse_level(tags.get(AP_LEVEL_KEY)),
+        tags=tags, aliased=aliased, repeated=repeated, bssids=bssids,
+    )
+
+
+def _floats(values: list[str]) -> npt.NDArray[np.float64]:
+    try:
+        return np.asarray(values, dtype=float)
+    except ValueError:
+        out = np.empty(len(values))
+        for j, v in enumerate(values):
+            try:
+                out[j] = float(v)
+            except ValueError:
+                out[j] = np.nan
+        return out
