@@ -1,0 +1,1 @@
+"""The ``osmag-tool`` command line: one module per command, all thin adapters."""

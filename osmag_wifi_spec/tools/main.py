@@ -1,0 +1,113 @@
+"""Entry point of ``osmag-tool`` and its single error boundary.
+
+Exit codes (the same for every command):
+
+* 0: success (validate: no errors);
+* 1: the command ran and found errors (validate: errors, or warnings with --strict);
+* 2: unreadable input or a usage error (missing file, malformed XML, bad option);
+* 3: an internal error, a bug in osmag-wifi (rerun with --debug for a traceback).
+"""
+
+from __future__ import annotations
+
+import functools
+import logging
+import sys
+from collections.abc import Callable
+from typing import Annotated, Any, TypeVar
+
+import typer
+
+from osmag_wifi_spec import __version__
+from osmag_wifi_spec.errors import OsmAgError
+
+EXIT_OK, EXIT_FINDINGS, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+
+app = typer.Typer(
+    name="osmag-tool",
+    help=(
+        "Validate osmAG indoor maps against the WiFi tag specification, and localize "
+        "access points and robots from WiFi scans.\n\n"
+        "Exit codes: 0 success; 1 errors found; 2 unreadable input or usage error; "
+        "3 internal error (rerun with --debug)."
+    ),
+    no_args_is_help=True,
+    pretty_exceptions_enable=False,
+    add_completion=False,
+    context_settings={"help_option_names": ["-h", "--help"]},
+)
+
+_state = {"debug": False}
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def error_boundary(func: F) -> F:
+    """Turn expected errors into one ``Error:`` line and an exit code, never a traceback."""
+
+    @functools.wraps(func)
+    def wrapper(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return func(*args, **kwargs)
+        except typer.Exit:
+            raise
+        except OsmAgError as exc:
+            if _state["debug"]:
+                raise
+            fail(str(exc), exc.exit_code)
+        except KeyboardInterrupt:
+            fail("interrupted", 130)
+        except Exception as exc:
+            if _state["debug"]:
+                raise
+            fail(
+                f"internal error: {type(exc).__name__}: {exc} "
+                "(a bug in osmag-wifi; rerun with --debug and report the traceback)",
+                EXIT_INTERNAL,
+            )
+
+    return wrapper  # type: ignore[return-value]
+
+
+def fail(message: str, code: int = EXIT_INPUT) -> None:
+    """Print ``Error: message`` to stderr and exit with ``code``."""
+    typer.echo(f"Error: {message}", err=True)
+    raise typer.Exit(code)
+
+
+def _version(value: bool) -> None:
+    if value:
+        from osmag_wifi_spec.spec.keys import spec_version
+
+        typer.echo(f"osmag-tool {__version__} (WiFi tag specification {spec_version()})")
+        raise typer.Exit()
+
+
+@app.callback()
+def main(
+    debug: Annotated[bool, typer.Option("--debug", help="Show tracebacks instead of one-line errors.")] = False,
+    verbose: Annotated[int, typer.Option("--verbose", "-v", count=True, help="More log output (repeatable).")] = 0,
+    quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only errors on stderr.")] = False,
+    version: Annotated[
+        bool, typer.Option("--version", callback=_version, is_eager=True, help="Show the version and exit.")
+    ] = False,
+) -> None:
+    """Validate and localize with osmAG WiFi maps."""
+    _state["debug"] = debug
+    level = logging.ERROR if quiet else logging.WARNING - 10 * min(verbose, 2)
+    logging.basicConfig(stream=sys.stderr, level=level, format="%(levelname)s: %(message)s", force=True)
+    _state["quiet"] = quiet
+
+
+def is_quiet() -> bool:
+    """Whether -q was given (commands then skip progress bars)."""
+    return bool(_state.get("quiet"))
+
+
+def _register() -> None:
+    from osmag_wifi_spec.tools import validate
+
+    app.command(name="validate")(error_boundary(validate.validate))
+
+
+_register()

@@ -1,0 +1,44 @@
+"""Options shared by several commands, as ``Annotated`` aliases."""
+
+from __future__ import annotations
+
+from enum import Enum
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+class OutputFormat(str, Enum):
+    """How a command prints its result."""
+
+    text = "text"
+    json = "json"
+
+
+MapFile = Annotated[
+    Path,
+    typer.Argument(
+        help="osmAG map (.osm as saved by JOSM; .osm.pbf is read-only).",
+        show_default=False,
+    ),
+]
+MapFiles = Annotated[
+    list[Path],
+    typer.Argument(
+        help="One or more osmAG maps (.osm as saved by JOSM; .osm.pbf is read-only).",
+        show_default=False,
+    ),
+]
+Format = Annotated[
+    OutputFormat,
+    typer.Option("--format", "-f", help="text for people, json for scripts (shape in the README)."),
+]
+Output = Annotated[
+    Path,
+    typer.Option("--output", "-o", help="File to write.", dir_okay=False, show_default=False),
+]
+Overwrite = Annotated[
+    bool,
+    typer.Option("--overwrite", help="Replace the output file if it exists."),
+]

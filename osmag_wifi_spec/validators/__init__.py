@@ -1,0 +1,58 @@
+"""Validation of osmAG maps: structural osmAG rules and the WiFi tag specification.
+
+>>> from osmag_wifi_spec.validators import validate_path
+>>> report = validate_path("samples/building.osm")  # doctest: +SKIP
+>>> report.errors  # doctest: +SKIP
+0
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.io import read_map_document
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.validators.findings import RULES, Finding, Report, Rule, Severity
+from osmag_wifi_spec.validators.structure import check_structure
+from osmag_wifi_spec.validators.wifi import check_wifi
+
+__all__ = ["RULES", "Finding", "Report", "Rule", "Severity", "validate_map", "validate_path"]
+
+
+def validate_map(m: OsmAgMap, *, path: str = "<map>") -> Report:
+    """Run every rule on a map model."""
+    report = Report(path=path)
+    report.findings = check_structure(m) + check_wifi(m)
+    report.counts = {
+        "levels": len(m.levels),
+        "areas": len(m.areas),
+        "passages": len(m.passages),
+        "access_points": len(m.access_points),
+        "fingerprints": len(m.fingerprints),
+        "readings": sum(len(fp.bssids) for fp in m.fingerprints),
+    }
+    report.sort()
+    return report
+
+
+def validate_path(path: str | Path) -> Report:
+    """Read and validate one file.
+
+    Raises
+    ------
+    OsmAgError
+        When the file cannot be read as an osmAG map at all (missing file,
+        malformed XML, not an OSM file, no osmAG content); findings about a
+        readable map are returned in the report instead.
+    """
+    doc = read_map_document(path)
+    m = OsmAgMap.from_document(doc)
+    if not m.roots and not m.areas and not m.passages and not m.fingerprints and not m.access_points:
+        raise OsmAgParseError(
+            "not an osmAG map: no root node, no osmAG:type ways and no WiFi nodes",
+            path=path, line=1, column=1, hint="give an osmAG map (osmAG:type=area/passage ways)",
+        )
+    return validate_map(m, path=str(path))
+
+

@@ -1,0 +1,281 @@
+"""Structural osmAG rules: root, areas, hierarchy, passages, references.
+
+The rules follow the osmAG standard: exactly one root node; areas are closed
+ways of at least 3 distinct nodes with an integer level and a known
+``osmAG:areaType``; a child lies inside its parent and siblings do not
+overlap; passages are 2-node segments on the wall two areas share, joining
+areas of one level (stairs and elevators: adjacent levels).
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from itertools import chain
+
+import numpy as np
+import shapely
+
+from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, OsmElement
+from osmag_wifi_spec.model.osmag import AREA_TYPES, VERTICAL_AREA_TYPES, Area, OsmAgMap, Passage
+from osmag_wifi_spec.spec.keys import KeyStatus, key_table
+from osmag_wifi_spec.validators.findings import Finding
+
+#: A passage node may be this far from an area's outline (metres).
+BOUNDARY_TOLERANCE_M = 0.1
+#: A child may stick out of its parent by this much area (m²) before it counts.
+CONTAINMENT_TOLERANCE_M2 = 0.05
+#: Siblings may overlap by this much (m²): shared walls drawn twice differ by rounding.
+OVERLAP_TOLERANCE_M2 = 0.05
+
+
+def check_structure(m: OsmAgMap) -> list[Finding]:
+    """Every structural finding of map ``m``."""
+    out: list[Finding] = []
+    out += _check_root(m)
+    out += _check_tags(m)
+    out += _check_spelling(m)
+    out += _check_ways(m)
+    out += _check_areas(m)
+    out += _check_hierarchy(m)
+    out += _check_passages(m)
+    return out
+
+
+def _check_root(m: OsmAgMap) -> list[Finding]:
+    if not m.roots:
+        return [Finding.of("ROOT_MISSING", "the map has no node tagged name=root")]
+    if len(m.roots) > 1:
+        others = ", ".join(r.ref for r in m.roots[1:6])
+        return [
+            Finding.of("ROOT_MULTIPLE", f"{len(m.roots)} nodes are tagged name=root; also {others}", r)
+            for r in m.roots[:1]
+        ]
+    return []
+
+
+def _check_tags(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    for el in m.document.elements():
+        tags = el.tags
+        if not tags:
+            continue
+        # One C-level pass per object; the detail loop runs only on a hit.
+        if max(map(len, chain.from_iterable(tags))) > MAX_TAG_LENGTH:
+            for k, v in tags:
+                if len(k) > MAX_TAG_LENGTH or len(v) > MAX_TAG_LENGTH:
+                    what = "key" if len(k) > MAX_TAG_LENGTH else "value"
+                    out.append(Finding.of(
+                        "TAG_TOO_LONG",
+                        f"{what} of tag {k[:40]!r} has {max(len(k), len(v))} characters", el,
+                    ))
+        if len(tags) > 1 and len(el.tag_dict()) < len(tags):
+            seen: set[str] = set()
+            for k, _ in tags:
+                if k in seen:
+                    out.append(Finding.of("TAG_REPEATED", f"key {k!r} occurs more than once", el))
+                seen.add(k)
+    return out
+
+
+def _check_spelling(m: OsmAgMap) -> list[Finding]:
+    table = key_table()
+    out: list[Finding] = []
+    objects: list[Area | Passage] = [*m.areas, *m.passages]
+    for obj in objects:
+        el = obj.element
+        for k, v in el.tags:
+            r = table.resolve(k)
+            if r.status is KeyStatus.ALIAS:
+                out.append(Finding.of("KEY_ALIAS", f"key {k!r} is spelled {r.canonical!r} canonically", el))
+            elif r.status is KeyStatus.DEPRECATED:
+                out.append(Finding.of("KEY_DEPRECATED", f"key {k!r} is deprecated", el))
+            if r.canonical is not None:
+                cv = table.canonical_value(r.canonical, v)
+                if cv != v and "BSSID" not in r.canonical:
+                    out.append(Finding.of("VALUE_ALIAS", f"{k}={v!r} is spelled {cv!r} canonically", el))
+    return out
+
+
+def _check_ways(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    for way in m.other_ways:
+        kind = way.get("osmAG:type")
+        if kind is None:
+            out.append(Finding.of("WAY_UNTYPED", "way has no osmAG:type tag", way))
+        else:
+            out.append(Finding.of("TYPE_UNKNOWN", f"osmAG:type={kind!r} is neither area nor passage", way))
+    objects: list[Area | Passage] = [*m.areas, *m.passages]
+    for obj in objects:
+        el = obj.element
+        if obj.missing_nodes:
+            ids = ", ".join(f"node/{i}" for i in obj.missing_nodes[:5])
+            out.append(Finding.of("NODE_MISSING", f"refers to {len(obj.missing_nodes)} missing node(s): {ids}", el))
+        level_text = el.get("level")
+        if level_text is None:
+            out.append(Finding.of("LEVEL_MISSING", "has no level tag", el))
+        elif obj.level is None:
+            out.append(Finding.of("LEVEL_NOT_INTEGER", f"level={level_text!r} is not an integer", el))
+    # Duplicates: the same node set on the same level (the real maps stack
+    # levels that share nodes, so geometry alone is not a duplicate).
+    seen: dict[tuple[frozenset[int], int | None], OsmElement] = {}
+    for obj in objects:
+        key = (frozenset(obj.node_ids), obj.level)
+        first = seen.get(key)
+        if first is None:
+            seen[key] = obj.element
+        else:
+            out.append(Finding.of(
+                "WAY_DUPLICATE", f"uses the same nodes on level {obj.level} as {first.ref}", obj.element,
+            ))
+    return out
+
+
+def _check_areas(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    names: dict[tuple[str, int | None], Area] = {}
+    for a in m.areas:
+        el = a.element
+        if not a.is_closed:
+            out.append(Finding.of("AREA_NOT_CLOSED", f"area {a.label} is not closed (first node != last node)", el))
+        distinct = len(set(a.node_ids))
+        if distinct < 3:
+            out.append(Finding.of("AREA_TOO_FEW_NODES", f"area {a.label} has {distinct} distinct node(s)", el))
+        elif a.is_closed and a.polygon is not None and not a.polygon.is_valid:
+            reason = shapely.is_valid_reason(a.polygon)
+            out.append(Finding.of("AREA_SELF_INTERSECTS", f"area {a.label}: {reason}", el))
+        if a.area_type is None:
+            out.append(Finding.of("AREA_TYPE_MISSING", f"area {a.label} has no osmAG:areaType", el))
+        elif a.area_type not in AREA_TYPES:
+            out.append(Finding.of(
+                "AREA_TYPE_UNKNOWN", f"osmAG:areaType={a.area_type!r} on area {a.label} is not one of "
+                f"{', '.join(AREA_TYPES)}", el,
+            ))
+        if a.name is not None:
+            first = names.setdefault((a.name, a.level), a)
+            if first is not a:
+                out.append(Finding.of(
+                    "AREA_NAME_AMBIGUOUS", f"name {a.name!r} on level {a.level} is also used by {first.element.ref}", el,
+                ))
+    return out
+
+
+def _check_hierarchy(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    siblings: dict[int, list[Area]] = defaultdict(list)
+    for a in m.areas:
+        if a.parent_ref is None:
+            continue
+        if a.parent is None:
+            out.append(Finding.of(
+                "PARENT_MISSING", f"osmAG:parent={a.parent_ref!r} of area {a.label} names no area", a.element,
+            ))
+            continue
+        p = a.parent
+        siblings[p.id].append(a)
+        if p.level is not None and a.level is not None and p.level != a.level:
+            out.append(Finding.of(
+                "PARENT_OTHER_LEVEL", f"area {a.label} is on level {a.level}, its parent {p.label} on level {p.level}",
+                a.element,
+            ))
+        if _valid(a) and _valid(p):
+            outside = a.polygon.difference(p.polygon).area  # type: ignore[union-attr]
+            if outside > CONTAINMENT_TOLERANCE_M2:
+                out.append(Finding.of(
+                    "PARENT_NOT_CONTAINING",
+                    f"{outside:.2f} m² of area {a.label} lies outside its parent {p.label}", a.element,
+                ))
+    for group in siblings.values():
+        out += _overlaps(group)
+    return out
+
+
+def _valid(a: Area) -> bool:
+    return a.polygon is not None and a.polygon.is_valid
+
+
+def _overlaps(group: list[Area]) -> list[Finding]:
+    polys = [a for a in group if _valid(a)]
+    if len(polys) < 2:
+        return []
+    tree = shapely.STRtree([a.polygon for a in polys])
+    left, right = tree.query([a.polygon for a in polys], predicate="intersects")
+    out: list[Finding] = []
+    for i, j in zip(left.tolist(), right.tolist(), strict=True):
+        if i >= j:
+            continue
+        a, b = polys[i], polys[j]
+        overlap = a.polygon.intersection(b.polygon).area  # type: ignore[union-attr]
+        if overlap > OVERLAP_TOLERANCE_M2:
+            out.append(Finding.of(
+                "SIBLINGS_OVERLAP", f"area {a.label} overlaps its sibling {b.label} by {overlap:.2f} m²", a.element,
+            ))
+    return out
+
+
+def _check_passages(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    ends: list[tuple[Passage, Area]] = []
+    for p in m.passages:
+        el = p.element
+        if len(p.node_ids) != 2:
+            out.append(Finding.of("PASSAGE_NODE_COUNT", f"passage has {len(p.node_ids)} nodes, not 2", el))
+        for side, ref, area in (("osmAG:from", p.from_ref, p.from_area), ("osmAG:to", p.to_ref, p.to_area)):
+            if ref is None:
+                out.append(Finding.of("PASSAGE_REF_MISSING", f"passage has no {side} tag", el))
+            elif area is None:
+                out.append(Finding.of("PASSAGE_AREA_MISSING", f"{side}={ref!r} names no area", el))
+            else:
+                ends.append((p, area))
+        if p.from_area is not None and p.to_area is not None:
+            out += _passage_levels(p)
+    out += _off_boundary(ends)
+    return out
+
+
+def _passage_levels(p: Passage) -> list[Finding]:
+    a, b = p.from_area, p.to_area
+    assert a is not None and b is not None
+    if a.level is None or b.level is None:
+        return []
+    gap = abs(a.level - b.level)
+    vertical = a.area_type in VERTICAL_AREA_TYPES or b.area_type in VERTICAL_AREA_TYPES
+    if gap == 0 or (gap == 1 and vertical):
+        if p.level is None or p.level in (a.level, b.level):
+            return []
+        msg = f"passage is on level {p.level} but joins levels {a.level} and {b.level}"
+    elif gap == 1:
+        msg = f"joins {a.label} (level {a.level}) and {b.label} (level {b.level}); only stairs and elevators join levels"
+    else:
+        msg = f"joins {a.label} (level {a.level}) and {b.label} (level {b.level}), {gap} levels apart"
+    return [Finding.of("PASSAGE_LEVEL_MISMATCH", msg, p.element)]
+
+
+def _off_boundary(ends: list[tuple[Passage, Area]]) -> list[Finding]:
+    """Door passages lie on the shared wall; stair flights (across levels) inside both areas."""
+    rows = [(p, a) for p, a in ends if a.polygon is not None and len(p.xy) and not np.isnan(p.xy).any()]
+    if not rows:
+        return []
+    # One vectorised distance call for every passage node against its area.
+    pts = shapely.points(np.concatenate([p.xy for p, _ in rows]))
+    targets = np.array(
+        [a.polygon if _is_vertical(p) else a.polygon.exterior for p, a in rows],  # type: ignore[union-attr]
+        dtype=object,
+    )
+    owner = np.repeat(np.arange(len(rows)), [len(p.xy) for p, _ in rows])
+    dist = shapely.distance(pts, targets[owner])
+    worst = np.zeros(len(rows))
+    np.maximum.at(worst, owner, dist)
+    out: list[Finding] = []
+    for (p, a), d in zip(rows, worst.tolist(), strict=True):
+        if d > BOUNDARY_TOLERANCE_M:
+            where = "outside" if _is_vertical(p) else "off the outline of"
+            out.append(Finding.of(
+                "PASSAGE_OFF_BOUNDARY", f"passage {p.name or p.element.ref} lies up to {d:.2f} m {where} {a.label}",
+                p.element,
+            ))
+    return out
+
+
+def _is_vertical(p: Passage) -> bool:
+    a, b = p.from_area, p.to_area
+    return a is not None and b is not None and a.level is not None and b.level is not None and a.level != b.level

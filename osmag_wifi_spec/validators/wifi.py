@@ -1,0 +1,232 @@
+"""WiFi rules from the specification: schemas, readings, BSSIDs, levels.
+
+Readings of all fingerprints are checked together on flat numpy arrays, so
+a survey of 100k readings costs milliseconds.
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from itertools import chain
+
+import numpy as np
+import shapely
+
+from osmag_wifi_spec.io.osm_xml import OsmElement
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint, WifiNode
+from osmag_wifi_spec.spec.bands import is_channel_centre
+from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
+from osmag_wifi_spec.spec.schemas import TagSchema, tag_schema
+from osmag_wifi_spec.validators.findings import Finding, Severity
+
+#: RSSI outside this range (dBm) is an error; above the warning bound, a warning.
+RSSI_MIN_DBM, RSSI_MAX_DBM, RSSI_WARN_DBM = -120.0, 0.0, -20.0
+
+# Schema violations on these key templates get their own finding codes.
+_CODE_BY_TEMPLATE = {
+    "osmAG:WiFi:BSSID:<i>": "BSSID_INVALID",
+    "osmAG:WiFi:BSSID:<band>:<k>": "BSSID_INVALID",
+    "osmAG:WiFi:RSSI:<i>": "RSSI_INVALID",
+    "osmAG:WiFi:Freq:<i>": "FREQ_INVALID",
+}
+
+
+def check_wifi(m: OsmAgMap) -> list[Finding]:
+    """Every WiFi finding of map ``m``."""
+    out: list[Finding] = []
+    for el in m.unknown_wifi_nodes:
+        value = el.get("osmAG:node:type")
+        out.append(Finding.of("WIFI_TYPE_UNKNOWN", f"osmAG:node:type={value!r} is neither fingerprint nor AP", el))
+    out += _check_schema_and_spelling(m.fingerprints, "fingerprint-node")
+    out += _check_schema_and_spelling(m.access_points, "ap-node")
+    out += _check_readings(m.fingerprints)
+    out += _check_access_points(m.access_points)
+    out += _check_levels(m)
+    out += _check_inside(m)
+    out += _check_root_model(m)
+    return out
+
+
+def _check_schema_and_spelling(nodes: list[Fingerprint] | list[AccessPoint], schema: str) -> list[Finding]:
+    ts = tag_schema(schema)
+    out: list[Finding] = []
+    for node in nodes:
+        # Fingerprint tags exclude the reading triplets, checked in bulk below;
+        # patternProperties subschemas apply per value, so the verdict is the same.
+        out += [Finding.of(_code(v.key), v.message, node.element) for v in ts.violations(node.tags)]
+        out += spelling_findings(node)
+    fps = [n for n in nodes if isinstance(n, Fingerprint)]
+    if fps:
+        out += _check_reading_values(fps, ts)
+    return out
+
+
+def _code(key: str | None) -> str:
+    if key is None:
+        return "WIFI_SCHEMA"
+    spec = key_table().resolve(key).spec
+    return _CODE_BY_TEMPLATE.get(spec.key, "WIFI_SCHEMA") if spec is not None else "WIFI_SCHEMA"
+
+
+def _check_reading_values(fps: list[Fingerprint], ts: TagSchema) -> list[Finding]:
+    """Check every reading value of a survey against the schema, once per distinct value."""
+    out: list[Finding] = []
+    for slot, name in enumerate(("BSSID", "RSSI", "Freq")):
+        key = f"osmAG:WiFi:{name}:0"
+        ok = ts.value_predicate(key)
+        values = set(chain.from_iterable(fp.raw_readings[slot].values() for fp in fps))
+        bad = {v for v in values if not ok(v)}
+        if not bad:
+            continue
+        for fp in fps:
+            for i, v in fp.raw_readings[slot].items():
+                if v in bad:
+                    k = f"osmAG:WiFi:{name}:{i}"
+                    for viol in ts.violations({**fp.tags, k: v}):
+                        if viol.key == k:
+                            out.append(Finding.of(_code(k), viol.message, fp.element))
+    return out
+
+
+def spelling_findings(node: WifiNode) -> list[Finding]:
+    """KEY_ALIAS / KEY_DEPRECATED / VALUE_ALIAS / BSSID_CASE findings of one WiFi node."""
+    out: list[Finding] = []
+    el = node.element
+    aliases = [r for r in node.aliased if r.status is KeyStatus.ALIAS]
+    deprecated = [r for r in node.aliased if r.status is KeyStatus.DEPRECATED]
+    if aliases:
+        pairs = ", ".join(f"{r.key} -> {r.canonical}" for r in aliases[:4])
+        more = f" and {len(aliases) - 4} more" if len(aliases) > 4 else ""
+        out.append(Finding.of("KEY_ALIAS", f"{len(aliases)} key(s) in alias spelling: {pairs}{more}", el))
+    if deprecated:
+        keys = ", ".join(r.key for r in deprecated[:4])
+        out.append(Finding.of("KEY_DEPRECATED", f"deprecated key(s): {keys}", el,
+                              hint=deprecated[0].deprecation.why if deprecated[0].deprecation else None))
+    kind = el.get("osmAG:node:type")
+    if kind is not None and key_table().canonical_value("osmAG:node:type", kind) != kind:
+        out.append(Finding.of("VALUE_ALIAS", f"osmAG:node:type={kind!r} is spelled "
+                              f"{key_table().canonical_value('osmAG:node:type', kind)!r} canonically", el))
+    if isinstance(node, Fingerprint):
+        written = list(node.raw_readings[0].values())
+    else:
+        written = [v for k, v in node.tags.items() if "BSSID" in k]
+    raw = "".join(written)
+    if raw != raw.lower():
+        n = sum(1 for v in written if v != v.lower())
+        out.append(Finding.of("BSSID_CASE", f"{n} BSSID(s) in upper case", el))
+    return out
+
+
+def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
+    out: list[Finding] = []
+    for fp in fps:
+        el = fp.element
+        for i, present in sorted(fp.incomplete.items()):
+            missing = [p for p in ("BSSID", "RSSI", "Freq") if p not in present]
+            out.append(Finding.of(
+                "READING_INCOMPLETE", f"reading {i} has {', '.join(present)} but no {', '.join(missing)}", el,
+            ))
+        if not fp.bssids and not fp.incomplete:
+            out.append(Finding.of("FINGERPRINT_EMPTY", "fingerprint has no readings", el))
+        if len(set(fp.bssids)) < len(fp.bssids):
+            dup = sorted({b for b in fp.bssids if fp.bssids.count(b) > 1})
+            out.append(Finding.of("BSSID_REPEATED", f"BSSID(s) read twice: {', '.join(dup[:4])}", el))
+    if not fps:
+        return out
+    # All readings at once.
+    rssi = np.concatenate([fp.rssi for fp in fps])
+    freq = np.concatenate([fp.freq for fp in fps])
+    owner = np.repeat(np.arange(len(fps)), [len(fp.rssi) for fp in fps])
+    slot = np.concatenate([np.asarray(fp.index, dtype=np.int64) for fp in fps]) if len(rssi) else np.zeros(0, int)
+    bad_range = (rssi < RSSI_MIN_DBM) | (rssi > RSSI_MAX_DBM)
+    suspicious = (rssi > RSSI_WARN_DBM) & ~bad_range
+    bad_freq = np.isfinite(freq) & ~is_channel_centre(freq)
+    for j in np.flatnonzero(bad_range | suspicious | bad_freq).tolist():
+        fp, i = fps[owner[j]], int(slot[j])
+        el = fp.element
+        if bad_range[j]:
+            out.append(Finding.of("RSSI_OUT_OF_RANGE", f"osmAG:WiFi:RSSI:{i}={rssi[j]:g} dBm is outside "
+                                  f"[{RSSI_MIN_DBM:g}, {RSSI_MAX_DBM:g}]", el))
+        elif suspicious[j]:
+            out.append(Finding.of("RSSI_SUSPICIOUS", f"osmAG:WiFi:RSSI:{i}={rssi[j]:g} dBm is above "
+                                  f"{RSSI_WARN_DBM:g} dBm", el))
+        if bad_freq[j]:
+            out.append(Finding.of("FREQ_NOT_CHANNEL", f"osmAG:WiFi:Freq:{i}={freq[j]:g} MHz is not a "
+                                  "WiFi channel centre frequency", el))
+    return out
+
+
+def _check_access_points(aps: list[AccessPoint]) -> list[Finding]:
+    out: list[Finding] = []
+    owners: dict[str, list[OsmElement]] = defaultdict(list)
+    for ap in aps:
+        el = ap.element
+        every = [b for band in ap.bssids.values() for b in band]
+        if not every:
+            out.append(Finding.of("AP_NO_BSSID", "AP node lists no BSSID", el))
+        dup = sorted({b for b in every if every.count(b) > 1})
+        if dup:
+            out.append(Finding.of("BSSID_REPEATED", f"BSSID(s) listed twice: {', '.join(dup[:4])}", el))
+        for b in dict.fromkeys(every):
+            owners[b].append(el)
+    for b, els in owners.items():
+        if len(els) > 1:
+            others = ", ".join(e.ref for e in els[1:4])
+            out.append(Finding.of("BSSID_ON_SEVERAL_APS", f"BSSID {b} is also listed on {others}", els[0]))
+    return out
+
+
+def _check_levels(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    if not m.levels:
+        return out
+    known = ", ".join(map(str, sorted(m.levels)))
+    nodes: list[WifiNode] = [*m.fingerprints, *m.access_points]
+    for node in nodes:
+        if node.level is not None and node.level not in m.levels:
+            out.append(Finding.of("WIFI_LEVEL_UNKNOWN", f"level {node.level} is not a level of the map ({known})",
+                                  node.element))
+    return out
+
+
+def _check_inside(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    by_level: dict[int, list[Fingerprint]] = defaultdict(list)
+    for fp in m.fingerprints:
+        if fp.level is not None and fp.level in m.levels and np.isfinite(fp.x):
+            by_level[fp.level].append(fp)
+    for level, fps in by_level.items():
+        polys = [a.polygon for a in m.areas_on(level) if a.polygon is not None and a.polygon.is_valid]
+        if not polys:
+            continue
+        tree = shapely.STRtree(polys)
+        pts = shapely.points([(fp.x, fp.y) for fp in fps])
+        hit, _ = tree.query(pts, predicate="intersects")
+        inside = np.zeros(len(fps), dtype=bool)
+        inside[hit] = True
+        for j in np.flatnonzero(~inside).tolist():
+            out.append(Finding.of("FINGERPRINT_OUTSIDE", f"fingerprint lies in no mapped area of level {level}",
+                                  fps[j].element))
+    return out
+
+
+def _check_root_model(m: OsmAgMap) -> list[Finding]:
+    root = m.root
+    if root is None:
+        return []
+    tags = {key_table().canonical_key(k): v for k, v in root.tags}
+    relevant = {k: v for k, v in tags.items() if k == "name" or k.startswith("osmAG:WiFi:")}
+    out = [Finding.of("MODEL_INVALID", v.message, root) for v in tag_schema("root-node").violations(relevant)]
+    version = tags.get("osmAG:WiFi:spec_version")
+    if version is not None and _major(version) > _major(spec_version()):
+        out.append(Finding.of("SPEC_NEWER", f"map follows spec {version}; this osmag-wifi knows "
+                              f"{spec_version()}", root, severity=Severity.WARNING))
+    return out
+
+
+def _major(version: str) -> int:
+    try:
+        return int(version.split(".")[0])
+    except ValueError:
+        return 0
