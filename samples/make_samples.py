@@ -1,6 +1,6 @@
 """Generate the synthetic sample building and the defective variants of it.
 
-    python samples/make_samples.py          # rewrites samples/*.osm
+    python samples/make_samples.py [DIR]    # rewrites samples/*.osm (or writes to DIR)
 
 The building is small and made up: two levels of a 40 m x 14 m block with a
 corridor, seven rooms and a stairwell per level, doors as passages, a stair
@@ -17,6 +17,7 @@ from __future__ import annotations
 import json
 import math
 import random
+import sys
 from collections.abc import Callable
 from pathlib import Path
 
@@ -278,10 +279,14 @@ def _child_outside(doc: OsmDocument) -> None:
 
 
 def _overlap(doc: OsmDocument) -> None:
-    # A second room on top of R6, same parent.
+    # A second room over half of R6 and half of R5, same parent.
     w = _first(doc, _area("B-F1-R6"))
+    refs = []
+    for ref in w.refs[:-1]:
+        n = doc.nodes[int(ref)]
+        refs.append(str(doc.add("node", lat=n.attrs["lat"], lon=str(float(n.attrs["lon"]) - 0.00006)).id))
     tags = [(k, "B-F1-R6b" if k == "name" else v) for k, v in w.tags]
-    doc.add("way", tags, refs=w.refs[::-1])
+    doc.add("way", tags, refs=[*refs, refs[0]])
 
 
 def _off_wall(doc: OsmDocument) -> None:
@@ -375,11 +380,12 @@ UNREADABLE = {
 }
 
 
-def main() -> None:
+def main(root: Path = HERE) -> None:
+    """Write building.osm and invalid/ under ``root``."""
     doc = build()
     data = doc.to_bytes()
-    (HERE / "building.osm").write_bytes(data)
-    out = HERE / "invalid"
+    (root / "building.osm").write_bytes(data)
+    out = root / "invalid"
     out.mkdir(exist_ok=True)
     expected: dict[str, dict[str, str]] = {}
     for name, (code, mutate) in DEFECTS.items():
@@ -392,8 +398,8 @@ def main() -> None:
         (out / name).write_text(corrupt(text), encoding="utf-8")
         expected[name] = {"error": words}
     (out / "EXPECTED.json").write_text(json.dumps(expected, indent=2) + "\n", encoding="utf-8")
-    print(f"wrote {HERE / 'building.osm'} and {len(expected)} files in {out}")
+    print(f"wrote {root / 'building.osm'} and {len(expected)} files in {out}")
 
 
 if __name__ == "__main__":
-    main()
+    main(Path(sys.argv[1]) if len(sys.argv) > 1 else HERE)

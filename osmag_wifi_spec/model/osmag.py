@@ -319,6 +319,11 @@ def _distance(area: Area, xy: npt.NDArray[np.float64]) -> float:
     return float(shapely.distance(poly, shapely.Point(xy)))
 
 
+def _centre(xy: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    ok = np.isfinite(xy).all(axis=1)
+    return xy[ok].mean(axis=0) if ok.any() else np.full(2, np.nan)
+
+
 def _resolve_parents(areas: list[Area]) -> None:
     by_name, by_id = _by_name(areas)
     for a in areas:
@@ -327,7 +332,7 @@ def _resolve_parents(areas: list[Area]) -> None:
         hits = [h for h in _lookup(a.parent_ref, by_name, by_id) if h is not a]
         if not hits:
             continue
-        centre = np.nanmean(a.xy, axis=0) if len(a.xy) else np.full(2, np.nan)
+        centre = _centre(a.xy)
         # Names repeat across levels and now and then within one: prefer the
         # same level, then the candidate nearest to (ideally containing) the child.
         pick = min(
@@ -347,7 +352,7 @@ def _resolve_passages(passages: list[Passage], areas: list[Area]) -> None:
         hits = [h for h in _lookup(ref, by_name, by_id) if h is not avoid]
         if not hits:
             return None
-        mid = np.nanmean(p.xy, axis=0) if len(p.xy) else np.full(2, np.nan)
+        mid = _centre(p.xy)
 
         def rank(h: Area) -> tuple[int, float]:
             dl = abs(h.level - p.level) if h.level is not None and p.level is not None else 99

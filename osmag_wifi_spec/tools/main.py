@@ -49,8 +49,8 @@ def error_boundary(func: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
             return func(*args, **kwargs)
-        except typer.Exit:
-            raise
+        except (typer.Exit, typer.Abort, typer.TyperException):
+            raise  # exits and usage errors (exit 2) are Typer's to render
         except OsmAgError as exc:
             if _state["debug"]:
                 raise
@@ -105,9 +105,10 @@ def is_quiet() -> bool:
 
 
 def _register() -> None:
-    from osmag_wifi_spec.tools import validate
+    from osmag_wifi_spec.tools import spec, validate
 
     app.command(name="validate")(error_boundary(validate.validate))
+    app.command(name="spec")(error_boundary(spec.spec))
 
 
 _register()

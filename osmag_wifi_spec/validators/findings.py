@@ -91,13 +91,13 @@ RULES: dict[str, Rule] = {
     ]),
     **_rules("tag spelling", [
         ("KEY_ALIAS", W, "key spelled in an accepted alias form",
-         "run osmag-tool normalize, or rename the key to its canonical spelling"),
+         "rename the key to its canonical spelling (osmag-tool spec lists them)"),
         ("KEY_DEPRECATED", W, "deprecated key",
-         "run osmag-tool normalize, which removes or renames it"),
+         "remove the key or use its replacement (osmag-tool spec lists them)"),
         ("VALUE_ALIAS", W, "value spelled in an accepted alias form",
          "use the canonical value"),
         ("BSSID_CASE", I, "BSSIDs in upper case",
-         "lower case is canonical (osmag-tool normalize); matching ignores case"),
+         "lower case is canonical; matching ignores case, so this is cosmetic"),
     ]),
     **_rules("WiFi", [
         ("WIFI_TYPE_UNKNOWN", E, "unknown osmAG:node:type value",

@@ -152,7 +152,8 @@ def _check_areas(m: OsmAgMap) -> list[Finding]:
             ))
         if a.name is not None:
             first = names.setdefault((a.name, a.level), a)
-            if first is not a:
+            # An exact copy is reported once, as WAY_DUPLICATE.
+            if first is not a and set(first.node_ids) != set(a.node_ids):
                 out.append(Finding.of(
                     "AREA_NAME_AMBIGUOUS", f"name {a.name!r} on level {a.level} is also used by {first.element.ref}", el,
                 ))
@@ -204,6 +205,8 @@ def _overlaps(group: list[Area]) -> list[Finding]:
         if i >= j:
             continue
         a, b = polys[i], polys[j]
+        if set(a.node_ids) == set(b.node_ids):
+            continue  # an exact copy: WAY_DUPLICATE
         overlap = a.polygon.intersection(b.polygon).area  # type: ignore[union-attr]
         if overlap > OVERLAP_TOLERANCE_M2:
             out.append(Finding.of(

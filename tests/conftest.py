@@ -1,0 +1,65 @@
+"""Shared fixtures: the CLI runner, tiny inline maps, samples and the real data."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+ROOT = Path(__file__).resolve().parent.parent
+SAMPLES = ROOT / "samples"
+REAL_DATA = Path(os.environ.get("OSMAG_REAL_DATA", ROOT.parent / "shared" / "data" / "shanghaitech"))
+REAL_FILES = ("base_map.osm", "AP_MAP.osm", "FingerprintedAreas.osm")
+
+
+def _require(what: str, ok: bool, env: str) -> None:
+    # CI sets the env var so that a missing dependency fails instead of skipping.
+    if ok:
+        return
+    if os.environ.get(env):
+        pytest.fail(f"{what} is required ({env} is set) but not available")
+    pytest.skip(f"{what} not available")
+
+
+@pytest.fixture
+def runner() -> CliRunner:
+    return CliRunner()
+
+
+@pytest.fixture(scope="session")
+def real_data() -> Path:
+    _require(f"real data in {REAL_DATA}", all((REAL_DATA / f).is_file() for f in REAL_FILES),
+             "OSMAG_REQUIRE_REAL_DATA")
+    return REAL_DATA
+
+
+@pytest.fixture(scope="session")
+def josm_installed() -> None:
+    from tests import josm as josm_module
+
+    _require(f"JOSM ({josm_module.JOSM_JAR}) and java", josm_module.available(), "OSMAG_REQUIRE_JOSM")
+
+
+@pytest.fixture(scope="session")
+def samples() -> Path:
+    return SAMPLES
+
+
+HEADER = "<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
+ROOT_NODE = "  <node id='-1' action='modify' visible='true' lat='31.0' lon='121.0'>\n    <tag k='name' v='root' />\n  </node>\n"
+
+
+@pytest.fixture
+def osm_file(tmp_path: Path) -> Callable[..., Path]:
+    """Write an .osm file from the given body (items between <osm> and </osm>)."""
+    counter = iter(range(1000))
+
+    def make(body: str, *, root: bool = True, header: str = HEADER, name: str | None = None) -> Path:
+        path = tmp_path / (name or f"map{next(counter)}.osm")
+        path.write_text(header + (ROOT_NODE if root else "") + body + "</osm>\n", encoding="utf-8")
+        return path
+
+    return make

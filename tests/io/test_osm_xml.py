@@ -1,0 +1,283 @@
+"""The lossless document layer: byte-identical round trips and JOSM's rules for edits."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.io import osm_reader
+from osmag_wifi_spec.io.osm_reader import parse_osm_bytes, read_osm
+from osmag_wifi_spec.io.osm_xml import OsmDocument, XmlStyle, format_coordinate
+from tests.conftest import REAL_FILES
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name", REAL_FILES)
+def test_real_file_round_trip_is_byte_identical(real_data: Path, name: str) -> None:
+    data = (real_data / name).read_bytes()
+    assert read_osm(real_data / name).to_bytes() == data
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name", REAL_FILES)
+def test_editing_one_tag_changes_only_that_object(real_data: Path, name: str, tmp_path: Path) -> None:
+    src = real_data / name
+    doc = read_osm(src)
+    way = next(doc.elements("way"))
+    way.set_tag("note", "checked")
+    out = tmp_path / name
+    doc.write(out)
+    before, after = read_osm(src), read_osm(out)
+    changed = [
+        (a.ref, a.tags, b.tags) for a, b in zip(before.elements(), after.elements(), strict=True)
+        if a.raw != b.raw
+    ]
+    assert [c[0] for c in changed] == [way.ref]
+    assert changed[0][2] == [*changed[0][1], ("note", "checked")]
+    # Everything else, coordinates as strings included, is untouched.
+    for a, b in zip(before.elements(), after.elements(), strict=True):
+        if a.ref != way.ref:
+            assert a.attrs == b.attrs and a.tags == b.tags and a.refs == b.refs
+    assert after.osm_attrs == before.osm_attrs
+
+
+def test_changed_object_gets_action_modify_and_keeps_attribute_order(tmp_path: Path) -> None:
+    text = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
+            "  <node id='42' timestamp='2024-01-01T00:00:00Z' uid='7' user='me' visible='true' version='3' "
+            "changeset='99' lat='31.00000000001' lon='121.5'>\n    <tag k='a' v='1' />\n  </node>\n</osm>\n")
+    doc = parse_osm_bytes(text.encode())
+    node = doc.nodes[42]
+    node.set_tag("a", "2")
+    out = doc.to_bytes().decode()
+    assert ("<node id='42' timestamp='2024-01-01T00:00:00Z' uid='7' user='me' visible='true' version='3' "
+            "changeset='99' lat='31.00000000001' lon='121.5' action='modify'>") in out
+    assert "<tag k='a' v='2' />" in out
+
+
+def test_new_objects_get_ids_below_the_smallest_and_no_version(tmp_path: Path) -> None:
+    text = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
+            "  <node id='-7' action='modify' visible='true' lat='1.0' lon='2.0' />\n"
+            "  <node id='5' version='2' changeset='3' visible='true' lat='1.0' lon='2.0' />\n"
+            "  <way id='-3' action='modify' visible='true'>\n    <nd ref='-7' />\n    <nd ref='5' />\n  </way>\n"
+            "</osm>\n")
+    doc = parse_osm_bytes(text.encode())
+    a = doc.add("node", [("name", "x")], lat=1.5, lon=2.5)
+    b = doc.add("node", [], lat=1.25, lon=2.25)
+    assert (a.id, b.id) == (-8, -9)
+    assert "version" not in a.attrs and "changeset" not in a.attrs
+    assert a.attrs["action"] == "modify"
+    out = parse_osm_bytes(doc.to_bytes())
+    kinds = [e.kind for e in out.elements()]
+    assert kinds == ["node", "node", "node", "node", "way"], "new nodes go after the nodes, before the ways"
+    assert out.nodes[-8].attrs["lat"] == "1.5"
+
+
+def test_deleted_objects_stay_with_action_delete() -> None:
+    text = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
+            "  <node id='1' action='delete' version='1' visible='true' lat='1.0' lon='2.0' />\n"
+            "  <node id='2' version='1' visible='true' lat='1.0' lon='2.0' />\n</osm>\n")
+    doc = parse_osm_bytes(text.encode())
+    doc.nodes[2].delete()
+    out = parse_osm_bytes(doc.to_bytes())
+    assert [n.action for n in out.elements()] == ["delete", "delete"]
+
+
+def test_upload_policy_is_kept_and_new_files_never_upload() -> None:
+    text = b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' upload='false' generator='JOSM'>\n  <node id='-1' lat='1' lon='2' />\n</osm>\n"
+    doc = parse_osm_bytes(text)
+    doc.nodes[-1].set_tag("a", "b")
+    assert b"upload='false'" in doc.to_bytes()
+    new = OsmDocument.new()
+    new.add("node", [("a", "b")], lat=1.0, lon=2.0)
+    head = new.to_bytes().splitlines()[1]
+    assert head == b"<osm version='0.6' upload='never' generator='osmag-wifi'>"
+    assert b"visible" not in new.to_bytes(), "JOSM writes no visible attribute in upload='never' files"
+
+
+def test_set_upload_rewrites_only_the_header() -> None:
+    text = b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n  <node id='-1' lat='1' lon='2' />\n</osm>\n"
+    doc = parse_osm_bytes(text)
+    doc.set_upload("never")
+    assert doc.to_bytes() == text.replace(b"generator='JOSM'>", b"generator='JOSM' upload='never'>")
+
+
+def test_tags_beyond_josm_limit_are_refused() -> None:
+    doc = OsmDocument.new()
+    node = doc.add("node", [], lat=1.0, lon=2.0)
+    with pytest.raises(ValueError, match="255"):
+        node.set_tag("note", "x" * 256)
+    node.set_tag("note", "x" * 255)
+
+
+def test_new_objects_follow_the_files_quote_style() -> None:
+    text = b'<?xml version="1.0" ?>\n<osm version="0.6" generator="x">\n  <node id="-1" action="modify" visible="true" lat="1" lon="2"/>\n</osm>\n'
+    doc = parse_osm_bytes(text)
+    doc.add("node", [("name", "it's <new> & \"quoted\"\tand\nnewline")], lat=3.0, lon=4.0)
+    out = doc.to_bytes()
+    assert b'<node id="-2" action="modify" visible="true" lat="3.0" lon="4.0">' in out
+    assert b'v="it&apos;s &lt;new&gt; &amp; &quot;quoted&quot;&#x9;and&#xA;newline"/>' in out
+    assert parse_osm_bytes(out).nodes[-2].tags == [("name", "it's <new> & \"quoted\"\tand\nnewline")]
+
+
+def test_write_refuses_to_overwrite_and_is_atomic(tmp_path: Path) -> None:
+    target = tmp_path / "out.osm"
+    target.write_text("keep me")
+    doc = OsmDocument.new()
+    with pytest.raises(OsmAgFileError, match="exists"):
+        doc.write(target)
+    assert target.read_text() == "keep me"
+    doc.write(target, overwrite=True)
+    assert target.read_bytes().startswith(b"<?xml")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.osm"], "no temporary file left behind"
+
+
+def test_failed_write_leaves_no_partial_file(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    doc = OsmDocument.new()
+
+    def boom() -> bytes:
+        raise RuntimeError("disk full")
+
+    monkeypatch.setattr(doc, "to_bytes", boom)
+    with pytest.raises(RuntimeError):
+        doc.write(tmp_path / "out.osm")
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.parametrize(
+    ("text", "message", "line"),
+    [
+        (b"<?xml version='1.0'?>\n<osm version='0.6'>\n  <node id='1' lat='1' lon='2'>\n</osm>\n", "malformed XML", 4),
+        (b"<?xml version='1.0'?>\n<gpx version='1.1'>\n</gpx>\n", "not an OSM file", 2),
+        (b"<osm version='0.5'>\n</osm>\n", "unsupported OSM version", 1),
+        (b"<osm version='0.6' upload='yes'>\n</osm>\n", "upload='yes'", 1),
+        (b"<osm version='0.6'>\n  <node lat='1' lon='2' />\n</osm>\n", "no id", 2),
+        (b"<osm version='0.6'>\n  <node id='1' lat='1' lon='2'>\n    <tag k='a' />\n  </node>\n</osm>\n", "lacks its v", 3),
+        (b"", "malformed XML", None),
+    ],
+)
+def test_bad_input_names_the_line(text: bytes, message: str, line: int | None) -> None:
+    with pytest.raises(OsmAgParseError, match=message) as info:
+        parse_osm_bytes(text, path=Path("x.osm"))
+    if line is not None:
+        assert info.value.line == line
+    assert str(info.value).startswith("x.osm:")
+
+
+def test_missing_file_and_folder(tmp_path: Path) -> None:
+    with pytest.raises(OsmAgFileError, match="no such file"):
+        read_osm(tmp_path / "nope.osm")
+    with pytest.raises(OsmAgFileError, match="folder"):
+        read_osm(tmp_path)
+
+
+def test_items_on_one_line_still_read_and_write_losslessly() -> None:
+    text = b"<osm version='0.6'><node id='-1' lat='1' lon='2'><tag k='a' v='b'/></node><node id='-2' lat='3' lon='4'/></osm>"
+    doc = parse_osm_bytes(text)
+    again = parse_osm_bytes(doc.to_bytes())
+    assert [(e.attrs, e.tags) for e in again.elements()] == [(e.attrs, e.tags) for e in doc.elements()]
+
+
+def test_comments_bounds_and_entities_survive(tmp_path: Path) -> None:
+    text = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
+            "  <bounds minlat='1' minlon='2' maxlat='3' maxlon='4' origin='x &amp; y' />\n"
+            "  <!-- a comment with <tag k='fake' v='x' /> inside -->\n"
+            "  <node id='-1' action='modify' visible='true' lat='1.10' lon='2.20'>\n"
+            "    <tag k='name' v='A &amp; B' />\n  </node>\n</osm>\n").encode()
+    doc = parse_osm_bytes(text)
+    assert doc.nodes[-1].tags == [("name", "A & B")]
+    doc.add("node", [("x", "y")], lat=1.0, lon=2.0)
+    out = doc.to_bytes()
+    assert b"<bounds minlat='1' minlon='2' maxlat='3' maxlon='4' origin='x &amp; y' />" in out
+    assert b"<!-- a comment with <tag k='fake' v='x' /> inside -->" in out
+    assert b"lat='1.10' lon='2.20'" in out, "coordinates keep their exact text"
+
+
+def test_fast_tag_reading_equals_lxml_reading(samples: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    data = (samples / "building.osm").read_bytes()
+    fast = parse_osm_bytes(data)
+    monkeypatch.setattr(osm_reader, "_tags_by_regex", lambda *a: None)
+    slow = parse_osm_bytes(data)
+    assert [(e.attrs, e.tags, e.refs, e.line, e.raw) for e in fast.elements()] == [
+        (e.attrs, e.tags, e.refs, e.line, e.raw) for e in slow.elements()
+    ]
+
+
+def _big_survey() -> bytes:
+    # Over 65535 lines, where libxml2 misreports some line numbers.
+    lines = ["<?xml version='1.0' encoding='UTF-8'?>", "<osm version='0.6' generator='JOSM'>"]
+    for n in range(1, 2201):
+        lines.append(f"  <node id='-{n}' action='modify' visible='true' lat='31.{n:05d}' lon='121.5'>")
+        lines += [f"    <tag k='osmAG:WiFi:RSSI:{i}' v='-{40 + i}.5' />" for i in range(30)]
+        lines.append("  </node>")
+    lines.append("</osm>")
+    return ("\n".join(lines) + "\n").encode()
+
+
+def test_parallel_parse_gives_the_same_document_with_true_lines(monkeypatch: pytest.MonkeyPatch) -> None:
+    data = _big_survey()
+    assert data.count(b"\n") > 65535
+    monkeypatch.setattr(osm_reader, "PARALLEL_PARSE_MIN_BYTES", 1)
+    halves = parse_osm_bytes(data)
+    monkeypatch.setattr(osm_reader, "PARALLEL_PARSE_MIN_BYTES", 10**12)
+    whole = parse_osm_bytes(data)
+    assert halves.to_bytes() == data == whole.to_bytes()
+    for a, b in zip(halves.elements(), whole.elements(), strict=True):
+        assert (a.attrs, a.tags, a.line, a.raw) == (b.attrs, b.tags, b.line, b.raw)
+        true_line = data.count(b"\n", 0, data.index(f"<node id='{a.id}'".encode())) + 1
+        assert a.line == true_line
+
+
+def test_editing_an_object_past_line_65535_keeps_its_neighbours(monkeypatch: pytest.MonkeyPatch) -> None:
+    doc = parse_osm_bytes(_big_survey())
+    node = doc.nodes[-2150]
+    assert node.line is not None and node.line > 65535
+    node.set_tag("note", "x")
+    again = parse_osm_bytes(doc.to_bytes())
+    assert again.nodes[-2150].tags[-1] == ("note", "x")
+    assert again.nodes[-2149].tags == doc.nodes[-2149].tags
+    assert again.nodes[-2151].tags == doc.nodes[-2151].tags
+
+
+def test_format_coordinate_matches_josm() -> None:
+    assert format_coordinate(31.17947960453) == "31.17947960453"
+    assert format_coordinate(-0.5) == "-0.5"
+    assert format_coordinate(1e-12) == "0.0"
+
+
+def test_style_detection() -> None:
+    josm = XmlStyle.detect(b"<osm version='0.6'>\n  <node id='1' visible='true' lat='1' lon='2' />\n</osm>")
+    assert (josm.quote, josm.self_close, josm.visible) == ("'", " />", True)
+    mini = XmlStyle.detect(b'<osm version="0.6">\n\t<node id="1" lat="1" lon="2"/>\n</osm>')
+    assert (mini.quote, mini.self_close, mini.indent, mini.visible) == ('"', "/>", "\t", False)
+
+
+# -- property: anything we serialise reads back as the same data -------------------
+
+_text = st.text(alphabet=st.characters(codec="utf-8", exclude_categories=("Cs", "Cc")) | st.sampled_from("&<>\"'\t\n"),
+                max_size=12)
+_key = st.text(alphabet="abcdefghijklmnopqrstuvwxyzAB:_0123456789", min_size=1, max_size=12)
+
+
+@settings(max_examples=60, suppress_health_check=[HealthCheck.too_slow], deadline=None)
+@given(
+    nodes=st.lists(st.tuples(st.lists(st.tuples(_key, _text), max_size=4),
+                             st.floats(-89, 89), st.floats(-179, 179)), min_size=1, max_size=6),
+    quote=st.sampled_from(["'", '"']),
+)
+def test_serialised_documents_read_back_identically(nodes: list, quote: str) -> None:
+    doc = OsmDocument.new()
+    doc.style = XmlStyle(quote=quote)
+    for tags, lat, lon in nodes:
+        doc.add("node", tags, lat=lat, lon=lon)
+    ids = [e.id for e in doc.elements("node")]
+    doc.add("way", [("name", "w")], refs=ids)
+    back = parse_osm_bytes(doc.to_bytes())
+    assert [(e.kind, e.attrs, e.tags, e.refs) for e in back.elements()] == [
+        (e.kind, e.attrs, e.tags, e.refs) for e in doc.elements()
+    ]
+    # And written again unchanged, it is byte-identical.
+    assert back.to_bytes() == doc.to_bytes()

@@ -1,0 +1,48 @@
+"""Every kind of file the project writes loads in real JOSM and gains no JOSM error."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from osmag_wifi_spec.io.osm_reader import read_osm
+from tests import josm
+from tests.conftest import REAL_DATA, REAL_FILES, SAMPLES
+
+pytestmark = [pytest.mark.josm]
+
+
+def _edited_copy(src: Path, dst: Path) -> Path:
+    """What our tools do to a map: add an AP node with spec tags, edit one way's tag."""
+    doc = read_osm(src)
+    ref = next(doc.elements("node"))
+    doc.add("node", [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", "1"),
+                     ("osmAG:WiFi:BSSID:5G:0", "02:5a:00:00:09:10"), ("osmAG:WiFi:BSSID:2G4:0", "02:5a:00:00:09:20"),
+                     ("osmAG:WiFi:AP:sigma_m", "1.5"), ("osmAG:WiFi:AP:evidence", "12")],
+            lat=float(ref.attrs["lat"]) + 1e-5, lon=float(ref.attrs["lon"]))
+    next(doc.elements("way")).set_tag("note", "checked by osmag-wifi")
+    doc.write(dst)
+    return dst
+
+
+def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp_path: Path) -> None:
+    files = {"building": SAMPLES / "building.osm"}
+    pairs = []
+    if all((REAL_DATA / f).is_file() for f in REAL_FILES):
+        for name in REAL_FILES:
+            pairs.append((REAL_DATA / name, _edited_copy(REAL_DATA / name, tmp_path / name)))
+    edited_sample = _edited_copy(SAMPLES / "building.osm", tmp_path / "building-edited.osm")
+    pairs.append((SAMPLES / "building.osm", edited_sample))
+    # A file JOSM does flag, to show the harness sees errors at all.
+    known_bad = SAMPLES / "invalid" / "duplicate_way.osm"
+    paths = [files["building"], known_bad, *[p for pair in pairs for p in pair]]
+    results = josm.validate(list(dict.fromkeys(paths)), tmp_path)
+    assert all(r.loaded for r in results.values()), {str(p): r.loaded for p, r in results.items()}
+    assert results[SAMPLES / "building.osm"].errors == {}, results[SAMPLES / "building.osm"].errors
+    assert results[known_bad].errors["Errors: Duplicated ways"] == 1
+    for before, after in pairs:
+        new = results[after].new_errors_over(results[before])
+        assert not new, f"{after.name}: JOSM errors not in the input: {dict(new)}"
+        uncommon = results[after].findings["Warnings: key with uncommon character"]
+        assert uncommon == results[before].findings["Warnings: key with uncommon character"]

@@ -1,0 +1,56 @@
+"""The CLI as a whole: help, version, the error boundary."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from osmag_wifi_spec.tools import main as main_module
+from osmag_wifi_spec.tools.main import app
+
+COMMANDS = sorted(c.name for c in app.registered_commands if c.name)
+
+
+def test_every_command_has_help(runner: CliRunner) -> None:
+    assert COMMANDS
+    for name in COMMANDS:
+        result = runner.invoke(app, [name, "--help"])
+        assert result.exit_code == 0, name
+        assert "Usage: osmag-tool " + name in result.stdout
+        doc = app.registered_commands[[c.name for c in app.registered_commands].index(name)].callback.__doc__
+        assert doc and len(doc.strip()) > 20, f"{name} needs a docstring for its help"
+
+
+def test_top_level_help_lists_exit_codes(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["--help"])
+    assert result.exit_code == 0
+    assert "Exit codes" in result.stdout and "validate" in result.stdout
+
+
+def test_version(runner: CliRunner) -> None:
+    result = runner.invoke(app, ["--version"])
+    assert result.exit_code == 0 and result.stdout.startswith("osmag-tool 0.")
+
+
+def test_internal_error_exits_3_in_one_line(samples: Path, runner: CliRunner, monkeypatch: pytest.MonkeyPatch) -> None:
+    def broken(path: object) -> None:
+        raise ZeroDivisionError("boom")
+
+    monkeypatch.setattr("osmag_wifi_spec.validators.validate_path", broken)
+    result = runner.invoke(app, ["validate", str(samples / "building.osm")])
+    assert result.exit_code == 3
+    assert result.stderr.startswith("Error: internal error: ZeroDivisionError: boom")
+    assert "Traceback" not in result.output + result.stderr
+    debug = runner.invoke(app, ["--debug", "validate", str(samples / "building.osm")])
+    assert isinstance(debug.exception, ZeroDivisionError)
+    main_module._state["debug"] = False
+
+
+def test_spec_command_prints_the_page_and_schemas(runner: CliRunner) -> None:
+    page = runner.invoke(app, ["spec"])
+    assert page.exit_code == 0 and page.stdout.startswith("# osmAG WiFi tag specification")
+    schema = runner.invoke(app, ["spec", "--schema", "scan"])
+    assert schema.exit_code == 0 and '"readings"' in schema.stdout
+    assert runner.invoke(app, ["spec", "--schema", "nope"]).exit_code == 2

@@ -1,0 +1,112 @@
+"""Individual rules on tiny maps, including their edge cases."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.validators import validate_path
+from tests.mapkit import MapKit, two_rooms
+
+MAC = "02:ab:00:00:00:01"
+
+
+def codes(kit: MapKit, tmp_path: Path) -> list[str]:
+    return sorted(f.code for f in validate_path(kit.write(tmp_path / "m.osm")).findings)
+
+
+def test_two_rooms_are_clean(tmp_path: Path) -> None:
+    assert codes(two_rooms(), tmp_path) == []
+
+
+def test_touching_siblings_do_not_overlap_but_crossing_ones_do(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.area("C1", [(3, 1), (7, 1), (7, 4), (3, 4)], parent="F1")
+    assert codes(kit, tmp_path).count("SIBLINGS_OVERLAP") == 2
+
+
+@pytest.mark.parametrize(("offset", "bad"), [(0.05, False), (0.5, True)])
+def test_passage_must_lie_on_the_shared_wall(offset: float, bad: bool, tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.passage("D9", (5 + offset, 0.5), (5 + offset, 1.5), "A1", "B1")
+    assert ("PASSAGE_OFF_BOUNDARY" in codes(kit, tmp_path)) is bad
+
+
+def test_only_stairs_join_adjacent_levels(tmp_path: Path) -> None:
+    kit = MapKit()
+    two_rooms(kit, level=1)
+    two_rooms(kit, level=2)
+    two_rooms(kit, level=3)
+    kit.area("S1", [(0, 6), (2, 6), (2, 8), (0, 8)], level=1, area_type="stairs")
+    kit.area("S2", [(0, 6), (2, 6), (2, 8), (0, 8)], level=2, area_type="stairs")
+    kit.passage("up", (0.5, 7), (1.5, 7), "S1", "S2", level=2)
+    assert codes(kit, tmp_path) == []
+    kit.passage("bad", (5, 2), (5, 3), "A1", "B2", level=2)
+    kit.passage("far", (5, 2.2), (5, 2.8), "A1", "B3", level=3)
+    assert codes(kit, tmp_path).count("PASSAGE_LEVEL_MISMATCH") == 2
+
+
+@pytest.mark.parametrize(
+    ("rssi", "code"),
+    [("-120", None), ("-120.5", "RSSI_OUT_OF_RANGE"), ("-20", None), ("-19.5", "RSSI_SUSPICIOUS"),
+     ("0", "RSSI_SUSPICIOUS"), ("0.5", "RSSI_OUT_OF_RANGE"), ("17.0", "RSSI_OUT_OF_RANGE"), ("-5x", "RSSI_INVALID")],
+)
+def test_rssi_range(rssi: str, code: str | None, tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.fingerprint((2, 2), 1, [(MAC, rssi, "5180")])
+    assert codes(kit, tmp_path) == ([code] if code else [])
+
+
+@pytest.mark.parametrize(
+    ("freq", "ok"), [("2412", True), ("2484", True), ("5180", True), ("5745", True), ("6115", True),
+                     ("5181", False), ("2400", False), ("900", False)],
+)
+def test_frequency_must_be_a_channel_centre(freq: str, ok: bool, tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.fingerprint((2, 2), 1, [(MAC, "-60", freq)])
+    assert codes(kit, tmp_path) == ([] if ok else ["FREQ_NOT_CHANNEL"])
+
+
+def test_bssids(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.fingerprint((2, 2), 1, [(MAC.upper(), "-60", "5180"), (MAC, "-61", "5180")])
+    kit.ap((3, 3), 1, {"5G": ["02:00:00:00:00:aa", "02:00:00:00:00:AA"]})
+    kit.ap((7, 3), 1, {"5G": ["02:00:00:00:00:aa"], "2G4": ["02:00:00:00:00:bb"]})
+    found = codes(kit, tmp_path)
+    assert found.count("BSSID_REPEATED") == 2, "twice on the fingerprint and twice on the first AP"
+    assert found.count("BSSID_ON_SEVERAL_APS") == 1
+    assert found.count("BSSID_CASE") == 2
+
+
+def test_fingerprints_inside_their_level(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.fingerprint((2, 2), 1, [(MAC, "-60", "5180")])
+    kit.fingerprint((20, 2), 1, [(MAC, "-60", "5180")])
+    kit.fingerprint((2, 2), 4, [(MAC, "-60", "5180")])
+    assert codes(kit, tmp_path) == ["FINGERPRINT_OUTSIDE", "WIFI_LEVEL_UNKNOWN"]
+
+
+def test_model_tags_on_the_root(tmp_path: Path) -> None:
+    kit = MapKit(root=False)
+    kit.node((0, 0), [("name", "root"), ("osmAG:WiFi:model:n", "2.5"), ("osmAG:WiFi:model:5G:RSSI0", "-31.2"),
+                      ("osmAG:WiFi:spec_version", "1.0")], shared=False)
+    two_rooms(kit)
+    assert codes(kit, tmp_path) == []
+    kit.doc.nodes[-1].set_tag("osmAG:WiFi:model:wall_loss", "-3")
+    kit.doc.nodes[-1].set_tag("osmAG:WiFi:spec_version", "2.0")
+    assert codes(kit, tmp_path) == ["MODEL_INVALID", "SPEC_NEWER"]
+
+
+def test_deprecated_and_alias_keys_on_aps(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.node((3, 3), [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", "1"),
+                      ("osmAG:WIFI:Frequency:2.4G", "2.4G"), ("osmAG:WIFI:BSSID:5G:0", MAC)], shared=False)
+    assert codes(kit, tmp_path) == ["KEY_ALIAS", "KEY_DEPRECATED"]
+
+
+def test_plain_osm_is_not_an_osmag_map(osm_file) -> None:  # type: ignore[no-untyped-def]
+    path = osm_file("  <node id='-2' lat='1' lon='2'>\n    <tag k='amenity' v='cafe' />\n  </node>\n", root=False)
+    with pytest.raises(OsmAgParseError, match="not an osmAG map"):
+        validate_path(path)
