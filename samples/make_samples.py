@@ -159,11 +159,11 @@ def build() -> OsmDocument:
             (x, Y_N) for _, x0, x1, _ in NORTH for x in (x0, x1)] + [(STAIRS_X[0], Y_N)]
         b.way(ring([(0.0, Y_S), (40.0, Y_S), (40.0, Y_N), (0.0, Y_N)], cor_extra),
               [*common, ("name", f"{f}-COR"), ("osmAG:areaType", "corridor"), ("osmAG:parent", f)])
-        for name, x0, x1, dx in SOUTH:
+        for name, x0, x1, _dx in SOUTH:
             corners = [(x0, 0.0), (x1, 0.0), (x1, Y_S), (x0, Y_S)]
             b.way(ring(corners, door_pts), [*common, ("name", f"{f}-{name}"),
                                             ("osmAG:areaType", "room"), ("osmAG:parent", f)])
-        for name, x0, x1, dx in NORTH:
+        for name, x0, x1, _dx in NORTH:
             corners = [(x0, Y_N), (x1, Y_N), (x1, TOP), (x0, TOP)]
             b.way(ring(corners, door_pts), [*common, ("name", f"{f}-{name}"),
                                             ("osmAG:areaType", "room"), ("osmAG:parent", f)])

@@ -4,21 +4,22 @@ lxml (libxml2) parses and checks the file.  Every top-level item then gets
 the exact bytes it spans in the file (when each item starts on a line of its
 own, as JOSM writes them), so unchanged items are written back verbatim.
 
-Validation is interactive, so reading is tuned for surveys of 10 MB:
-
-* files over a few megabytes are parsed as two halves in two threads
-  (libxml2 releases the GIL); any doubt, and the whole file is parsed once;
-* tags are read with one C-level regex over the text, where lxml's own
-  count confirms the regex found exactly its tags; otherwise from lxml's
-  children.
+Validation is interactive, and a 10 MB survey holds some 200,000 ``<tag>``
+elements; building and walking an lxml element for each costs most of the
+time.  So where a file is written the way JOSM writes it, its ``<tag k=..
+v=.. />`` elements are cut out with one C-level regex, and lxml parses the
+rest (the skeleton: nodes, ways, their ``nd`` members).  The cut-out pieces
+are well-formed by the regex's own grammar, and every condition that could
+make the two readings differ sends the file down the plain path instead,
+where lxml reads everything (see :func:`_split_tags`).  Tests check both
+paths give the same document.
 """
 
 from __future__ import annotations
 
 import re
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from itertools import chain
+from itertools import chain, pairwise
 from pathlib import Path
 
 import numpy as np
@@ -34,10 +35,8 @@ from osmag_wifi_spec.io.osm_xml import (
     OsmElement,
     RawItem,
     XmlStyle,
+    bulk_allocation,
 )
-
-#: Files at least this large are parsed in two halves, in parallel.
-PARALLEL_PARSE_MIN_BYTES = 4_000_000
 
 
 def read_osm(path: str | Path) -> OsmDocument:
@@ -63,24 +62,53 @@ def read_osm(path: str | Path) -> OsmDocument:
     return parse_osm_bytes(data, path=p)
 
 
-def parse_osm_bytes(data: bytes, *, path: Path | None = None) -> OsmDocument:
-    """Parse .osm XML from bytes (see :func:`read_osm`)."""
-    parsed = _parse(data, path)
-    root = parsed.roots[0]
-    _check_root(root, path)
-    children = [c for r in parsed.roots for c in r]
-    lines = [
-        c.sourceline + offset for r, offset in zip(parsed.roots, parsed.line_offsets, strict=True) for c in r
-    ]
+def parse_osm_bytes(data: bytes, *, path: Path | None = None, fast: bool = True) -> OsmDocument:
+    """Parse .osm XML from bytes (see :func:`read_osm`).
+
+    ``fast=False`` forces the plain path, where lxml reads every tag.
+    """
+    with bulk_allocation():
+        return _parse_osm_bytes(data, path, fast)
+
+
+def _parse_osm_bytes(data: bytes, path: Path | None, fast: bool) -> OsmDocument:
     style = XmlStyle.detect(data[:4096])
-    spans = _item_spans(data, parsed, children, lines)
-    fast = _tags_by_regex(data, parsed.roots, spans[1], style.quote) if spans else None
+    split = _split_tags(data, style.quote) if fast else None
+    if split is not None:
+        root = _parse_xml(split.skeleton, None, quiet=True)
+        if root is None:
+            split = None  # the skeleton did not parse: let the full parse word the error
+    if split is None:
+        root = _parse_xml(data, path)
+    assert root is not None
+    _check_root(root, path)
+    children = list(root)
+    buf = split.skeleton if split is not None else data
+    starts = _locate_elements(buf, children) if split is not None else None
+    if starts is None:
+        starts = _locate_items(buf, children)
+    if starts is None:
+        if split is not None:
+            return _parse_osm_bytes(data, path, False)
+        lines = [c.sourceline for c in children]
+        spans = None
+    else:
+        # Cutting tags out removed no newline: skeleton lines are file lines.
+        lines = _line_numbers(buf, starts)
+        spans = _item_spans(data, children, lines)
+    tags = None
+    if split is not None:
+        assert starts is not None
+        tags = _assign_tags(split, children, starts)
+        if tags is None:
+            # A cut-out tag did not sit inside its element: read it all with lxml.
+            return _parse_osm_bytes(data, path, False)
     items: list[Item] = []
     for j, el in enumerate(children):
         tag = el.tag
         raw = data[spans[1][j][0] : spans[1][j][1]] if spans is not None else None
         if tag in ("node", "way", "relation"):
-            element = _read_element(el, lines[j], path, fast[j] if fast is not None else None)
+            element = _read_element(el, lines[j], path, tags[j] if tags is not None else None)
             element.raw = raw
             items.append(element)
         else:
@@ -120,17 +148,6 @@ def _check_root(root: etree._Element, path: Path | None) -> None:
         )
 
 
-# -- parsing -------------------------------------------------------------------
-
-
-@dataclass
-class _Parsed:
-    """The file as one or two lxml trees; chunk lines plus offset = file lines."""
-
-    roots: list[etree._Element]
-    line_offsets: list[int]
-
-
 def _parser(huge: bool) -> etree.XMLParser:
     # huge_tree lifts libxml2's safety limits (10 MB text nodes) but parses
     # slower, so it is only the retry for files that need it.
@@ -139,21 +156,16 @@ def _parser(huge: bool) -> etree.XMLParser:
     )
 
 
-def _parse(data: bytes, path: Path | None) -> _Parsed:
-    if len(data) >= PARALLEL_PARSE_MIN_BYTES:
-        halves = _parse_halves(data)
-        if halves is not None:
-            return halves
-    return _Parsed([_parse_whole(data, path)], [0])
-
-
-def _parse_whole(data: bytes, path: Path | None) -> etree._Element:
+def _parse_xml(data: bytes, path: Path | None, *, quiet: bool = False) -> etree._Element | None:
+    """Parse with lxml; on failure raise a worded error (or, ``quiet``, return None)."""
     for huge in (False, True):
         try:
             return etree.fromstring(data, _parser(huge))
         except etree.XMLSyntaxError as exc:
             if not huge and "huge" in str(exc).lower():
                 continue
+            if quiet:
+                return None
             line, col = exc.position if exc.position else (None, None)
             msg = str(exc.msg or exc).split(", line ")[0]
             raise OsmAgParseError(
@@ -163,77 +175,200 @@ def _parse_whole(data: bytes, path: Path | None) -> etree._Element:
     raise AssertionError("unreachable")
 
 
-_ITEM_LINE = re.compile(rb"\n[ \t]*<(?:node|way|relation)[ \t\r\n/>]")
+# -- the fast path: tags cut out by regex, the skeleton parsed by lxml ----------------
+
+# A <tag> element exactly as JOSM (quote ') or minidom (quote ") write it.
+_TAG_RX = {q: re.compile(rf"<tag k={q}([^{q}]*){q} v={q}([^{q}]*){q} ?/>") for q in ("'", '"')}
+# Anything that could make a regex reading differ from an XML reading: entity
+# and character references, tabs and CRs (XML turns them into spaces in
+# attribute values), control characters; and comments, CDATA, DOCTYPE and
+# processing instructions (the "<!" and "<?" checks).
+_UNSAFE_BYTES = bytes([*range(10), *range(11, 32), ord("&")])
 
 
-def _parse_halves(data: bytes) -> _Parsed | None:
-    """Parse the two halves of a large file in parallel, split between two items.
+def _unsafe(body: bytes) -> bool:
+    # translate() deletes in one C pass; a regex character class is 6x slower here.
+    return len(body.translate(None, _UNSAFE_BYTES)) != len(body) or b"<!" in body or b"<?" in body
 
-    Either half failing (the split fell inside a comment, an entity is
-    declared in the prolog, the file is malformed) returns None, and the
-    caller parses the whole file, which also words any error correctly.
-    """
+
+@dataclass
+class _Split:
+    skeleton: bytes
+    #: Offset in the skeleton where each cut-out tag was.
+    offsets: np.ndarray
+    tags: list[tuple[str, str]]
+    skeleton_text: str
+
+
+def _split_tags(data: bytes, quote: str) -> _Split | None:
     head = OSM_START_TAG.search(data, 0, 65536)
-    if head is None:
+    if head is None or _unsafe(data[head.end() :]):
         return None
-    cut_match = _ITEM_LINE.search(data, max(len(data) // 2, head.end()))
-    if cut_match is None:
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
         return None
-    cut = cut_match.start() + 1
-    header = data[: head.end()] + b"\n"
-    first = data[:cut] + b"</osm>\n"
-    second = header + data[cut:]
-    with ThreadPoolExecutor(max_workers=2) as pool:
-        jobs = [pool.submit(etree.fromstring, chunk, _parser(False)) for chunk in (first, second)]
-        try:
-            roots = [job.result() for job in jobs]
-        except etree.XMLSyntaxError:
+    parts = _TAG_RX[quote].split(text)
+    texts = parts[0::3]
+    if len(texts) == 1:
+        return None  # no tags to cut out: nothing to gain
+    skeleton_text = "".join(texts)
+    # A '<' inside a cut-out value would be malformed XML that lxml never saw;
+    # every '<' of the file must be the skeleton's or one per cut-out tag.
+    n_tags = len(texts) - 1
+    if text.count("<") != skeleton_text.count("<") + n_tags or "<tag" in skeleton_text:
+        return None
+    # Nor may a value span lines: the skeleton must keep every line where it was.
+    if text.count("\n") != skeleton_text.count("\n"):
+        return None
+    lengths = np.fromiter(map(len, texts), dtype=np.int64, count=len(texts))
+    offsets = np.cumsum(lengths)[:-1]
+    skeleton = skeleton_text.encode("utf-8")
+    tags = list(zip(parts[1::3], parts[2::3], strict=True))
+    return _Split(skeleton, offsets, tags, skeleton_text)
+
+
+def _assign_tags(
+    split: _Split, children: list[etree._Element], starts: list[int]
+) -> list[list[tuple[str, str]]] | None:
+    """The cut-out tags of each top-level item, or None if one sat outside its element."""
+    sk = split.skeleton_text
+    if not sk.isascii():
+        return None  # byte and character offsets differ; keep this path simple
+    item_starts = np.asarray(starts)
+    owner = np.searchsorted(item_starts, split.offsets, side="right") - 1
+    if len(owner) and owner[0] < 0:
+        return None
+    bounds = np.searchsorted(owner, np.arange(len(children) + 1))
+    ends = [*starts[1:], len(sk)]
+    out: list[list[tuple[str, str]]] = []
+    for j, el in enumerate(children):
+        a, b = int(bounds[j]), int(bounds[j + 1])
+        if a == b:
+            out.append([])
+            continue
+        kind = el.tag
+        if kind not in ("node", "way", "relation"):
             return None
-    # Lines of the second half: drop the copied header, add the lines before the cut.
-    offset = data.count(b"\n", 0, cut) - header.count(b"\n")
-    return _Parsed(roots, [0, offset])
+        # Every cut-out tag must lie between the item's start tag and its end tag.
+        start, end = starts[j], ends[j]
+        first, last = int(split.offsets[a]), int(split.offsets[b - 1])
+        open_end = sk.find(">", start, end)
+        close = sk.rfind(f"</{kind}>", start, end)
+        if open_end < 0 or close < 0 or sk[open_end - 1] == "/" or not (open_end < first <= last <= close):
+            return None
+        out.append(split.tags[a:b])
+    return out
 
 
-# -- items and their bytes -------------------------------------------------------
+_ID_ATTR = re.compile(rb"""\sid\s*=\s*(['"])(-?[0-9]+)\1""")
+_AFTER_NAME = frozenset(b" \t\r\n/>")
+
+
+_ELEMENT_START = re.compile(
+    rb"""<(node|way|relation|bounds)(?=[ \t\n/>])(?:[^>]*?\sid\s*=\s*['"](-?[0-9]+)['"])?"""
+)
+
+
+def _locate_elements(buf: bytes, children: list[etree._Element]) -> list[int] | None:
+    """Offsets of top-level elements in one regex pass, if they match lxml's children.
+
+    Only for skeletons, which hold no comments, CDATA or processing
+    instructions, so every ``<node`` is a start tag.  Children of top-level
+    elements (nd, member) never match the pattern.
+    """
+    found = [(m.start(), m.group(1), m.group(2)) for m in _ELEMENT_START.finditer(buf)]
+    if len(found) != len(children):
+        return None
+    for (_, kind, id_), c in zip(found, children, strict=True):
+        want = c.get("id")
+        if kind.decode() != c.tag or (want is not None and (id_ is None or id_.decode() != want)):
+            return None
+    return [pos for pos, _, _ in found]
+
+
+def _locate_items(buf: bytes, children: list[etree._Element]) -> list[int] | None:
+    """Byte offset of each top-level item in ``buf``, found in order.
+
+    libxml2 (2.14) misreports line numbers past line 65535, sometimes by
+    dozens of lines, so items are found in the bytes instead: each element's
+    start tag, checked against the id lxml read; each comment's ``<!--``.
+    """
+    out: list[int] = []
+    pos = 0
+    for c in children:
+        tag = c.tag
+        if isinstance(tag, str):
+            marker = b"<" + tag.encode()
+            want = c.get("id")
+            while True:
+                i = buf.find(marker, pos)
+                if i < 0:
+                    return None
+                after = i + len(marker)
+                if after < len(buf) and buf[after] in _AFTER_NAME:
+                    if want is None:
+                        break
+                    m = _ID_ATTR.search(buf, after, buf.find(b">", after))
+                    if m is not None and m.group(2).decode() == want:
+                        break
+                pos = after
+            out.append(i)
+            pos = after
+        else:
+            marker = b"<!--" if isinstance(c, etree._Comment) else b"<?"
+            i = buf.find(marker, pos)
+            if i < 0:
+                return None
+            out.append(i)
+            close = buf.find(b"-->" if marker == b"<!--" else b"?>", i)
+            pos = close if close > 0 else i + len(marker)
+    return out
+
+
+def _line_numbers(buf: bytes, offsets: list[int]) -> list[int]:
+    nl = np.flatnonzero(np.frombuffer(buf, dtype=np.uint8) == 10)
+    lines: list[int] = (np.searchsorted(nl, np.asarray(offsets)) + 1).tolist()
+    return lines
+
+
+# -- items and their bytes ---------------------------------------------------------
+
+
+_INDENT = re.compile(rb"[ \t]*")
+
+
+def _indent_end(data: bytes, pos: int) -> int:
+    m = _INDENT.match(data, pos)
+    return m.end() if m else pos
 
 
 def _item_spans(
-    data: bytes, parsed: _Parsed, children: list[etree._Element], lines: list[int]
+    data: bytes, children: list[etree._Element], lines: list[int]
 ) -> tuple[bytes, list[tuple[int, int]], bytes] | None:
     """Byte spans of the items, when each starts on a line of its own."""
-    if not children or any("\n" not in (r.text or "") for r in parsed.roots):
-        return None
-    if any(b <= a for a, b in zip(lines, lines[1:], strict=False)):
-        return None
-    # The first half's last item is followed by the "</osm>" we appended.
-    if any("\n" not in (c.tail or "") for c in children):
+    if not children:
         return None
     nl = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 10)
     starts = np.concatenate(([0], nl + 1)).tolist()
+    for j, c in enumerate(children):
+        mark = b"<" + (c.tag.encode() if isinstance(c.tag, str) else b"!" if isinstance(c, etree._Comment) else b"?")
+        line = lines[j]
+        if not (0 < line <= len(starts) and data.startswith(mark, _indent_end(data, starts[line - 1]))):
+            return None
+    if any(b <= a for a, b in pairwise(lines)):
+        return None
     close = data.rfind(b"</osm")
     if close < 0:
         return None
     close_line_start = data.rfind(b"\n", 0, close) + 1
-    # libxml2 (2.14) reports some lines past 65535 one too high: check each
-    # item really starts on its line, and take the line above where it does.
-    for j, c in enumerate(children):
-        mark = b"<" + (c.tag.encode() if isinstance(c.tag, str) else b"!")
-        for line in (lines[j], lines[j] - 1, lines[j] + 1):
-            if 0 < line <= len(starts) and data.startswith(mark, _INDENT.match(data, starts[line - 1]).end()):
-                lines[j] = line
-                break
-        else:
-            return None
-    if any(b <= a for a, b in zip(lines, lines[1:], strict=False)):
-        return None
     offsets = [starts[ln - 1] for ln in lines] + [close_line_start]
     if data[close_line_start:close].strip() or offsets[-1] <= offsets[-2]:
         return None
-    spans = list(zip(offsets[:-1], offsets[1:], strict=True))
+    if not OSM_START_TAG.search(data, 0, offsets[0]):
+        return None  # the first item shares the <osm> line
+    spans = list(pairwise(offsets))
     return data[: offsets[0]], spans, data[close_line_start:]
-
-
-_INDENT = re.compile(rb"[ \t]*")
 
 
 def _prolog_without_items(data: bytes) -> bytes:
@@ -243,41 +378,10 @@ def _prolog_without_items(data: bytes) -> bytes:
     return data[: m.end()] + b"\n"
 
 
-# Every tag of the file as JOSM writes it.  One C-level regex over the text is
-# several times faster than walking lxml's 100k child elements.  It is used
-# only when lxml counts as many tags as it found, and nothing in the file
-# could make the two readings differ: entities, comments, CDATA, processing
-# instructions, tabs or CRs (XML turns those into spaces in attribute values).
-_TAG_RX = {
-    q: re.compile(rf"<tag k={q}([^{q}\n]*){q} v={q}([^{q}\n]*){q} ?/>") for q in ("'", '"')
-}
-_COUNT_TAGS = etree.XPath("count(*/tag)")
-
-
-def _tags_by_regex(
-    data: bytes, roots: list[etree._Element], spans: list[tuple[int, int]], quote: str
-) -> list[list[tuple[str, str]]] | None:
-    """Tags of each top-level item, or None where the fast reading may differ."""
-    body = data[spans[0][0] : spans[-1][1]]
-    if any(mark in body for mark in (b"&", b"<!", b"<?", b"\t", b"\r")):
-        return None
-    text = data.decode("utf-8")
-    findall = _TAG_RX[quote].findall
-    if text.isascii():
-        out = [findall(text, a, b) for a, b in spans]
-    else:
-        out = [findall(data[a:b].decode("utf-8")) for a, b in spans]
-    # Every regex hit is a real <tag> (no comments or CDATA can fake one); if
-    # lxml counts as many, none was missed either.
-    if sum(map(len, out)) != sum(int(_COUNT_TAGS(r)) for r in roots):
-        return None
-    return out
-
-
 def _read_element(
-    el: etree._Element, line: int, path: Path | None, fast_tags: list[tuple[str, str]] | None
+    el: etree._Element, line: int, path: Path | None, cut_tags: list[tuple[str, str]] | None
 ) -> OsmElement:
-    kind: ElementKind = el.tag  # type: ignore[assignment]
+    kind: ElementKind = el.tag
     attrs = dict(el.attrib)
     id_text = attrs.get("id")
     try:
@@ -289,33 +393,37 @@ def _read_element(
             "JOSM needs a non-zero integer id",
             path=path, line=line, hint="give it a unique negative id",
         ) from None
-    if kind == "node" and fast_tags is not None:
-        return OsmElement(kind, attrs, fast_tags, line=line)
-    # Filtering children by name in C is several times faster than reading
-    # ``child.tag`` in Python.
+    n_children = len(el)
+    if kind == "node" and n_children == 0:
+        return OsmElement(kind, attrs, cut_tags or [], line=line)
     tags: list[tuple[str, str]]
-    if fast_tags is not None:
-        tags = fast_tags
+    if cut_tags is not None:
+        tags = cut_tags
+        n_tag_children = 0
     else:
-        tags = [(c.get("k"), c.get("v")) for c in el.iterchildren("tag")]  # type: ignore[misc]
-    refs: list[str] = [c.get("ref") for c in el.iterchildren("nd")]  # type: ignore[misc]
+        # Filtering children by name in C is several times faster than
+        # reading ``child.tag`` in Python.
+        tags = [(c.get("k"), c.get("v")) for c in el.iterchildren("tag")]
+        n_tag_children = len(tags)
+    refs: list[str] = [c.get("ref") for c in el.iterchildren("nd")]
     members = [dict(c.attrib) for c in el.iterchildren("member")]
     extra: list[bytes] = []
-    if len(el) != len(tags) + len(refs) + len(members):
+    if n_children != n_tag_children + len(refs) + len(members):
         known = {"tag", "nd", "member"}
         extra = [
             etree.tostring(c, with_tail=False)
             for c in el
             if not (isinstance(c.tag, str) and c.tag in known)
         ]
-    if None in chain.from_iterable(tags):
+    if None in chain.from_iterable(tags):  # type: ignore[operator]
         for child in el.iterchildren("tag"):
             missing = "k" if child.get("k") is None else "v" if child.get("v") is None else ""
             if missing:
+                # libxml2's own line is exact only below 65535.
+                where = child.sourceline if child.sourceline < 65535 else line
                 raise OsmAgParseError(
                     f"<tag> in {kind}/{id_text} lacks its {missing} attribute",
-                    path=path, line=child.sourceline + line - el.sourceline,
-                    hint="every tag needs k and v",
+                    path=path, line=where, hint="every tag needs k and v",
                 )
     if None in refs:
         raise OsmAgParseError(f"<nd> in {kind}/{id_text} has no ref", path=path, line=line)

@@ -9,8 +9,9 @@ never written back.
 
 from __future__ import annotations
 
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
+from typing import Any
 
 import osmium
 
@@ -20,7 +21,7 @@ from osmag_wifi_spec.io.osm_xml import Item, OsmDocument, OsmElement, XmlStyle, 
 #: File name endings read through pyosmium instead of lxml.
 OSMIUM_SUFFIXES = (".pbf", ".o5m", ".opl")
 
-_EPOCH = datetime(1970, 1, 1, tzinfo=timezone.utc)
+_EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
 
 
 def read_osmium(path: str | Path) -> OsmDocument:
@@ -40,7 +41,7 @@ def read_osmium(path: str | Path) -> OsmDocument:
     )
 
 
-def _element(obj: osmium.osm.OSMObject) -> OsmElement:
+def _element(obj: Any) -> OsmElement:
     attrs = {"id": str(obj.id)}
     if obj.version > 0:
         attrs["version"] = str(obj.version)

@@ -1,0 +1,1 @@
+"""The map model: local metric frame, levels, areas, passages and WiFi nodes."""

@@ -19,7 +19,7 @@ import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.errors import OsmAgModelError
-from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
+from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, bulk_allocation
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import (
     NODE_TYPE_KEY,
@@ -189,6 +189,11 @@ class OsmAgMap:
     @classmethod
     def from_document(cls, doc: OsmDocument) -> OsmAgMap:
         """Build the model of ``doc`` (never raises on map defects)."""
+        with bulk_allocation():
+            return cls._build(doc)
+
+    @classmethod
+    def _build(cls, doc: OsmDocument) -> OsmAgMap:
         nodes = [n for n in doc.elements("node") if not n.is_deleted]
         roots = [n for n in nodes if n.get("name") == "root"]
         node_index = {n.id: i for i, n in enumerate(nodes)}
@@ -213,6 +218,8 @@ class OsmAgMap:
         aps: list[AccessPoint] = []
         unknown: list[OsmElement] = []
         for n in nodes:
+            if not n.tags:
+                continue
             kind = n.get(NODE_TYPE_KEY)
             if kind is None:
                 continue
@@ -373,10 +380,10 @@ def _levels(areas: list[Area]) -> dict[int, Level]:
         if a.level is None:
             continue
         numbers.add(a.level)
-        h = a.element.get("height")
-        if h is not None:
+        text = a.element.get("height")
+        if text is not None:
             try:
-                value = float(h)
+                value = float(text)
             except ValueError:
                 continue
             if value > 0:

@@ -136,7 +136,7 @@ def canonicalize(
     repeated
         (canonical key, kept value, dropped value) for keys given twice.
     """
-    tags, aliased, repeated, parts = _canonicalize(element, split_readings=False)
+    tags, aliased, repeated, _parts = _canonicalize(element, split_readings=False)
     return tags, aliased, repeated
 
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 import json
 import re
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from functools import cache
 from importlib import resources
 from typing import Any
@@ -20,7 +20,7 @@ from typing import Any
 from osmag_wifi_spec.errors import SpecError
 
 
-class KeyStatus(str, Enum):
+class KeyStatus(StrEnum):
     """How a key relates to the specification."""
 
     CANONICAL = "canonical"

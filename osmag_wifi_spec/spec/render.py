@@ -50,8 +50,6 @@ def _value_rule(key: str, schema_names: list[str]) -> str:
 
 def _template_matches(pattern: str, template: str) -> bool:
     """Whether a schema pattern covers a key template such as ``...:<i>``."""
-
-
     sample = (
         template.replace("<i>", "0").replace("<k>", "0").replace("<band>", "5G").replace("<param>", "RSSI0")
     )

@@ -56,17 +56,29 @@ def compile_predicate(schema: Mapping[str, Any] | bool, defs: Mapping[str, Any])
     if schema is False:
         return lambda _: False
     assert isinstance(schema, Mapping)
+    keywords = {k: v for k, v in schema.items() if k not in _ANNOTATIONS}
+    if set(keywords) == {"type", "pattern"} and keywords["type"] == "string":
+        # The common tag-value shape, in one call.
+        rx = re.compile(keywords["pattern"])
+        return lambda v: isinstance(v, str) and rx.search(v) is not None
     checks: list[Predicate] = []
-    for keyword, arg in schema.items():
-        if keyword in _ANNOTATIONS:
-            continue
+    for keyword, arg in keywords.items():
         check = _compile_keyword(keyword, arg, schema, defs)
         if check is None:
             return None
         checks.append(check)
+    if not checks:
+        return _TRUE
     if len(checks) == 1:
         return checks[0]
-    return lambda v: all(c(v) for c in checks)
+
+    def every(v: Any) -> bool:
+        for c in checks:
+            if not c(v):
+                return False
+        return True
+
+    return every
 
 
 def _compile_keyword(
@@ -139,7 +151,7 @@ def _compile_object(schema: Mapping[str, Any], defs: Mapping[str, Any]) -> Predi
             found = [p for rx, p in patterns if rx.search(key)]
             if key in props:
                 found.append(props[key])
-            hit = tuple(found) if found else (extra,)  # type: ignore[assignment]
+            hit = tuple(found) if found else (extra,)
             memo[key] = hit
         return hit
 

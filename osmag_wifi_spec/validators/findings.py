@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 from osmag_wifi_spec.io.osm_xml import OsmElement
 
 
-class Severity(str, Enum):
+class Severity(StrEnum):
     """How bad a finding is.  Errors fail validation; warnings only with --strict."""
 
     ERROR = "error"
@@ -33,7 +33,7 @@ def _rules(group: str, rows: list[tuple[str, Severity, str, str]]) -> dict[str, 
     return {code: Rule(code, sev, title, hint, group) for code, sev, title, hint in rows}
 
 
-E, W, I = Severity.ERROR, Severity.WARNING, Severity.INFO
+E, W, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO
 
 #: Every rule, by code.  The README's rule table is tested against this.
 RULES: dict[str, Rule] = {
@@ -96,7 +96,7 @@ RULES: dict[str, Rule] = {
          "remove the key or use its replacement (osmag-tool spec lists them)"),
         ("VALUE_ALIAS", W, "value spelled in an accepted alias form",
          "use the canonical value"),
-        ("BSSID_CASE", I, "BSSIDs in upper case",
+        ("BSSID_CASE", INFO, "BSSIDs in upper case",
          "lower case is canonical; matching ignores case, so this is cosmetic"),
     ]),
     **_rules("WiFi", [

@@ -9,10 +9,13 @@ areas of one level (stairs and elevators: adjacent levels).
 
 from __future__ import annotations
 
+import re
 from collections import defaultdict
 from itertools import chain
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, OsmElement
@@ -59,8 +62,7 @@ def _check_tags(m: OsmAgMap) -> list[Finding]:
         tags = el.tags
         if not tags:
             continue
-        # One C-level pass per object; the detail loop runs only on a hit.
-        if max(map(len, chain.from_iterable(tags))) > MAX_TAG_LENGTH:
+        if _may_have_long_tag(el):
             for k, v in tags:
                 if len(k) > MAX_TAG_LENGTH or len(v) > MAX_TAG_LENGTH:
                     what = "key" if len(k) > MAX_TAG_LENGTH else "value"
@@ -75,6 +77,17 @@ def _check_tags(m: OsmAgMap) -> list[Finding]:
                     out.append(Finding.of("TAG_REPEATED", f"key {k!r} occurs more than once", el))
                 seen.add(k)
     return out
+
+
+# An attribute value of 256 bytes or more in the source; entities make the
+# source longer than the value, so this finds every candidate and a few more.
+_LONG_ATTRIBUTE = re.compile(rb"""=\s*(?:'[^']{256}|"[^"]{256})""")
+
+
+def _may_have_long_tag(el: OsmElement) -> bool:
+    if el.raw is not None:
+        return _LONG_ATTRIBUTE.search(el.raw) is not None
+    return max(map(len, chain.from_iterable(el.tags))) > MAX_TAG_LENGTH
 
 
 def _check_spelling(m: OsmAgMap) -> list[Finding]:
@@ -155,7 +168,8 @@ def _check_areas(m: OsmAgMap) -> list[Finding]:
             # An exact copy is reported once, as WAY_DUPLICATE.
             if first is not a and set(first.node_ids) != set(a.node_ids):
                 out.append(Finding.of(
-                    "AREA_NAME_AMBIGUOUS", f"name {a.name!r} on level {a.level} is also used by {first.element.ref}", el,
+                    "AREA_NAME_AMBIGUOUS",
+                    f"name {a.name!r} on level {a.level} is also used by {first.element.ref}", el,
                 ))
     return out
 
@@ -207,7 +221,7 @@ def _overlaps(group: list[Area]) -> list[Finding]:
         a, b = polys[i], polys[j]
         if set(a.node_ids) == set(b.node_ids):
             continue  # an exact copy: WAY_DUPLICATE
-        overlap = a.polygon.intersection(b.polygon).area  # type: ignore[union-attr]
+        overlap = a.polygon.intersection(b.polygon).area
         if overlap > OVERLAP_TOLERANCE_M2:
             out.append(Finding.of(
                 "SIBLINGS_OVERLAP", f"area {a.label} overlaps its sibling {b.label} by {overlap:.2f} m²", a.element,
@@ -247,7 +261,8 @@ def _passage_levels(p: Passage) -> list[Finding]:
             return []
         msg = f"passage is on level {p.level} but joins levels {a.level} and {b.level}"
     elif gap == 1:
-        msg = f"joins {a.label} (level {a.level}) and {b.label} (level {b.level}); only stairs and elevators join levels"
+        msg = (f"joins {a.label} (level {a.level}) and {b.label} (level {b.level}); "
+               "only stairs and elevators join levels")
     else:
         msg = f"joins {a.label} (level {a.level}) and {b.label} (level {b.level}), {gap} levels apart"
     return [Finding.of("PASSAGE_LEVEL_MISMATCH", msg, p.element)]
@@ -260,10 +275,8 @@ def _off_boundary(ends: list[tuple[Passage, Area]]) -> list[Finding]:
         return []
     # One vectorised distance call for every passage node against its area.
     pts = shapely.points(np.concatenate([p.xy for p, _ in rows]))
-    targets = np.array(
-        [a.polygon if _is_vertical(p) else a.polygon.exterior for p, a in rows],  # type: ignore[union-attr]
-        dtype=object,
-    )
+    targets: npt.NDArray[Any] = np.empty(len(rows), dtype=object)
+    targets[:] = [a.polygon if _is_vertical(p) else a.polygon.exterior for p, a in rows]  # type: ignore[union-attr]
     owner = np.repeat(np.arange(len(rows)), [len(p.xy) for p, _ in rows])
     dist = shapely.distance(pts, targets[owner])
     worst = np.zeros(len(rows))

@@ -103,7 +103,7 @@ def spelling_findings(node: WifiNode) -> list[Finding]:
         keys = ", ".join(r.key for r in deprecated[:4])
         out.append(Finding.of("KEY_DEPRECATED", f"deprecated key(s): {keys}", el,
                               hint=deprecated[0].deprecation.why if deprecated[0].deprecation else None))
-    kind = el.get("osmAG:node:type")
+    kind = node.tags.get("osmAG:node:type")
     if kind is not None and key_table().canonical_value("osmAG:node:type", kind) != kind:
         out.append(Finding.of("VALUE_ALIAS", f"osmAG:node:type={kind!r} is spelled "
                               f"{key_table().canonical_value('osmAG:node:type', kind)!r} canonically", el))

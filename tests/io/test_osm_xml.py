@@ -9,7 +9,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
-from osmag_wifi_spec.io import osm_reader
 from osmag_wifi_spec.io.osm_reader import parse_osm_bytes, read_osm
 from osmag_wifi_spec.io.osm_xml import OsmDocument, XmlStyle, format_coordinate
 from tests.conftest import REAL_FILES
@@ -182,11 +181,11 @@ def test_items_on_one_line_still_read_and_write_losslessly() -> None:
 
 
 def test_comments_bounds_and_entities_survive(tmp_path: Path) -> None:
-    text = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
-            "  <bounds minlat='1' minlon='2' maxlat='3' maxlon='4' origin='x &amp; y' />\n"
-            "  <!-- a comment with <tag k='fake' v='x' /> inside -->\n"
-            "  <node id='-1' action='modify' visible='true' lat='1.10' lon='2.20'>\n"
-            "    <tag k='name' v='A &amp; B' />\n  </node>\n</osm>\n").encode()
+    text = (b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
+            b"  <bounds minlat='1' minlon='2' maxlat='3' maxlon='4' origin='x &amp; y' />\n"
+            b"  <!-- a comment with <tag k='fake' v='x' /> inside -->\n"
+            b"  <node id='-1' action='modify' visible='true' lat='1.10' lon='2.20'>\n"
+            b"    <tag k='name' v='A &amp; B' />\n  </node>\n</osm>\n")
     doc = parse_osm_bytes(text)
     assert doc.nodes[-1].tags == [("name", "A & B")]
     doc.add("node", [("x", "y")], lat=1.0, lon=2.0)
@@ -196,14 +195,54 @@ def test_comments_bounds_and_entities_survive(tmp_path: Path) -> None:
     assert b"lat='1.10' lon='2.20'" in out, "coordinates keep their exact text"
 
 
-def test_fast_tag_reading_equals_lxml_reading(samples: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    data = (samples / "building.osm").read_bytes()
-    fast = parse_osm_bytes(data)
-    monkeypatch.setattr(osm_reader, "_tags_by_regex", lambda *a: None)
-    slow = parse_osm_bytes(data)
-    assert [(e.attrs, e.tags, e.refs, e.line, e.raw) for e in fast.elements()] == [
-        (e.attrs, e.tags, e.refs, e.line, e.raw) for e in slow.elements()
+def _same(a: OsmDocument, b: OsmDocument) -> None:
+    assert [(e.kind, e.attrs, e.tags, e.refs, e.line, e.raw) for e in a.elements()] == [
+        (e.kind, e.attrs, e.tags, e.refs, e.line, e.raw) for e in b.elements()
     ]
+    assert [(type(i).__name__, getattr(i, "text", None)) for i in a.items] == [
+        (type(i).__name__, getattr(i, "text", None)) for i in b.items
+    ]
+
+
+def test_fast_tag_reading_equals_lxml_reading(samples: Path) -> None:
+    data = (samples / "building.osm").read_bytes()
+    _same(parse_osm_bytes(data), parse_osm_bytes(data, fast=False))
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name", REAL_FILES)
+def test_fast_reading_equals_lxml_reading_on_real_files(real_data: Path, name: str) -> None:
+    data = (real_data / name).read_bytes()
+    _same(parse_osm_bytes(data), parse_osm_bytes(data, fast=False))
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        # a stray top-level tag after a self-closing node must not join that node
+        "  <node id='-2' lat='1' lon='2' />\n  <tag k='stray' v='x' />\n",
+        "  <node id='-2' lat='1' lon='2'>\n    <tag k='a' v='1' />\n  </node>\n  <tag k='stray' v='x' />\n",
+        # a tag the regex does not take (extra attribute) keeps its place among the others
+        "  <node id='-2' lat='1' lon='2'>\n    <tag k='a' v='1' />\n    <tag k='b' v='2' x='y' />\n"
+        "    <tag k='c' v='3' />\n  </node>\n",
+        # comments, entities and tabs go down the plain path
+        "  <node id='-2' lat='1' lon='2'>\n    <!-- <tag k='fake' v='x' /> -->\n    <tag k='a' v='1' />\n  </node>\n",
+        "  <node id='-2' lat='1' lon='2'>\n    <tag k='a' v='x &amp; y' />\n  </node>\n",
+        "  <node id='-2' lat='1' lon='2'>\n\t<tag k='a' v='1' />\n  </node>\n",
+        "  <node id='-2' lat='1' lon='2'><tag k='a' v='1' /><tag k='b' v='2' /></node>\n",
+    ],
+)
+def test_fast_path_never_reads_differently(body: str) -> None:
+    data = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n" + body + "</osm>\n").encode()
+    _same(parse_osm_bytes(data), parse_osm_bytes(data, fast=False))
+
+
+def test_malformed_value_is_caught_on_the_fast_path() -> None:
+    data = (b"<?xml version='1.0'?>\n<osm version='0.6'>\n  <node id='-1' lat='1' lon='2'>\n"
+            b"    <tag k='a' v='b<c' />\n  </node>\n</osm>\n")
+    with pytest.raises(OsmAgParseError, match="malformed XML") as info:
+        parse_osm_bytes(data)
+    assert info.value.line == 4
 
 
 def _big_survey() -> bytes:
@@ -213,25 +252,23 @@ def _big_survey() -> bytes:
         lines.append(f"  <node id='-{n}' action='modify' visible='true' lat='31.{n:05d}' lon='121.5'>")
         lines += [f"    <tag k='osmAG:WiFi:RSSI:{i}' v='-{40 + i}.5' />" for i in range(30)]
         lines.append("  </node>")
+        lines.append(f"  <node id='-{n + 5000}' action='modify' visible='true' lat='31.{n:05d}' lon='121.6' />")
     lines.append("</osm>")
     return ("\n".join(lines) + "\n").encode()
 
 
-def test_parallel_parse_gives_the_same_document_with_true_lines(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_both_paths_report_true_lines_past_65535() -> None:
     data = _big_survey()
     assert data.count(b"\n") > 65535
-    monkeypatch.setattr(osm_reader, "PARALLEL_PARSE_MIN_BYTES", 1)
-    halves = parse_osm_bytes(data)
-    monkeypatch.setattr(osm_reader, "PARALLEL_PARSE_MIN_BYTES", 10**12)
-    whole = parse_osm_bytes(data)
-    assert halves.to_bytes() == data == whole.to_bytes()
-    for a, b in zip(halves.elements(), whole.elements(), strict=True):
-        assert (a.attrs, a.tags, a.line, a.raw) == (b.attrs, b.tags, b.line, b.raw)
-        true_line = data.count(b"\n", 0, data.index(f"<node id='{a.id}'".encode())) + 1
-        assert a.line == true_line
+    fast, plain = parse_osm_bytes(data), parse_osm_bytes(data, fast=False)
+    _same(fast, plain)
+    assert fast.to_bytes() == data
+    for e in fast.elements():
+        true_line = data.count(b"\n", 0, data.index(f"<node id='{e.id}'".encode())) + 1
+        assert e.line == true_line
 
 
-def test_editing_an_object_past_line_65535_keeps_its_neighbours(monkeypatch: pytest.MonkeyPatch) -> None:
+def test_editing_an_object_past_line_65535_keeps_its_neighbours() -> None:
     doc = parse_osm_bytes(_big_survey())
     node = doc.nodes[-2150]
     assert node.line is not None and node.line > 65535
