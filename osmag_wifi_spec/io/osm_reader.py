@@ -188,7 +188,7 @@ _UNSAFE_BYTES = bytes([*range(10), *range(11, 32), ord("&")])
 
 def _unsafe(body: bytes) -> bool:
     # translate() deletes in one C pass; a regex character class is 6x slower here.
-    return len(body.translate(None, _UNSAFE_BYTES)) != len(body) or b"<!" in body or b"<?" in body
+    return len(body.translate(None, _UNSAFE_BYTES)) != len(body)
 
 
 @dataclass
@@ -217,6 +217,10 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
     # every '<' of the file must be the skeleton's or one per cut-out tag.
     n_tags = len(texts) - 1
     if text.count("<") != skeleton_text.count("<") + n_tags or "<tag" in skeleton_text:
+        return None
+    # No '<' hides in a cut-out tag, so comments, CDATA, a DOCTYPE or processing
+    # instructions (beyond the XML declaration) would show in the skeleton.
+    if "<!" in skeleton_text or "<?" in skeleton_text[head.end() :]:
         return None
     # Nor may a value span lines: the skeleton must keep every line where it was.
     if text.count("\n") != skeleton_text.count("\n"):

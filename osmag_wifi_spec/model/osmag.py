@@ -92,6 +92,12 @@ class Area:
             return None
         return shapely.Polygon(self.xy)
 
+    @cached_property
+    def valid_polygon(self) -> shapely.Polygon | None:
+        """The polygon when it is valid (closed, not self-intersecting), else None."""
+        poly = self.polygon
+        return poly if poly is not None and poly.is_valid else None
+
 
 @dataclass(eq=False)
 class Passage:

@@ -188,12 +188,16 @@ def read_fingerprint(
     else:
         complete = sorted(b)
     bssids = [b[i] for i in complete]
+    joined = "\n".join(bssids)
+    lowered = joined.lower()
+    if lowered != joined:  # most surveys write lower case already: keep those strings
+        bssids = lowered.split("\n")
     return Fingerprint(
         element=element, lat=lat, lon=lon, x=x, y=y,
         level=parse_level(tags.get(FINGERPRINT_LEVEL_KEY)),
         tags=tags, aliased=aliased, repeated=repeated,
         index=complete,
-        bssids="\n".join(bssids).lower().split("\n") if bssids else [],
+        bssids=bssids,
         rssi=_floats([rs[i] for i in complete]),
         freq=_floats([fr.get(i, "nan") for i in complete]),
         incomplete=incomplete, raw_readings=(b, rs, fr),

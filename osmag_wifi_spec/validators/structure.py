@@ -153,7 +153,7 @@ def _check_areas(m: OsmAgMap) -> list[Finding]:
         distinct = len(set(a.node_ids))
         if distinct < 3:
             out.append(Finding.of("AREA_TOO_FEW_NODES", f"area {a.label} has {distinct} distinct node(s)", el))
-        elif a.is_closed and a.polygon is not None and not a.polygon.is_valid:
+        elif a.is_closed and a.polygon is not None and a.valid_polygon is None:
             reason = shapely.is_valid_reason(a.polygon)
             out.append(Finding.of("AREA_SELF_INTERSECTS", f"area {a.label}: {reason}", el))
         if a.area_type is None:
@@ -177,6 +177,7 @@ def _check_areas(m: OsmAgMap) -> list[Finding]:
 def _check_hierarchy(m: OsmAgMap) -> list[Finding]:
     out: list[Finding] = []
     siblings: dict[int, list[Area]] = defaultdict(list)
+    contained: list[Area] = []
     for a in m.areas:
         if a.parent_ref is None:
             continue
@@ -192,41 +193,46 @@ def _check_hierarchy(m: OsmAgMap) -> list[Finding]:
                 "PARENT_OTHER_LEVEL", f"area {a.label} is on level {a.level}, its parent {p.label} on level {p.level}",
                 a.element,
             ))
-        if _valid(a) and _valid(p):
-            outside = a.polygon.difference(p.polygon).area  # type: ignore[union-attr]
-            if outside > CONTAINMENT_TOLERANCE_M2:
+        if a.valid_polygon is not None and p.valid_polygon is not None:
+            contained.append(a)
+    if contained:
+        # One vectorised call for every child-parent pair.
+        outside = shapely.area(shapely.difference(
+            [a.valid_polygon for a in contained], [a.parent.valid_polygon for a in contained]  # type: ignore[union-attr]
+        ))
+        for a, area in zip(contained, outside.tolist(), strict=True):
+            if area > CONTAINMENT_TOLERANCE_M2:
                 out.append(Finding.of(
                     "PARENT_NOT_CONTAINING",
-                    f"{outside:.2f} m² of area {a.label} lies outside its parent {p.label}", a.element,
+                    f"{area:.2f} m² of area {a.label} lies outside its parent {a.parent.label}",  # type: ignore[union-attr]
+                    a.element,
                 ))
     for group in siblings.values():
         out += _overlaps(group)
     return out
 
 
-def _valid(a: Area) -> bool:
-    return a.polygon is not None and a.polygon.is_valid
-
-
 def _overlaps(group: list[Area]) -> list[Finding]:
-    polys = [a for a in group if _valid(a)]
+    polys = [a for a in group if a.valid_polygon is not None]
     if len(polys) < 2:
         return []
-    tree = shapely.STRtree([a.polygon for a in polys])
-    left, right = tree.query([a.polygon for a in polys], predicate="intersects")
-    out: list[Finding] = []
-    for i, j in zip(left.tolist(), right.tolist(), strict=True):
-        if i >= j:
-            continue
-        a, b = polys[i], polys[j]
-        if set(a.node_ids) == set(b.node_ids):
-            continue  # an exact copy: WAY_DUPLICATE
-        overlap = a.polygon.intersection(b.polygon).area
-        if overlap > OVERLAP_TOLERANCE_M2:
-            out.append(Finding.of(
-                "SIBLINGS_OVERLAP", f"area {a.label} overlaps its sibling {b.label} by {overlap:.2f} m²", a.element,
-            ))
-    return out
+    geoms = [a.valid_polygon for a in polys]
+    left, right = shapely.STRtree(geoms).query(geoms, predicate="intersects")
+    keep = left < right
+    pairs = [
+        (polys[i], polys[j]) for i, j in zip(left[keep].tolist(), right[keep].tolist(), strict=True)
+        if set(polys[i].node_ids) != set(polys[j].node_ids)  # an exact copy is WAY_DUPLICATE
+    ]
+    if not pairs:
+        return []
+    shared = shapely.area(
+        shapely.intersection([a.valid_polygon for a, _ in pairs], [b.valid_polygon for _, b in pairs])
+    )
+    return [
+        Finding.of("SIBLINGS_OVERLAP", f"area {a.label} overlaps its sibling {b.label} by {overlap:.2f} m²", a.element)
+        for (a, b), overlap in zip(pairs, shared.tolist(), strict=True)
+        if overlap > OVERLAP_TOLERANCE_M2
+    ]
 
 
 def _check_passages(m: OsmAgMap) -> list[Finding]:

@@ -197,7 +197,7 @@ def _check_inside(m: OsmAgMap) -> list[Finding]:
         if fp.level is not None and fp.level in m.levels and np.isfinite(fp.x):
             by_level[fp.level].append(fp)
     for level, fps in by_level.items():
-        polys = [a.polygon for a in m.areas_on(level) if a.polygon is not None and a.polygon.is_valid]
+        polys = [a.valid_polygon for a in m.areas_on(level) if a.valid_polygon is not None]
         if not polys:
             continue
         tree = shapely.STRtree(polys)
