@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
-from itertools import chain, pairwise
+from itertools import chain, filterfalse, pairwise
 from pathlib import Path
 
 import numpy as np
@@ -76,8 +76,8 @@ def _parse_osm_bytes(data: bytes, path: Path | None, fast: bool) -> OsmDocument:
     split = _split_tags(data, style.quote) if fast else None
     if split is not None:
         root = _parse_xml(split.skeleton, None, quiet=True)
-        if root is None:
-            split = None  # the skeleton did not parse: let the full parse word the error
+        if root is None or not _flat_skeleton(root):
+            split = None  # let the full parse word the error, or read the odd nesting
     if split is None:
         root = _parse_xml(data, path)
     assert root is not None
@@ -95,7 +95,9 @@ def _parse_osm_bytes(data: bytes, path: Path | None, fast: bool) -> OsmDocument:
     else:
         # Cutting tags out removed no newline: skeleton lines are file lines.
         lines = _line_numbers(buf, starts)
-        spans = _item_spans(data, children, lines)
+        spans = _item_spans(data, root, children, lines)
+        if spans is not None and split is None and not _spans_agree(data, spans[1], children):
+            spans = None  # an odd file (names inside comments...): keep the data, not the bytes
     tags = None
     if split is not None:
         assert starts is not None
@@ -113,18 +115,20 @@ def _parse_osm_bytes(data: bytes, path: Path | None, fast: bool) -> OsmDocument:
             items.append(element)
         else:
             name = tag if isinstance(tag, str) else ""
-            text = raw if raw is not None else etree.tostring(el, with_tail=False)
+            text = raw if raw is not None else etree.tostring(el, encoding="unicode", with_tail=False).encode("utf-8")
             items.append(RawItem(text, lines[j], name))
+    head, _ = _root_bounds(data, root)
+    head_span = (head.start(), head.end()) if head is not None else None
     if spans is None:
         # Items do not each start on a line of their own: keep the data, not the bytes.
         return OsmDocument(
             osm_attrs=dict(root.attrib), items=items, style=style,
-            prolog=_prolog_without_items(data), epilogue=None, path=path,
+            prolog=_prolog_without_items(data, root), epilogue=None, path=path, head_span=head_span,
         )
     prolog, _, epilogue = spans
     return OsmDocument(
         osm_attrs=dict(root.attrib), items=items, style=style,
-        prolog=prolog, epilogue=epilogue, path=path,
+        prolog=prolog, epilogue=epilogue, path=path, head_span=head_span,
     )
 
 
@@ -188,7 +192,9 @@ _UNSAFE_BYTES = bytes([*range(10), *range(11, 32), ord("&")])
 
 def _unsafe(body: bytes) -> bool:
     # translate() deletes in one C pass; a regex character class is 6x slower here.
-    return len(body.translate(None, _UNSAFE_BYTES)) != len(body)
+    # U+FFFE and U+FFFF are not XML characters either.
+    return (len(body.translate(None, _UNSAFE_BYTES)) != len(body)
+            or b"\xef\xbf\xbe" in body or b"\xef\xbf\xbf" in body)
 
 
 @dataclass
@@ -200,10 +206,16 @@ class _Split:
     skeleton_text: str
 
 
+_DECLARED = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*['"]([^'"]*)['"]""")
+
+
 def _split_tags(data: bytes, quote: str) -> _Split | None:
     head = OSM_START_TAG.search(data, 0, 65536)
     if head is None or _unsafe(data[head.end() :]):
         return None
+    declared = _DECLARED.match(data)
+    if declared is not None and declared.group(1).lower().replace(b"_", b"-") not in (b"utf-8", b"utf8"):
+        return None  # the regex reads UTF-8; lxml honours other encodings
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError:
@@ -225,11 +237,27 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
     # Nor may a value span lines: the skeleton must keep every line where it was.
     if text.count("\n") != skeleton_text.count("\n"):
         return None
+    # Each cut-out tag must sit between complete pieces of markup: what lies
+    # between two cut tags is blank, or ends in '>' and begins with '<'.
+    if not texts[0].rstrip().endswith(">") or not texts[-1].lstrip().startswith("<"):
+        return None
+    for t in filterfalse(str.isspace, texts[1:-1]):  # blank ones skipped in C
+        if not (t.lstrip().startswith("<") and t.rstrip().endswith(">")):
+            return None
     lengths = np.fromiter(map(len, texts), dtype=np.int64, count=len(texts))
     offsets = np.cumsum(lengths)[:-1]
     skeleton = skeleton_text.encode("utf-8")
     tags = list(zip(parts[1::3], parts[2::3], strict=True))
     return _Split(skeleton, offsets, tags, skeleton_text)
+
+
+# Children of top-level elements other than empty <nd>/<member>: a cut-out tag
+# might have sat inside one of them.
+_NESTED = etree.XPath("count(/osm/*/*[not(self::nd) and not(self::member)]) + count(/osm/*/*/node())")
+
+
+def _flat_skeleton(root: etree._Element) -> bool:
+    return int(_NESTED(root)) == 0
 
 
 def _assign_tags(
@@ -265,6 +293,8 @@ def _assign_tags(
     return out
 
 
+#: libxml2's line numbers are exact below this line.
+_EXACT_LINES = 65000
 _ID_ATTR = re.compile(rb"""\sid\s*=\s*(['"])(-?[0-9]+)\1""")
 _AFTER_NAME = frozenset(b" \t\r\n/>")
 
@@ -297,10 +327,19 @@ def _locate_items(buf: bytes, children: list[etree._Element]) -> list[int] | Non
     libxml2 (2.14) misreports line numbers past line 65535, sometimes by
     dozens of lines, so items are found in the bytes instead: each element's
     start tag, checked against the id lxml read; each comment's ``<!--``.
+    Below that line lxml's line is exact and the search starts there, so a
+    name inside the previous element is not mistaken for the next item.
     """
     out: list[int] = []
     pos = 0
+    line_starts: list[int] | None = None
     for c in children:
+        if c.sourceline is not None and c.sourceline < _EXACT_LINES:
+            if line_starts is None:
+                nl = np.flatnonzero(np.frombuffer(buf, dtype=np.uint8) == 10)
+                line_starts = np.concatenate(([0], nl + 1)).tolist()
+            if c.sourceline - 1 < len(line_starts):
+                pos = max(pos, line_starts[c.sourceline - 1])
         tag = c.tag
         if isinstance(tag, str):
             marker = b"<" + tag.encode()
@@ -340,6 +379,7 @@ def _line_numbers(buf: bytes, offsets: list[int]) -> list[int]:
 
 
 _INDENT = re.compile(rb"[ \t]*")
+_INTEGER = re.compile(r"-?[0-9]+")
 
 
 def _indent_end(data: bytes, pos: int) -> int:
@@ -348,7 +388,7 @@ def _indent_end(data: bytes, pos: int) -> int:
 
 
 def _item_spans(
-    data: bytes, children: list[etree._Element], lines: list[int]
+    data: bytes, root: etree._Element, children: list[etree._Element], lines: list[int]
 ) -> tuple[bytes, list[tuple[int, int]], bytes] | None:
     """Byte spans of the items, when each starts on a line of its own."""
     if not children:
@@ -362,24 +402,68 @@ def _item_spans(
             return None
     if any(b <= a for a, b in pairwise(lines)):
         return None
-    close = data.rfind(b"</osm")
-    if close < 0:
+    head, close = _root_bounds(data, root)
+    if head is None or close < 0:
         return None
     close_line_start = data.rfind(b"\n", 0, close) + 1
     offsets = [starts[ln - 1] for ln in lines] + [close_line_start]
     if data[close_line_start:close].strip() or offsets[-1] <= offsets[-2]:
         return None
-    if not OSM_START_TAG.search(data, 0, offsets[0]):
+    if head.end() > offsets[0]:
         return None  # the first item shares the <osm> line
     spans = list(pairwise(offsets))
     return data[: offsets[0]], spans, data[close_line_start:]
 
 
-def _prolog_without_items(data: bytes) -> bytes:
-    m = OSM_START_TAG.search(data)
-    if not m:
+def _sibling_marker(node: etree._Element) -> bytes:
+    if isinstance(node, etree._Comment):
+        return b"<!--" + (node.text or "").encode("utf-8") + b"-->"
+    marker: bytes = etree.tostring(node, with_tail=False)
+    return marker
+
+
+def _root_bounds(data: bytes, root: etree._Element) -> tuple[re.Match[bytes] | None, int]:
+    """The real ``<osm ...>`` start tag and the offset of ``</osm``, past comments around the root."""
+    pos = 0
+    for sib in reversed(list(root.itersiblings(preceding=True))):
+        found = data.find(_sibling_marker(sib), pos)
+        if found < 0:
+            return None, -1
+        pos = found + len(_sibling_marker(sib))
+    head = OSM_START_TAG.search(data, pos)
+    end = len(data)
+    for sib in reversed(list(root.itersiblings())):
+        found = data.rfind(_sibling_marker(sib), 0, end)
+        if found < 0:
+            return None, -1
+        end = found
+    return head, data.rfind(b"</osm", 0, end)
+
+
+def _spans_agree(data: bytes, spans: list[tuple[int, int]], children: list[etree._Element]) -> bool:
+    """Whether each span, parsed on its own, is the element lxml read there.
+
+    Needed only off the fast path, where a comment could hold text that looks
+    like the next item's start tag.
+    """
+    parser = _parser(True)
+    for (a, b), c in zip(spans, children, strict=True):
+        if not isinstance(c.tag, str):
+            continue
+        try:
+            frag = etree.fromstring(data[a:b].strip(), parser)
+        except etree.XMLSyntaxError:
+            return False
+        if frag.tag != c.tag or dict(frag.attrib) != dict(c.attrib) or len(frag) != len(c):
+            return False
+    return True
+
+
+def _prolog_without_items(data: bytes, root: etree._Element) -> bytes:
+    head, _ = _root_bounds(data, root)
+    if head is None:
         return b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
-    return data[: m.end()] + b"\n"
+    return data[: head.end()] + b"\n"
 
 
 def _read_element(
@@ -415,7 +499,7 @@ def _read_element(
     if n_children != n_tag_children + len(refs) + len(members):
         known = {"tag", "nd", "member"}
         extra = [
-            etree.tostring(c, with_tail=False)
+            etree.tostring(c, encoding="unicode", with_tail=False).encode("utf-8")
             for c in el
             if not (isinstance(c.tag, str) and c.tag in known)
         ]
@@ -424,11 +508,17 @@ def _read_element(
             missing = "k" if child.get("k") is None else "v" if child.get("v") is None else ""
             if missing:
                 # libxml2's own line is exact only below 65535.
-                where = child.sourceline if child.sourceline < 65535 else line
+                where = child.sourceline if child.sourceline < _EXACT_LINES else line
                 raise OsmAgParseError(
                     f"<tag> in {kind}/{id_text} lacks its {missing} attribute",
                     path=path, line=where, hint="every tag needs k and v",
                 )
     if None in refs:
         raise OsmAgParseError(f"<nd> in {kind}/{id_text} has no ref", path=path, line=line)
+    bad = next((r for r in refs if not _INTEGER.fullmatch(r)), None)
+    if bad is not None:
+        raise OsmAgParseError(
+            f"<nd ref={bad!r}> in {kind}/{id_text} is not a node id; JOSM refuses the file",
+            path=path, line=line, hint="refer to nodes by their integer id",
+        )
     return OsmElement(kind, attrs, tags, refs, members, extra, line)

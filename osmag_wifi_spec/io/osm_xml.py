@@ -291,6 +291,10 @@ class RawItem:
 Item = OsmElement | RawItem
 
 
+# Characters XML 1.0 cannot hold (surrogates, controls but tab/newline/CR, U+FFFE/F).
+_NOT_XML = re.compile("[\x00-\x08\x0b\x0c\x0e-\x1f\ud800-\udfff\ufffe\uffff]")
+
+
 def _check_tag(key: str, value: str) -> None:
     if not key:
         raise ValueError("empty tag key")
@@ -298,6 +302,8 @@ def _check_tag(key: str, value: str) -> None:
         raise ValueError(
             f"tag {key[:40]!r} is longer than JOSM's limit of {MAX_TAG_LENGTH} characters"
         )
+    if _NOT_XML.search(key) or _NOT_XML.search(value):
+        raise ValueError(f"tag {key[:40]!r} holds a character XML cannot store")
 
 
 class OsmDocument:
@@ -316,6 +322,7 @@ class OsmDocument:
         epilogue: bytes | None = None,
         path: Path | None = None,
         read_only: bool = False,
+        head_span: tuple[int, int] | None = None,
     ) -> None:
         self.path = path
         self.osm_attrs = osm_attrs
@@ -324,6 +331,8 @@ class OsmDocument:
         self._prolog = prolog
         self._epilogue = epilogue
         self._header_dirty = prolog is None
+        #: Where the ``<osm ...>`` start tag sits in the prolog (past any comments).
+        self._head_span = head_span
         self.read_only = read_only
         self._index: dict[ElementKind, dict[int, OsmElement]] = {k: {} for k in KINDS}
         for item in items:
@@ -488,4 +497,7 @@ class OsmDocument:
             return (decl + style.newline).encode() + start + style.newline.encode()
         if not self._header_dirty:
             return self._prolog
+        if self._head_span is not None:
+            a, b = self._head_span
+            return self._prolog[:a] + start + self._prolog[b:]
         return OSM_START_TAG.sub(lambda _: start, self._prolog, count=1)

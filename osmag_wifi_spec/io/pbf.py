@@ -27,6 +27,8 @@ _EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
 def read_osmium(path: str | Path) -> OsmDocument:
     """Read a PBF/O5M/OPL file into a read-only :class:`OsmDocument`."""
     p = Path(path)
+    if p.is_dir():
+        raise OsmAgFileError("is a folder, not a file", path=p)
     if not p.is_file():
         raise OsmAgFileError("no such file", path=p, hint="check the path")
     items: list[Item] = []

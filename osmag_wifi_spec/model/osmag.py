@@ -9,6 +9,7 @@ the validator to report.  Deleted objects (``action='delete'``) are left out.
 
 from __future__ import annotations
 
+import math
 import statistics
 from collections import defaultdict
 from dataclasses import dataclass, field
@@ -33,6 +34,8 @@ from osmag_wifi_spec.spec.keys import key_table
 
 #: Storey height used where a level has no ``height`` tag (osmAG tools' default).
 DEFAULT_STOREY_HEIGHT_M = 3.2
+#: ``height`` tags above this are not storey heights and are ignored.
+MAX_STOREY_HEIGHT_M = 100.0
 
 AREA_TYPES = ("room", "corridor", "structure", "stairs", "elevator")
 #: Area types whose passages may join adjacent levels.
@@ -178,17 +181,16 @@ class OsmAgMap:
         return dict(out)
 
     def elevation(self, level: int) -> float:
-        """Floor elevation of ``level`` above the lowest level (default storeys if unknown)."""
+        """Floor elevation of ``level`` above the lowest level (default storeys where unmapped)."""
         lv = self.levels.get(level)
         if lv is not None:
             return lv.elevation_m
-        if not self.levels:
-            return 0.0
-        lo, hi = min(self.levels), max(self.levels)
-        if level < lo:
+        below = [n for n in self.levels if n < level]
+        if not below:
+            lo = min(self.levels, default=level)
             return (level - lo) * DEFAULT_STOREY_HEIGHT_M
-        top = self.levels[hi]
-        return top.elevation_m + top.height_m + (level - hi - 1) * DEFAULT_STOREY_HEIGHT_M
+        base = self.levels[max(below)]
+        return base.elevation_m + base.height_m + (level - base.number - 1) * DEFAULT_STOREY_HEIGHT_M
 
     # -- building --------------------------------------------------------------
 
@@ -207,8 +209,10 @@ class OsmAgMap:
         frame = None
         if roots:
             r = node_index[roots[0].id]
-            if np.isfinite(lat[r]) and np.isfinite(lon[r]):
+            try:
                 frame = LocalFrame(float(lat[r]), float(lon[r]))
+            except ValueError:
+                frame = None  # not a position on Earth: the validator says so
         if frame is not None:
             x, y = frame.to_xy(lat, lon)
         else:
@@ -392,16 +396,16 @@ def _levels(areas: list[Area]) -> dict[int, Level]:
                 value = float(text)
             except ValueError:
                 continue
-            if value > 0:
+            if math.isfinite(value) and 0 < value <= MAX_STOREY_HEIGHT_M:
                 heights[a.level].append(value)
-    if not numbers:
-        return {}
     out: dict[int, Level] = {}
     elevation = 0.0
-    for n in range(min(numbers), max(numbers) + 1):
+    previous: Level | None = None
+    for n in sorted(numbers):
+        if previous is not None:
+            # Levels missing between two mapped ones get the default height.
+            elevation = previous.elevation_m + previous.height_m + (n - previous.number - 1) * DEFAULT_STOREY_HEIGHT_M
         tagged = bool(heights.get(n))
         h = statistics.median(heights[n]) if tagged else DEFAULT_STOREY_HEIGHT_M
-        if n in numbers:
-            out[n] = Level(n, h, elevation, tagged)
-        elevation += h
+        previous = out[n] = Level(n, h, elevation, tagged)
     return out

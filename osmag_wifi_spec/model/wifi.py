@@ -8,6 +8,7 @@ the non-canonical keys it used (``aliased``), for the validator.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -58,17 +59,17 @@ class WifiNode:
 class Fingerprint(WifiNode):
     """A WiFi scan at a known position (the node's)."""
 
-    #: Reading indices (the i of ``osmAG:WiFi:BSSID:i``) of complete readings.
-    index: list[int] = field(default_factory=list)
+    #: Reading indices as written (the i of ``osmAG:WiFi:BSSID:i``) of complete readings.
+    index: list[str] = field(default_factory=list)
     #: Lower-case BSSIDs of complete readings.
     bssids: list[str] = field(default_factory=list)
     rssi: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     freq: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     #: Indices with only part of the BSSID/RSSI/Freq triplet: index -> present parts.
-    incomplete: dict[int, tuple[str, ...]] = field(default_factory=dict)
+    incomplete: dict[str, tuple[str, ...]] = field(default_factory=dict)
     #: Reading values as written, index -> text, for BSSID, RSSI and Freq
     #: (the reading keys are not repeated in :attr:`tags`).
-    raw_readings: tuple[dict[int, str], ...] = ({}, {}, {})
+    raw_readings: tuple[dict[str, str], ...] = ({}, {}, {})
 
     def reading_tags(self) -> dict[str, str]:
         """The reading tags in canonical spelling (``osmAG:WiFi:RSSI:3`` -> value)."""
@@ -94,18 +95,24 @@ class AccessPoint(WifiNode):
         return list(seen)
 
 
+_LEVEL = re.compile(r"\s*-?[0-9]+\s*")
+
+
 def parse_level(text: str | None) -> int | None:
-    """An osmAG level number, or None when absent or not an integer."""
-    if text is None:
+    """An osmAG level number (plain ASCII digits), or None when absent or not an integer.
+
+    Examples
+    --------
+    >>> parse_level("2"), parse_level("-1"), parse_level("1;2"), parse_level("1_0")
+    (2, -1, None, None)
+    """
+    if text is None or not _LEVEL.fullmatch(text):
         return None
-    try:
-        return int(text.strip())
-    except ValueError:
-        return None
+    return int(text)
 
 
 # Per raw key: (canonical key, resolution if not canonical, reading slot, index).
-_KeyInfo = tuple[str, "ResolvedKey | None", int, int]
+_KeyInfo = tuple[str, "ResolvedKey | None", int, str]
 _KEY_INFO: dict[str, _KeyInfo] = {}
 
 
@@ -115,7 +122,8 @@ def _key_info(key: str) -> _KeyInfo:
     plain = r.status is KeyStatus.CANONICAL or r.status is KeyStatus.UNKNOWN
     canonical = key if plain or r.canonical is None else r.canonical
     slot = _READING_FIELDS.get(r.spec.key, -1) if r.spec is not None else -1
-    index = int(r.params["i"]) if slot >= 0 else -1
+    # The index as written: "01" and "1" are two keys, so two readings.
+    index = r.params["i"] if slot >= 0 else ""
     info: _KeyInfo = (canonical, None if plain else r, slot, index)
     _KEY_INFO[key] = info
     return info
@@ -142,12 +150,12 @@ def canonicalize(
 
 def _canonicalize(
     element: OsmElement, *, split_readings: bool
-) -> tuple[dict[str, str], list[ResolvedKey], list[tuple[str, str, str]], tuple[dict[int, str], ...]]:
+) -> tuple[dict[str, str], list[ResolvedKey], list[tuple[str, str, str]], tuple[dict[str, str], ...]]:
     # The hot loop of reading a survey: keep it to dict operations.
     tags: dict[str, str] = {}
     aliased: list[ResolvedKey] = []
     repeated: list[tuple[str, str, str]] = []
-    parts: tuple[dict[int, str], ...] = ({}, {}, {})
+    parts: tuple[dict[str, str], ...] = ({}, {}, {})
     memo_get = _KEY_INFO.get
     for k, v in element.tags:
         info = memo_get(k)
@@ -176,7 +184,7 @@ def read_fingerprint(
     """Build a :class:`Fingerprint` from a node tagged as one."""
     tags, aliased, repeated, parts = _canonicalize(element, split_readings=True)
     b, rs, fr = parts
-    incomplete: dict[int, tuple[str, ...]] = {}
+    incomplete: dict[str, tuple[str, ...]] = {}
     if not (b.keys() == rs.keys() == fr.keys()):
         for i in b.keys() | rs.keys() | fr.keys():
             present = tuple(
@@ -184,9 +192,9 @@ def read_fingerprint(
             )
             if len(present) < 3:
                 incomplete[i] = present
-        complete = sorted(b.keys() & rs.keys())
+        complete = sorted(b.keys() & rs.keys(), key=_index_order)
     else:
-        complete = sorted(b)
+        complete = sorted(b, key=_index_order)
     bssids = [b[i] for i in complete]
     joined = "\n".join(bssids)
     lowered = joined.lower()
@@ -202,6 +210,10 @@ def read_fingerprint(
         freq=_floats([fr.get(i, "nan") for i in complete]),
         incomplete=incomplete, raw_readings=(b, rs, fr),
     )
+
+
+def _index_order(i: str) -> tuple[int, str]:
+    return int(i), i
 
 
 def read_access_point(

@@ -21,6 +21,7 @@ MapFile = Annotated[
     typer.Argument(
         help="osmAG map (.osm as saved by JOSM; .osm.pbf is read-only).",
         show_default=False,
+        readable=False,  # reading errors get our one-line message, not a usage box
     ),
 ]
 MapFiles = Annotated[
@@ -28,6 +29,7 @@ MapFiles = Annotated[
     typer.Argument(
         help="One or more osmAG maps (.osm as saved by JOSM; .osm.pbf is read-only).",
         show_default=False,
+        readable=False,
     ),
 ]
 Format = Annotated[

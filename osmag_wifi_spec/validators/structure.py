@@ -47,6 +47,10 @@ def check_structure(m: OsmAgMap) -> list[Finding]:
 def _check_root(m: OsmAgMap) -> list[Finding]:
     if not m.roots:
         return [Finding.of("ROOT_MISSING", "the map has no node tagged name=root")]
+    if m.frame is None:
+        r = m.roots[0]
+        return [Finding.of("ROOT_POSITION_INVALID", f"root node is at lat={r.attrs.get('lat')!r} "
+                           f"lon={r.attrs.get('lon')!r}, not a position on Earth", r)]
     if len(m.roots) > 1:
         others = ", ".join(r.ref for r in m.roots[1:6])
         return [

@@ -103,6 +103,10 @@ def spelling_findings(node: WifiNode) -> list[Finding]:
         keys = ", ".join(r.key for r in deprecated[:4])
         out.append(Finding.of("KEY_DEPRECATED", f"deprecated key(s): {keys}", el,
                               hint=deprecated[0].deprecation.why if deprecated[0].deprecation else None))
+    conflicts = [(k, kept, dropped) for k, kept, dropped in node.repeated if kept != dropped]
+    for k, kept, dropped in conflicts[:4]:
+        out.append(Finding.of("KEY_CONFLICT", f"{k} is given twice (in two spellings) with different values: "
+                              f"{kept!r} (used) and {dropped!r} (ignored)", el))
     kind = node.tags.get("osmAG:node:type")
     if kind is not None and key_table().canonical_value("osmAG:node:type", kind) != kind:
         out.append(Finding.of("VALUE_ALIAS", f"osmAG:node:type={kind!r} is spelled "
@@ -122,7 +126,7 @@ def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
     out: list[Finding] = []
     for fp in fps:
         el = fp.element
-        for i, present in sorted(fp.incomplete.items()):
+        for i, present in sorted(fp.incomplete.items(), key=lambda kv: (int(kv[0]), kv[0])):
             missing = [p for p in ("BSSID", "RSSI", "Freq") if p not in present]
             out.append(Finding.of(
                 "READING_INCOMPLETE", f"reading {i} has {', '.join(present)} but no {', '.join(missing)}", el,
@@ -138,12 +142,12 @@ def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
     rssi = np.concatenate([fp.rssi for fp in fps])
     freq = np.concatenate([fp.freq for fp in fps])
     owner = np.repeat(np.arange(len(fps)), [len(fp.rssi) for fp in fps])
-    slot = np.concatenate([np.asarray(fp.index, dtype=np.int64) for fp in fps]) if len(rssi) else np.zeros(0, int)
+    slot = [i for fp in fps for i in fp.index]
     bad_range = (rssi < RSSI_MIN_DBM) | (rssi > RSSI_MAX_DBM)
     suspicious = (rssi > RSSI_WARN_DBM) & ~bad_range
     bad_freq = np.isfinite(freq) & ~is_channel_centre(freq)
     for j in np.flatnonzero(bad_range | suspicious | bad_freq).tolist():
-        fp, i = fps[owner[j]], int(slot[j])
+        fp, i = fps[owner[j]], slot[j]
         el = fp.element
         if bad_range[j]:
             out.append(Finding.of("RSSI_OUT_OF_RANGE", f"osmAG:WiFi:RSSI:{i}={rssi[j]:g} dBm is outside "

@@ -237,6 +237,75 @@ def test_fast_path_never_reads_differently(body: str) -> None:
     _same(parse_osm_bytes(data), parse_osm_bytes(data, fast=False))
 
 
+H = b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+
+
+@pytest.mark.parametrize(
+    "body",
+    [
+        b"  <way id='1'>\n    <nd ref='1' <tag k='a' v='b' />/>\n  </way>\n",  # a tag inside a start tag
+        b"  <relation id='1'>\n    <member type='node' ref='1' role=\"<tag k='a' v='b' />\"/>\n  </relation>\n",
+        "  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='\ufffe' />\n  </node>\n".encode(),
+    ],
+)
+def test_fast_path_rejects_what_lxml_rejects(body: bytes) -> None:
+    with pytest.raises(OsmAgParseError, match="malformed XML"):
+        parse_osm_bytes(H + body + b"</osm>\n")
+
+
+def test_tags_nested_in_unknown_children_stay_there() -> None:
+    data = H + (b"  <way id='1'>\n    <nd ref='1' />\n    <foo>\n      <tag k='a' v='b' />\n    </foo>\n"
+                b"    <tag k='c' v='d' />\n  </way>\n</osm>\n")
+    doc = parse_osm_bytes(data)
+    _same(doc, parse_osm_bytes(data, fast=False))
+    assert doc.ways[1].tags == [("c", "d")]
+    doc.ways[1].set_tag("c", "e")
+    assert parse_osm_bytes(doc.to_bytes()).ways[1].extra_children == doc.ways[1].extra_children
+
+
+def test_declared_encoding_is_honoured() -> None:
+    data = ("<?xml version='1.0' encoding='ISO-8859-1'?>\n<osm version='0.6'>\n  <node id='1' lat='1' lon='2'>\n"
+            "    <tag k='name' v='caf\u00e9' />\n  </node>\n</osm>\n").encode("latin-1")
+    assert parse_osm_bytes(data).nodes[1].tags == [("name", "caf\u00e9")]
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        # a top-level tag after a way, and a commented-out copy of the next node inside a way
+        H + b"  <way id='1'>\n    <nd ref='1' />\n    <tag k='a' v='b' />\n  </way>\n  <tag k='x' v='y' />\n</osm>\n",
+        H + b"  <way id='1'>\n    <nd ref='2' />\n    <!--\n  <node id='2' lat='0' lon='0' />\n    -->\n  </way>\n"
+            b"  <node id='2' lat='1' lon='2'>\n    <tag k='a' v='b' />\n  </node>\n</osm>\n",
+        # comments around the root that mention <osm> and </osm>
+        b"<?xml version='1.0'?>\n<!-- converted from <osm version='0.5'> -->\n<osm version='0.6'>\n"
+        b"  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='b' />\n  </node>\n</osm>\n<!--\n</osm>\n-->\n",
+    ],
+)
+def test_editing_odd_files_never_corrupts_them(text: bytes) -> None:
+    doc = parse_osm_bytes(text)
+    assert doc.to_bytes() == text
+    for el in list(doc.elements()):
+        edited = parse_osm_bytes(text)
+        edited.get(el.kind, el.id).set_tag("a", "changed")  # type: ignore[union-attr]
+        edited.set_upload("never")
+        again = parse_osm_bytes(edited.to_bytes())
+        assert again.upload == "never"
+        assert again.get(el.kind, el.id).get("a") == "changed"  # type: ignore[union-attr]
+        assert len(list(again.elements())) == len(list(doc.elements()))
+
+
+def test_unwritable_characters_are_refused() -> None:
+    node = OsmDocument.new().add("node", [], lat=1.0, lon=2.0)
+    for bad in ("\x01", "\ud800", "\uffff"):
+        with pytest.raises(ValueError, match="XML"):
+            node.set_tag("a", bad)
+
+
+def test_non_integer_node_reference_is_an_input_error() -> None:
+    with pytest.raises(OsmAgParseError, match="not a node id"):
+        parse_osm_bytes(H + b"  <way id='1'>\n    <nd ref='x' />\n  </way>\n</osm>\n")
+
+
 def test_malformed_value_is_caught_on_the_fast_path() -> None:
     data = (b"<?xml version='1.0'?>\n<osm version='0.6'>\n  <node id='-1' lat='1' lon='2'>\n"
             b"    <tag k='a' v='b<c' />\n  </node>\n</osm>\n")

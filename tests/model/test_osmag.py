@@ -87,3 +87,34 @@ def test_real_map_names_repeat_across_levels(real_data: Path) -> None:
     for p in m.passages:
         if p.to_area is not None and p.to_area.area_type == "stairs" and p.level is not None:
             assert p.to_area.level == p.level
+
+
+def test_gap_levels_and_heights_stack_consistently() -> None:
+    kit = MapKit()
+    two_rooms(kit, level=1)
+    two_rooms(kit, level=3)
+    for w in kit.doc.elements("way"):
+        if w.get("osmAG:areaType") == "structure":
+            w.set_tag("height", "4" if w.get("level") == "1" else "inf")
+    m = OsmAgMap.from_document(parse_osm_bytes(kit.doc.to_bytes()))
+    assert m.levels[1].height_m == 4.0
+    assert m.levels[3].height_m == DEFAULT_STOREY_HEIGHT_M, "an infinite height is ignored"
+    assert m.elevation(2) == pytest.approx(4.0)
+    assert m.levels[3].elevation_m == pytest.approx(4.0 + DEFAULT_STOREY_HEIGHT_M) == m.elevation(3)
+
+
+def test_far_apart_level_numbers_do_not_hang() -> None:
+    kit = MapKit()
+    two_rooms(kit, level=1)
+    two_rooms(kit, level=300_000_000)
+    m = OsmAgMap.from_document(parse_osm_bytes(kit.doc.to_bytes()))
+    assert sorted(m.levels) == [1, 300_000_000]
+
+
+def test_reading_indices_keep_their_spelling() -> None:
+    kit = MapKit()
+    kit.fingerprint((1, 1), 1, [("02:ab:00:00:00:01", "-50", "5180")],
+                    extra=[("osmAG:WiFi:BSSID:01", "02:ab:00:00:00:02"), ("osmAG:WiFi:RSSI:01", "-60"),
+                           ("osmAG:WiFi:Freq:01", "2412")])
+    fp = OsmAgMap.from_document(parse_osm_bytes(kit.doc.to_bytes())).fingerprints[0]
+    assert fp.index == ["01", "1"] and len(fp.bssids) == 2

@@ -81,3 +81,17 @@ def test_folder_and_pbf(tmp_path: Path, runner: CliRunner) -> None:
             w.add(obj)
     result = runner.invoke(app, ["validate", str(tmp_path / "m.osm.pbf")])
     assert result.exit_code == 0, result.output
+
+
+def test_unreadable_file_gets_one_error_line(samples: Path, runner: CliRunner, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    original = Path.read_bytes
+
+    def deny(self: Path) -> bytes:
+        if self.name == "building.osm":
+            raise PermissionError(13, "Permission denied")
+        return original(self)
+
+    monkeypatch.setattr(Path, "read_bytes", deny)
+    result = runner.invoke(app, ["validate", str(samples / "building.osm")])
+    assert result.exit_code == 2
+    assert result.stderr.strip() == f"Error: {samples / 'building.osm'}: cannot read: Permission denied"

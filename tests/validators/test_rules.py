@@ -110,3 +110,22 @@ def test_plain_osm_is_not_an_osmag_map(osm_file) -> None:  # type: ignore[no-unt
     path = osm_file("  <node id='-2' lat='1' lon='2'>\n    <tag k='amenity' v='cafe' />\n  </node>\n", root=False)
     with pytest.raises(OsmAgParseError, match="not an osmAG map"):
         validate_path(path)
+
+
+def test_conflicting_spellings_are_reported(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.fingerprint((2, 2), 1, [(MAC, "-50", "5180")], extra=[("osmAG:WIFI:RSSI:1", "-90")])
+    found = codes(kit, tmp_path)
+    assert "KEY_CONFLICT" in found and "KEY_ALIAS" in found
+
+
+def test_root_off_the_earth_is_a_finding(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.doc.nodes[-1].set_position("95.0", "121.0")
+    assert "ROOT_POSITION_INVALID" in codes(kit, tmp_path)
+
+
+def test_level_must_be_plain_digits(tmp_path: Path) -> None:
+    kit = two_rooms()
+    next(w for w in kit.doc.elements("way") if w.get("name") == "A1").set_tag("level", "1_0")
+    assert "LEVEL_NOT_INTEGER" in codes(kit, tmp_path)
