@@ -8,7 +8,9 @@ passage between the levels, three access points and fingerprints along the
 corridor and in the rooms.  Readings come from a log-distance model with
 walls and a floor, plus seeded noise, so every run writes the same bytes.
 
-``samples/invalid/`` holds copies with exactly one defect each;
+``samples/scan.json`` is a scan of three samples taken at SCAN_SPOT (level 1,
+x 26 m, y 10.5 m in the map's frame, 3 m from the root).  ``samples/invalid/``
+holds copies with exactly one defect each;
 ``samples/invalid/EXPECTED.json`` names the finding each must produce.
 """
 
@@ -36,6 +38,10 @@ SEED = 20250601
 
 # Generating model (also stored on the root node, labelled synthetic).
 RSSI0, N_EXP, WALL_DB, FLOOR_DB, SIGMA_DB, CUTOFF_DBM = -30.0, 2.5, 5.0, 15.0, 2.0, -92.0
+#: The 2.4 GHz radios send 6 dB weaker than the 5 GHz ones.
+BAND_2G4_DB = -6.0
+#: Where samples/scan.json was taken: level 1, in the corridor in front of room R3 (building metres).
+SCAN_SPOT = (1, 23.0, 7.5)
 
 Point = tuple[float, float]
 
@@ -134,10 +140,12 @@ def build() -> OsmDocument:
     b = Builder()
     b.node((-ROOT_OFFSET[0], -ROOT_OFFSET[1]), [
         ("name", "root"),
+        ("osmAG:WiFi:model:2G4:RSSI0", f"{RSSI0 + BAND_2G4_DB:g}"),
         ("osmAG:WiFi:model:RSSI0", f"{RSSI0:g}"),
         ("osmAG:WiFi:model:floor_loss", f"{FLOOR_DB:g}"),
         ("osmAG:WiFi:model:method", "synthetic (the values that generated this sample)"),
         ("osmAG:WiFi:model:n", f"{N_EXP:g}"),
+        ("osmAG:WiFi:model:sigma", f"{SIGMA_DB:g}"),
         ("osmAG:WiFi:model:wall_loss", f"{WALL_DB:g}"),
         ("osmAG:WiFi:spec_version", "1.0"),
     ])
@@ -183,11 +191,33 @@ def build() -> OsmDocument:
     return b.doc
 
 
+def radios() -> list[tuple[int, float, float, int, str]]:
+    """(level, x, y, channel centre MHz, BSSID) of every radio interface."""
+    out = []
+    for level, x, y, ch5, ch24, prefix in APS:
+        out += [(level, x, y, 5000 + 5 * ch5, f"{prefix}:{0x10 + i:02x}") for i in range(3)]
+        out += [(level, x, y, 2407 + 5 * ch24, f"{prefix}:{0x20 + i:02x}") for i in range(2)]
+    return out
+
+
+def readings_at(x: float, y: float, level: int, rng: random.Random) -> list[tuple[str, float, int]]:
+    """What a receiver 1 m above the floor hears at (x, y) on ``level``: the model plus noise."""
+    segs = walls()
+    out = []
+    for ap_level, ax, ay, freq, mac in radios():
+        d = math.sqrt((x - ax) ** 2 + (y - ay) ** 2 + ((ap_level - level) * STOREY_M + 2.8 - 1.0) ** 2)
+        n_walls = sum(_crosses((x, y), (ax, ay), a, c) for a, c in segs)
+        band_offset = BAND_2G4_DB if freq < 3000 else 0.0
+        rssi = (RSSI0 + band_offset - 10 * N_EXP * math.log10(max(d, 1.0)) - WALL_DB * n_walls
+                - FLOOR_DB * abs(ap_level - level) + rng.gauss(0.0, SIGMA_DB))
+        if rssi >= CUTOFF_DBM:
+            out.append((mac, round(rssi * 2) / 2, freq))
+    return out
+
+
 def add_wifi(b: Builder) -> None:
     rng = random.Random(SEED)
-    segs = walls()
-    radios = []
-    for level, x, y, ch5, ch24, prefix in APS:
+    for level, x, y, _ch5, _ch24, prefix in APS:
         lists = {"5G": [f"{prefix}:{0x10 + i:02x}" for i in range(3)],
                  "2G4": [f"{prefix}:{0x20 + i:02x}" for i in range(2)]}
         tags = [("osmAG:WiFi:AP:height", "2.8"), ("osmAG:WiFi:AP:level", str(level)),
@@ -195,23 +225,13 @@ def add_wifi(b: Builder) -> None:
         tags += [(f"osmAG:WiFi:BSSID:{band}:{k}", mac) for band, macs in lists.items()
                  for k, mac in enumerate(macs)]
         b.node((x, y), sorted(tags))
-        radios += [(level, x, y, 5000 + 5 * ch5, mac) for mac in lists["5G"]]
-        radios += [(level, x, y, 2407 + 5 * ch24, mac) for mac in lists["2G4"]]
     spots = [(x, 7.0) for x in (2.0, 6.0, 10.0, 14.0, 18.0, 22.0, 26.0, 30.0, 34.0, 38.0)]
     spots += [(dx, 2.5) for _, _, _, dx in SOUTH] + [(dx, 11.0) for _, _, _, dx in NORTH]
     t0 = 1_760_000_000_000_000_000
     for level in LEVELS:
         for n, (x0, y) in enumerate(spots):
             x = x0 + 0.5 * (level - 1)  # the survey of level 2 took other spots
-            readings = []
-            for ap_level, ax, ay, freq, mac in radios:
-                d = math.sqrt((x - ax) ** 2 + (y - ay) ** 2 + ((ap_level - level) * STOREY_M + 2.8 - 1.0) ** 2)
-                n_walls = sum(_crosses((x, y), (ax, ay), a, c) for a, c in segs)
-                band_offset = -6.0 if freq < 3000 else 0.0  # 2.4 GHz radios run at lower power here
-                rssi = (RSSI0 + band_offset - 10 * N_EXP * math.log10(max(d, 1.0)) - WALL_DB * n_walls
-                        - FLOOR_DB * abs(ap_level - level) + rng.gauss(0.0, SIGMA_DB))
-                if rssi >= CUTOFF_DBM:
-                    readings.append((mac, round(rssi * 2) / 2, freq))
+            readings = readings_at(x, y, level, rng)
             tags = [("osmAG:WiFi:Fingerprint:Floor", str(level)), ("osmAG:node:type", "fingerprint"),
                     ("osmAG:WiFi:Yaw", "0.0"), ("time_start_ns", str(t0 + (level * 100 + n) * 5_000_000_000))]
             for i, (mac, rssi, freq) in enumerate(readings, 1):
@@ -393,6 +413,12 @@ def main(root: Path = HERE) -> None:
         mutate(copy)
         (out / name).write_bytes(copy.to_bytes())
         expected[name] = {"code": code, "severity": RULES[code].severity.value}
+    level, sx, sy = SCAN_SPOT
+    rng = random.Random(SEED + 1)
+    scans = [{"timestamp_ns": 1_760_000_600_000_000_000 + k * 1_000_000_000,
+              "readings": [{"bssid": b, "rssi": r, "freq": f} for b, r, f in readings_at(sx, sy, level, rng)]}
+             for k in range(3)]
+    (root / "scan.json").write_text(json.dumps({"scans": scans}, indent=1) + "\n", encoding="utf-8")
     text = data.decode()
     for name, (words, corrupt) in UNREADABLE.items():
         (out / name).write_text(corrupt(text), encoding="utf-8")

@@ -26,6 +26,18 @@ def _edited_copy(src: Path, dst: Path) -> Path:
     return dst
 
 
+def _command_outputs(tmp_path: Path) -> list[Path]:
+    from typer.testing import CliRunner
+
+    from osmag_wifi_spec.tools.main import app
+
+    fix = tmp_path / "fix.osm"
+    result = CliRunner().invoke(app, ["localize-scan", str(SAMPLES / "scan.json"), "--map",
+                                      str(SAMPLES / "building.osm"), "--osm", str(fix)])
+    assert result.exit_code == 0, result.output
+    return [fix]
+
+
 def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp_path: Path) -> None:
     files = {"building": SAMPLES / "building.osm"}
     pairs = []
@@ -34,13 +46,17 @@ def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp
             pairs.append((REAL_DATA / name, _edited_copy(REAL_DATA / name, tmp_path / name)))
     edited_sample = _edited_copy(SAMPLES / "building.osm", tmp_path / "building-edited.osm")
     pairs.append((SAMPLES / "building.osm", edited_sample))
+    # Files our commands create from scratch must load with no JOSM error at all.
+    created = _command_outputs(tmp_path)
     # A file JOSM does flag, to show the harness sees errors at all.
     known_bad = SAMPLES / "invalid" / "duplicate_way.osm"
-    paths = [files["building"], known_bad, *[p for pair in pairs for p in pair]]
+    paths = [files["building"], known_bad, *created, *[p for pair in pairs for p in pair]]
     results = josm.validate(list(dict.fromkeys(paths)), tmp_path)
     assert all(r.loaded for r in results.values()), {str(p): r.loaded for p, r in results.items()}
     assert results[SAMPLES / "building.osm"].errors == {}, results[SAMPLES / "building.osm"].errors
     assert results[known_bad].errors["Errors: Duplicated ways"] == 1
+    for path in created:
+        assert results[path].errors == {}, (path.name, results[path].errors)
     for before, after in pairs:
         new = results[after].new_errors_over(results[before])
         assert not new, f"{after.name}: JOSM errors not in the input: {dict(new)}"

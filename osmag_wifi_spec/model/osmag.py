@@ -152,6 +152,8 @@ class OsmAgMap:
     node_xy: npt.NDArray[np.float64]
     #: Nodes with a tag osmAG:node:type of an unknown value.
     unknown_wifi_nodes: list[OsmElement] = field(default_factory=list)
+    #: Localization results (osmAG:node:type=fix), as written by localize-scan --osm.
+    fixes: list[OsmElement] = field(default_factory=list)
 
     @property
     def root(self) -> OsmElement | None:
@@ -227,6 +229,7 @@ class OsmAgMap:
         fingerprints: list[Fingerprint] = []
         aps: list[AccessPoint] = []
         unknown: list[OsmElement] = []
+        fixes: list[OsmElement] = []
         for n in nodes:
             if not n.tags:
                 continue
@@ -240,13 +243,15 @@ class OsmAgMap:
                 fingerprints.append(read_fingerprint(*args))
             elif kind == "AP":
                 aps.append(read_access_point(*args))
+            elif kind == "fix":
+                fixes.append(n)
             else:
                 unknown.append(n)
         return cls(
             document=doc, roots=roots, frame=frame, levels=levels, areas=areas,
             passages=passages, fingerprints=fingerprints, access_points=aps,
             other_ways=other, node_index=node_index, node_xy=node_xy,
-            unknown_wifi_nodes=unknown,
+            unknown_wifi_nodes=unknown, fixes=fixes,
         )
 
 

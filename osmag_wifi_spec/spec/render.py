@@ -75,7 +75,7 @@ def render_markdown() -> str:
         "| object | what it is | schema |",
         "| --- | --- | --- |",
     ]
-    schema_of = {"fingerprint": "fingerprint-node", "AP": "ap-node", "root": "root-node"}
+    schema_of = {"fingerprint": "fingerprint-node", "AP": "ap-node", "fix": "fix-node", "root": "root-node"}
     for obj, what in spec["objects"].items():
         name = schema_of.get(obj)
         link = f"`{name}.schema.json`" if name else "(osmAG standard)"

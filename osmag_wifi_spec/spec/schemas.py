@@ -26,7 +26,7 @@ from typing import Any
 import jsonschema
 
 #: Schema documents shipped with the package, by short name.
-SCHEMA_NAMES = ("fingerprint-node", "ap-node", "root-node", "scan")
+SCHEMA_NAMES = ("fingerprint-node", "ap-node", "fix-node", "root-node", "scan")
 
 Predicate = Callable[[Any], bool]
 

@@ -105,9 +105,11 @@ def is_quiet() -> bool:
 
 
 def _register() -> None:
-    from osmag_wifi_spec.tools import spec, validate
+    from osmag_wifi_spec.tools import evaluate, localize_scan, spec, validate
 
     app.command(name="validate")(error_boundary(validate.validate))
+    app.command(name="localize-scan")(error_boundary(localize_scan.localize_scan))
+    app.command(name="evaluate")(error_boundary(evaluate.evaluate))
     app.command(name="spec")(error_boundary(spec.spec))
 
 

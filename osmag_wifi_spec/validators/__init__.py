@@ -48,7 +48,7 @@ def validate_path(path: str | Path) -> Report:
     """
     doc = read_map_document(path)
     m = OsmAgMap.from_document(doc)
-    if not m.roots and not m.areas and not m.passages and not m.fingerprints and not m.access_points:
+    if not (m.roots or m.areas or m.passages or m.fingerprints or m.access_points or m.fixes):
         raise OsmAgParseError(
             "not an osmAG map: no root node, no osmAG:type ways and no WiFi nodes",
             path=path, line=1, column=1, hint="give an osmAG map (osmAG:type=area/passage ways)",

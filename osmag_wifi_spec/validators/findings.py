@@ -105,7 +105,7 @@ RULES: dict[str, Rule] = {
     ]),
     **_rules("WiFi", [
         ("WIFI_TYPE_UNKNOWN", E, "unknown osmAG:node:type value",
-         "use osmAG:node:type=fingerprint or osmAG:node:type=AP"),
+         "use osmAG:node:type=fingerprint, AP or fix"),
         ("WIFI_SCHEMA", E, "WiFi node does not match its schema",
          "see the spec page for the tag's format"),
         ("BSSID_INVALID", E, "BSSID is not a MAC address",

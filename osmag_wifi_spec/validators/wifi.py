@@ -37,7 +37,11 @@ def check_wifi(m: OsmAgMap) -> list[Finding]:
     out: list[Finding] = []
     for el in m.unknown_wifi_nodes:
         value = el.get("osmAG:node:type")
-        out.append(Finding.of("WIFI_TYPE_UNKNOWN", f"osmAG:node:type={value!r} is neither fingerprint nor AP", el))
+        out.append(Finding.of("WIFI_TYPE_UNKNOWN", f"osmAG:node:type={value!r} is not fingerprint, AP or fix", el))
+    fix_schema = tag_schema("fix-node")
+    for el in m.fixes:
+        tags = {key_table().canonical_key(k): v for k, v in el.tags}
+        out += [Finding.of("WIFI_SCHEMA", v.message, el) for v in fix_schema.violations(tags)]
     out += _check_schema_and_spelling(m.fingerprints, "fingerprint-node")
     out += _check_schema_and_spelling(m.access_points, "ap-node")
     out += _check_readings(m.fingerprints)

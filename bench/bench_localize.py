@@ -1,0 +1,111 @@
+"""Speed of the robot localizer and of wall counting on the real ShanghaiTech map.
+
+    python bench/bench_localize.py [--repeat 5]
+
+Prints map load time, per-fix latency over the 66 test scans (first pass,
+with predictions computed on first use, and warm), wall counting for a
+48-ray scan and for 100,000 rays, and the same counts done the published
+code's way (shapely, one ray at a time) for the ratio.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+from osmag_wifi_spec.io import read_map_document
+from osmag_wifi_spec.localization.crossings import WallIndex
+from osmag_wifi_spec.localization.evaluate import evaluate, scan_of
+from osmag_wifi_spec.localization.localizer import Localizer
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.walls import build_walls
+
+DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "shanghaitech"
+PUBLISHED_FIX_S = 0.52  # the published code, measured on the same files (issue notes)
+
+
+def best_of(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
+    times = []
+    for _ in range(repeat):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--repeat", type=int, default=5)
+    args = ap.parse_args()
+    if not (DATA / "AP_MAP.osm").is_file():
+        raise SystemExit(f"needs the real data in {DATA}")
+
+    def load() -> Localizer:
+        return Localizer(OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm")))
+
+    load_s = best_of(load, args.repeat)
+    print(f"map load (read AP_MAP.osm, model, walls, crossing tables, candidate grid): {load_s:.3f} s")
+    tests = OsmAgMap.from_document(read_map_document(DATA / "FingerprintedAreas.osm")).fingerprints
+    scans = [scan_of(fp) for fp in tests]
+    loc = load()
+    first = []
+    for s in scans:
+        t = time.perf_counter()
+        loc.locate(s)
+        first.append(time.perf_counter() - t)
+    warm = []
+    for _ in range(args.repeat):
+        for s in scans:
+            t = time.perf_counter()
+            loc.locate(s)
+            warm.append(time.perf_counter() - t)
+    med = statistics.median(warm)
+    print(f"per fix, {len(scans)} test scans: first pass median {statistics.median(first) * 1e3:.2f} ms "
+          f"(max {max(first) * 1e3:.1f} ms, predictions computed on first use); warm median {med * 1e3:.2f} ms, "
+          f"p95 {np.percentile(warm, 95) * 1e3:.2f} ms -> {PUBLISHED_FIX_S / med:.0f}x faster than the published "
+          f"code's {PUBLISHED_FIX_S:.2f} s")
+    warm_loc = Localizer(loc.map, walls=loc.walls, warm=True)
+    t = time.perf_counter()
+    evaluate(warm_loc, tests)
+    print(f"  (a localizer built with warm=True: {loc.candidates} candidates x {len(loc.aps)} APs predicted at "
+          f"load; evaluate over the test set {time.perf_counter() - t:.3f} s)")
+
+    m = loc.map
+    walls = build_walls(m)
+    level = max(walls.levels, key=lambda k: len(walls.levels[k].segments))
+    seg = walls.levels[level].segments
+    index = WallIndex(seg)
+    rng = np.random.default_rng(0)
+    lo, hi = seg[:, :2].min(axis=0), seg[:, :2].max(axis=0)
+    aps = np.array([[a.x, a.y] for a in m.access_points])
+    p48 = np.repeat(rng.uniform(lo, hi, (1, 2)), len(aps), axis=0)
+    t48 = best_of(lambda: index.count(p48, aps), args.repeat * 10)
+    print(f"wall counting, level {level} ({len(seg)} walls after merging and door cuts):")
+    print(f"  one scan, {len(aps)} rays (robot to every AP): {t48 * 1e3:.3f} ms")
+    p, q = rng.uniform(lo, hi, (100_000, 2)), rng.uniform(lo, hi, (100_000, 2))
+    t100k = best_of(lambda: index.count(p, q), max(1, args.repeat // 2))
+    lines = shapely.linestrings(seg.reshape(-1, 2, 2))
+    n_slow = 300
+
+    def per_ray() -> None:
+        for a, b in zip(p[:n_slow], q[:n_slow], strict=True):
+            ray = shapely.LineString([a, b])
+            sum(1 for line in lines if ray.intersects(line))
+
+    slow = best_of(per_ray, 1) / n_slow
+    print(f"  100,000 random rays: {t100k:.3f} s ({t100k / 1e5 * 1e6:.1f} us per ray); shapely one ray and one "
+          f"wall at a time: {slow * 1e3:.2f} ms per ray -> {slow * 1e5 / t100k:.0f}x")
+    tables = loc._tables
+    o = rng.integers(0, len(aps), 100_000)
+    tq = best_of(lambda: tables.count(o, np.full(100_000, level), p), args.repeat)
+    print(f"  100,000 lookups in the crossing tables the localizer uses: {tq:.3f} s "
+          f"({tables.tables} tables of {tables.n_dir} directions)")
+
+
+if __name__ == "__main__":
+    main()

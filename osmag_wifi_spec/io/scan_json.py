@@ -1,0 +1,90 @@
+"""Scan files: ``{"readings": [{bssid, rssi, freq}]}`` or ``{"scans": [...]}`` (spec: scan.schema.json)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+
+from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.spec.schemas import load_schema
+
+
+@dataclass(frozen=True)
+class ScanSample:
+    """One scan as read from a file: (bssid, rssi, freq or None) readings and an optional time."""
+
+    readings: tuple[tuple[str, float, float | None], ...]
+    timestamp_ns: int | None = None
+
+
+def read_scan_file(path: str | Path) -> list[ScanSample]:
+    """Read a scan file; several ``scans`` are returned as samples to be averaged.
+
+    Raises
+    ------
+    OsmAgFileError
+        If the file is missing or unreadable.
+    OsmAgParseError
+        If it is not JSON (with line and column), does not follow the scan
+        schema (with the JSON path), or holds no reading at all.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise OsmAgFileError("no such file", path=p, hint="check the path") from None
+    except IsADirectoryError:
+        raise OsmAgFileError("is a folder, not a file", path=p) from None
+    except UnicodeDecodeError:
+        raise OsmAgParseError("not UTF-8 text", path=p, hint="save the scan as UTF-8 JSON") from None
+    except OSError as exc:
+        raise OsmAgFileError(f"cannot read: {exc.strerror}", path=p) from None
+    try:
+        doc = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise OsmAgParseError(
+            f"malformed JSON: {exc.msg}", path=p, line=exc.lineno, column=exc.colno,
+            hint="a scan file is one JSON object with a readings list",
+        ) from None
+    return parse_scan(doc, path=p)
+
+
+def parse_scan(doc: Any, *, path: Path | None = None) -> list[ScanSample]:
+    """Check a decoded scan document against the spec and return its samples."""
+    validator = jsonschema.Draft202012Validator(load_schema("scan"))
+    errors = sorted(validator.iter_errors(doc), key=lambda e: len(list(e.absolute_path)))
+    if errors:
+        raise OsmAgParseError(_explain(doc, errors), path=path,
+                              hint="see osmag-tool spec --schema scan for the format")
+    scans = doc["scans"] if "scans" in doc else [doc]
+    out = []
+    for s in scans:
+        readings = tuple(
+            (str(r["bssid"]).replace("-", ":").lower(), float(r["rssi"]),
+             float(r["freq"]) if r.get("freq") is not None else None)
+            for r in s["readings"]
+        )
+        out.append(ScanSample(readings, s.get("timestamp_ns")))
+    if not any(s.readings for s in out):
+        raise OsmAgParseError("the scan has no readings", path=path,
+                              hint="a scan needs at least one {bssid, rssi, freq} reading")
+    return out
+
+
+def _explain(doc: Any, errors: list[jsonschema.ValidationError]) -> str:
+    # oneOf (one scan, or scans) hides the useful message: take the deepest one.
+    best = errors[0]
+    for e in errors:
+        for sub in e.context or ():
+            if len(list(sub.absolute_path)) >= len(list(best.absolute_path)):
+                best = sub
+    where = "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in best.absolute_path).lstrip(".")
+    if not isinstance(doc, dict):
+        return "a scan file must be a JSON object with a readings list"
+    if "readings" not in doc and "scans" not in doc:
+        return "the scan has neither a readings list nor scans"
+    return f"{where or 'scan'}: {best.message}"

@@ -1,0 +1,1 @@
+"""Localization: pure numpy/scipy on arrays and map-model objects (walls, model, localizer)."""

@@ -1,0 +1,121 @@
+"""Evaluate a localizer on test fingerprints whose node positions are the truth.
+
+The localizer is given each fingerprint's readings and nothing else: not its
+position, not its floor tag.  Errors are 2-D, in metres.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Reading, Scan
+from osmag_wifi_spec.model.wifi import Fingerprint
+
+
+class Locator(Protocol):
+    """Anything that turns a scan into a fix (the AP-map localizer, baselines)."""
+
+    def locate(self, scan: Scan) -> Fix:
+        """Locate one scan."""
+
+
+def scan_of(fp: Fingerprint) -> Scan:
+    """The readings of a fingerprint as a scan, and nothing else of it."""
+    freqs = [None if math.isnan(f) else float(f) for f in fp.freq.tolist()]
+    return Scan.of(Reading(b, float(r), f) for b, r, f in zip(fp.bssids, fp.rssi.tolist(), freqs, strict=True))
+
+
+@dataclass(frozen=True)
+class PointResult:
+    """How one test fingerprint was located."""
+
+    id: int
+    error_m: float | None
+    level_true: int | None
+    level_est: int | None
+    sigma_m: float | None
+    x: float | None = None
+    y: float | None = None
+    x_true: float = 0.0
+    y_true: float = 0.0
+    failure: str | None = None
+
+    def to_json(self) -> dict[str, Any]:
+        """The point as in ``evaluate --format json``."""
+        return {
+            "id": self.id, "error_m": _round(self.error_m), "level_true": self.level_true,
+            "level_est": self.level_est, "sigma_m": _round(self.sigma_m),
+            "x": _round(self.x), "y": _round(self.y), "x_true": _round(self.x_true), "y_true": _round(self.y_true),
+            **({"failure": self.failure} if self.failure else {}),
+        }
+
+
+@dataclass
+class Evaluation:
+    """Errors of a localizer over a test set, with the paper's Table I statistics."""
+
+    points: list[PointResult] = field(default_factory=list)
+    latencies_s: list[float] = field(default_factory=list)
+
+    @property
+    def errors(self) -> np.ndarray:
+        """2-D errors of the located points (m)."""
+        return np.array([p.error_m for p in self.points if p.error_m is not None], dtype=float)
+
+    def metrics(self) -> dict[str, Any]:
+        """n, failed, mean/std/RMSE/median/p95/max (m), floor accuracy, sigma coverage, latency."""
+        e = self.errors
+        located = [p for p in self.points if p.error_m is not None]
+        levels = [p for p in located if p.level_true is not None]
+        within = [p for p in located if p.sigma_m is not None]
+
+        def stat(fn: Callable[[np.ndarray], float]) -> float | None:
+            return round(float(fn(e)), 3) if len(e) else None
+
+        return {
+            "n": len(self.points),
+            "failed": len(self.points) - len(located),
+            "mean_m": stat(np.mean), "std_m": stat(np.std),
+            "rmse_m": stat(lambda a: math.sqrt(float(np.mean(a * a)))),
+            "median_m": stat(np.median), "p95_m": stat(lambda a: float(np.percentile(a, 95))),
+            "max_m": stat(np.max),
+            "floor_accuracy": round(sum(p.level_est == p.level_true for p in levels) / len(levels), 4)
+            if levels else None,
+            "within_sigma": round(sum(p.error_m <= p.sigma_m for p in within) / len(within), 4)  # type: ignore[operator]
+            if within else None,
+            "latency_ms_median": round(float(np.median(self.latencies_s)) * 1000, 3) if self.latencies_s else None,
+        }
+
+
+def evaluate(
+    locator: Locator, fingerprints: Sequence[Fingerprint], *, progress: Callable[[], None] | None = None
+) -> Evaluation:
+    """Locate every fingerprint from its readings alone and compare with its node position."""
+    out = Evaluation()
+    for fp in fingerprints:
+        scan = scan_of(fp)
+        t0 = time.perf_counter()
+        try:
+            fix = locator.locate(scan)
+        except NoFixError as exc:
+            out.points.append(PointResult(fp.id, None, fp.level, None, None, x_true=fp.x, y_true=fp.y,
+                                          failure=exc.message))
+        else:
+            out.latencies_s.append(time.perf_counter() - t0)
+            out.points.append(PointResult(
+                fp.id, math.hypot(fix.x - fp.x, fix.y - fp.y), fp.level, fix.level, fix.sigma_m,
+                fix.x, fix.y, fp.x, fp.y,
+            ))
+        if progress is not None:
+            progress()
+    return out
+
+
+def _round(v: float | None) -> float | None:
+    return None if v is None else round(float(v), 3)

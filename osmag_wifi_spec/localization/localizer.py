@@ -1,0 +1,420 @@
+"""The robot localizer: one WiFi scan plus an AP map gives a position, level and uncertainty.
+
+The paper trilaterates from the strongest APs and re-solves with wall
+counts.  Wall losses make the likelihood jump at every wall, so a local
+solver started at a few seeds lands in the wrong room often.  This
+localizer searches globally instead, and cheaply:
+
+1. At load, every level's mapped areas are covered by a grid of candidate
+   positions (1 m): the robot stands inside a mapped area of some level.
+2. For each access point heard, the model predicts its RSSI at every
+   candidate: log-distance in 3-D (AP near the ceiling, receiver at robot
+   height), walls from the directional crossing tables, floors between
+   levels.  Predictions are computed once per AP and band, then cached.
+3. A scan's readings give a robust (Student-t) likelihood over all
+   candidates of all levels.  The level is the one holding most posterior
+   mass; the position is the posterior mean on it, and its covariance the
+   uncertainty.  So the level comes from the scan alone, and a scan
+   that fits two places says so in a large ``sigma_m``.
+
+Readings are grouped per access point and band: each BSSID is averaged over
+the samples of the scan, and an AP's virtual interfaces (BSSIDs of one radio)
+give their strongest value.  BSSIDs not in the map are ignored and counted;
+a BSSID sharing all but its last hex digit with exactly one AP's BSSID is a
+virtual interface of that radio and is used.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from collections import defaultdict
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from osmag_wifi_spec.errors import OsmAgError, OsmAgModelError
+from osmag_wifi_spec.localization.propagation import PropagationModel
+from osmag_wifi_spec.localization.raytables import CrossingTables
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.spec.bands import band_of
+
+log = logging.getLogger(__name__)
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Height of an access point above its level's floor when the map gives none (ceiling mount).
+DEFAULT_AP_HEIGHT_M = 3.0
+#: Height of the receiver above the floor (a robot's WiFi antenna).
+DEFAULT_RX_HEIGHT_M = 1.0
+#: Spacing of the candidate grid (metres).
+DEFAULT_GRID_M = 1.0
+#: Degrees of freedom of the Student-t likelihood: heavy tails for outlier readings.
+STUDENT_NU = 4.0
+#: Readings outside this range (dBm) are not physical and are dropped.
+RSSI_VALID_DBM = (-120.0, 0.0)
+
+
+class NoFixError(OsmAgError):
+    """The scan holds no reading of a known access point, so there is no position."""
+
+    exit_code = 1
+
+
+@dataclass(frozen=True)
+class Reading:
+    """One BSSID heard in one scan."""
+
+    bssid: str
+    rssi: float
+    freq: float | None = None
+
+
+@dataclass(frozen=True)
+class Scan:
+    """Readings taken at one spot: one scan, or several samples to be averaged."""
+
+    samples: tuple[tuple[Reading, ...], ...]
+
+    @classmethod
+    def of(cls, readings: Iterable[Reading]) -> Scan:
+        """A scan of a single sample."""
+        return cls((tuple(readings),))
+
+    @property
+    def readings(self) -> tuple[Reading, ...]:
+        """Every reading of every sample."""
+        return tuple(r for s in self.samples for r in s)
+
+
+@dataclass(frozen=True)
+class Fix:
+    """Where a scan was taken, as far as the AP map can tell.
+
+    Attributes
+    ----------
+    x, y
+        Local metres (east, north of the map's root node).
+    lat, lon
+        The same position in degrees.
+    level
+        The level, chosen from the scan alone.
+    level_probability
+        Posterior probability of that level.
+    cov
+        2x2 covariance of (x, y) in m²; ``sigma_m`` is sqrt of its trace.
+    aps_used
+        Node ids of the access points that contributed, strongest first.
+    residual_db
+        RMS difference between the readings and the model at the position.
+    unknown_bssids, dropped_readings
+        BSSIDs not in the map, and readings outside [-120, 0] dBm.
+    """
+
+    x: float
+    y: float
+    lat: float
+    lon: float
+    level: int
+    level_probability: float
+    cov: tuple[tuple[float, float], tuple[float, float]]
+    sigma_m: float
+    aps_used: tuple[int, ...]
+    residual_db: float
+    unknown_bssids: int
+    dropped_readings: int
+    model_source: str
+
+    def to_json(self) -> dict[str, object]:
+        """The fix as the JSON object ``localize-scan --format json`` prints."""
+        return {
+            "lat": round(self.lat, 9), "lon": round(self.lon, 9),
+            "x": round(self.x, 3), "y": round(self.y, 3),
+            "level": self.level, "level_probability": round(self.level_probability, 4),
+            "sigma_m": round(self.sigma_m, 3),
+            "cov": [[round(v, 4) for v in row] for row in self.cov],
+            "aps_used": list(self.aps_used), "residual_db": round(self.residual_db, 2),
+            "unknown_bssids": self.unknown_bssids, "dropped_readings": self.dropped_readings,
+            "model": self.model_source,
+        }
+
+
+@dataclass(frozen=True)
+class _Observation:
+    ap: int
+    band: str
+    rssi: float
+
+
+class Localizer:
+    """Locate WiFi scans on one AP map.  Build once, then call :meth:`locate` per scan.
+
+    Parameters
+    ----------
+    m
+        The AP map: an osmAG map with access point nodes.
+    model
+        Propagation model; default: the map's root-node model, else the paper's.
+    grid_m
+        Spacing of the candidate positions.
+    rx_height_m
+        Receiver height above the floor.
+    warm
+        Compute every AP's predicted RSSI now rather than on first use.
+
+    Raises
+    ------
+    OsmAgModelError
+        If the map has no root node, no levels with areas, or no access points.
+    """
+
+    def __init__(
+        self,
+        m: OsmAgMap,
+        *,
+        model: PropagationModel | None = None,
+        grid_m: float = DEFAULT_GRID_M,
+        rx_height_m: float = DEFAULT_RX_HEIGHT_M,
+        warm: bool = False,
+        walls: WallMap | None = None,
+    ) -> None:
+        self.map = m
+        self.frame = m.require_frame()
+        self.aps = [a for a in m.access_points if a.level is not None and math.isfinite(a.x)]
+        if not self.aps:
+            raise OsmAgModelError(
+                "the map has no access point nodes (osmAG:node:type=AP) with a level",
+                path=m.document.path, hint="give an AP map, for example one written by localize-aps",
+            )
+        self.model = model if model is not None else PropagationModel.for_map_root(
+            m.root.tag_dict() if m.root is not None else None
+        )
+        self.walls = walls if walls is not None else build_walls(m)
+        if not self.walls.levels:
+            raise OsmAgModelError("the map has no levels with areas", path=m.document.path)
+        self.rx_height_m = rx_height_m
+        self.grid_m = grid_m
+        self._index, self._radio = _bssid_index(self.aps)
+        self._ap_xy = np.array([[a.x, a.y] for a in self.aps])
+        self._ap_level = np.array([a.level for a in self.aps], dtype=np.int64)
+        self._ap_z = np.array([self._elevation(int(a.level or 0)) + _ap_height(a.tags) for a in self.aps])
+        self._cand_xy, self._cand_level = _candidates(self.walls, grid_m)
+        self._cand_z = np.array([self._elevation(int(lv)) for lv in self._cand_level]) + rx_height_m
+        self._levels = np.unique(self._cand_level)
+        self._tables = CrossingTables(self._ap_xy, {lv: w.segments for lv, w in self.walls.levels.items()})
+        self._pred: dict[tuple[int, str], npt.NDArray[np.float32]] = {}
+        if warm:
+            for i in range(len(self.aps)):
+                self._prediction(i, "5G")
+
+    # -- public ---------------------------------------------------------------------
+
+    @property
+    def candidates(self) -> int:
+        """Number of candidate positions on all levels."""
+        return len(self._cand_xy)
+
+    def locate(self, scan: Scan) -> Fix:
+        """Locate one scan.
+
+        Raises
+        ------
+        NoFixError
+            If no reading belongs to an access point of the map.
+        """
+        obs, unknown, dropped = self._observations(scan)
+        if not obs:
+            heard = len({r.bssid.lower() for r in scan.readings})
+            raise NoFixError(
+                f"none of the {heard} BSSIDs heard is an access point of the map"
+                if heard else "the scan has no readings",
+                hint="check the scan is from this building, or add its APs to the map (localize-aps)",
+            )
+        loglik = self._loglik(obs)
+        return self._fix(obs, loglik, unknown, dropped)
+
+    def predicted_rssi(self, ap_index: int, band: str = "5G") -> npt.NDArray[np.float32]:
+        """Model RSSI of one AP at every candidate position (for plots and tests)."""
+        return self._prediction(ap_index, band)
+
+    # -- steps ----------------------------------------------------------------------
+
+    def _elevation(self, level: int) -> float:
+        return self.map.elevation(level)
+
+    def _observations(self, scan: Scan) -> tuple[list[_Observation], int, int]:
+        per_bssid: dict[str, list[float]] = defaultdict(list)
+        freq_of: dict[str, float | None] = {}
+        dropped = 0
+        lo, hi = RSSI_VALID_DBM
+        for sample in scan.samples:
+            seen: dict[str, list[float]] = defaultdict(list)
+            for r in sample:
+                if not (lo <= r.rssi <= hi) or not math.isfinite(r.rssi):
+                    dropped += 1
+                    continue
+                b = r.bssid.lower()
+                seen[b].append(r.rssi)
+                if r.freq is not None:
+                    freq_of[b] = r.freq
+            # A BSSID listed twice in one sample counts once, as its mean.
+            for b, values in seen.items():
+                per_bssid[b].append(float(np.mean(values)))
+        unknown = 0
+        best: dict[tuple[int, str], float] = {}
+        for b, values in per_bssid.items():
+            ap = self._index.get(b)
+            if ap is None:
+                ap = self._radio.get(b[:-1])
+            if ap is None:
+                unknown += 1
+                continue
+            f = freq_of.get(b)
+            band = str(band_of(f)) if f is not None else ""
+            band = band or self._ap_band(ap, b)
+            rssi = float(np.mean(values))  # averaged over the samples of the scan
+            key = (ap, band)
+            best[key] = max(best.get(key, -math.inf), rssi)  # virtual interfaces: strongest
+        obs = [_Observation(ap, band, rssi) for (ap, band), rssi in best.items()]
+        obs.sort(key=lambda o: -o.rssi)
+        return obs, unknown, dropped
+
+    def _ap_band(self, ap: int, bssid: str) -> str:
+        for band, macs in self.aps[ap].bssids.items():
+            if bssid in macs:
+                return band
+        return "5G"
+
+    def _prediction(self, ap: int, band: str) -> npt.NDArray[np.float32]:
+        key = (ap, band)
+        hit = self._pred.get(key)
+        if hit is not None:
+            return hit
+        xy, lv, z = self._cand_xy, self._cand_level, self._cand_z
+        a_xy, a_lv, a_z = self._ap_xy[ap], int(self._ap_level[ap]), self._ap_z[ap]
+        horiz = np.hypot(xy[:, 0] - a_xy[0], xy[:, 1] - a_xy[1])
+        dist = np.sqrt(horiz ** 2 + (z - a_z) ** 2)
+        walls = self._walls_to(ap, a_lv, a_z, horiz)
+        floors = np.abs(lv - a_lv)
+        pred = self.model.rssi(dist, walls, floors, band if band in self.model.bands else None)
+        out = pred.astype(np.float32)
+        self._pred[key] = out
+        return out
+
+    def _walls_to(self, ap: int, a_lv: int, a_z: float, horiz: FloatArray) -> FloatArray:
+        """Walls between an AP and every candidate.
+
+        A ray between levels counts each level's walls on the stretch where it
+        runs through that level.
+        """
+        xy, lv, z = self._cand_xy, self._cand_level, self._cand_z
+        n = len(xy)
+        walls = np.zeros(n)
+        origin = np.full(n, ap, dtype=np.int64)
+        same = lv == a_lv
+        walls[same] = self._tables.count(origin[same], lv[same], xy[same])
+        other = ~same
+        if other.any():
+            for level in self._levels:
+                floor_z = self._elevation(int(level))
+                top_z = floor_z + self.map.levels[int(level)].height_m
+                # Parameter along the ray (0 at the AP, 1 at the candidate) where it is within this level.
+                zc = z[other]
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t_a = (floor_z - a_z) / (zc - a_z)
+                    t_b = (top_z - a_z) / (zc - a_z)
+                t_lo = np.clip(np.minimum(t_a, t_b), 0.0, 1.0)
+                t_hi = np.clip(np.maximum(t_a, t_b), 0.0, 1.0)
+                inside = t_hi > t_lo
+                if not inside.any():
+                    continue
+                idx = np.flatnonzero(other)[inside]
+                r = horiz[idx]
+                walls[idx] += self._tables.count(
+                    origin[idx], np.full(len(idx), int(level)), xy[idx], t_lo[inside] * r, t_hi[inside] * r,
+                )
+        return walls
+
+    def _loglik(self, obs: Sequence[_Observation]) -> FloatArray:
+        ll = np.zeros(len(self._cand_xy))
+        nu = STUDENT_NU
+        for o in obs:
+            # The t distribution's scale, so that its standard deviation is the model's sigma.
+            scale = self.model.for_band(o.band).sigma * math.sqrt((nu - 2.0) / nu)
+            z = (o.rssi - self._prediction(o.ap, o.band)) / scale
+            ll -= 0.5 * (nu + 1.0) * np.log1p(z * z / nu)
+        return ll
+
+    def _fix(self, obs: Sequence[_Observation], ll: FloatArray, unknown: int, dropped: int) -> Fix:
+        post = np.exp(ll - ll.max())
+        mass = {int(lv): float(post[self._cand_level == lv].sum()) for lv in self._levels}
+        total = sum(mass.values())
+        level = max(mass, key=lambda k: mass[k])
+        sel = self._cand_level == level
+        w = post[sel] / post[sel].sum()
+        xy = self._cand_xy[sel]
+        mean = w @ xy
+        d = xy - mean
+        cov = (d * w[:, None]).T @ d
+        # A grid cell is a square of side g: its own spread adds g^2/12 per axis.
+        cov = cov + np.eye(2) * (self.grid_m ** 2 / 12.0)
+        x, y = float(mean[0]), float(mean[1])
+        lat, lon = self.frame.to_latlon(x, y)
+        best = np.flatnonzero(sel)[int(np.argmin(np.hypot(xy[:, 0] - x, xy[:, 1] - y)))]
+        res = [o.rssi - float(self._prediction(o.ap, o.band)[best]) for o in obs]
+        aps = tuple(dict.fromkeys(self.aps[o.ap].id for o in obs))
+        return Fix(
+            x=x, y=y, lat=float(lat), lon=float(lon), level=level,
+            level_probability=mass[level] / total if total > 0 else 1.0,
+            cov=((float(cov[0, 0]), float(cov[0, 1])), (float(cov[1, 0]), float(cov[1, 1]))),
+            sigma_m=float(math.sqrt(max(cov[0, 0] + cov[1, 1], 0.0))),
+            aps_used=aps, residual_db=float(np.sqrt(np.mean(np.square(res)))),
+            unknown_bssids=unknown, dropped_readings=dropped, model_source=self.model.source,
+        )
+
+
+def _ap_height(tags: dict[str, str]) -> float:
+    text = tags.get("osmAG:WiFi:AP:height")
+    try:
+        value = float(text) if text is not None else DEFAULT_AP_HEIGHT_M
+    except ValueError:
+        return DEFAULT_AP_HEIGHT_M
+    return value if math.isfinite(value) else DEFAULT_AP_HEIGHT_M
+
+
+def _bssid_index(aps: Sequence[object]) -> tuple[dict[str, int], dict[str, int]]:
+    """Exact BSSID -> AP, and radio prefix (all but the last hex digit) -> AP where unique."""
+    index: dict[str, int] = {}
+    radios: dict[str, set[int]] = defaultdict(set)
+    for i, ap in enumerate(aps):
+        for b in ap.all_bssids():  # type: ignore[attr-defined]
+            index.setdefault(b, i)
+            radios[b[:-1]].add(i)
+    radio = {p: next(iter(s)) for p, s in radios.items() if len(s) == 1}
+    return index, radio
+
+
+def _candidates(walls: WallMap, grid_m: float) -> tuple[FloatArray, npt.NDArray[np.int64]]:
+    pts: list[FloatArray] = []
+    lvs: list[npt.NDArray[np.int64]] = []
+    for level, lw in sorted(walls.levels.items()):
+        f = lw.footprint
+        if f is None or f.is_empty:
+            continue
+        x0, y0, x1, y1 = f.bounds
+        xs = np.arange(math.floor(x0 / grid_m), math.ceil(x1 / grid_m) + 1) * grid_m
+        ys = np.arange(math.floor(y0 / grid_m), math.ceil(y1 / grid_m) + 1) * grid_m
+        gx, gy = np.meshgrid(xs, ys)
+        p = np.column_stack([gx.ravel(), gy.ravel()])
+        p = p[shapely.contains_xy(f, p[:, 0], p[:, 1])]
+        pts.append(p)
+        lvs.append(np.full(len(p), level, dtype=np.int64))
+    if not pts:
+        raise OsmAgModelError("the map has no valid areas to stand in")
+    return np.vstack(pts), np.concatenate(lvs)
+
+

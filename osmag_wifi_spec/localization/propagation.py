@@ -1,0 +1,212 @@
+"""The multi-wall log-distance propagation model.
+
+    RSSI = RSSI0 - 10 n log10(d) - N_walls W - N_floors F      (d in metres, >= 1 m)
+
+with one parameter set for all bands and, where fitted, one per band.  The
+parameters live on the map's root node (``osmAG:WiFi:model:*``, see the spec);
+where the map has none, the paper's fitted values are used.
+
+A wall loss only means something with the wall count it was fitted with.
+The paper's published code counts at most one wall per link, so its
+W = 10.77 dB goes with ``max_walls=1``; models fitted here count every wall.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+import numpy.typing as npt
+
+from osmag_wifi_spec.spec.bands import BAND_TOKENS
+
+log = logging.getLogger(__name__)
+
+FloatArray = npt.NDArray[np.float64]
+
+#: The paper's model, fitted on 5 GHz channels 36-64 of the ShanghaiTech survey.
+PAPER_RSSI0_DBM = -28.79
+PAPER_N = 2.54
+PAPER_WALL_DB = 10.77
+#: The paper fits no floor loss; ITU-R P.1238 gives about 16 dB for one floor at 5 GHz in offices.
+DEFAULT_FLOOR_DB = 16.0
+#: Shadowing spread assumed when the map stores none (dB).
+DEFAULT_SIGMA_DB = 6.0
+#: Distances below this are treated as this (the model's reference distance).
+MIN_DISTANCE_M = 1.0
+
+_PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls")
+_KEY = "osmAG:WiFi:model:"
+
+
+@dataclass(frozen=True)
+class BandModel:
+    """Parameters of the model on one band (or on all)."""
+
+    rssi0: float
+    n: float
+    wall_loss: float
+    floor_loss: float
+    sigma: float = DEFAULT_SIGMA_DB
+    #: Walls counted per link at most (None: every wall crossed).
+    max_walls: int | None = None
+
+    def __post_init__(self) -> None:
+        if not self.n > 0:
+            raise ValueError(f"path-loss exponent n must be positive, not {self.n}")
+        if self.wall_loss < 0 or self.floor_loss < 0 or not self.sigma > 0:
+            raise ValueError("wall and floor loss must be >= 0 and sigma > 0")
+        if self.max_walls is not None and self.max_walls < 0:
+            raise ValueError("max_walls must be >= 0")
+
+    def wall_term(self, walls: npt.ArrayLike) -> FloatArray:
+        """Loss of the walls on a link (dB), with the count capped at ``max_walls``."""
+        w = np.asarray(walls, dtype=float)
+        if self.max_walls is not None:
+            w = np.minimum(w, self.max_walls)
+        out: FloatArray = self.wall_loss * w
+        return out
+
+
+@dataclass(frozen=True)
+class PropagationModel:
+    """Model parameters for all bands, with optional per-band overrides.
+
+    Examples
+    --------
+    >>> m = PropagationModel.paper()
+    >>> round(float(m.rssi(10.0)), 2)
+    -54.19
+    >>> round(float(m.distance(-54.19)), 2)
+    10.0
+    """
+
+    default: BandModel
+    bands: Mapping[str, BandModel] = field(default_factory=dict)
+    #: Where the values came from: "map" (root node tags) or "paper".
+    source: str = "map"
+    links: int | None = None
+
+    # -- construction ----------------------------------------------------------
+
+    @classmethod
+    def paper(cls) -> PropagationModel:
+        """The paper's values (RSSI0 -28.79 dBm, n 2.54, W 10.77 dB for at most one wall), 16 dB per floor."""
+        return cls(BandModel(PAPER_RSSI0_DBM, PAPER_N, PAPER_WALL_DB, DEFAULT_FLOOR_DB, max_walls=1), source="paper")
+
+    @classmethod
+    def from_tags(cls, tags: Mapping[str, str]) -> PropagationModel | None:
+        """Read ``osmAG:WiFi:model:*`` tags (of the root node); None if there are none.
+
+        Missing parameters take the paper's values (but every wall counts unless
+        ``max_walls`` is given).
+        """
+        base = replace(cls.paper().default, max_walls=None)
+        values = {p: _number(tags.get(_KEY + p)) for p in _PARAMS}
+        if all(v is None for v in values.values()) and not any(
+            tags.get(f"{_KEY}{b}:{p}") is not None for b in BAND_TOKENS for p in _PARAMS
+        ):
+            return None
+        default = _band(base, values)
+        bands = {}
+        for band in BAND_TOKENS:
+            vals = {p: _number(tags.get(f"{_KEY}{band}:{p}")) for p in _PARAMS}
+            if any(v is not None for v in vals.values()):
+                bands[band] = _band(default, vals)
+        links = _number(tags.get(_KEY + "links"))
+        return cls(default, bands, "map", int(links) if links is not None else None)
+
+    @classmethod
+    def for_map_root(cls, tags: Mapping[str, str] | None) -> PropagationModel:
+        """The map's model, or the paper's (with a log message saying so)."""
+        model = cls.from_tags(tags or {})
+        if model is None:
+            log.info("the map has no osmAG:WiFi:model:* tags on its root node; using the paper's model")
+            return cls.paper()
+        return model
+
+    def to_tags(self) -> list[tuple[str, str]]:
+        """The model as root-node tags in canonical spelling."""
+        out = _band_tags(_KEY, self.default)
+        for band, bm in sorted(self.bands.items()):
+            out += _band_tags(f"{_KEY}{band}:", bm)
+        if self.links is not None:
+            out.append((_KEY + "links", str(self.links)))
+        return out
+
+    def with_band(self, band: str, model: BandModel) -> PropagationModel:
+        """A copy with ``model`` for ``band``."""
+        return replace(self, bands={**self.bands, band: model})
+
+    # -- evaluation --------------------------------------------------------------
+
+    def for_band(self, band: str | None) -> BandModel:
+        """Parameters that apply on ``band`` (the all-band ones where none were fitted)."""
+        return self.bands.get(band or "", self.default)
+
+    def arrays(self, bands: Iterable[str | None]) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """(rssi0, n, wall_loss, floor_loss, sigma) arrays, one entry per band given."""
+        rows = [self.for_band(b) for b in bands]
+        cols = np.array([[r.rssi0, r.n, r.wall_loss, r.floor_loss, r.sigma] for r in rows], dtype=float).reshape(-1, 5)
+        return cols[:, 0], cols[:, 1], cols[:, 2], cols[:, 3], cols[:, 4]
+
+    def rssi(
+        self,
+        distance_m: npt.ArrayLike,
+        walls: npt.ArrayLike = 0,
+        floors: npt.ArrayLike = 0,
+        band: str | None = None,
+    ) -> FloatArray:
+        """Expected RSSI (dBm) at the given distances, wall and floor counts."""
+        b = self.for_band(band)
+        d = np.maximum(np.asarray(distance_m, dtype=float), MIN_DISTANCE_M)
+        out: FloatArray = b.rssi0 - 10.0 * b.n * np.log10(d) - b.wall_term(walls) - b.floor_loss * np.asarray(floors)
+        return out
+
+    def distance(
+        self,
+        rssi_dbm: npt.ArrayLike,
+        walls: npt.ArrayLike = 0,
+        floors: npt.ArrayLike = 0,
+        band: str | None = None,
+    ) -> FloatArray:
+        """Distance (m) at which the model predicts ``rssi_dbm``, walls and floors compensated."""
+        b = self.for_band(band)
+        loss = b.rssi0 - (np.asarray(rssi_dbm, dtype=float) + b.wall_term(walls) + b.floor_loss * np.asarray(floors))
+        out: FloatArray = np.maximum(10.0 ** (loss / (10.0 * b.n)), MIN_DISTANCE_M)
+        return out
+
+
+def _number(text: str | None) -> float | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        return None
+
+
+def _band(base: BandModel, values: Mapping[str, float | None]) -> BandModel:
+    def pick(name: str, fallback: float) -> float:
+        v = values.get(name)
+        return fallback if v is None else v
+
+    cap = values.get("max_walls")
+    return BandModel(
+        rssi0=pick("RSSI0", base.rssi0), n=pick("n", base.n), wall_loss=pick("wall_loss", base.wall_loss),
+        floor_loss=pick("floor_loss", base.floor_loss), sigma=pick("sigma", base.sigma),
+        max_walls=int(cap) if cap is not None else base.max_walls,
+    )
+
+
+def _band_tags(prefix: str, b: BandModel) -> list[tuple[str, str]]:
+    out = [
+        (prefix + "RSSI0", f"{b.rssi0:.2f}"), (prefix + "n", f"{b.n:.3f}"),
+        (prefix + "wall_loss", f"{b.wall_loss:.2f}"), (prefix + "floor_loss", f"{b.floor_loss:.2f}"),
+        (prefix + "sigma", f"{b.sigma:.2f}"),
+    ]
+    if b.max_walls is not None:
+        out.append((prefix + "max_walls", str(b.max_walls)))
+    return out

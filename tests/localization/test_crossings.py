@@ -1,0 +1,86 @@
+"""Wall counting: agrees with shapely on random rays; degenerate rays follow the one rule."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+
+from osmag_wifi_spec.localization.crossings import WallIndex
+from osmag_wifi_spec.localization.raytables import CrossingTables
+
+
+def _random_walls(rng: np.random.Generator, n: int = 300) -> np.ndarray:
+    a = rng.uniform(0, 100, (n, 2))
+    return np.hstack([a, a + rng.normal(0, 6, (n, 2))])
+
+
+def test_counts_match_shapely_on_random_rays() -> None:
+    rng = np.random.default_rng(7)
+    walls = _random_walls(rng)
+    p, q = rng.uniform(0, 100, (400, 2)), rng.uniform(0, 100, (400, 2))
+    ours = WallIndex(walls).count(p, q)
+    lines = shapely.linestrings(walls.reshape(-1, 2, 2))
+    rays = shapely.linestrings(np.stack([p, q], axis=1))
+    exact = np.array([int(shapely.crosses(r, lines).sum()) for r in rays])
+    assert (ours == exact).all()
+    assert exact.max() > 3, "the test rays do cross several walls"
+
+
+W = WallIndex(np.array([
+    [0, -5, 0, 0], [0, 0, 0, 5],        # a straight wall x=0 in two pieces, joint at (0, 0)
+    [10, 0, 12, 2], [12, 2, 14, 0],     # a corner pointing up at (12, 2)
+    [20, -1, 24, -1],                   # a wall along y=-1
+    [30, -5, 30, -1], [30, 1, 30, 5],   # a wall x=30 with a door between y=-1 and y=1
+], dtype=float))
+
+
+@pytest.mark.parametrize(
+    ("p", "q", "walls"),
+    [
+        ((-1, 0), (1, 0), 1),       # through the joint of a straight wall
+        ((-1, -1), (1, 1), 1),      # through the joint, diagonally
+        ((8, 2), (16, 2), 0),       # grazing the corner's tip
+        ((10, -1), (14, 3), 1),     # across one leg of the corner, exactly through its tip
+        ((18, -1), (26, -1), 0),    # along a wall
+        ((0, 0), (-3, 1), 0),       # starting on a wall, leaving it
+        ((28, 0), (32, 0), 0),      # through the door
+        ((28, 1), (32, 1), 0),      # through the door, touching its jamb
+        ((28, 3), (32, 3), 1),      # beside the door
+    ],
+)
+def test_degenerate_rays(p: tuple[float, float], q: tuple[float, float], walls: int) -> None:
+    assert int(W.count(np.array([p], float), np.array([q], float))[0]) == walls
+
+
+def test_empty_and_zero_length() -> None:
+    assert WallIndex(np.zeros((0, 4))).count(np.zeros((3, 2)), np.ones((3, 2))).tolist() == [0, 0, 0]
+    assert W.count(np.array([[5.0, 5]]), np.array([[5.0, 5]])).tolist() == [0]
+
+
+def test_tables_agree_with_exact_counts() -> None:
+    rng = np.random.default_rng(3)
+    walls = _random_walls(rng, 200)
+    origins = rng.uniform(20, 80, (5, 2))
+    tables = CrossingTables(origins, {1: walls})
+    o = rng.integers(0, 5, 3000)
+    xy = rng.uniform(0, 100, (3000, 2))
+    approx = tables.count(o, np.ones(3000, int), xy)
+    exact = WallIndex(walls).count(origins[o], xy)
+    assert np.mean(approx == exact) > 0.95
+    # Every difference comes from rounding the direction: along the rounded
+    # direction, to the same distance, the exact count is the table's.
+    v = xy - origins[o]
+    step = 2 * np.pi / tables.n_dir
+    theta = np.rint(np.arctan2(v[:, 1], v[:, 0]) / step) * step
+    dist = np.hypot(v[:, 0], v[:, 1])
+    rounded = origins[o] + dist[:, None] * np.column_stack([np.cos(theta), np.sin(theta)])
+    assert (WallIndex(walls).count(origins[o], rounded) == approx).mean() > 0.999
+
+
+def test_tables_count_a_stretch_of_the_ray() -> None:
+    walls = np.array([[2.0, -1, 2, 1], [4, -1, 4, 1], [6, -1, 6, 1]])
+    t = CrossingTables(np.array([[0.0, 0.0]]), {1: walls})
+    one = np.zeros(1, int)
+    assert t.count(one, np.ones(1, int), np.array([[10.0, 0]])).tolist() == [3]
+    assert t.count(one, np.ones(1, int), np.array([[10.0, 0]]), np.array([3.0]), np.array([5.0])).tolist() == [1]

@@ -1,0 +1,118 @@
+"""The robot localizer on the synthetic sample (known truth) and on the real data."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from osmag_wifi_spec.io.osm_reader import read_osm
+from osmag_wifi_spec.localization.evaluate import evaluate, scan_of
+from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
+from osmag_wifi_spec.model.osmag import OsmAgMap
+
+
+@pytest.fixture(scope="module")
+def sample_map(samples: Path) -> OsmAgMap:
+    return OsmAgMap.from_document(read_osm(samples / "building.osm"))
+
+
+@pytest.fixture(scope="module")
+def localizer(sample_map: OsmAgMap) -> Localizer:
+    return Localizer(sample_map)
+
+
+def test_sample_fingerprints_are_located(localizer: Localizer, sample_map: OsmAgMap) -> None:
+    m = evaluate(localizer, sample_map.fingerprints).metrics()
+    assert m["failed"] == 0 and m["floor_accuracy"] == 1.0
+    assert m["mean_m"] < 2.5 and m["max_m"] < 8.0
+    assert 0.4 < m["within_sigma"] < 0.9
+    assert localizer.model.source == "map"
+
+
+def test_the_localizer_sees_only_readings(localizer: Localizer, sample_map: OsmAgMap) -> None:
+    fp = sample_map.fingerprints[5]
+    moved = replace(fp, x=fp.x + 50.0, y=fp.y - 20.0, level=2 if fp.level == 1 else 1)
+    a, b = localizer.locate(scan_of(fp)), localizer.locate(scan_of(moved))
+    assert (a.x, a.y, a.level) == (b.x, b.y, b.level)
+
+
+def _scan(*readings: tuple[str, float, float]) -> Scan:
+    return Scan.of(Reading(b, r, f) for b, r, f in readings)
+
+
+def test_no_known_ap_is_no_fix(localizer: Localizer) -> None:
+    with pytest.raises(NoFixError, match="none of the 1 BSSIDs"):
+        localizer.locate(_scan(("aa:bb:cc:dd:ee:ff", -50, 5180)))
+    with pytest.raises(NoFixError, match="no readings"):
+        localizer.locate(Scan.of([]))
+
+
+def test_one_and_two_aps(localizer: Localizer, sample_map: OsmAgMap) -> None:
+    ap = sample_map.access_points[0]
+    one = localizer.locate(_scan(("02:5a:00:00:01:10", -40, 5180)))
+    assert one.aps_used == (ap.id,) and one.level == 1
+    assert np.hypot(one.x - ap.x, one.y - ap.y) < 5.0, "a strong reading of one AP: near it"
+    two = localizer.locate(_scan(("02:5a:00:00:01:10", -55, 5180), ("02:5a:00:00:02:10", -55, 5745)))
+    assert len(two.aps_used) == 2
+    assert two.sigma_m > one.sigma_m / 2, "an ambiguous fix says so"
+
+
+def test_unknown_repeated_and_out_of_range_readings(localizer: Localizer) -> None:
+    base = [("02:5a:00:00:01:10", -50.0, 5180.0), ("02:5a:00:00:02:10", -62.0, 5745.0),
+            ("02:5a:00:00:03:10", -70.0, 5220.0)]
+    fix = localizer.locate(_scan(*base, ("aa:bb:cc:dd:ee:01", -40, 5180), ("aa:bb:cc:dd:ee:02", -45, 2412),
+                                 ("02:5a:00:00:01:11", 12.0, 5180)))
+    assert fix.unknown_bssids == 2 and fix.dropped_readings == 1
+    plain = localizer.locate(_scan(*base))
+    assert (fix.x, fix.y) == (plain.x, plain.y)
+    # Upper-case BSSIDs match; a virtual interface the map does not list (…:17) is used as its radio.
+    upper = localizer.locate(_scan(*[(b.upper(), r, f) for b, r, f in base]))
+    assert (upper.x, upper.y) == (plain.x, plain.y)
+    virtual = localizer.locate(_scan(("02:5a:00:00:01:17", -50.0, 5180.0), *base[1:]))
+    assert virtual.aps_used == plain.aps_used
+
+
+def test_samples_are_averaged(localizer: Localizer) -> None:
+    a = [Reading("02:5a:00:00:01:10", -48.0, 5180.0), Reading("02:5a:00:00:02:10", -60.0, 5745.0)]
+    b = [Reading("02:5a:00:00:01:10", -52.0, 5180.0), Reading("02:5a:00:00:02:10", -64.0, 5745.0)]
+    mean = [Reading("02:5a:00:00:01:10", -50.0, 5180.0), Reading("02:5a:00:00:02:10", -62.0, 5745.0)]
+    two = localizer.locate(Scan((tuple(a), tuple(b))))
+    one = localizer.locate(Scan.of(mean))
+    assert (two.x, two.y) == pytest.approx((one.x, one.y))
+    # A BSSID twice in one sample counts once, as its mean.
+    dup = localizer.locate(Scan.of([a[0], b[0], a[1], b[1]]))
+    assert (dup.x, dup.y) == pytest.approx((one.x, one.y))
+
+
+def test_outlier_reading_is_down_weighted(localizer: Localizer, sample_map: OsmAgMap) -> None:
+    fp = next(f for f in sample_map.fingerprints if len(f.bssids) >= 8)
+    clean = localizer.locate(scan_of(fp))
+    readings = list(scan_of(fp).readings)
+    readings[0] = Reading(readings[0].bssid, readings[0].rssi - 30.0, readings[0].freq)
+    hurt = localizer.locate(Scan.of(readings))
+    assert np.hypot(hurt.x - clean.x, hurt.y - clean.y) < 4.0
+
+
+def test_map_without_aps(samples: Path) -> None:
+    from osmag_wifi_spec.errors import OsmAgModelError
+
+    doc = read_osm(samples / "building.osm")
+    for el in list(doc.elements("node")):
+        if el.get("osmAG:node:type") == "AP":
+            doc.remove(el)
+    with pytest.raises(OsmAgModelError, match="no access point"):
+        Localizer(OsmAgMap.from_document(doc))
+
+
+@pytest.mark.realdata
+def test_real_data_accuracy(real_data: Path) -> None:
+    aps = OsmAgMap.from_document(read_osm(real_data / "AP_MAP.osm"))
+    tests = OsmAgMap.from_document(read_osm(real_data / "FingerprintedAreas.osm"))
+    m = evaluate(Localizer(aps), tests.fingerprints).metrics()
+    # The README's table; the published code gets 4.93 m mean, 14.2 m p95 without the true floor.
+    assert m["failed"] == 0 and m["floor_accuracy"] >= 0.97
+    assert m["mean_m"] < 4.9 and m["p95_m"] < 11.0
+    assert 0.53 <= m["within_sigma"] <= 0.73

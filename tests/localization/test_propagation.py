@@ -1,0 +1,47 @@
+"""The propagation model: formula, inverse, tags, fallback."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import pytest
+
+from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
+
+
+def test_paper_values_and_inverse() -> None:
+    m = PropagationModel.paper()
+    assert (m.default.rssi0, m.default.n, m.default.wall_loss, m.default.max_walls) == (-28.79, 2.54, 10.77, 1)
+    d = np.array([1.0, 3.0, 10.0, 40.0])
+    for walls in (0, 1):
+        assert m.distance(m.rssi(d, walls), walls) == pytest.approx(d)
+    # The paper's wall loss goes with at most one wall per link.
+    assert float(m.rssi(10.0, 3)) == pytest.approx(float(m.rssi(10.0, 1)))
+    assert float(m.rssi(0.2)) == pytest.approx(-28.79), "closer than 1 m counts as 1 m"
+
+
+def test_per_band_tags_round_trip() -> None:
+    tags = {"osmAG:WiFi:model:RSSI0": "-35", "osmAG:WiFi:model:n": "2.2", "osmAG:WiFi:model:wall_loss": "4",
+            "osmAG:WiFi:model:2G4:RSSI0": "-41", "osmAG:WiFi:model:links": "812"}
+    m = PropagationModel.from_tags(tags)
+    assert m is not None and m.source == "map" and m.links == 812
+    assert m.for_band("5G").rssi0 == -35.0 and m.for_band("2G4").rssi0 == -41.0
+    assert m.for_band("2G4").n == 2.2, "a band takes the all-band values it does not override"
+    assert m.default.max_walls is None, "a fitted model counts every wall"
+    again = PropagationModel.from_tags(dict(m.to_tags()))
+    assert again == m
+
+
+def test_fallback_says_so(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.INFO):
+        m = PropagationModel.for_map_root({"name": "root"})
+    assert m.source == "paper" and "using the paper's model" in caplog.text
+    assert PropagationModel.from_tags({"name": "root"}) is None
+
+
+def test_invalid_parameters() -> None:
+    with pytest.raises(ValueError):
+        BandModel(-30, 0, 5, 15)
+    with pytest.raises(ValueError):
+        BandModel(-30, 2, -1, 15)

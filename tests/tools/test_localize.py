@@ -1,0 +1,113 @@
+"""``osmag-tool localize-scan`` and ``osmag-tool evaluate``."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from osmag_wifi_spec.io.osm_reader import read_osm
+from osmag_wifi_spec.tools.main import app
+from osmag_wifi_spec.validators import validate_path
+
+
+def test_localize_scan_text_and_json(samples: Path, runner: CliRunner) -> None:
+    args = ["localize-scan", str(samples / "scan.json"), "--map", str(samples / "building.osm")]
+    text = runner.invoke(app, args)
+    assert text.exit_code == 0, text.output
+    assert text.stdout.startswith(f"{samples / 'scan.json'}: level 1 (") and "from 3 APs" in text.stdout
+    out = runner.invoke(app, [*args, "--format", "json"])
+    fix = json.loads(out.stdout)
+    assert {"lat", "lon", "x", "y", "level", "sigma_m", "aps_used"} <= set(fix)
+    # The sample scan was taken at x 26 m, y 10.5 m on level 1.
+    assert fix["level"] == 1 and abs(fix["x"] - 26.0) < 3 and abs(fix["y"] - 10.5) < 3
+    assert len(fix["aps_used"]) == 3
+
+
+def test_localize_scan_writes_a_fix_node_for_josm(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    out = tmp_path / "fix.osm"
+    args = ["localize-scan", str(samples / "scan.json"), "--map", str(samples / "building.osm"), "--osm", str(out)]
+    assert runner.invoke(app, args).exit_code == 0
+    doc = read_osm(out)
+    assert doc.upload == "never"
+    root, node = list(doc.elements("node"))
+    assert root.get("name") == "root"
+    assert node.id < 0 and node.get("osmAG:node:type") == "fix" and node.get("osmAG:WiFi:Fix:level") == "1"
+    again = runner.invoke(app, args)
+    assert again.exit_code == 2 and "--overwrite" in again.output
+    assert runner.invoke(app, [*args, "--overwrite"]).exit_code == 0
+
+
+@pytest.mark.parametrize(
+    ("scan", "exit_code", "words"),
+    [
+        ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -50, "freq": 5180}]}', 1, "none of the 1 BSSIDs"),
+        ('{"readings": []}', 2, "no readings"),
+        ("{", 2, "malformed JSON"),
+    ],
+)
+def test_localize_scan_bad_input(samples: Path, runner: CliRunner, tmp_path: Path, scan: str, exit_code: int,
+                                 words: str) -> None:
+    path = tmp_path / "s.json"
+    path.write_text(scan)
+    result = runner.invoke(app, ["localize-scan", str(path), "--map", str(samples / "building.osm")])
+    assert result.exit_code == exit_code, result.output
+    assert result.stderr.startswith("Error: ") and words in result.stderr and "Traceback" not in result.output
+
+
+def test_localize_scan_map_problems(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    scan = str(samples / "scan.json")
+    missing = runner.invoke(app, ["localize-scan", scan, "--map", str(tmp_path / "nope.osm")])
+    assert missing.exit_code == 2 and "no such file" in missing.stderr
+    no_aps = runner.invoke(app, ["localize-scan", scan, "--map", str(samples / "invalid" / "unknown_wifi_type.osm")])
+    assert no_aps.exit_code == 0, "one AP left"
+    base = tmp_path / "base.osm"
+    doc = read_osm(samples / "building.osm")
+    for el in list(doc.elements("node")):
+        if el.get("osmAG:node:type") == "AP":
+            doc.remove(el)
+    doc.write(base)
+    result = runner.invoke(app, ["localize-scan", scan, "--map", str(base)])
+    assert result.exit_code == 2 and "no access point nodes" in result.stderr
+
+
+def test_evaluate_json_keys(samples: Path, runner: CliRunner) -> None:
+    result = runner.invoke(app, ["evaluate", "--map", str(samples / "building.osm"), "--test",
+                                 str(samples / "building.osm"), "--format", "json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    for key in ("n", "failed", "mean_m", "std_m", "rmse_m", "median_m", "p95_m", "max_m", "floor_accuracy"):
+        assert key in doc
+    assert doc["n"] == 34 and len(doc["points"]) == 34
+    assert {"id", "error_m", "level_true", "level_est"} <= set(doc["points"][0])
+
+
+def test_evaluate_text_and_centroid(samples: Path, runner: CliRunner) -> None:
+    for method in ("ap", "centroid"):
+        result = runner.invoke(app, ["evaluate", "-m", str(samples / "building.osm"), "-t",
+                                     str(samples / "building.osm"), "--method", method])
+        assert result.exit_code == 0, result.output
+        assert "34 scans, 0 failed" in result.stdout and "floor" in result.stdout
+
+
+def test_evaluate_needs_fingerprints(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    result = runner.invoke(app, ["evaluate", "-m", str(samples / "building.osm"), "-t",
+                                 str(samples / "invalid" / "missing_parent.osm")])
+    assert result.exit_code == 0
+    bare = tmp_path / "bare.osm"
+    doc = read_osm(samples / "building.osm")
+    for el in list(doc.elements("node")):
+        if el.get("osmAG:node:type") == "fingerprint":
+            doc.remove(el)
+    doc.write(bare)
+    result = runner.invoke(app, ["evaluate", "-m", str(samples / "building.osm"), "-t", str(bare)])
+    assert result.exit_code == 2 and "no fingerprint nodes" in result.stderr
+
+
+def test_fix_file_validates(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    out = tmp_path / "fix.osm"
+    runner.invoke(app, ["localize-scan", str(samples / "scan.json"), "--map", str(samples / "building.osm"),
+                        "--osm", str(out)])
+    assert validate_path(out).findings == []
