@@ -100,7 +100,7 @@ def main() -> None:
     slow = best_of(per_ray, 1) / n_slow
     print(f"  100,000 random rays: {t100k:.3f} s ({t100k / 1e5 * 1e6:.1f} us per ray); shapely one ray and one "
           f"wall at a time: {slow * 1e3:.2f} ms per ray -> {slow * 1e5 / t100k:.0f}x")
-    tables = loc._tables
+    tables = loc._links.tables
     o = rng.integers(0, len(aps), 100_000)
     tq = best_of(lambda: tables.count(o, np.full(100_000, level), p), args.repeat)
     print(f"  100,000 lookups in the crossing tables the localizer uses: {tq:.3f} s "

@@ -37,6 +37,14 @@ def real_data() -> Path:
 
 
 @pytest.fixture(scope="session")
+def real_base_map(real_data: Path):  # type: ignore[no-untyped-def]
+    from osmag_wifi_spec.io.osm_reader import read_osm
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+
+    return OsmAgMap.from_document(read_osm(real_data / "base_map.osm"))
+
+
+@pytest.fixture(scope="session")
 def josm_installed() -> None:
     from tests import josm as josm_module
 

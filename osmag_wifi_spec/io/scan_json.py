@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -34,6 +35,12 @@ def read_scan_file(path: str | Path) -> list[ScanSample]:
     """
     p = Path(path)
     try:
+        size = p.stat().st_size
+        if size > MAX_SCAN_BYTES:
+            raise OsmAgParseError(
+                f"{size / 1e6:.0f} MB is too large for a scan file (at most {MAX_SCAN_BYTES // 10**6} MB)",
+                path=p, hint="a scan file holds the scans of one spot; import surveys with import-fingerprints",
+            )
         text = p.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise OsmAgFileError("no such file", path=p, hint="check the path") from None
@@ -44,13 +51,38 @@ def read_scan_file(path: str | Path) -> list[ScanSample]:
     except OSError as exc:
         raise OsmAgFileError(f"cannot read: {exc.strerror}", path=p) from None
     try:
-        doc = json.loads(text)
+        doc = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
     except json.JSONDecodeError as exc:
         raise OsmAgParseError(
             f"malformed JSON: {exc.msg}", path=p, line=exc.lineno, column=exc.colno,
             hint="a scan file is one JSON object with a readings list",
         ) from None
+    except _NotFinite as exc:
+        raise OsmAgParseError(f"{exc} is not a number JSON allows", path=p,
+                              hint="write each RSSI as a finite number of dBm") from None
+    except RecursionError:
+        raise OsmAgParseError("JSON nested too deeply", path=p,
+                              hint="a scan file is one JSON object with a readings list") from None
     return parse_scan(doc, path=p)
+
+
+#: Scan files beyond this size are refused: one spot's scans take kilobytes.
+MAX_SCAN_BYTES = 8 * 10**6
+
+
+class _NotFinite(ValueError):
+    pass
+
+
+def _refuse_constant(name: str) -> float:
+    raise _NotFinite(name)
+
+
+def _finite_float(text: str) -> float:
+    value = float(text)
+    if not math.isfinite(value):
+        raise _NotFinite(text)
+    return value
 
 
 def parse_scan(doc: Any, *, path: Path | None = None) -> list[ScanSample]:

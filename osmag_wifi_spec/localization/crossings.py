@@ -48,27 +48,42 @@ class WallIndex:
 
     def count(self, p: FloatArray, q: FloatArray) -> IntArray:
         """Walls crossed by each ray from ``p[i]`` to ``q[i]`` ((M, 2) arrays)."""
+        n_plus, n_minus, _, _ = self._tally(p, q, None)
+        counts: IntArray = np.minimum(n_plus, n_minus).astype(np.int64)
+        return counts
+
+    def weighted(self, p: FloatArray, q: FloatArray, weights: FloatArray) -> FloatArray:
+        """Sum of ``weights[wall]`` over the walls each ray crosses (same rule as :meth:`count`)."""
+        n_plus, n_minus, w_plus, w_minus = self._tally(p, q, np.asarray(weights, dtype=float))
+        out: FloatArray = np.where(n_plus <= n_minus, w_plus, w_minus)
+        return out
+
+    def _tally(
+        self, p: FloatArray, q: FloatArray, weights: FloatArray | None
+    ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         p = np.asarray(p, dtype=float).reshape(-1, 2)
         q = np.asarray(q, dtype=float).reshape(-1, 2)
         m = len(p)
+        n_plus, n_minus = np.zeros(m), np.zeros(m)
+        w_plus, w_minus = np.zeros(m), np.zeros(m)
         if m == 0 or len(self.segments) == 0:
-            return np.zeros(m, dtype=np.int64)
-        n_plus = np.zeros(m, dtype=np.int64)
-        n_minus = np.zeros(m, dtype=np.int64)
+            return n_plus, n_minus, w_plus, w_minus
         # A long diagonal ray's box covers half the map; the boxes of its
         # short pieces cover a small part of that.  Candidates come from the
         # pieces, the test is against the whole ray, and a crossing counts in
         # the piece whose stretch of the ray holds it, so it counts once.
         length = np.hypot(q[:, 0] - p[:, 0], q[:, 1] - p[:, 1])
         pieces = np.maximum(np.ceil(length / _PIECE_M), 1).astype(np.int64)
-        for start in range(0, m, _CHUNK):
-            sl = slice(start, min(m, start + _CHUNK))
+        for sl in _batches(pieces):
             k = pieces[sl]
             ray = np.repeat(np.arange(sl.start, sl.stop), k)
             j = np.arange(len(ray)) - np.repeat(np.cumsum(k) - k, k)
             t0, t1 = j / k.repeat(k), (j + 1) / k.repeat(k)
             d = q[ray] - p[ray]
-            a, b = p[ray] + t0[:, None] * d, p[ray] + t1[:, None] * d
+            # Padded a hair along the ray, so a wall at a piece's end is
+            # found by both pieces despite rounding; ``own`` keeps one.
+            pad = (_PAD_M / np.maximum(length[ray], 1e-300))[:, None] * d
+            a, b = p[ray] + t0[:, None] * d - pad, p[ray] + t1[:, None] * d + pad
             # Box overlap only: GEOS's exact predicate is slower than numpy's test below.
             piece_i, seg_i = self._tree.query(shapely.linestrings(np.stack([a, b], axis=1)))
             if len(piece_i) == 0:
@@ -78,17 +93,34 @@ class WallIndex:
             keep = _straddles(p[ray_i], q[ray_i], self.segments[seg_i])
             piece_i, ray_i, seg_i = piece_i[keep], ray_i[keep], seg_i[keep]
             plus, minus, t = crossing_pairs(p[ray_i], q[ray_i], self.segments[seg_i], with_t=True)
-            own = (t >= t0[piece_i]) & ((t < t1[piece_i]) | (t1[piece_i] >= 1.0))
-            n_plus += np.bincount(ray_i[plus & own], minlength=m)
-            n_minus += np.bincount(ray_i[minus & own], minlength=m)
-        counts: IntArray = np.minimum(n_plus, n_minus)
-        return counts
+            # The first and last pieces also own crossings rounded just past the ray's ends.
+            own = ((t >= t0[piece_i]) | (t0[piece_i] <= 0.0)) & ((t < t1[piece_i]) | (t1[piece_i] >= 1.0))
+            hit_p, hit_m = plus & own, minus & own
+            n_plus += np.bincount(ray_i[hit_p], minlength=m)
+            n_minus += np.bincount(ray_i[hit_m], minlength=m)
+            if weights is not None:
+                w_plus += np.bincount(ray_i[hit_p], weights=weights[seg_i[hit_p]], minlength=m)
+                w_minus += np.bincount(ray_i[hit_m], weights=weights[seg_i[hit_m]], minlength=m)
+        return n_plus, n_minus, w_plus, w_minus
 
 
-#: Rays per batch, which bounds the memory of the pair arrays.
-_CHUNK = 8192
+#: Ray pieces per batch, which bounds the memory of the pair arrays.
+_CHUNK = 16384
 #: Rays are looked up in the index in pieces at most this long (metres).
 _PIECE_M = 12.0
+_PAD_M = 1e-6
+
+
+def _batches(pieces: IntArray) -> list[slice]:
+    """Consecutive runs of rays with at most about ``_CHUNK`` pieces each (at least one ray)."""
+    ends = np.cumsum(pieces)
+    out, start = [], 0
+    while start < len(pieces):
+        before = ends[start - 1] if start else 0
+        stop = max(int(np.searchsorted(ends, before + _CHUNK, side="right")), start + 1)
+        out.append(slice(start, stop))
+        start = stop
+    return out
 
 
 def _straddles(p: FloatArray, q: FloatArray, seg: FloatArray) -> npt.NDArray[np.bool_]:
@@ -96,7 +128,9 @@ def _straddles(p: FloatArray, q: FloatArray, seg: FloatArray) -> npt.NDArray[np.
     rx, ry = q[:, 0] - p[:, 0], q[:, 1] - p[:, 1]
     da = rx * (seg[:, 1] - p[:, 1]) - ry * (seg[:, 0] - p[:, 0])
     db = rx * (seg[:, 3] - p[:, 1]) - ry * (seg[:, 2] - p[:, 0])
-    keep: npt.NDArray[np.bool_] = da * db <= 0
+    # An end within crossing_pairs' tolerance of the ray counts as on it there, so keep it.
+    eps = _REL_EPS * np.hypot(rx, ry) * np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1])
+    keep: npt.NDArray[np.bool_] = (da * db <= 0) | (np.abs(da) <= eps) | (np.abs(db) <= eps)
     return keep
 
 

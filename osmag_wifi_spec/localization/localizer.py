@@ -30,17 +30,19 @@ import logging
 import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.errors import OsmAgError, OsmAgModelError
+from osmag_wifi_spec.localization.grouping import APIndex
+from osmag_wifi_spec.localization.links import LinkGeometry
 from osmag_wifi_spec.localization.propagation import PropagationModel
-from osmag_wifi_spec.localization.raytables import CrossingTables
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.model.wifi import AccessPoint
 from osmag_wifi_spec.spec.bands import band_of
 
 log = logging.getLogger(__name__)
@@ -150,6 +152,42 @@ class _Observation:
     rssi: float
 
 
+#: APs farther than this outside the map's areas are misplaced (a flipped sign, a wrong frame).
+AP_OUTSIDE_LIMIT_M = 500.0
+
+
+def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:
+    """The map's APs that have a finite position near the map and a level.
+
+    On a map with one level an AP without a level tag is on it.  Others
+    are left out with a warning (``validate`` reports each of them).
+    """
+    levels = sorted(m.levels)
+    areas = [a.valid_polygon for a in m.areas if a.valid_polygon is not None]
+    box = shapely.envelope(shapely.union_all(areas)).buffer(AP_OUTSIDE_LIMIT_M) if areas else None
+    out: list[AccessPoint] = []
+    skipped: list[AccessPoint] = []
+    for a in m.access_points:
+        if a.level is None and len(levels) == 1:
+            a = replace(a, level=levels[0])
+        ok = (a.level is not None and math.isfinite(a.x) and math.isfinite(a.y)
+              and (box is None or box.contains(shapely.Point(a.x, a.y))))
+        (out if ok else skipped).append(a)
+    if skipped:
+        log.warning("left out %d access point node(s) without a level or a position near the map, such as node %s"
+                    " (osmag-tool validate lists them)", len(skipped), skipped[0].id)
+    return out
+
+
+def _no_fix_reason(scan: Scan, unknown: int, dropped: int) -> str:
+    if not scan.readings:
+        return "the scan has no readings"
+    if dropped and not unknown:
+        return (f"all {dropped} readings were dropped: RSSI not a number or outside "
+                f"{RSSI_VALID_DBM[0]:g}..{RSSI_VALID_DBM[1]:g} dBm")
+    return f"none of the {unknown} BSSIDs heard is an access point of the map"
+
+
 class Localizer:
     """Locate WiFi scans on one AP map.  Build once, then call :meth:`locate` per scan.
 
@@ -184,7 +222,7 @@ class Localizer:
     ) -> None:
         self.map = m
         self.frame = m.require_frame()
-        self.aps = [a for a in m.access_points if a.level is not None and math.isfinite(a.x)]
+        self.aps = usable_access_points(m)
         if not self.aps:
             raise OsmAgModelError(
                 "the map has no access point nodes (osmAG:node:type=AP) with a level",
@@ -198,14 +236,14 @@ class Localizer:
             raise OsmAgModelError("the map has no levels with areas", path=m.document.path)
         self.rx_height_m = rx_height_m
         self.grid_m = grid_m
-        self._index, self._radio = _bssid_index(self.aps)
+        self._index = APIndex(self.aps)
         self._ap_xy = np.array([[a.x, a.y] for a in self.aps])
         self._ap_level = np.array([a.level for a in self.aps], dtype=np.int64)
         self._ap_z = np.array([self._elevation(int(a.level or 0)) + _ap_height(a.tags) for a in self.aps])
         self._cand_xy, self._cand_level = _candidates(self.walls, grid_m)
         self._cand_z = np.array([self._elevation(int(lv)) for lv in self._cand_level]) + rx_height_m
         self._levels = np.unique(self._cand_level)
-        self._tables = CrossingTables(self._ap_xy, {lv: w.segments for lv, w in self.walls.levels.items()})
+        self._links = LinkGeometry(m, self.walls, self._ap_xy, self._ap_level, self._ap_z)
         self._pred: dict[tuple[int, str], npt.NDArray[np.float32]] = {}
         if warm:
             for i in range(len(self.aps)):
@@ -228,12 +266,8 @@ class Localizer:
         """
         obs, unknown, dropped = self._observations(scan)
         if not obs:
-            heard = len({r.bssid.lower() for r in scan.readings})
-            raise NoFixError(
-                f"none of the {heard} BSSIDs heard is an access point of the map"
-                if heard else "the scan has no readings",
-                hint="check the scan is from this building, or add its APs to the map (localize-aps)",
-            )
+            raise NoFixError(_no_fix_reason(scan, unknown, dropped),
+                             hint="check the scan is from this building, or add its APs to the map (localize-aps)")
         loglik = self._loglik(obs)
         return self._fix(obs, loglik, unknown, dropped)
 
@@ -267,9 +301,7 @@ class Localizer:
         unknown = 0
         best: dict[tuple[int, str], float] = {}
         for b, values in per_bssid.items():
-            ap = self._index.get(b)
-            if ap is None:
-                ap = self._radio.get(b[:-1])
+            ap = self._index.lookup(b)
             if ap is None:
                 unknown += 1
                 continue
@@ -294,50 +326,12 @@ class Localizer:
         hit = self._pred.get(key)
         if hit is not None:
             return hit
-        xy, lv, z = self._cand_xy, self._cand_level, self._cand_z
-        a_xy, a_lv, a_z = self._ap_xy[ap], int(self._ap_level[ap]), self._ap_z[ap]
-        horiz = np.hypot(xy[:, 0] - a_xy[0], xy[:, 1] - a_xy[1])
-        dist = np.sqrt(horiz ** 2 + (z - a_z) ** 2)
-        walls = self._walls_to(ap, a_lv, a_z, horiz)
-        floors = np.abs(lv - a_lv)
+        n = len(self._cand_xy)
+        dist, _, walls, floors = self._links.links(np.full(n, ap), self._cand_xy, self._cand_level, self._cand_z)
         pred = self.model.rssi(dist, walls, floors, band if band in self.model.bands else None)
         out = pred.astype(np.float32)
         self._pred[key] = out
         return out
-
-    def _walls_to(self, ap: int, a_lv: int, a_z: float, horiz: FloatArray) -> FloatArray:
-        """Walls between an AP and every candidate.
-
-        A ray between levels counts each level's walls on the stretch where it
-        runs through that level.
-        """
-        xy, lv, z = self._cand_xy, self._cand_level, self._cand_z
-        n = len(xy)
-        walls = np.zeros(n)
-        origin = np.full(n, ap, dtype=np.int64)
-        same = lv == a_lv
-        walls[same] = self._tables.count(origin[same], lv[same], xy[same])
-        other = ~same
-        if other.any():
-            for level in self._levels:
-                floor_z = self._elevation(int(level))
-                top_z = floor_z + self.map.levels[int(level)].height_m
-                # Parameter along the ray (0 at the AP, 1 at the candidate) where it is within this level.
-                zc = z[other]
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    t_a = (floor_z - a_z) / (zc - a_z)
-                    t_b = (top_z - a_z) / (zc - a_z)
-                t_lo = np.clip(np.minimum(t_a, t_b), 0.0, 1.0)
-                t_hi = np.clip(np.maximum(t_a, t_b), 0.0, 1.0)
-                inside = t_hi > t_lo
-                if not inside.any():
-                    continue
-                idx = np.flatnonzero(other)[inside]
-                r = horiz[idx]
-                walls[idx] += self._tables.count(
-                    origin[idx], np.full(len(idx), int(level)), xy[idx], t_lo[inside] * r, t_hi[inside] * r,
-                )
-        return walls
 
     def _loglik(self, obs: Sequence[_Observation]) -> FloatArray:
         ll = np.zeros(len(self._cand_xy))
@@ -384,18 +378,6 @@ def _ap_height(tags: dict[str, str]) -> float:
     except ValueError:
         return DEFAULT_AP_HEIGHT_M
     return value if math.isfinite(value) else DEFAULT_AP_HEIGHT_M
-
-
-def _bssid_index(aps: Sequence[object]) -> tuple[dict[str, int], dict[str, int]]:
-    """Exact BSSID -> AP, and radio prefix (all but the last hex digit) -> AP where unique."""
-    index: dict[str, int] = {}
-    radios: dict[str, set[int]] = defaultdict(set)
-    for i, ap in enumerate(aps):
-        for b in ap.all_bssids():  # type: ignore[attr-defined]
-            index.setdefault(b, i)
-            radios[b[:-1]].add(i)
-    radio = {p: next(iter(s)) for p, s in radios.items() if len(s) == 1}
-    return index, radio
 
 
 def _candidates(walls: WallMap, grid_m: float) -> tuple[FloatArray, npt.NDArray[np.int64]]:

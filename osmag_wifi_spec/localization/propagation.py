@@ -20,6 +20,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.errors import OsmAgModelError
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
 
 log = logging.getLogger(__name__)
@@ -54,12 +55,9 @@ class BandModel:
     max_walls: int | None = None
 
     def __post_init__(self) -> None:
-        if not self.n > 0:
-            raise ValueError(f"path-loss exponent n must be positive, not {self.n}")
-        if self.wall_loss < 0 or self.floor_loss < 0 or not self.sigma > 0:
-            raise ValueError("wall and floor loss must be >= 0 and sigma > 0")
-        if self.max_walls is not None and self.max_walls < 0:
-            raise ValueError("max_walls must be >= 0")
+        problem = _invalid(self)
+        if problem:
+            raise ValueError(problem)
 
     def wall_term(self, walls: npt.ArrayLike) -> FloatArray:
         """Loss of the walls on a link (dB), with the count capped at ``max_walls``."""
@@ -101,21 +99,22 @@ class PropagationModel:
         """Read ``osmAG:WiFi:model:*`` tags (of the root node); None if there are none.
 
         Missing parameters take the paper's values (but every wall counts unless
-        ``max_walls`` is given).
+        ``max_walls`` is given).  A value that is not a number, or out of
+        range, raises :class:`OsmAgModelError` naming the tag.
         """
         base = replace(cls.paper().default, max_walls=None)
-        values = {p: _number(tags.get(_KEY + p)) for p in _PARAMS}
+        values = {p: _number(tags.get(_KEY + p), _KEY + p) for p in _PARAMS}
         if all(v is None for v in values.values()) and not any(
             tags.get(f"{_KEY}{b}:{p}") is not None for b in BAND_TOKENS for p in _PARAMS
         ):
             return None
-        default = _band(base, values)
+        default = _band(base, values, _KEY)
         bands = {}
         for band in BAND_TOKENS:
-            vals = {p: _number(tags.get(f"{_KEY}{band}:{p}")) for p in _PARAMS}
+            vals = {p: _number(tags.get(f"{_KEY}{band}:{p}"), f"{_KEY}{band}:{p}") for p in _PARAMS}
             if any(v is not None for v in vals.values()):
-                bands[band] = _band(default, vals)
-        links = _number(tags.get(_KEY + "links"))
+                bands[band] = _band(default, vals, f"{_KEY}{band}:")
+        links = _number(tags.get(_KEY + "links"), _KEY + "links")
         return cls(default, bands, "map", int(links) if links is not None else None)
 
     @classmethod
@@ -179,26 +178,54 @@ class PropagationModel:
         return out
 
 
-def _number(text: str | None) -> float | None:
+def _invalid(b: BandModel) -> str | None:
+    """What is wrong with a parameter set, or None."""
+    values = {"RSSI0": b.rssi0, "n": b.n, "wall_loss": b.wall_loss, "floor_loss": b.floor_loss, "sigma": b.sigma}
+    for name, v in values.items():
+        if not np.isfinite(v):
+            return f"{name} must be a finite number, not {v}"
+    if not b.n > 0 or not b.sigma > 0:
+        return f"n and sigma must be positive, not n={b.n}, sigma={b.sigma}"
+    if b.wall_loss < 0 or b.floor_loss < 0:
+        return f"wall and floor loss must be >= 0, not {b.wall_loss} and {b.floor_loss}"
+    if b.max_walls is not None and b.max_walls < 0:
+        return f"max_walls must be >= 0, not {b.max_walls}"
+    return None
+
+
+def _number(text: str | None, key: str = "") -> float | None:
     if text is None:
         return None
     try:
-        return float(text)
+        value = float(text)
     except ValueError:
-        return None
+        value = float("nan")
+    if not np.isfinite(value) or (key.endswith("max_walls") and not value.is_integer()):
+        raise _bad_tag(f"{key}={text} is not a {'whole' if key.endswith('max_walls') else 'finite'} number")
+    return value
 
 
-def _band(base: BandModel, values: Mapping[str, float | None]) -> BandModel:
+def _bad_tag(what: str) -> OsmAgModelError:
+    return OsmAgModelError(
+        f"root node tag {what}",
+        hint="correct or delete the osmAG:WiFi:model:* tags in JOSM, or rerun osmag-tool fit-model",
+    )
+
+
+def _band(base: BandModel, values: Mapping[str, float | None], prefix: str) -> BandModel:
     def pick(name: str, fallback: float) -> float:
         v = values.get(name)
         return fallback if v is None else v
 
     cap = values.get("max_walls")
-    return BandModel(
-        rssi0=pick("RSSI0", base.rssi0), n=pick("n", base.n), wall_loss=pick("wall_loss", base.wall_loss),
-        floor_loss=pick("floor_loss", base.floor_loss), sigma=pick("sigma", base.sigma),
-        max_walls=int(cap) if cap is not None else base.max_walls,
-    )
+    try:
+        return BandModel(
+            rssi0=pick("RSSI0", base.rssi0), n=pick("n", base.n), wall_loss=pick("wall_loss", base.wall_loss),
+            floor_loss=pick("floor_loss", base.floor_loss), sigma=pick("sigma", base.sigma),
+            max_walls=int(cap) if cap is not None else base.max_walls,
+        )
+    except ValueError as exc:
+        raise _bad_tag(f"{prefix}*: {exc}") from None
 
 
 def _band_tags(prefix: str, b: BandModel) -> list[tuple[str, str]]:

@@ -97,7 +97,9 @@ class CrossingTables:
         dist = np.hypot(v[:, 0], v[:, 1])
         k = np.rint(np.arctan2(v[:, 1], v[:, 0]) / self._step).astype(np.int64) % self.n_dir
         lo = np.zeros_like(dist) if r_lo is None else np.maximum(np.asarray(r_lo, dtype=float), 0.0)
-        hi = dist if r_hi is None else np.minimum(np.asarray(r_hi, dtype=float), _SPAN * 0.99)
+        hi = dist if r_hi is None else np.asarray(r_hi, dtype=float)
+        # Beyond SPAN a key would run into the next direction's.
+        lo, hi = np.minimum(lo, _SPAN * 0.99), np.minimum(hi, _SPAN * 0.99)
         base = (tid * self.n_dir + k) * _SPAN
         a = np.searchsorted(self._keys, base + lo, side="left")
         b = np.searchsorted(self._keys, base + np.maximum(hi, lo), side="left")
@@ -114,8 +116,10 @@ class CrossingTables:
         delta = np.mod(tb - ta + np.pi, 2 * np.pi) - np.pi  # signed sweep from a to b, in (-pi, pi]
         start = np.where(delta >= 0, ta, tb)
         span = np.abs(delta)
-        # Walls through the origin (span ~ pi) or seen edge-on (span ~ 0) block nothing.
-        ok = (span > 1e-12) & (span < np.pi - 1e-9)
+        # Walls through the origin (span ~ pi), seen edge-on (span ~ 0) or
+        # ending at it (a ray from a wall's end, shifted a hair, misses it) block nothing.
+        touches = np.minimum(np.hypot(ax, ay), np.hypot(bx, by)) <= 1e-9 * (1.0 + np.hypot(o[0], o[1]))
+        ok = (span > 1e-12) & (span < np.pi - 1e-9) & ~touches
         # Half-open interval [start, start + span) of directions, as indices.
         first = np.ceil(start / self._step - 1e-12).astype(np.int64)
         last = np.ceil((start + span) / self._step - 1e-12).astype(np.int64)  # exclusive

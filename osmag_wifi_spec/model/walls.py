@@ -69,7 +69,13 @@ def build_walls(m: OsmAgMap) -> WallMap:
     for number, level in sorted(m.levels.items()):
         areas = [a for a in m.areas_on(number) if len(a.xy) >= 2 and np.isfinite(a.xy).all()]
         segs = _ring_edges([a.xy for a in areas])
-        segs = merge_collinear(segs)
+        # A merged wall sits at its faces' mean line, which can bring it within
+        # a thickness of pieces it did not touch before; merge until settled.
+        for _ in range(5):
+            merged = merge_collinear(segs)
+            if len(merged) == len(segs):
+                break
+            segs = merged
         doors = [
             p.xy for p in m.passages
             if len(p.xy) == 2 and np.isfinite(p.xy).all() and _on_level(p, number)
@@ -100,13 +106,10 @@ def _ring_edges(rings: list[FloatArray]) -> FloatArray:
     return segs[length > MIN_WALL_M]
 
 
-def _line_keys(segs: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """Direction angle in [0, pi), unit direction, and signed offset of each segment's line."""
-    dx, dy = segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]
-    theta = np.mod(np.arctan2(dy, dx), np.pi)
-    ux, uy = np.cos(theta), np.sin(theta)
-    offset = -uy * segs[:, 0] + ux * segs[:, 1]
-    return theta, ux, uy, offset
+def _directions(segs: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Unit direction of each segment, turned to an angle in [0, pi)."""
+    theta = np.mod(np.arctan2(segs[:, 3] - segs[:, 1], segs[:, 2] - segs[:, 0]), np.pi)
+    return np.cos(theta), np.sin(theta)
 
 
 def merge_collinear(segs: FloatArray) -> FloatArray:
@@ -121,27 +124,29 @@ def merge_collinear(segs: FloatArray) -> FloatArray:
     """
     if len(segs) == 0:
         return segs
-    theta, ux, uy, offset = _line_keys(segs)
-    n_angle = round(math.pi / MERGE_ANGLE_RAD)
-    a_bin = (np.floor(theta / MERGE_ANGLE_RAD).astype(np.int64) % n_angle).tolist()
-    o_bin = np.floor(offset / WALL_THICKNESS_M).astype(np.int64).tolist()
-    buckets: dict[tuple[int, int], list[int]] = {}
-    for i, key in enumerate(zip(a_bin, o_bin, strict=True)):
-        buckets.setdefault(key, []).append(i)
-    used = np.zeros(len(segs), dtype=bool)
-    out: list[list[float]] = []
+    ux, uy = _directions(segs)
+    lines = shapely.linestrings(segs.reshape(-1, 2, 2))
+    near_i, near_j = shapely.STRtree(lines).query(lines, predicate="dwithin", distance=WALL_THICKNESS_M)
+    # Faces and pieces join transitively: a long face may link two short
+    # ones that do not overlap each other, whatever the input order.
+    parent = list(range(len(segs)))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i, j in zip(near_i.tolist(), near_j.tolist(), strict=True):
+        if i < j and root(i) != root(j) and _same_line(segs[i], segs[j]):
+            parent[root(j)] = root(i)
+    groups: dict[int, list[int]] = {}
     for i in range(len(segs)):
-        if used[i]:
-            continue
-        ab, ob = a_bin[i], o_bin[i]
-        # Candidates in neighbouring bins; near angle 0/pi the offset flips sign.
-        near = {(int((ab + da) % n_angle), o + do) for da in (-1, 0, 1) for o in (ob, -ob - 1) for do in (-1, 0, 1)}
-        group = [i] + [
-            j for key in near for j in buckets.get(key, ())
-            if j != i and not used[j] and _same_line(segs[i], segs[j])
-        ]
-        used[group] = True
-        out += _union_on_line(segs[group], float(ux[i]), float(uy[i]))
+        groups.setdefault(root(i), []).append(i)
+    out: list[list[float]] = []
+    for members in sorted(groups.values()):
+        first = members[0]
+        out += _union_on_line(segs[members], float(ux[first]), float(uy[first]))
     return np.array(out, dtype=float).reshape(-1, 4)
 
 

@@ -60,7 +60,10 @@ def evaluate(
     typer.echo("  mean    std     RMSE    median  p95     max     (m)   floor    within sigma")
     cols = [m[k] for k in ("mean_m", "std_m", "rmse_m", "median_m", "p95_m", "max_m")]
     typer.echo("  " + "".join(f"{c:<8.2f}" if c is not None else "-       " for c in cols)
-               + f"      {m['floor_accuracy']:.1%}    "
-               + (f"{m['within_sigma']:.0%}" if m["within_sigma"] is not None else "-"))
+               + "      " + _percent(m["floor_accuracy"], 1).ljust(9) + _percent(m["within_sigma"], 0))
     if m["latency_ms_median"] is not None:
         typer.echo(f"  median time per fix {m['latency_ms_median']:.2f} ms")
+
+
+def _percent(value: float | None, digits: int) -> str:
+    return "-" if value is None else f"{value:.{digits}%}"

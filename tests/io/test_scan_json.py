@@ -34,6 +34,10 @@ def test_one_scan_and_several(tmp_path: Path) -> None:
         ({"readings": []}, "no readings"),
         ({"foo": 1}, "neither a readings list nor scans"),
         ([1, 2], "JSON object"),
+        ({"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -50}], "scans": "x"}, "scans: 'x' is not of type"),
+        ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": NaN}]}', "NaN is not a number JSON allows"),
+        ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -1e400}]}', "-1e400 is not a number"),
+        ("[" * 100_000, "nested too deeply"),
     ],
 )
 def test_bad_scans(tmp_path: Path, doc: object, message: str) -> None:
@@ -46,6 +50,13 @@ def test_malformed_json_has_line_and_column(tmp_path: Path) -> None:
     with pytest.raises(OsmAgParseError) as info:
         read_scan_file(_write(tmp_path, '{\n  "readings": [\n    {"bssid": }\n  ]\n}'))
     assert (info.value.line, info.value.column) == (3, 15)
+
+
+def test_oversized_file_is_refused(tmp_path: Path) -> None:
+    big = tmp_path / "scan.json"
+    big.write_text('{"readings": []}' + " " * 9_000_000)
+    with pytest.raises(OsmAgParseError, match="too large for a scan file"):
+        read_scan_file(big)
 
 
 def test_missing_file(tmp_path: Path) -> None:

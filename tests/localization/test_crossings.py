@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
+from hypothesis import given
+from hypothesis import strategies as st
 
 from osmag_wifi_spec.localization.crossings import WallIndex
 from osmag_wifi_spec.localization.raytables import CrossingTables
@@ -53,6 +55,39 @@ def test_degenerate_rays(p: tuple[float, float], q: tuple[float, float], walls: 
     assert int(W.count(np.array([p], float), np.array([q], float))[0]) == walls
 
 
+@given(st.floats(0.05, 0.95), st.floats(0, 2 * np.pi), st.floats(0.01, 3.1), st.floats(-300, 300))
+def test_a_ray_through_a_joint_crosses_once(s: float, turn: float, slant: float, shift: float) -> None:
+    # A straight wall in two pieces, crossed exactly through the joint, at any angle and place.
+    c, t = np.cos(turn), np.sin(turn)
+    joint = np.array([shift, -shift / 3])
+    along = np.array([c, t])
+    walls = np.hstack([joint - 3 * along, joint, joint, joint + 4 * along])[None].reshape(2, 4)
+    direction = np.array([np.cos(turn + slant), np.sin(turn + slant)])
+    p = joint - s * 10 * direction
+    q = p + 10 * direction
+    assert WallIndex(walls).count(p[None], q[None]).tolist() == [1]
+
+
+@given(st.floats(0, 2 * np.pi), st.floats(0.2, 2.9))
+def test_a_ray_starting_on_a_wall_crosses_it_by_the_shift_rule(turn: float, slant: float) -> None:
+    # Leaving a wall from a point inside it: shifted either way the ray misses
+    # the wall on one side, so it counts 0; the far wall counts 1.
+    along = np.array([np.cos(turn), np.sin(turn)])
+    normal = np.array([-along[1], along[0]])
+    walls = np.array([[*(-50 * along), *(50 * along)], [*(-50 * along + 3 * normal), *(50 * along + 3 * normal)]])
+    direction = np.cos(slant) * along + np.sin(slant) * normal
+    q = direction * 4 / np.sin(slant)
+    assert WallIndex(walls).count(np.zeros((1, 2)), q[None]).tolist() == [1]
+
+
+def test_walls_at_piece_boundaries_and_long_rays() -> None:
+    # Rays are looked up in 12 m pieces: a wall exactly at a boundary counts once.
+    walls = np.array([[12.0 * k, -1, 12.0 * k, 1] for k in range(1, 9)])
+    assert WallIndex(walls).count(np.array([[0.0, 0]]), np.array([[100.0, 0]])).tolist() == [8]
+    far = WallIndex(np.array([[0.0, -1, 0, 1]])).count(np.array([[-5e4, 0.0]] * 50), np.array([[5e4, 0.0]] * 50))
+    assert far.tolist() == [1] * 50
+
+
 def test_empty_and_zero_length() -> None:
     assert WallIndex(np.zeros((0, 4))).count(np.zeros((3, 2)), np.ones((3, 2))).tolist() == [0, 0, 0]
     assert W.count(np.array([[5.0, 5]]), np.array([[5.0, 5]])).tolist() == [0]
@@ -76,6 +111,21 @@ def test_tables_agree_with_exact_counts() -> None:
     dist = np.hypot(v[:, 0], v[:, 1])
     rounded = origins[o] + dist[:, None] * np.column_stack([np.cos(theta), np.sin(theta)])
     assert (WallIndex(walls).count(origins[o], rounded) == approx).mean() > 0.999
+
+
+def test_tables_far_queries_and_walls_ending_at_the_origin() -> None:
+    step = 2 * np.pi / 2048
+    # A wall 5 m away covering only the direction next to east: a query due
+    # east, however far, never reaches it.
+    beside = np.array([[5.0, 5 * np.tan(0.5 * step), 5.0, 5 * np.tan(1.5 * step)]])
+    t = CrossingTables(np.zeros((1, 2)), {1: beside})
+    far = np.array([[50.0, 0], [99_000, 0], [100_010, 0], [150_000, 0]])
+    assert t.count(np.zeros(4, int), np.ones(4, int), far).tolist() == [0, 0, 0, 0]
+    # Walls meeting at the AP (an AP mounted at a corner) block nothing, as for WallIndex.
+    corner = np.array([[0.0, 0, 10, 10], [0, 0, -10, 10]])
+    pts = np.array([[5.0, -5], [-5, -5], [0, -5], [5, 1]])
+    tables = CrossingTables(np.zeros((1, 2)), {1: corner}).count(np.zeros(4, int), np.ones(4, int), pts)
+    assert tables.tolist() == WallIndex(corner).count(np.zeros((4, 2)), pts).tolist() == [0, 0, 0, 0]
 
 
 def test_tables_count_a_stretch_of_the_ray() -> None:

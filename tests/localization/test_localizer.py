@@ -107,6 +107,21 @@ def test_map_without_aps(samples: Path) -> None:
         Localizer(OsmAgMap.from_document(doc))
 
 
+def test_misplaced_aps_are_left_out(caplog: pytest.LogCaptureFixture) -> None:
+    from tests.mapkit import two_rooms
+
+    kit = two_rooms()
+    kit.ap((2, 2), 1, {"5G": ["02:00:00:00:00:10"]})
+    kit.ap((3e4, 0), 1, {"5G": ["02:00:00:00:00:20"]})  # a flipped sign or a wrong frame: 30 km away
+    kit.node((8, 2), [("osmAG:node:type", "AP"), ("osmAG:WiFi:BSSID:5G:0", "02:00:00:00:00:30")], shared=False)
+    loc = Localizer(OsmAgMap.from_document(kit.doc))
+    # The AP without a level is on the map's only level; the far one is left out, with a warning.
+    assert sorted(a.all_bssids()[0][-2:] for a in loc.aps) == ["10", "30"]
+    assert "left out 1 access point" in caplog.text
+    with pytest.raises(NoFixError, match="all 1 readings were dropped"):
+        loc.locate(_scan(("02:00:00:00:00:10", float("nan"), 5180)))
+
+
 @pytest.mark.realdata
 def test_real_data_accuracy(real_data: Path) -> None:
     aps = OsmAgMap.from_document(read_osm(real_data / "AP_MAP.osm"))

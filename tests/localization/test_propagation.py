@@ -7,6 +7,7 @@ import logging
 import numpy as np
 import pytest
 
+from osmag_wifi_spec.errors import OsmAgModelError
 from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
 
 
@@ -38,6 +39,23 @@ def test_fallback_says_so(caplog: pytest.LogCaptureFixture) -> None:
         m = PropagationModel.for_map_root({"name": "root"})
     assert m.source == "paper" and "using the paper's model" in caplog.text
     assert PropagationModel.from_tags({"name": "root"}) is None
+
+
+@pytest.mark.parametrize(
+    ("key", "value", "words"),
+    [
+        ("RSSI0", "inf", "RSSI0=inf is not a finite number"),
+        ("wall_loss", "nan", "wall_loss=nan is not a finite number"),
+        ("n", "fast", "n=fast is not a finite number"),
+        ("max_walls", "1.5", "max_walls=1.5 is not a whole number"),
+        ("5G:sigma", "-1", "5G:*: n and sigma must be positive"),
+        ("floor_loss", "-3", "wall and floor loss must be >= 0"),
+    ],
+)
+def test_bad_model_tags_name_the_tag(key: str, value: str, words: str) -> None:
+    with pytest.raises(OsmAgModelError, match=words.replace("*", r"\*")) as info:
+        PropagationModel.from_tags({"osmAG:WiFi:model:" + key: value})
+    assert "fit-model" in str(info.value)
 
 
 def test_invalid_parameters() -> None:

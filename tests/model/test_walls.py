@@ -6,6 +6,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.localization.crossings import WallIndex
@@ -50,6 +52,29 @@ def test_two_faces_of_a_wall_merge() -> None:
     merged = merge_collinear(faces)
     assert len(merged) == 1 and merged[0, 1] == pytest.approx(0.1, abs=0.05)
     assert merge_collinear(np.array([[0, 0, 10, 0], [0, 1.0, 10, 1.0]])).shape == (2, 4), "1 m apart: two walls"
+
+
+@given(st.permutations(range(3)), st.floats(-500, 500), st.floats(0, 3.1))
+def test_faces_merge_whatever_the_order_and_place(order: list[int], shift: float, angle: float) -> None:
+    # The long face joins two short ones that do not overlap each other.
+    faces = np.array([[0, 0.2, 4, 0.2], [0, 0, 10, 0], [5, 0.2, 10, 0.2]])[order]
+    c, s = np.cos(angle), np.sin(angle)
+    rot = np.array([[c, -s], [s, c]])
+    moved = (faces.reshape(-1, 2) @ rot.T + shift).reshape(-1, 4)
+    assert len(merge_collinear(moved)) == 1
+
+
+def test_real_map_has_no_doubled_walls(real_base_map) -> None:  # type: ignore[no-untyped-def]
+    walls = build_walls(real_base_map)
+    for level in walls.levels.values():
+        segs = level.segments
+        segs = segs[np.hypot(segs[:, 2] - segs[:, 0], segs[:, 3] - segs[:, 1]) > 1.0]
+        mid = (segs[:, :2] + segs[:, 2:]) / 2
+        # A short probe across the middle of each wall crosses it once, not twice.
+        d = segs[:, 2:] - segs[:, :2]
+        n = np.column_stack([-d[:, 1], d[:, 0]]) / np.hypot(d[:, 0], d[:, 1])[:, None]
+        crossed = WallIndex(level.segments).count(mid - 0.15 * n, mid + 0.15 * n)
+        assert (crossed == 1).mean() > 0.99, f"level {level.level}: {np.bincount(crossed)}"
 
 
 def test_openings_cut_only_their_wall() -> None:
