@@ -22,6 +22,7 @@ from osmag_wifi_spec.io import read_map_document
 from osmag_wifi_spec.localization.crossings import WallIndex
 from osmag_wifi_spec.localization.evaluate import evaluate, scan_of
 from osmag_wifi_spec.localization.localizer import Localizer
+from osmag_wifi_spec.localization.sweep import SweepCounter
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import build_walls
 
@@ -49,7 +50,7 @@ def main() -> None:
         return Localizer(OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm")))
 
     load_s = best_of(load, args.repeat)
-    print(f"map load (read AP_MAP.osm, model, walls, crossing tables, candidate grid): {load_s:.3f} s")
+    print(f"map load (read AP_MAP.osm, model, walls, candidate grid): {load_s:.3f} s")
     tests = OsmAgMap.from_document(read_map_document(DATA / "FingerprintedAreas.osm")).fingerprints
     scans = [scan_of(fp) for fp in tests]
     loc = load()
@@ -100,11 +101,11 @@ def main() -> None:
     slow = best_of(per_ray, 1) / n_slow
     print(f"  100,000 random rays: {t100k:.3f} s ({t100k / 1e5 * 1e6:.1f} us per ray); shapely one ray and one "
           f"wall at a time: {slow * 1e3:.2f} ms per ray -> {slow * 1e5 / t100k:.0f}x")
-    tables = loc._links.tables
+    sweep = SweepCounter(aps, {level: seg})
     o = rng.integers(0, len(aps), 100_000)
-    tq = best_of(lambda: tables.count(o, np.full(100_000, level), p), args.repeat)
-    print(f"  100,000 lookups in the crossing tables the localizer uses: {tq:.3f} s "
-          f"({tables.tables} tables of {tables.n_dir} directions)")
+    tq = best_of(lambda: sweep.count(o, np.full(100_000, level), p), args.repeat)
+    print(f"  100,000 rays from the {len(aps)} APs by the angular sweep the localizer uses: {tq:.3f} s "
+          f"({t100k / tq:.0f}x the ray index, {slow * 1e5 / tq:.0f}x shapely)")
 
 
 if __name__ == "__main__":

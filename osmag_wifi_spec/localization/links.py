@@ -1,23 +1,41 @@
 """Geometry of AP-to-receiver links: 3-D distance, walls crossed and floors between.
 
 Shared by the localizer (APs to candidate positions), the model fit and the
-AP localizer (APs to survey positions).  Walls come from directional crossing
-tables around each AP, so a link costs a binary search, not a ray cast.  A
+AP localizer (APs to survey positions).  Walls are counted by an angular
+sweep around each AP (:mod:`.sweep`), not by casting rays one by one.  A
 link between levels counts each level's walls on the stretch of the ray that
 runs through that level's storey, and one floor per level boundary crossed.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping
+
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.localization.raytables import CrossingTables
+from osmag_wifi_spec.localization.sweep import SweepCounter
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
+
+#: Height of an access point above its level's floor when the map gives none (ceiling mount).
+DEFAULT_AP_HEIGHT_M = 3.0
+#: Height of the receiver above the floor (a robot's WiFi antenna, or a phone in hand).
+DEFAULT_RX_HEIGHT_M = 1.0
+
+
+def ap_height(tags: Mapping[str, str]) -> float:
+    """An AP node's height above its floor (``osmAG:WiFi:AP:height``), or the default."""
+    text = tags.get("osmAG:WiFi:AP:height")
+    try:
+        value = float(text) if text is not None else DEFAULT_AP_HEIGHT_M
+    except ValueError:
+        return DEFAULT_AP_HEIGHT_M
+    return value if math.isfinite(value) and 0.0 <= value <= 20.0 else DEFAULT_AP_HEIGHT_M
 
 
 class LinkGeometry:
@@ -29,15 +47,20 @@ class LinkGeometry:
         The map and its walls.
     ap_xy, ap_level, ap_z
         AP positions (local metres), levels, and heights above the lowest floor.
+    wall_weights
+        Per level, a weight per wall: walls then count by their weight (the
+        simulator's per-wall losses).
     """
 
-    def __init__(self, m: OsmAgMap, walls: WallMap, ap_xy: FloatArray, ap_level: IntArray, ap_z: FloatArray) -> None:
+    def __init__(self, m: OsmAgMap, walls: WallMap, ap_xy: FloatArray, ap_level: IntArray, ap_z: FloatArray,
+                 *, wall_weights: dict[int, FloatArray] | None = None) -> None:
         self.map = m
         self.walls = walls
         self.ap_xy = np.asarray(ap_xy, dtype=float).reshape(-1, 2)
         self.ap_level = np.asarray(ap_level, dtype=np.int64)
         self.ap_z = np.asarray(ap_z, dtype=float)
-        self.tables = CrossingTables(self.ap_xy, {lv: w.segments for lv, w in walls.levels.items()})
+        self.counter = SweepCounter(self.ap_xy, {lv: w.segments for lv, w in walls.levels.items()}, wall_weights,
+                                    {lv: w.tree for lv, w in walls.levels.items()})
         self._storeys = sorted(
             (lv, walls.levels[lv].elevation_m, walls.levels[lv].elevation_m + walls.levels[lv].height_m)
             for lv in walls.levels
@@ -52,14 +75,14 @@ class LinkGeometry:
         a_xy, a_lv, a_z = self.ap_xy[ap], self.ap_level[ap], self.ap_z[ap]
         horiz = np.hypot(xy[:, 0] - a_xy[:, 0], xy[:, 1] - a_xy[:, 1])
         dist = np.sqrt(horiz ** 2 + (z - a_z) ** 2)
-        walls = np.zeros(len(ap))
-        same = level == a_lv
-        if same.any():
-            walls[same] = self.tables.count(ap[same], level[same], xy[same])
-        other = ~same
-        if other.any():
-            idx = np.flatnonzero(other)
-            zr, za = z[idx], a_z[idx]
+        # One query per link and storey it runs through: the whole ray on its own
+        # level, and between levels the stretch inside each storey.
+        same = np.flatnonzero(level == a_lv)
+        link, q_level = [same], [level[same]]
+        lo, hi = [np.zeros(len(same))], [horiz[same]]
+        other = np.flatnonzero(level != a_lv)
+        if len(other):
+            zr, za = z[other], a_z[other]
             for lv, floor_z, top_z in self._storeys:
                 # Stretch of the ray (0 at the AP, 1 at the receiver) inside this storey.
                 with np.errstate(divide="ignore", invalid="ignore"):
@@ -68,11 +91,13 @@ class LinkGeometry:
                 t_lo = np.clip(np.minimum(t_a, t_b), 0.0, 1.0)
                 t_hi = np.clip(np.maximum(t_a, t_b), 0.0, 1.0)
                 inside = t_hi > t_lo
-                if not inside.any():
-                    continue
-                sel = idx[inside]
-                r = horiz[sel]
-                walls[sel] += self.tables.count(ap[sel], np.full(len(sel), lv), xy[sel],
-                                                t_lo[inside] * r, t_hi[inside] * r)
+                sel = other[inside]
+                link.append(sel)
+                q_level.append(np.full(len(sel), lv))
+                lo.append(t_lo[inside] * horiz[sel])
+                hi.append(t_hi[inside] * horiz[sel])
+        li = np.concatenate(link)
+        counted = self.counter.count(ap[li], np.concatenate(q_level), xy[li], np.concatenate(lo), np.concatenate(hi))
+        walls = np.bincount(li, weights=counted, minlength=len(ap)).astype(float)
         floors = np.abs(level - a_lv).astype(float)
         return dist, horiz, walls, floors

@@ -38,10 +38,10 @@ import shapely
 
 from osmag_wifi_spec.errors import OsmAgError, OsmAgModelError
 from osmag_wifi_spec.localization.grouping import APIndex
-from osmag_wifi_spec.localization.links import LinkGeometry
+from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.model.walls import WallMap, build_walls, grid_points
 from osmag_wifi_spec.model.wifi import AccessPoint
 from osmag_wifi_spec.spec.bands import band_of
 
@@ -49,10 +49,6 @@ log = logging.getLogger(__name__)
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Height of an access point above its level's floor when the map gives none (ceiling mount).
-DEFAULT_AP_HEIGHT_M = 3.0
-#: Height of the receiver above the floor (a robot's WiFi antenna).
-DEFAULT_RX_HEIGHT_M = 1.0
 #: Spacing of the candidate grid (metres).
 DEFAULT_GRID_M = 1.0
 #: Degrees of freedom of the Student-t likelihood: heavy tails for outlier readings.
@@ -239,7 +235,7 @@ class Localizer:
         self._index = APIndex(self.aps)
         self._ap_xy = np.array([[a.x, a.y] for a in self.aps])
         self._ap_level = np.array([a.level for a in self.aps], dtype=np.int64)
-        self._ap_z = np.array([self._elevation(int(a.level or 0)) + _ap_height(a.tags) for a in self.aps])
+        self._ap_z = np.array([self._elevation(int(a.level or 0)) + ap_height(a.tags) for a in self.aps])
         self._cand_xy, self._cand_level = _candidates(self.walls, grid_m)
         self._cand_z = np.array([self._elevation(int(lv)) for lv in self._cand_level]) + rx_height_m
         self._levels = np.unique(self._cand_level)
@@ -371,32 +367,10 @@ class Localizer:
         )
 
 
-def _ap_height(tags: dict[str, str]) -> float:
-    text = tags.get("osmAG:WiFi:AP:height")
-    try:
-        value = float(text) if text is not None else DEFAULT_AP_HEIGHT_M
-    except ValueError:
-        return DEFAULT_AP_HEIGHT_M
-    return value if math.isfinite(value) else DEFAULT_AP_HEIGHT_M
-
-
 def _candidates(walls: WallMap, grid_m: float) -> tuple[FloatArray, npt.NDArray[np.int64]]:
-    pts: list[FloatArray] = []
-    lvs: list[npt.NDArray[np.int64]] = []
-    for level, lw in sorted(walls.levels.items()):
-        f = lw.footprint
-        if f is None or f.is_empty:
-            continue
-        x0, y0, x1, y1 = f.bounds
-        xs = np.arange(math.floor(x0 / grid_m), math.ceil(x1 / grid_m) + 1) * grid_m
-        ys = np.arange(math.floor(y0 / grid_m), math.ceil(y1 / grid_m) + 1) * grid_m
-        gx, gy = np.meshgrid(xs, ys)
-        p = np.column_stack([gx.ravel(), gy.ravel()])
-        p = p[shapely.contains_xy(f, p[:, 0], p[:, 1])]
-        pts.append(p)
-        lvs.append(np.full(len(p), level, dtype=np.int64))
-    if not pts:
+    xy, level = grid_points(walls, grid_m)
+    if len(xy) == 0:
         raise OsmAgModelError("the map has no valid areas to stand in")
-    return np.vstack(pts), np.concatenate(lvs)
+    return xy, level
 
 

@@ -16,7 +16,7 @@ under the footprint of that level's areas.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -49,6 +49,12 @@ class LevelWalls:
     #: Floor height above the lowest level's floor, and floor-to-floor height.
     elevation_m: float
     height_m: float
+    #: Spatial index over :attr:`segments` (as line strings, in their order).
+    tree: shapely.STRtree = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        lines = shapely.linestrings(self.segments.reshape(-1, 2, 2)) if len(self.segments) else []
+        object.__setattr__(self, "tree", shapely.STRtree(lines))
 
 
 @dataclass(frozen=True)
@@ -61,6 +67,25 @@ class WallMap:
     def wall_count(self) -> int:
         """Number of wall segments on all levels."""
         return sum(len(lv.segments) for lv in self.levels.values())
+
+
+def grid_points(walls: WallMap, spacing: float) -> tuple[FloatArray, npt.NDArray[np.int64]]:
+    """Points of a square grid (``spacing`` metres) inside each level's mapped areas: (xy, level)."""
+    pts: list[FloatArray] = [np.zeros((0, 2))]
+    lvs: list[npt.NDArray[np.int64]] = [np.zeros(0, dtype=np.int64)]
+    for level, lw in sorted(walls.levels.items()):
+        f = lw.footprint
+        if f is None or f.is_empty:
+            continue
+        x0, y0, x1, y1 = f.bounds
+        xs = np.arange(math.floor(x0 / spacing), math.ceil(x1 / spacing) + 1) * spacing
+        ys = np.arange(math.floor(y0 / spacing), math.ceil(y1 / spacing) + 1) * spacing
+        gx, gy = np.meshgrid(xs, ys)
+        p = np.column_stack([gx.ravel(), gy.ravel()])
+        p = p[shapely.contains_xy(f, p[:, 0], p[:, 1])]
+        pts.append(p)
+        lvs.append(np.full(len(p), level, dtype=np.int64))
+    return np.vstack(pts), np.concatenate(lvs)
 
 
 def build_walls(m: OsmAgMap) -> WallMap:
@@ -126,7 +151,14 @@ def merge_collinear(segs: FloatArray) -> FloatArray:
         return segs
     ux, uy = _directions(segs)
     lines = shapely.linestrings(segs.reshape(-1, 2, 2))
-    near_i, near_j = shapely.STRtree(lines).query(lines, predicate="dwithin", distance=WALL_THICKNESS_M)
+    # Boxes grown by a wall's thickness find every candidate; _same_line decides (cheaper than GEOS's dwithin).
+    t = WALL_THICKNESS_M
+    boxes = shapely.box(np.minimum(segs[:, 0], segs[:, 2]) - t, np.minimum(segs[:, 1], segs[:, 3]) - t,
+                        np.maximum(segs[:, 0], segs[:, 2]) + t, np.maximum(segs[:, 1], segs[:, 3]) + t)
+    near_i, near_j = shapely.STRtree(lines).query(boxes)
+    keep = near_i < near_j
+    near_i, near_j = near_i[keep], near_j[keep]
+    same = _same_line(segs[near_i], segs[near_j])
     # Faces and pieces join transitively: a long face may link two short
     # ones that do not overlap each other, whatever the input order.
     parent = list(range(len(segs)))
@@ -137,17 +169,21 @@ def merge_collinear(segs: FloatArray) -> FloatArray:
             i = parent[i]
         return i
 
-    for i, j in zip(near_i.tolist(), near_j.tolist(), strict=True):
-        if i < j and root(i) != root(j) and _same_line(segs[i], segs[j]):
-            parent[root(j)] = root(i)
+    for i, j in zip(near_i[same].tolist(), near_j[same].tolist(), strict=True):
+        ri, rj = root(i), root(j)
+        if ri != rj:
+            parent[max(ri, rj)] = min(ri, rj)
     groups: dict[int, list[int]] = {}
     for i in range(len(segs)):
         groups.setdefault(root(i), []).append(i)
-    out: list[list[float]] = []
+    out: list[FloatArray] = []
     for members in sorted(groups.values()):
         first = members[0]
-        out += _union_on_line(segs[members], float(ux[first]), float(uy[first]))
-    return np.array(out, dtype=float).reshape(-1, 4)
+        if len(members) == 1:
+            out.append(segs[first:first + 1])
+        else:
+            out.append(np.array(_union_on_line(segs[members], float(ux[first]), float(uy[first]))))
+    return np.vstack(out).astype(float).reshape(-1, 4)
 
 
 def _union_on_line(group: FloatArray, ux: float, uy: float) -> list[list[float]]:
@@ -170,20 +206,22 @@ def _union_on_line(group: FloatArray, ux: float, uy: float) -> list[list[float]]
     return out
 
 
-def _same_line(a: FloatArray, b: FloatArray) -> bool:
-    """Whether ``b`` is parallel to ``a`` and within a wall's thickness of its line, and they overlap."""
-    ta = math.atan2(a[3] - a[1], a[2] - a[0]) % math.pi
-    tb = math.atan2(b[3] - b[1], b[2] - b[0]) % math.pi
-    diff = abs(ta - tb)
-    if min(diff, math.pi - diff) > MERGE_ANGLE_RAD:
-        return False
-    ux, uy = math.cos(ta), math.sin(ta)
-    if (abs(-uy * (b[0] - a[0]) + ux * (b[1] - a[1])) > WALL_THICKNESS_M
-            or abs(-uy * (b[2] - a[0]) + ux * (b[3] - a[1])) > WALL_THICKNESS_M):
-        return False
-    ta0, ta1 = sorted((0.0, (a[2] - a[0]) * ux + (a[3] - a[1]) * uy))
-    tb0, tb1 = sorted(((b[0] - a[0]) * ux + (b[1] - a[1]) * uy, (b[2] - a[0]) * ux + (b[3] - a[1]) * uy))
-    return bool(tb0 <= ta1 + MERGE_GAP_M and ta0 <= tb1 + MERGE_GAP_M)
+def _same_line(a: FloatArray, b: FloatArray) -> npt.NDArray[np.bool_]:
+    """Per row, whether wall ``b`` is parallel to ``a``, within a wall's thickness of its line, and overlaps it."""
+    ta = np.mod(np.arctan2(a[:, 3] - a[:, 1], a[:, 2] - a[:, 0]), np.pi)
+    tb = np.mod(np.arctan2(b[:, 3] - b[:, 1], b[:, 2] - b[:, 0]), np.pi)
+    diff = np.abs(ta - tb)
+    parallel = np.minimum(diff, np.pi - diff) <= MERGE_ANGLE_RAD
+    ux, uy = np.cos(ta), np.sin(ta)
+    near = ((np.abs(-uy * (b[:, 0] - a[:, 0]) + ux * (b[:, 1] - a[:, 1])) <= WALL_THICKNESS_M)
+            & (np.abs(-uy * (b[:, 2] - a[:, 0]) + ux * (b[:, 3] - a[:, 1])) <= WALL_THICKNESS_M))
+    a_end = (a[:, 2] - a[:, 0]) * ux + (a[:, 3] - a[:, 1]) * uy
+    b0 = (b[:, 0] - a[:, 0]) * ux + (b[:, 1] - a[:, 1]) * uy
+    b1 = (b[:, 2] - a[:, 0]) * ux + (b[:, 3] - a[:, 1]) * uy
+    overlap = ((np.minimum(b0, b1) <= np.maximum(0.0, a_end) + MERGE_GAP_M)
+               & (np.minimum(0.0, a_end) <= np.maximum(b0, b1) + MERGE_GAP_M))
+    out: npt.NDArray[np.bool_] = parallel & near & overlap
+    return out
 
 
 def cut_openings(segs: FloatArray, openings: FloatArray, tolerance: float = DOOR_TOLERANCE_M) -> FloatArray:

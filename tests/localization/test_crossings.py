@@ -1,4 +1,4 @@
-"""Wall counting: agrees with shapely on random rays; degenerate rays follow the one rule."""
+"""Wall counting: agrees with shapely on random rays; degenerate rays follow the one rule; the sweep is exact."""
 
 from __future__ import annotations
 
@@ -9,7 +9,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 from osmag_wifi_spec.localization.crossings import WallIndex
-from osmag_wifi_spec.localization.raytables import CrossingTables
+from osmag_wifi_spec.localization.sweep import SweepCounter
 
 
 def _random_walls(rng: np.random.Generator, n: int = 300) -> np.ndarray:
@@ -93,44 +93,45 @@ def test_empty_and_zero_length() -> None:
     assert W.count(np.array([[5.0, 5]]), np.array([[5.0, 5]])).tolist() == [0]
 
 
-def test_tables_agree_with_exact_counts() -> None:
+def test_sweep_equals_exact_counts() -> None:
     rng = np.random.default_rng(3)
     walls = _random_walls(rng, 200)
     origins = rng.uniform(20, 80, (5, 2))
-    tables = CrossingTables(origins, {1: walls})
+    sweep = SweepCounter(origins, {1: walls})
     o = rng.integers(0, 5, 3000)
     xy = rng.uniform(0, 100, (3000, 2))
-    approx = tables.count(o, np.ones(3000, int), xy)
+    counts = sweep.count(o, np.ones(3000, int), xy)
     exact = WallIndex(walls).count(origins[o], xy)
-    assert np.mean(approx == exact) > 0.95
-    # Every difference comes from rounding the direction: along the rounded
-    # direction, to the same distance, the exact count is the table's.
+    assert (counts == exact).all() and exact.max() > 3
+    # A stretch [lo, hi) of each ray counts as the exact count of that piece.
     v = xy - origins[o]
-    step = 2 * np.pi / tables.n_dir
-    theta = np.rint(np.arctan2(v[:, 1], v[:, 0]) / step) * step
-    dist = np.hypot(v[:, 0], v[:, 1])
-    rounded = origins[o] + dist[:, None] * np.column_stack([np.cos(theta), np.sin(theta)])
-    assert (WallIndex(walls).count(origins[o], rounded) == approx).mean() > 0.999
+    u = v / np.hypot(v[:, 0], v[:, 1])[:, None]
+    lo = rng.uniform(0, 20, 3000)
+    hi = lo + rng.uniform(0, 40, 3000)
+    piece = WallIndex(walls).count(origins[o] + lo[:, None] * u, origins[o] + hi[:, None] * u)
+    assert (sweep.count(o, np.ones(3000, int), xy, lo, hi) == piece).all()
 
 
-def test_tables_far_queries_and_walls_ending_at_the_origin() -> None:
-    step = 2 * np.pi / 2048
-    # A wall 5 m away covering only the direction next to east: a query due
-    # east, however far, never reaches it.
-    beside = np.array([[5.0, 5 * np.tan(0.5 * step), 5.0, 5 * np.tan(1.5 * step)]])
-    t = CrossingTables(np.zeros((1, 2)), {1: beside})
-    far = np.array([[50.0, 0], [99_000, 0], [100_010, 0], [150_000, 0]])
-    assert t.count(np.zeros(4, int), np.ones(4, int), far).tolist() == [0, 0, 0, 0]
+def test_sweep_weights_levels_and_far_rays() -> None:
+    walls = {1: np.array([[2.0, -1, 2, 1], [4, -1, 4, 1], [6, -1, 6, 1]]), 2: np.array([[3.0, -1, 3, 1]])}
+    sweep = SweepCounter(np.zeros((1, 2)), walls, weights={1: np.array([1.0, 10, 100]), 2: np.array([5.0])})
+    one = np.zeros(3, int)
+    far = np.array([[10.0, 0], [5, 0], [1e6, 0]])
+    assert sweep.count(one, np.array([1, 1, 2]), far).tolist() == [111.0, 11.0, 5.0]
+    assert sweep.count(one, np.array([1, 7, 1]), far).tolist() == [111.0, 0.0, 111.0], "a level without walls"
+
+
+def test_sweep_rays_through_a_joint_and_walls_at_the_origin() -> None:
+    # Directions wrap round at 0 / 2 pi: a wall across the +x axis counts once.
+    across = np.array([[5.0, -1, 5, 1], [0, 3, -3, 3]])
+    ends = np.array([[10.0, 0], [10, 1e-12], [10, -1e-12], [-1, 5]])
+    sweep = SweepCounter(np.zeros((1, 2)), {1: across})
+    assert sweep.count(np.zeros(4, int), np.ones(4, int), ends).tolist() == [1.0, 1.0, 1.0, 1.0]
+    # A straight wall in two pieces, crossed through the joint, counts once.
+    joint = SweepCounter(np.zeros((1, 2)), {1: np.array([[5.0, -1, 5, 0], [5, 0, 5, 1]])})
+    assert joint.count(np.zeros(1, int), np.ones(1, int), np.array([[9.0, 0]])).tolist() == [1.0]
     # Walls meeting at the AP (an AP mounted at a corner) block nothing, as for WallIndex.
     corner = np.array([[0.0, 0, 10, 10], [0, 0, -10, 10]])
     pts = np.array([[5.0, -5], [-5, -5], [0, -5], [5, 1]])
-    tables = CrossingTables(np.zeros((1, 2)), {1: corner}).count(np.zeros(4, int), np.ones(4, int), pts)
-    assert tables.tolist() == WallIndex(corner).count(np.zeros((4, 2)), pts).tolist() == [0, 0, 0, 0]
-
-
-def test_tables_count_a_stretch_of_the_ray() -> None:
-    walls = np.array([[2.0, -1, 2, 1], [4, -1, 4, 1], [6, -1, 6, 1]])
-    t = CrossingTables(np.array([[0.0, 0.0]]), {1: walls})
-    one = np.zeros(1, int)
-    assert t.count(one, np.ones(1, int), np.array([[10.0, 0]])).tolist() == [3]
-    assert t.count(one, np.ones(1, int), np.array([[10.0, 0]]), np.array([3.0]), np.array([5.0])).tolist() == [1]
+    got = SweepCounter(np.zeros((1, 2)), {1: corner}).count(np.zeros(4, int), np.ones(4, int), pts)
+    assert got.tolist() == WallIndex(corner).count(np.zeros((4, 2)), pts).tolist() == [0, 0, 0, 0]

@@ -1,0 +1,164 @@
+"""Wall crossings of many rays from a few origins (access points), by an angular sweep.
+
+The localizer asks how many walls lie between each access point and every
+candidate position; the AP localizer asks the same from each trial AP
+position to the survey positions.  Seen from an origin, each wall covers an
+interval of directions, so after sorting an origin's rays by direction each
+wall finds the rays it may cross by binary search, and only those (ray,
+wall) pairs are tested.  The cost grows with origins x walls plus the
+crossings found, and nothing is rounded: the counts equal
+:class:`~.crossings.WallIndex`'s.
+
+Each wall covers a half-open interval of directions, so a ray through the
+joint of two walls of a straight line meets one of them.  Walls through an
+origin, seen edge-on, or ending at it block nothing.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+
+class SweepCounter:
+    """Wall crossings of rays from fixed origins, one batch of rays per call (see the module docstring).
+
+    With ``weights`` (per level, one per wall), :meth:`count` sums the
+    crossed walls' weights instead of counting them.
+
+    Examples
+    --------
+    >>> sweep = SweepCounter(np.zeros((1, 2)), {1: np.array([[2.0, -1, 2, 1], [4, -1, 4, 1]])})
+    >>> sweep.count(np.zeros(2, int), np.ones(2, int), np.array([[3.0, 0], [5, 0.5]])).tolist()
+    [1.0, 2.0]
+    """
+
+    def __init__(self, origins: FloatArray, walls: dict[int, FloatArray],
+                 weights: dict[int, FloatArray] | None = None, trees: dict[int, shapely.STRtree] | None = None) -> None:
+        self.origins = np.asarray(origins, dtype=float).reshape(-1, 2)
+        self.walls = {int(lv): np.asarray(w, dtype=float).reshape(-1, 4) for lv, w in walls.items()}
+        self.weights = weights
+        #: STRtrees over each level's walls, in their order (built when first needed unless given).
+        self._trees: dict[int, shapely.STRtree] = dict(trees or {})
+
+    def count(
+        self,
+        origin: IntArray,
+        level: IntArray,
+        xy: FloatArray,
+        r_lo: FloatArray | None = None,
+        r_hi: FloatArray | None = None,
+    ) -> FloatArray:
+        """Walls of ``level[i]`` crossed from ``origins[origin[i]]`` towards ``xy[i]``.
+
+        Only crossings at horizontal distances in ``[r_lo, r_hi)`` from the
+        origin count (default: from the origin to ``xy``), which lets a ray
+        between levels count each level's walls on its own stretch.
+        """
+        origin = np.asarray(origin, dtype=np.int64).ravel()
+        level = np.asarray(level, dtype=np.int64).ravel()
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        v = xy - self.origins[origin]
+        dist = np.hypot(v[:, 0], v[:, 1])
+        lo = np.zeros_like(dist) if r_lo is None else np.maximum(np.asarray(r_lo, dtype=float), 0.0)
+        hi = dist if r_hi is None else np.asarray(r_hi, dtype=float)
+        out = np.zeros(len(origin))
+        jobs = []
+        for lv in np.unique(level).tolist():
+            seg = self.walls.get(int(lv))
+            if seg is None or len(seg) == 0:
+                continue
+            q = np.flatnonzero((level == lv) & (hi > lo))
+            # Big batches in two halves by origin, for two threads: numpy lets go of the GIL.
+            halves = [q] if len(q) < _SPLIT_RAYS else [q[origin[q] % 2 == 0], q[origin[q] % 2 == 1]]
+            jobs += [(int(lv), part) for part in halves if len(part)]
+
+        def run(job: tuple[int, IntArray]) -> None:
+            lv, q = job
+            w = None if self.weights is None else np.asarray(self.weights[lv], dtype=float)
+            out[q] = self._level(origin[q], v[q], lo[q], hi[q], lv, w)
+
+        if len(jobs) > 1 and len(origin) >= _SPLIT_RAYS:
+            with ThreadPoolExecutor(max_workers=_THREADS) as pool:
+                list(pool.map(run, jobs))
+        else:
+            for job in jobs:
+                run(job)
+        return out
+
+    def _level(self, origin: IntArray, v: FloatArray, lo: FloatArray, hi: FloatArray, level: int,
+               weight: FloatArray | None) -> FloatArray:
+        seg = self.walls[level]
+        present = np.bincount(origin, minlength=len(self.origins)) > 0
+        used = np.flatnonzero(present)
+        o_row = np.cumsum(present)[origin] - 1
+        length = np.hypot(v[:, 0], v[:, 1])
+        ux, uy = v[:, 0] / np.maximum(length, 1e-300), v[:, 1] / np.maximum(length, 1e-300)
+        phi = np.mod(np.arctan2(v[:, 1], v[:, 0]), 2 * np.pi)
+        # Rays sorted by (origin row, direction): key = row * 8 + direction, as 2 pi < 8.
+        key = o_row * 8.0 + phi
+        order = np.argsort(key)
+        key = key[order]
+        o = self.origins[used]
+        # (origin row, wall) pairs: walls in the box that holds the origin and the ray ends (to hi).
+        ends = o[o_row] + np.column_stack([ux, uy]) * hi[:, None]
+        lo_x, lo_y, hi_x, hi_y = o[:, 0].copy(), o[:, 1].copy(), o[:, 0].copy(), o[:, 1].copy()
+        np.minimum.at(lo_x, o_row, ends[:, 0])
+        np.minimum.at(lo_y, o_row, ends[:, 1])
+        np.maximum.at(hi_x, o_row, ends[:, 0])
+        np.maximum.at(hi_y, o_row, ends[:, 1])
+        boxes = shapely.box(lo_x, lo_y, hi_x, hi_y)
+        row, wall = self._tree(level).query(boxes)
+        ax, ay = seg[wall, 0] - o[row, 0], seg[wall, 1] - o[row, 1]
+        bx, by = seg[wall, 2] - o[row, 0], seg[wall, 3] - o[row, 1]
+        ta, tb = np.arctan2(ay, ax), np.arctan2(by, bx)
+        delta = np.mod(tb - ta + np.pi, 2 * np.pi) - np.pi  # signed sweep from a to b, in (-pi, pi]
+        span = np.abs(delta)
+        eps = (1e-9 * (1.0 + np.hypot(o[:, 0], o[:, 1]))) ** 2
+        touches = np.minimum(ax * ax + ay * ay, bx * bx + by * by) <= eps[row]
+        pair = np.flatnonzero((span > 1e-12) & (span < np.pi - 1e-9) & ~touches)
+        base = row[pair] * 8.0
+        s0 = np.mod(np.where(delta[pair] >= 0, ta[pair], tb[pair]), 2 * np.pi)
+        s1 = s0 + span[pair]
+        # An interval past 2 pi wraps round to the first of the same origin's rays.
+        first = np.searchsorted(key, base + s0, side="left")
+        last = np.searchsorted(key, base + np.minimum(s1, 2 * np.pi), side="left")
+        wraps = np.flatnonzero(s1 > 2 * np.pi)
+        ray1, p1 = _expand(first, last, pair)
+        ray2, p2 = _expand(np.searchsorted(key, base[wraps], side="left"),
+                           np.searchsorted(key, base[wraps] + s1[wraps] - 2 * np.pi, side="left"), pair[wraps])
+        ray, p = order[np.concatenate([ray1, ray2])], np.concatenate([p1, p2])
+        # Distance along each ray to its wall: o + t u = a + s (b - a)  =>  t = (a x s) / (u x s).
+        pax, pay = ax[p], ay[p]
+        sx, sy = bx[p] - pax, by[p] - pay
+        t = np.abs((pax * sy - pay * sx) / (ux[ray] * sy - uy[ray] * sx))
+        hit = (t >= lo[ray]) & (t < hi[ray])
+        w = None if weight is None else weight[wall[p[hit]]]
+        out: FloatArray = np.bincount(ray[hit], weights=w, minlength=len(origin)).astype(float)
+        return out
+
+    def _tree(self, level: int) -> shapely.STRtree:
+        tree = self._trees.get(level)
+        if tree is None:
+            tree = self._trees[level] = shapely.STRtree(shapely.linestrings(self.walls[level].reshape(-1, 2, 2)))
+        return tree
+
+
+#: Batches of at least this many rays are counted in threads.
+_SPLIT_RAYS = 20_000
+_THREADS = min(2, os.cpu_count() or 1)
+
+
+def _expand(first: IntArray, last: IntArray, pair: IntArray) -> tuple[IntArray, IntArray]:
+    """(ray position, pair) for every ray position in each [first, last) range."""
+    n = np.maximum(last - first, 0)
+    idx = np.repeat(np.arange(len(n)), n)
+    pos = first[idx] + np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
+    return pos, pair[idx]
