@@ -485,6 +485,10 @@ class OsmDocument:
         )
         return b"".join(out)
 
+    def size_of(self, element: OsmElement) -> int:
+        """Bytes the element takes in the written file."""
+        return len(element.raw) if element.raw is not None else len(element.serialize(self.style).encode("utf-8"))
+
     def write(self, path: str | Path, *, overwrite: bool = False) -> None:
         """Write the document atomically; refuse to replace a file without ``overwrite``."""
         write_bytes_atomic(path, self.to_bytes(), overwrite=overwrite)

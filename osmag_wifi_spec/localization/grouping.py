@@ -19,11 +19,13 @@ Rules, checked on the ShanghaiTech survey:
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable, Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
-from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint
+from osmag_wifi_spec.localization.readings import SurveyReadings
+from osmag_wifi_spec.model.wifi import AccessPoint
 
 #: Neighbouring radio prefixes are one AP only when heard together this often...
 MIN_COMMON = 5
@@ -47,15 +49,21 @@ def _prefix_int(prefix: str) -> int:
 
 
 class APIndex:
-    """Look up the access point a BSSID belongs to (exact, or by its radio prefix)."""
+    """Look up the access point a BSSID belongs to (exact, or by its radio prefix).
 
-    def __init__(self, aps: Sequence[AccessPoint]) -> None:
+    ``extra_radios`` maps further radio prefixes to AP indices, such as the
+    other radio of an AP found by :func:`sibling_radios`.
+    """
+
+    def __init__(self, aps: Sequence[AccessPoint], extra_radios: Mapping[str, int] | None = None) -> None:
         self.exact: dict[str, int] = {}
         radios: dict[str, set[int]] = defaultdict(set)
         for i, ap in enumerate(aps):
             for b in ap.all_bssids():
                 self.exact.setdefault(b, i)
                 radios[radio_prefix(b)].add(i)
+        for prefix, i in (extra_radios or {}).items():
+            radios[prefix].add(i)
         # A prefix shared by two AP nodes says nothing about which one a new BSSID is.
         self.radio = {p: next(iter(s)) for p, s in radios.items() if len(s) == 1}
 
@@ -66,24 +74,34 @@ class APIndex:
         return hit if hit is not None else self.radio.get(b[:-1])
 
 
-def radio_profiles(fingerprints: Sequence[Fingerprint]) -> dict[str, dict[int, float]]:
+def radio_profiles(readings: SurveyReadings) -> dict[str, dict[int, float]]:
     """Radio prefix -> {fingerprint index: strongest reading of that radio there}."""
-    out: dict[str, dict[int, float]] = defaultdict(dict)
-    for j, fp in enumerate(fingerprints):
-        for b, r in zip(fp.bssids, fp.rssi.tolist(), strict=True):
-            p = b[:-1]
-            if r > out[p].get(j, -np.inf):
-                out[p][j] = r
-    return dict(out)
+    prefixes, radio = radio_codes(readings.bssids)
+    who, fp, _, rssi = readings.strongest(radio, default_band="")
+    # One profile per radio, whatever band its readings carry.
+    order = np.lexsort((-rssi, fp, who))
+    who, fp, rssi = who[order], fp[order], rssi[order]
+    first = np.r_[True, (who[1:] != who[:-1]) | (fp[1:] != fp[:-1])] if len(who) else np.zeros(0, dtype=bool)
+    who, fp, rssi = who[first], fp[first], rssi[first]
+    bounds = np.searchsorted(who, np.arange(len(prefixes) + 1))
+    return {
+        prefixes[k]: dict(zip(fp[bounds[k]:bounds[k + 1]].tolist(), rssi[bounds[k]:bounds[k + 1]].tolist(),
+                              strict=True))
+        for k in range(len(prefixes)) if bounds[k + 1] > bounds[k]
+    }
 
 
-def group_radios(profiles: dict[str, dict[int, float]], known: Iterable[str] = ()) -> list[list[str]]:
-    """Group radio prefixes into access points (see the module docstring).
+def radio_codes(bssids: Sequence[str]) -> tuple[list[str], npt.NDArray[np.int64]]:
+    """The distinct radio prefixes of ``bssids``, and each BSSID's index among them."""
+    if not bssids:
+        return [], np.zeros(0, dtype=np.int64)
+    prefixes, code = np.unique([radio_prefix(b) for b in bssids], return_inverse=True)
+    return prefixes.tolist(), code.astype(np.int64)
 
-    ``known`` prefixes (of APs given by the user) are left out.
-    """
-    skip = set(known)
-    prefixes = sorted(p for p in profiles if p not in skip)
+
+def group_radios(profiles: dict[str, dict[int, float]]) -> list[list[str]]:
+    """Group radio prefixes into access points (see the module docstring)."""
+    prefixes = sorted(profiles)
     by_int = {_prefix_int(p): p for p in prefixes}
     parent = {p: p for p in prefixes}
 
@@ -102,6 +120,25 @@ def group_radios(profiles: dict[str, dict[int, float]], known: Iterable[str] = (
     for p in prefixes:
         groups[find(p)].append(p)
     return [sorted(g) for g in groups.values()]
+
+
+def sibling_radios(aps: Sequence[AccessPoint], readings: SurveyReadings) -> dict[str, int]:
+    """Radio prefixes the survey shows to belong to one of ``aps`` (index), beyond those the APs list.
+
+    An AP node often lists one radio only (the ShanghaiTech APs list their
+    5 GHz BSSIDs); its other radio is grouped with it by the rule above.
+    """
+    owner: dict[str, set[int]] = defaultdict(set)
+    for i, ap in enumerate(aps):
+        for b in ap.all_bssids():
+            owner[radio_prefix(b)].add(i)
+    out: dict[str, int] = {}
+    for group in group_radios(radio_profiles(readings)):
+        listed = set().union(*(owner.get(p, set()) for p in group))
+        if len(listed) == 1:
+            i = next(iter(listed))
+            out.update({p: i for p in group if p not in owner})
+    return out
 
 
 def _co_located(a: dict[int, float], b: dict[int, float]) -> bool:
