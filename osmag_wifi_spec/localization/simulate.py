@@ -1,0 +1,281 @@
+"""Simulated WiFi surveys on a real floor plan, with known access points as the truth.
+
+The survey behind the paper is not public, so AP localization needs a testbed:
+this module drives a virtual robot along the map and synthesises what it hears
+from known APs.
+
+* **Where**: along the paths a robot drives: through every area along its long
+  axis, and from its middle through each of its passages (doors), sampled every
+  ``spacing`` metres on every level, then thinned or densified to ``points``.
+* **What**: the multi-wall model of :data:`TRUTH`, with a random loss per wall
+  (walls differ), spatially correlated shadowing per radio (correlation length
+  5 m, mostly shared by an AP's radios) plus white noise, together of standard
+  deviation ``sigma``; readings below the sensitivity cut-off are not heard,
+  and a position that hears nothing gives no fingerprint.  Each AP has a 5 GHz and a
+  2.4 GHz radio with several BSSIDs (virtual interfaces) that read nearly alike.
+  An AP listing BSSIDs on one band only gets its other radio at the radio
+  prefix one below, the layout the ShanghaiTech APs use.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Collection, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
+from osmag_wifi_spec.model.osmag import Area, OsmAgMap
+from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.model.wifi import AccessPoint
+from osmag_wifi_spec.model.wifi_edit import add_fingerprint
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class TruthBand:
+    """The model the simulated readings come from, on one band."""
+
+    rssi0: float
+    n: float
+    wall_loss: float
+    floor_loss: float
+    channels: tuple[int, ...]
+
+
+#: The simulation's truth, per band (channel centre frequencies in MHz).
+TRUTH = {
+    "5G": TruthBand(-36.0, 2.4, 6.0, 16.0, (5180, 5200, 5220, 5240, 5260, 5280, 5300, 5320)),
+    "2G4": TruthBand(-31.0, 2.3, 4.5, 13.0, (2412, 2437, 2462)),
+}
+#: Spread of the per-wall loss, relative to the band's mean wall loss.
+WALL_SPREAD = 0.35
+#: Readings below this are not heard (dBm).
+SENSITIVITY_DBM = -90.0
+#: Share of the shadowing variance that is spatially correlated, and its correlation length.
+CORRELATED_SHARE = 0.7
+CORRELATION_M = 5.0
+
+
+@dataclass(frozen=True)
+class SimulatedFingerprint:
+    """One simulated scan: where, on which level, and the readings (bssid, rssi, freq)."""
+
+    x: float
+    y: float
+    level: int
+    readings: tuple[tuple[str, float, int], ...]
+
+
+@dataclass(frozen=True)
+class Radio:
+    """One radio of a simulated AP."""
+
+    ap: int
+    band: str
+    bssids: tuple[str, ...]
+    freq: int
+
+
+def survey_path(m: OsmAgMap, *, spacing: float = 1.0) -> list[tuple[float, float, int]]:
+    """Points along the paths a robot drives, every ``spacing`` metres, on every level."""
+    doors: dict[int, list[FloatArray]] = {}
+    for p in m.passages:
+        if len(p.xy) == 2 and np.isfinite(p.xy).all():
+            mid = p.xy.mean(axis=0)
+            for a in (p.from_area, p.to_area):
+                if a is not None:
+                    doors.setdefault(a.id, []).append(mid)
+    out: list[tuple[float, float, int]] = []
+    for a in m.areas:
+        poly = a.valid_polygon
+        if poly is None or a.level is None or a.area_type == "structure":
+            continue
+        out += [(x, y, a.level) for x, y in _area_path(a, poly, doors.get(a.id, []), spacing)]
+    return out
+
+
+def _area_path(a: Area, poly: shapely.Polygon, doors: list[FloatArray], spacing: float) -> list[tuple[float, float]]:
+    centre = np.array(poly.representative_point().coords[0])
+    lines = []
+    rect = poly.minimum_rotated_rectangle
+    coords = np.array(rect.exterior.coords)[:4]
+    edges = np.diff(np.vstack([coords, coords[:1]]), axis=0)
+    axis = edges[np.argmax(np.hypot(edges[:, 0], edges[:, 1]))]
+    if np.hypot(*axis) > 0:
+        u = axis / np.hypot(*axis)
+        span = float(np.hypot(*edges[np.argmax(np.hypot(edges[:, 0], edges[:, 1]))]))
+        lines.append(shapely.LineString([centre - u * span, centre + u * span]).intersection(poly))
+    lines += [shapely.LineString([centre, d]) for d in doors if np.hypot(*(d - centre)) > 0.1]
+    pts: list[tuple[float, float]] = []
+    inner = poly.buffer(-0.2)
+    for line in lines:
+        for part in getattr(line, "geoms", [line]):
+            if part.length == 0 or part.geom_type != "LineString":
+                continue
+            ts = np.arange(spacing / 2, part.length, spacing)
+            for pt in shapely.line_interpolate_point(part, ts):
+                if inner.is_empty or inner.contains(pt):
+                    pts.append((pt.x, pt.y))
+    return pts
+
+
+def radios_of(aps: Sequence[AccessPoint], rng: np.random.Generator) -> list[Radio]:
+    """Radios of the APs: the bands they list, and a 2.4 GHz or 5 GHz one at the prefix below if missing."""
+    out = []
+    for i, ap in enumerate(aps):
+        bands = {b: list(dict.fromkeys(macs)) for b, macs in ap.bssids.items() if macs}
+        if not bands:
+            continue
+        if "2G4" not in bands and "5G" in bands:
+            bands["2G4"] = [sibling_bssid(b) for b in bands["5G"]]
+        if "5G" not in bands and "2G4" in bands:
+            bands["5G"] = [sibling_bssid(b, +1) for b in bands["2G4"]]
+        for band in ("5G", "2G4"):
+            if band in bands:
+                freq = int(rng.choice(TRUTH[band].channels))
+                out.append(Radio(i, band, tuple(bands[band]), freq))
+    return out
+
+
+def sibling_bssid(bssid: str, step: int = -1) -> str:
+    """The BSSID one radio prefix away: the 11th hex digit block moved by ``step``.
+
+    Examples
+    --------
+    >>> sibling_bssid("a0:44:5c:9b:ec:72")
+    'a0:44:5c:9b:ec:62'
+    """
+    h = bssid.replace(":", "").lower()
+    prefix = (int(h[:11], 16) + step) % (16 ** 11)
+    full = f"{prefix:011x}{h[11]}"
+    return ":".join(full[k:k + 2] for k in range(0, 12, 2))
+
+
+class _Field:
+    """A smooth random field (random Fourier features) with unit variance, per radio and level."""
+
+    def __init__(self, rng: np.random.Generator, n: int = 64) -> None:
+        self.w = rng.normal(0.0, 1.0 / CORRELATION_M, (n, 2))
+        self.b = rng.uniform(0.0, 2 * np.pi, n)
+        self.scale = math.sqrt(2.0 / n)
+
+    def __call__(self, xy: FloatArray) -> FloatArray:
+        out: FloatArray = self.scale * np.cos(xy @ self.w.T + self.b).sum(axis=1)
+        return out
+
+
+@dataclass(frozen=True)
+class SimulatedSurvey:
+    """The fingerprints of a simulated survey, and the radios they were simulated from (the truth)."""
+
+    fingerprints: list[SimulatedFingerprint]
+    radios: list[Radio]
+
+
+def simulate_survey(
+    m: OsmAgMap,
+    aps: Sequence[AccessPoint],
+    *,
+    points: int = 1500,
+    sigma: float = 6.0,
+    seed: int = 0,
+    levels: Collection[int] | None = None,
+    walls: WallMap | None = None,
+) -> SimulatedSurvey:
+    """Simulate ``points`` fingerprints on map ``m`` (on ``levels``, default all) hearing ``aps``.
+
+    See the module docstring.  Raises ValueError if there is nowhere to drive.
+    """
+    rng = np.random.default_rng(seed)
+    walls = walls if walls is not None else build_walls(m)
+    path = [p for p in survey_path(m) if levels is None or p[2] in levels]
+    if not path:
+        raise ValueError("the map has no areas to drive through" + (" on those levels" if levels else ""))
+    if len(path) < points:
+        denser = survey_path(m, spacing=max(0.25, len(path) / points))
+        path = [p for p in denser if levels is None or p[2] in levels]
+    chosen = np.linspace(0, len(path) - 1, min(points, len(path))).round().astype(int)
+    pos = np.array([path[i][:2] for i in chosen])
+    lvl = np.array([path[i][2] for i in chosen], dtype=np.int64)
+    z = np.array([m.elevation(int(v)) for v in lvl]) + DEFAULT_RX_HEIGHT_M
+    radios = radios_of(aps, rng)
+    # Each wall gets its own loss, a random factor of the band's mean (walls differ).
+    factor = {lv: np.clip(1.0 + rng.normal(0.0, WALL_SPREAD, len(w.segments)), 0.2, None)
+              for lv, w in walls.levels.items()}
+    placed = [i for i, ap in enumerate(aps) if ap.level is not None]
+    ap_xy = np.array([[aps[i].x, aps[i].y] for i in placed]).reshape(-1, 2)
+    ap_lv = np.array([aps[i].level for i in placed], dtype=np.int64)
+    ap_z = np.array([m.elevation(int(aps[i].level or 0)) + ap_height(aps[i].tags) for i in placed])
+    links = LinkGeometry(m, walls, ap_xy, ap_lv, ap_z, wall_weights=factor)
+    row_of = {i: k for k, i in enumerate(placed)}
+    sd_corr, sd_white = sigma * math.sqrt(CORRELATED_SHARE), sigma * math.sqrt(1.0 - CORRELATED_SHARE)
+    # The radios of one AP see much the same obstacles: they share most of their shadowing.
+    fields = {(ap, int(lv)): (_Field(rng), _Field(rng)) for ap in {r.ap for r in radios} for lv in np.unique(lvl)}
+    geometry: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
+    heard_fp: list[npt.NDArray[np.int64]] = []
+    heard_bssid: list[str] = []
+    heard_rssi: list[FloatArray] = []
+    heard_freq: list[int] = []
+    for radio in radios:
+        if radio.ap not in row_of:
+            continue
+        if radio.ap not in geometry:
+            d, _, weighted_walls, floors = links.links(np.full(len(pos), row_of[radio.ap]), pos, lvl, z)
+            geometry[radio.ap] = (d, weighted_walls, floors)
+        d, weighted_walls, floors = geometry[radio.ap]
+        truth = TRUTH[radio.band]
+        shadow = np.zeros(len(pos))
+        for lv in np.unique(lvl):
+            sel = lvl == lv
+            shared, own = fields[(radio.ap, int(lv))]
+            shadow[sel] = (math.sqrt(0.8) * shared(pos[sel]) + math.sqrt(0.2) * own(pos[sel])) * sd_corr
+        rssi = (truth.rssi0 - 10 * truth.n * np.log10(np.maximum(d, 1.0)) - truth.wall_loss * weighted_walls
+                - truth.floor_loss * floors + shadow + rng.normal(0.0, sd_white, len(pos)))
+        j = np.flatnonzero(rssi >= SENSITIVITY_DBM)
+        for b in radio.bssids:
+            # Virtual interfaces of one radio read within about a dB of each other, in 0.5 dB steps.
+            value = np.round((rssi[j] + rng.normal(0.0, 0.5, len(j))) * 2) / 2
+            keep = value >= SENSITIVITY_DBM
+            heard_fp.append(j[keep])
+            heard_rssi.append(value[keep])
+            heard_bssid += [b] * int(keep.sum())
+            heard_freq += [radio.freq] * int(keep.sum())
+    fp_all = np.concatenate(heard_fp) if heard_fp else np.zeros(0, dtype=np.int64)
+    rssi_all = np.concatenate(heard_rssi) if heard_rssi else np.zeros(0)
+    order = np.argsort(fp_all, kind="stable")
+    bounds = np.searchsorted(fp_all[order], np.arange(len(pos) + 1))
+    out = []
+    for k in range(len(pos)):
+        idx = order[bounds[k]:bounds[k + 1]].tolist()
+        if idx:  # a scan that heard nothing is not a fingerprint
+            readings = tuple((heard_bssid[i], float(rssi_all[i]), heard_freq[i]) for i in idx)
+            out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings))
+    return SimulatedSurvey(out, radios)
+
+
+def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> int:
+    """Turn ``m``'s document into the survey: fingerprint nodes added, its AP nodes removed (the truth).
+
+    Returns the number of AP nodes removed.
+    """
+    doc, frame = m.document, m.require_frame()
+    for ap in m.access_points:
+        doc.remove(ap.element)
+    for fp in survey.fingerprints:
+        add_fingerprint(doc, frame, fp.x, fp.y, fp.level, fp.readings)
+    return len(m.access_points)
+
+
+def hand_placed(aps: Sequence[AccessPoint], per_level: int = 4) -> list[AccessPoint]:
+    """APs to play the few a mapper places by hand to fit the model: per level, spread from west to east."""
+    out: list[AccessPoint] = []
+    for level in sorted({a.level for a in aps if a.level is not None}):
+        on = sorted((a for a in aps if a.level == level), key=lambda a: a.x)
+        picks = sorted({round(k * (len(on) - 1) / max(per_level - 1, 1)) for k in range(per_level)})
+        out += [on[i] for i in picks]
+    return out
