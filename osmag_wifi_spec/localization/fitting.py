@@ -1,0 +1,420 @@
+"""Fit the propagation model to a survey, given access points of known position.
+
+Three fits, per band (2.4 and 5 GHz) where the survey has enough links on it:
+
+* **two-stage**, the paper's: RSSI0 and n by least squares on line-of-sight
+  links (no wall, same level), then one mean wall loss W on the walled links
+  with RSSI0 and n fixed, and (beyond the paper) a floor loss F on the links
+  between levels;
+* **robust**: RSSI0, n, W and F all at once by robust least squares
+  (``scipy.optimize.least_squares``, soft L1) on the links heard, W and F
+  shared between bands where one band has too few walled or cross-level links;
+* **censored**: the same parameters and the residual sigma by maximum
+  likelihood, with the links *not* heard as censored observations ("weaker
+  than the cut-off", a Tobit model; the cut-off is estimated from the weakest
+  readings).  A survey hears an AP only above the receiver's sensitivity, so
+  far links are heard only when shadowing favours them; fitting the heard ones
+  alone flattens n.  This is the fit stored by default.
+
+Every wall crossed counts.  A link is one survey position and one known AP on
+one band: its strongest reading over the AP's BSSIDs on that band.  An AP
+node may list one radio only: its other radio is found in the survey by the
+grouping rule (:func:`~.grouping.sibling_radios`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+import numpy.typing as npt
+
+from osmag_wifi_spec.localization.grouping import APIndex, sibling_radios
+from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
+from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, BandModel, PropagationModel
+from osmag_wifi_spec.localization.readings import SurveyReadings
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.model.wifi import AccessPoint
+
+FloatArray = npt.NDArray[np.float64]
+
+#: A band gets its own RSSI0 and n with this many links, its own W / F with this many walled / cross-level links.
+MIN_BAND_LINKS = 50
+MIN_TERM_LINKS = 30
+#: Scale of the soft-L1 loss (dB): residuals beyond it count less and less.
+F_SCALE_DB = 4.0
+
+
+@dataclass
+class Links:
+    """Survey links to known APs, as parallel arrays."""
+
+    fingerprint: npt.NDArray[np.int64]
+    ap: npt.NDArray[np.int64]
+    band: npt.NDArray[np.str_]
+    #: Strongest reading (dBm); NaN for a link not heard.
+    rssi: FloatArray
+    dist: FloatArray
+    walls: FloatArray
+    floors: FloatArray
+
+    def __len__(self) -> int:
+        return len(self.rssi)
+
+    @property
+    def heard(self) -> npt.NDArray[np.bool_]:
+        """Links with a reading (the others are censored: weaker than the cut-off)."""
+        out: npt.NDArray[np.bool_] = np.isfinite(self.rssi)
+        return out
+
+    def select(self, mask: npt.NDArray[np.bool_]) -> Links:
+        """The links where ``mask`` is true."""
+        return Links(self.fingerprint[mask], self.ap[mask], self.band[mask], self.rssi[mask], self.dist[mask],
+                     self.walls[mask], self.floors[mask])
+
+
+def survey_links(
+    survey: OsmAgMap, aps: list[AccessPoint], walls: WallMap | None = None
+) -> Links:
+    """Every (fingerprint, known AP, band) link of the survey with its geometry."""
+    walls = walls if walls is not None else build_walls(survey)
+    readings = SurveyReadings.of(survey.fingerprints)
+    index = APIndex(aps, sibling_radios(aps, readings))
+    owner = np.array([-1 if (i := index.lookup(b)) is None else i for b in readings.bssids], dtype=np.int64)
+    who, fp_i, band_i, rssi_i = readings.strongest(owner, default_band="")
+    heard = band_i != ""
+    best = {(int(j), int(i), str(b)): float(r) for i, j, b, r in
+            zip(who[heard].tolist(), fp_i[heard].tolist(), band_i[heard].tolist(), rssi_i[heard].tolist(),
+                strict=True)}
+    if not best:
+        return Links(*(np.zeros(0, dtype=t) for t in (np.int64, np.int64, "<U3", float, float, float, float)))
+    # Links not heard: every (fingerprint that heard something, AP, band the AP is heard on somewhere).
+    heard_fp = sorted({k[0] for k in best})
+    ap_bands = sorted({(k[1], k[2]) for k in best})
+    missing = [(j, i, b) for j in heard_fp for i, b in ap_bands if (j, i, b) not in best]
+    keys = list(best) + missing
+    fp_i = np.array([k[0] for k in keys], dtype=np.int64)
+    ap_i = np.array([k[1] for k in keys], dtype=np.int64)
+    band = np.array([k[2] for k in keys], dtype="<U3")
+    rssi = np.array([best.get(k, math.nan) for k in keys])
+    ap_xy = np.array([[a.x, a.y] for a in aps])
+    ap_lv = np.array([a.level or 0 for a in aps], dtype=np.int64)
+    ap_z = np.array([survey.elevation(int(lv)) + ap_height(a.tags) for lv, a in zip(ap_lv, aps, strict=True)])
+    geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z)
+    fps = survey.fingerprints
+    xy = np.array([[fps[j].x, fps[j].y] for j in fp_i])
+    lv = np.array([fps[j].level for j in fp_i], dtype=np.int64)
+    z = np.array([survey.elevation(int(v)) for v in lv]) + DEFAULT_RX_HEIGHT_M
+    dist, _, n_walls, floors = geometry.links(ap_i, xy, lv, z)
+    return Links(fp_i, ap_i, band, rssi, dist, n_walls, floors)
+
+
+@dataclass
+class BandFit:
+    """Fitted parameters of one band, with standard errors (NaN where not estimated)."""
+
+    band: str
+    links: int
+    rssi0: float
+    n: float
+    wall_loss: float
+    floor_loss: float
+    sigma: float
+    se: dict[str, float] = field(default_factory=dict)
+
+    def band_model(self) -> BandModel:
+        """The fit as model parameters (a loss not estimated counts as none)."""
+        def loss(v: float) -> float:
+            return max(v, 0.0) if math.isfinite(v) else 0.0
+
+        return BandModel(self.rssi0, self.n, loss(self.wall_loss), loss(self.floor_loss),
+                         max(self.sigma, 0.5) if math.isfinite(self.sigma) else 6.0)
+
+    def to_json(self) -> dict[str, object]:
+        """The fit as ``fit-model --format json`` prints it."""
+        return {"links": self.links, "RSSI0": _r(self.rssi0), "n": _r(self.n), "wall_loss": _r(self.wall_loss),
+                "floor_loss": _r(self.floor_loss), "sigma": _r(self.sigma),
+                "se": {k: _r(v) for k, v in self.se.items()}}
+
+
+class FitMethod(StrEnum):
+    """The fits :func:`fit_model` makes."""
+
+    censored = "censored"
+    robust = "robust"
+    two_stage = "two-stage"
+
+
+@dataclass
+class FitResult:
+    """The fits of one survey, per band."""
+
+    fits: dict[FitMethod, dict[str, BandFit]]
+    links: int
+    los_links: int
+    walled_links: int
+    floor_links: int
+    censored_links: int = 0
+
+    def model(self, method: FitMethod = FitMethod.censored) -> PropagationModel:
+        """One fit as a propagation model (every wall counts); the all-band values are the largest band's.
+
+        The censored fit needs links not heard; without any, the robust fit stands in.
+        """
+        fits = self.fits.get(method) or self.fits[FitMethod.robust]
+        main = max(fits.values(), key=lambda b: b.links)
+        return PropagationModel(main.band_model(), {b: f.band_model() for b, f in fits.items()}, source="map",
+                                links=self.links)
+
+    def method_tag(self, method: FitMethod) -> str:
+        """The value of ``osmAG:WiFi:model:method`` for a stored fit."""
+        if method is FitMethod.censored and method not in self.fits:
+            method = FitMethod.robust
+        return {FitMethod.censored: "joint-censored", FitMethod.robust: "joint-soft_l1",
+                FitMethod.two_stage: "two-stage"}[method]
+
+    def to_json(self) -> dict[str, object]:
+        """The fits as ``fit-model --format json`` prints them."""
+        return {"links": self.links, "los_links": self.los_links, "walled_links": self.walled_links,
+                "floor_links": self.floor_links, "censored_links": self.censored_links,
+                **{m.value: {band: b.to_json() for band, b in sorted(f.items())} for m, f in self.fits.items()}}
+
+
+def _r(v: float) -> float | None:
+    return None if v is None or not math.isfinite(v) else round(float(v), 3)
+
+
+def _robust_sigma(res: FloatArray) -> float:
+    if len(res) == 0:
+        return math.nan
+    return float(1.4826 * np.median(np.abs(res - np.median(res))))
+
+
+def fit_two_stage(links: Links) -> dict[str, BandFit]:
+    """The paper's fit, per band: RSSI0, n on line-of-sight links; then W on walled links; then F across floors.
+
+    Raises ValueError when no band has three line-of-sight links.
+    """
+    out = {}
+    heard = links.select(links.heard)
+    bands = sorted(set(heard.band.tolist()))
+    # Bands with enough links, as for the joint fits; if none has, every band.
+    enough = [b for b in bands if (heard.band == b).sum() >= MIN_BAND_LINKS] or bands
+    for band in enough:
+        fit = _two_stage(heard.select(heard.band == band), band)
+        if fit is not None:
+            out[band] = fit
+    if not out:
+        raise ValueError("fewer than 3 line-of-sight links on every band: too few to fit RSSI0 and n")
+    return out
+
+
+def _two_stage(links: Links, band: str) -> BandFit | None:
+    logd = np.log10(np.maximum(links.dist, MIN_DISTANCE_M))
+    los = (links.walls == 0) & (links.floors == 0)
+    if los.sum() < 3:
+        return None
+    a = np.column_stack([np.ones(los.sum()), -10.0 * logd[los]])
+    (rssi0, n), *_ = np.linalg.lstsq(a, links.rssi[los], rcond=None)
+    lost = rssi0 - 10.0 * n * logd - links.rssi  # what walls and floors took
+    walled = (links.walls > 0) & (links.floors == 0)
+    wall = _through_origin(links.walls[walled], lost[walled])
+    cross = links.floors > 0
+    floor = _through_origin(links.floors[cross], (lost - np.nan_to_num(wall) * links.walls)[cross])
+    pred = rssi0 - 10.0 * n * logd - np.nan_to_num(wall) * links.walls - np.nan_to_num(floor) * links.floors
+    return BandFit(band, len(links), float(rssi0), float(n), wall, floor, _robust_sigma(links.rssi - pred))
+
+
+def _through_origin(x: FloatArray, y: FloatArray) -> float:
+    """Least-squares slope of y = b x (NaN without data)."""
+    return float((x * y).sum() / (x * x).sum()) if len(x) and (x * x).sum() > 0 else math.nan
+
+
+class _Design:
+    """Which parameter each link uses: RSSI0, n, sigma per band; W, F per band or shared."""
+
+    def __init__(self, links: Links) -> None:
+        heard = links.heard
+        bands = [b for b in sorted(set(links.band.tolist())) if ((links.band == b) & heard).sum() >= MIN_BAND_LINKS]
+        self.bands = bands or sorted(set(links.band[heard].tolist()))
+        self.names: list[str] = []
+        own_w = {b for b in self.bands if ((links.band == b) & heard & (links.walls > 0)).sum() >= MIN_TERM_LINKS}
+        own_f = {b for b in self.bands if ((links.band == b) & heard & (links.floors > 0)).sum() >= MIN_TERM_LINKS}
+        r0 = {b: self._slot(f"{b}:RSSI0") for b in self.bands}
+        n = {b: self._slot(f"{b}:n") for b in self.bands}
+        shared_w = self._slot("wall_loss") if len(own_w) < len(self.bands) else -1
+        shared_f = self._slot("floor_loss") if len(own_f) < len(self.bands) else -1
+        w = {b: self._slot(f"{b}:wall_loss") if b in own_w else shared_w for b in self.bands}
+        f = {b: self._slot(f"{b}:floor_loss") if b in own_f else shared_f for b in self.bands}
+        sig = {b: self._slot(f"{b}:log_sigma") for b in self.bands}
+        self.keep = np.isin(links.band, self.bands)
+        band = links.band[self.keep]
+        self.i_r0, self.i_n = np.array([r0[b] for b in band]), np.array([n[b] for b in band])
+        self.i_w, self.i_f = np.array([w[b] for b in band]), np.array([f[b] for b in band])
+        self.i_s = np.array([sig[b] for b in band])
+        self.wall_name = {b: self.names[w[b]] for b in self.bands}
+        self.floor_name = {b: self.names[f[b]] for b in self.bands}
+
+    def _slot(self, name: str) -> int:
+        self.names.append(name)
+        return len(self.names) - 1
+
+    def bounds(self) -> tuple[FloatArray, FloatArray]:
+        table = {"RSSI0": (-100.0, 20.0), "n": (0.5, 8.0), "wall_loss": (0.0, 40.0), "floor_loss": (0.0, 60.0),
+                 "log_sigma": (math.log(0.5), math.log(30.0))}
+        lo = np.array([table[n.split(":")[-1]][0] for n in self.names])
+        hi = np.array([table[n.split(":")[-1]][1] for n in self.names])
+        return lo, hi
+
+    def start(self, guess: dict[str, BandFit]) -> FloatArray:
+        """Starting values: the two-stage fit where it has them."""
+        default = {"RSSI0": -35.0, "n": 2.5, "wall_loss": 5.0, "floor_loss": 15.0, "log_sigma": math.log(6.0)}
+
+        def value(name: str) -> float:
+            band, _, param = name.rpartition(":")
+            g = guess.get(band) or (next(iter(guess.values())) if guess else None)
+            v = {"RSSI0": g.rssi0, "n": g.n, "wall_loss": g.wall_loss, "floor_loss": g.floor_loss,
+                 "log_sigma": math.log(g.sigma) if g.sigma > 0 else math.nan}[param] if g else math.nan
+            return v if math.isfinite(v) else default[param]
+
+        lo, hi = self.bounds()
+        out: FloatArray = np.clip(np.array([value(n) for n in self.names]), lo + 1e-6, hi - 1e-6)
+        return out
+
+    def mean(self, theta: FloatArray, logd: FloatArray, links: Links) -> FloatArray:
+        """Model RSSI of each link."""
+        out: FloatArray = (theta[self.i_r0] - 10.0 * theta[self.i_n] * logd - theta[self.i_w] * links.walls
+                           - theta[self.i_f] * links.floors)
+        return out
+
+    def band_fits(self, theta: FloatArray, se: FloatArray, links: Links) -> dict[str, BandFit]:
+        value = dict(zip(self.names, theta.tolist(), strict=True))
+        err = dict(zip(self.names, se.tolist(), strict=True))
+        out = {}
+        for b in self.bands:
+            w, f = self.wall_name[b], self.floor_name[b]
+            out[b] = BandFit(
+                b, int(((links.band == b) & links.heard).sum()), value[f"{b}:RSSI0"], value[f"{b}:n"], value[w],
+                value[f], math.exp(value[f"{b}:log_sigma"]),
+                se={"RSSI0": err[f"{b}:RSSI0"], "n": err[f"{b}:n"], "wall_loss": err[w], "floor_loss": err[f]},
+            )
+        return out
+
+
+def fit_robust(links: Links, guess: dict[str, BandFit], *, f_scale: float = F_SCALE_DB) -> dict[str, BandFit]:
+    """Joint robust least squares (soft L1) on the heard links, per band where the data supports it."""
+    from scipy.optimize import least_squares  # slow to import; only fits need it
+
+    lk = links.select(links.heard)
+    design = _Design(lk)
+    lk = lk.select(design.keep)
+    logd = np.log10(np.maximum(lk.dist, MIN_DISTANCE_M))
+    x0 = design.start(guess)
+    lo, hi = design.bounds()
+    free = np.array([not n.endswith("log_sigma") for n in design.names])
+
+    def residuals(t: FloatArray) -> FloatArray:
+        out: FloatArray = lk.rssi - design.mean(np.where(free, t, x0), logd, lk)
+        return out
+
+    fit = least_squares(residuals, x0, bounds=(lo, hi), loss="soft_l1", f_scale=f_scale)
+    theta = fit.x.copy()
+    for b in design.bands:
+        theta[design.names.index(f"{b}:log_sigma")] = math.log(max(_robust_sigma(fit.fun[lk.band == b]), 0.5))
+    s = _robust_sigma(fit.fun)
+    jac = fit.jac[:, free]
+    se = np.full(len(theta), math.nan)
+    try:
+        se[free] = np.sqrt(np.clip(np.diag(s * s * np.linalg.inv(jac.T @ jac)), 0.0, None))
+    except np.linalg.LinAlgError:
+        pass
+    return design.band_fits(theta, se, lk)
+
+
+def fit_censored(links: Links, guess: dict[str, BandFit]) -> dict[str, BandFit]:
+    """Joint maximum likelihood with the links not heard as censored ones (Tobit), per band.
+
+    The cut-off is the 0.5th percentile of the heard readings.
+    """
+    from scipy.optimize import minimize  # slow to import; only fits need it
+    from scipy.special import log_ndtr
+
+    design = _Design(links)
+    lk = links.select(design.keep)
+    heard = lk.heard
+    logd = np.log10(np.maximum(lk.dist, MIN_DISTANCE_M))
+    cutoff = float(np.percentile(lk.rssi[heard], 0.5))
+    x0 = design.start(guess)
+    lo, hi = design.bounds()
+    derivs = ((design.i_r0, np.ones(len(lk))), (design.i_n, -10.0 * logd), (design.i_w, -lk.walls),
+              (design.i_f, -lk.floors))
+
+    def nll(theta: FloatArray) -> tuple[float, FloatArray]:
+        mu = design.mean(theta, logd, lk)
+        sig = np.exp(theta[design.i_s])
+        grad_mu = np.zeros(len(lk))
+        grad_ls = np.zeros(len(lk))  # d/d log sigma
+        r = (lk.rssi[heard] - mu[heard]) / sig[heard]
+        total = float(np.sum(np.log(sig[heard]) + 0.5 * r * r))
+        grad_mu[heard] = -r / sig[heard]
+        grad_ls[heard] = 1.0 - r * r
+        z = (cutoff - mu[~heard]) / sig[~heard]
+        log_cdf = log_ndtr(z)
+        total -= float(np.sum(log_cdf))
+        ratio = np.exp(-0.5 * z * z - 0.5 * math.log(2 * math.pi) - log_cdf)  # phi(z) / Phi(z)
+        grad_mu[~heard] = ratio / sig[~heard]
+        grad_ls[~heard] = ratio * z
+        g = np.zeros(len(theta))
+        for ix, deriv in derivs:
+            np.add.at(g, ix, grad_mu * deriv)
+        np.add.at(g, design.i_s, grad_ls)
+        return total, g
+
+    fit = minimize(nll, x0, jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi, strict=True)))
+    return design.band_fits(fit.x, _numeric_se(lambda t: nll(t)[1], fit.x), lk)
+
+
+def _numeric_se(grad: Callable[[FloatArray], FloatArray], theta: FloatArray) -> FloatArray:
+    """Standard errors from the inverse of the Hessian of the negative log-likelihood."""
+    k = len(theta)
+    h = np.zeros((k, k))
+    for i in range(k):
+        step = 1e-4 * max(1.0, abs(theta[i]))
+        up, down = theta.copy(), theta.copy()
+        up[i] += step
+        down[i] -= step
+        h[:, i] = (grad(up) - grad(down)) / (2 * step)
+    h = 0.5 * (h + h.T)
+    try:
+        out: FloatArray = np.sqrt(np.clip(np.diag(np.linalg.inv(h)), 0.0, None))
+    except np.linalg.LinAlgError:
+        out = np.full(k, math.nan)
+    return out
+
+
+def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None = None) -> FitResult:
+    """All fits of a survey against APs of known position (the censored one only with links not heard).
+
+    Raises
+    ------
+    ValueError
+        If no reading of the survey belongs to a known AP, or too few links are line-of-sight.
+    """
+    links = survey_links(survey, known, walls)
+    heard = links.select(links.heard)
+    if len(heard) == 0:
+        raise ValueError("no reading of the survey belongs to one of the known APs")
+    fits = {FitMethod.two_stage: fit_two_stage(links)}
+    fits[FitMethod.robust] = fit_robust(links, fits[FitMethod.two_stage])
+    if len(heard) < len(links):
+        fits[FitMethod.censored] = fit_censored(links, fits[FitMethod.two_stage])
+    return FitResult(
+        fits, links=len(heard),
+        los_links=int(((heard.walls == 0) & (heard.floors == 0)).sum()),
+        walled_links=int(((heard.walls > 0) & (heard.floors == 0)).sum()),
+        floor_links=int((heard.floors > 0).sum()), censored_links=len(links) - len(heard),
+    )

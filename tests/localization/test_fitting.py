@@ -1,0 +1,73 @@
+"""Model fits: exact on noiseless links, the censored fit recovers a simulation's truth, bad input."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from osmag_wifi_spec.io.osm_reader import read_osm
+from osmag_wifi_spec.localization.fitting import FitMethod, Links, fit_model, fit_two_stage, survey_links
+from osmag_wifi_spec.localization.simulate import TRUTH, apply_survey, simulate_survey
+from osmag_wifi_spec.model.osmag import OsmAgMap
+
+
+def _links(rng: np.random.Generator, n: int, walls: np.ndarray, floors: np.ndarray, noise: float = 0.0) -> Links:
+    dist = rng.uniform(1.5, 40.0, n)
+    rssi = -35.0 - 10 * 2.2 * np.log10(dist) - 4.0 * walls - 14.0 * floors + rng.normal(0, noise, n)
+    return Links(np.arange(n), np.zeros(n, dtype=np.int64), np.full(n, "5G"), rssi, dist, walls.astype(float),
+                 floors.astype(float))
+
+
+def test_two_stage_is_exact_on_noiseless_links() -> None:
+    rng = np.random.default_rng(0)
+    n = 300
+    walls = np.where(np.arange(n) < 100, 0, rng.integers(1, 5, n))
+    floors = np.where(np.arange(n) % 7 == 0, 1, 0)
+    fit = fit_two_stage(_links(rng, n, walls, floors))["5G"]
+    assert (fit.rssi0, fit.n, fit.wall_loss, fit.floor_loss) == pytest.approx((-35.0, 2.2, 4.0, 14.0), abs=1e-6)
+    with pytest.raises(ValueError, match="line-of-sight"):
+        fit_two_stage(_links(rng, 10, np.ones(10), np.zeros(10)))
+
+
+@pytest.fixture(scope="module")
+def simulated(samples: Path) -> tuple[OsmAgMap, OsmAgMap]:
+    truth = OsmAgMap.from_document(read_osm(samples / "building.osm"))
+    m = OsmAgMap.from_document(read_osm(samples / "building.osm"))
+    for fp in m.fingerprints:
+        m.document.remove(fp.element)  # the sample's own survey came from another model
+    apply_survey(m, simulate_survey(m, truth.access_points, points=1500, sigma=4.0, seed=5))
+    survey = OsmAgMap.from_document(m.document)
+    return survey, truth
+
+
+def test_censored_fit_recovers_the_simulated_model(simulated: tuple[OsmAgMap, OsmAgMap]) -> None:
+    survey, truth = simulated
+    result = fit_model(survey, truth.access_points)
+    censored = result.fits[FitMethod.censored]
+    assert set(censored) == {"2G4", "5G"}, "the APs' 2.4 GHz radios count, found by the grouping rule"
+    for band, fit in censored.items():
+        t = TRUTH[band]
+        assert fit.rssi0 == pytest.approx(t.rssi0, abs=3.0), band
+        assert fit.n == pytest.approx(t.n, abs=0.25), band
+        assert fit.wall_loss == pytest.approx(t.wall_loss, abs=1.5), band
+        assert fit.se["n"] < 0.2
+    # Fitting the heard links alone underestimates n: far links are heard only when shadowing is kind.
+    robust = result.fits[FitMethod.robust]["5G"]
+    assert robust.n < censored["5G"].n
+    model = result.model(FitMethod.censored)
+    assert model.for_band("2G4").rssi0 == censored["2G4"].rssi0
+    assert result.method_tag(FitMethod.censored) == "joint-censored"
+
+
+def test_links_need_known_aps_the_survey_hears(simulated: tuple[OsmAgMap, OsmAgMap], samples: Path) -> None:
+    survey, _ = simulated
+    from tests.mapkit import MapKit
+
+    kit = MapKit()
+    kit.ap((1.0, 1.0), 1, {"5G": ["0a:00:00:00:00:10"]})
+    stranger = OsmAgMap.from_document(kit.doc).access_points
+    assert len(survey_links(survey, stranger)) == 0
+    with pytest.raises(ValueError, match="no reading of the survey belongs to one of the known APs"):
+        fit_model(survey, stranger)
