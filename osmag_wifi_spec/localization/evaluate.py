@@ -1,21 +1,26 @@
-"""Evaluate a localizer on test fingerprints whose node positions are the truth.
+"""Evaluate localization against the truth: robots on test fingerprints, APs on true AP nodes.
 
-The localizer is given each fingerprint's readings and nothing else: not its
-position, not its floor tag.  Errors are 2-D, in metres.
+The robot localizer is given each fingerprint's readings and nothing else:
+not its position, not its floor tag.  AP positions are compared only after
+they were placed.  Errors are 2-D, in metres.
 """
 
 from __future__ import annotations
 
 import math
 import time
+from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
 import numpy as np
 
+from osmag_wifi_spec.localization.aps import APEstimate
+from osmag_wifi_spec.localization.grouping import APIndex
 from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Reading, Scan
-from osmag_wifi_spec.model.wifi import Fingerprint
+from osmag_wifi_spec.model.frame import LocalFrame
+from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint
 
 
 class Locator(Protocol):
@@ -115,6 +120,30 @@ def evaluate(
         if progress is not None:
             progress()
     return out
+
+
+def compare_aps(
+    estimates: Sequence[APEstimate], truth: Sequence[AccessPoint], frame: LocalFrame
+) -> tuple[Evaluation, list[AccessPoint]]:
+    """Errors of placed APs against true AP nodes (matched by BSSID), and the true APs not placed.
+
+    Positions compare in ``frame`` (the survey's): the truth file may have
+    another root node.  A point's ``id`` is the true AP node's id.
+    """
+    index = APIndex(truth)
+    out = Evaluation()
+    matched: set[int] = set()
+    for est in estimates:
+        votes = Counter(i for b in est.group.all if (i := index.lookup(b)) is not None)
+        if not votes:
+            continue
+        i = votes.most_common(1)[0][0]
+        ap = truth[i]
+        matched.add(i)
+        x, y = (float(v) for v in frame.to_xy(ap.lat, ap.lon))
+        out.points.append(PointResult(ap.id, math.hypot(est.x - x, est.y - y), ap.level, est.level, est.sigma_m,
+                                      est.x, est.y, x, y))
+    return out, [ap for i, ap in enumerate(truth) if i not in matched]
 
 
 def _round(v: float | None) -> float | None:

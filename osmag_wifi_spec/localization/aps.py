@@ -1,0 +1,562 @@
+"""Localize access points from a survey: the offline phase.
+
+1. **Group** the survey's BSSIDs into access points (:mod:`.grouping`).
+2. **Observe**: per AP, every fingerprint that heard it, with the AP's
+   strongest reading there per band (its virtual interfaces read alike).
+3. **Search**, with the walls counted exactly from every candidate position
+   to the survey positions (:mod:`.sweep`) and a robust (soft-L1) cost on the
+   RSSI residuals: the candidates start at plain trilateration and at the
+   AP's strongest reading, on each level among its ten strongest readings';
+   the cheapest is the centre of a pattern search on shrinking grids, kept
+   inside the mapped areas of its level.  This uses each AP's strongest
+   readings, which carry most of the information.  Wall losses make the cost
+   jump wherever the AP crosses a wall, so a search beats a local solver here.
+4. **Refine** on all the readings: iteratively reweighted Gauss-Newton steps
+   on the RSSI residuals, each kept only if the cost with the walls recounted
+   fell (else halved).
+5. **Uncertainty**: the covariance of the last Gauss-Newton step, with the
+   residual variance inflated for the residuals' correlation along the survey
+   path (shadowing is smooth in space, so neighbouring readings are not
+   independent evidence).
+
+An AP's height above its floor is not estimated: the receiver's height varies
+too little for RSSI to tell 2.5 m from 3.5 m, so APs sit at the usual ceiling
+mount, :data:`~.links.DEFAULT_AP_HEIGHT_M`, and their level carries the height.
+
+For comparison, ``Method.plain`` is trilateration on distances from the
+line-of-sight model (floors compensated), and ``Method.paper`` the paper's
+loop: count the walls at the estimate, compensate the distances, trilaterate
+again.  Both take the level of the AP's strongest readings.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import Counter, defaultdict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from enum import StrEnum
+
+import numpy as np
+import numpy.typing as npt
+import shapely
+
+from osmag_wifi_spec.localization.grouping import group_radios, radio_codes, radio_prefix, radio_profiles
+from osmag_wifi_spec.localization.links import DEFAULT_AP_HEIGHT_M, DEFAULT_RX_HEIGHT_M, LinkGeometry
+from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, PropagationModel
+from osmag_wifi_spec.localization.readings import SurveyReadings
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.model.wifi_edit import APRecord
+
+FloatArray = npt.NDArray[np.float64]
+IntArray = npt.NDArray[np.int64]
+
+#: An AP heard in fewer fingerprints than this is not placed.
+MIN_FINGERPRINTS = 5
+#: Readings per AP the search uses (the strongest).
+SEARCH_READINGS = 120
+#: The search's grids round the best point so far: (radius, spacing) in metres.
+PATTERN = ((4.0, 2.0), (1.5, 1.0), (0.75, 0.5))
+#: Refinement: at most this many Gauss-Newton steps, of at most this length (m).
+ITERATIONS = 4
+MAX_STEP_M = 3.0
+#: An AP whose estimate moved less than this keeps its wall counts (m).
+SETTLED_M = 0.05
+#: Scale of the soft-L1 loss (dB): residuals beyond it count less and less.
+F_SCALE_DB = 4.0
+#: The paper's loop runs this many times.
+PAPER_ITERATIONS = 10
+
+
+class Method(StrEnum):
+    """How the APs are positioned."""
+
+    wall_aware = "wall-aware"
+    paper = "paper"
+    plain = "plain"
+
+
+@dataclass
+class APGroup:
+    """BSSIDs the survey hears from one physical AP, per band."""
+
+    bssids: dict[str, list[str]]
+
+    @property
+    def all(self) -> list[str]:
+        """Every BSSID of the group."""
+        return [b for macs in self.bssids.values() for b in macs]
+
+
+@dataclass
+class APEstimate:
+    """Where one AP was placed."""
+
+    group: APGroup
+    x: float
+    y: float
+    level: int
+    height_m: float
+    sigma_m: float
+    #: Readings (per fingerprint and band, the strongest BSSID) the position rests on.
+    evidence: int
+    fingerprints: int
+    residual_db: float
+
+
+    def to_record(self) -> APRecord:
+        """The estimate as an AP node to write."""
+        return APRecord(self.x, self.y, self.level, self.group.bssids, height_m=self.height_m,
+                        sigma_m=self.sigma_m, evidence=self.evidence)
+
+
+@dataclass
+class APResult:
+    """All APs of a survey: placed, and skipped (heard too rarely)."""
+
+    estimates: list[APEstimate] = field(default_factory=list)
+    skipped: list[tuple[APGroup, int]] = field(default_factory=list)
+    method: Method = Method.wall_aware
+
+
+def group_survey(readings: SurveyReadings, known: Sequence[str] = ()) -> list[APGroup]:
+    """Group the survey's BSSIDs into APs, leaving out the APs that hold a ``known`` BSSID."""
+    known_prefixes = {radio_prefix(b) for b in known}
+    prefixes, radio = radio_codes(readings.bssids)
+    members: dict[str, list[str]] = defaultdict(list)
+    for b, k in zip(readings.bssids, radio.tolist(), strict=True):
+        members[prefixes[k]].append(b)
+    # A radio's band: the one most of its readings carry.
+    band_count: dict[str, Counter[str]] = defaultdict(Counter)
+    keys = radio[readings.bssid] * len(_BANDS) + np.searchsorted(_BANDS, readings.band)
+    pairs, n = np.unique(keys, return_counts=True)
+    for key, c in zip(pairs.tolist(), n.tolist(), strict=True):
+        k, b = divmod(key, len(_BANDS))
+        if _BANDS[b]:
+            band_count[prefixes[k]][str(_BANDS[b])] += c
+    out = []
+    for group in group_radios(radio_profiles(readings)):
+        if known_prefixes.intersection(group):
+            continue  # a known AP, or its other radio
+        by_band: dict[str, list[str]] = defaultdict(list)
+        for p in group:
+            band = band_count[p].most_common(1)[0][0] if band_count[p] else "5G"
+            by_band[band] += members[p]
+        out.append(APGroup({b: sorted(v) for b, v in sorted(by_band.items())}))
+    return out
+
+
+_BANDS = np.array(["", "2G4", "5G", "6G"])
+
+
+def localize_aps(
+    survey: OsmAgMap,
+    model: PropagationModel,
+    *,
+    known_bssids: Sequence[str] = (),
+    method: Method = Method.wall_aware,
+    walls: WallMap | None = None,
+    progress: Callable[[int], None] | None = None,
+) -> APResult:
+    """Place every AP the survey hears (see the module docstring).
+
+    ``progress`` is called with the number of steps just done; there are
+    :func:`progress_steps` in all.
+    """
+    walls = walls if walls is not None else build_walls(survey)
+    readings = SurveyReadings.of(survey.fingerprints)
+    groups = group_survey(readings, known_bssids)
+    obs = _Observations.of(readings, groups, set(model.bands) or None)
+    tick = progress or (lambda _n: None)
+    tick(1)
+    n_fp = obs.fingerprints_per_ap(len(groups))
+    placed = [g for g in range(len(groups)) if n_fp[g] >= MIN_FINGERPRINTS]
+    result = APResult(method=method)
+    result.skipped = [(groups[g], int(n_fp[g])) for g in range(len(groups)) if n_fp[g] < MIN_FINGERPRINTS]
+    if not placed:
+        return result
+    problem = _Problem(survey, walls, model, obs.only(placed))
+    walls_at = None
+    if method is Method.wall_aware:
+        xy, levels = problem.search(tick)
+        xy, _, walls_at = problem.refine(xy, levels, tick)
+    else:
+        levels = problem.strongest_levels()
+        xy = problem.trilaterate(levels)
+        tick(1)
+        if method is Method.paper:
+            xy = problem.paper(xy, levels, tick)
+    sigma, rms = problem.uncertainty(xy, levels, walls_at)
+    counts = np.bincount(problem.ap, minlength=problem.n)
+    for k, g in enumerate(placed):
+        result.estimates.append(APEstimate(
+            group=groups[g], x=float(xy[k, 0]), y=float(xy[k, 1]), level=int(levels[k]),
+            height_m=DEFAULT_AP_HEIGHT_M, sigma_m=float(sigma[k]), evidence=int(counts[k]),
+            fingerprints=int(n_fp[g]), residual_db=float(rms[k]),
+        ))
+    return result
+
+
+def progress_steps(method: Method = Method.wall_aware) -> int:
+    """Steps :func:`localize_aps` reports at most, for a progress bar."""
+    return 2 + (1 + len(PATTERN) + ITERATIONS if method is Method.wall_aware
+                else PAPER_ITERATIONS if method is Method.paper else 0)
+
+
+@dataclass
+class _Observations:
+    """Heard links, one row per (AP, fingerprint, band): the strongest reading, sorted by AP."""
+
+    ap: IntArray
+    fp: IntArray
+    band: npt.NDArray[np.str_]
+    rssi: FloatArray
+
+    @classmethod
+    def of(cls, readings: SurveyReadings, groups: Sequence[APGroup], bands: set[str] | None) -> _Observations:
+        code = {b: i for i, b in enumerate(readings.bssids)}
+        owner = np.full(len(readings.bssids), -1, dtype=np.int64)
+        for g, grp in enumerate(groups):
+            owner[[code[b] for b in grp.all if b in code]] = g
+        return cls(*readings.strongest(owner, bands=bands))
+
+    def fingerprints_per_ap(self, n: int) -> IntArray:
+        pairs = np.unique(self.ap * (int(self.fp.max()) + 1) + self.fp) if len(self.ap) else self.ap
+        out: IntArray = np.bincount(pairs // (int(self.fp.max()) + 1) if len(self.ap) else pairs,
+                                    minlength=n).astype(np.int64)
+        return out
+
+    def only(self, aps: Sequence[int]) -> _Observations:
+        """The rows of ``aps``, renumbered 0..len(aps)-1."""
+        remap = np.full(int(self.ap.max()) + 1 if len(self.ap) else 0, -1, dtype=np.int64)
+        remap[np.asarray(aps, dtype=np.int64)] = np.arange(len(aps))
+        keep = remap[self.ap] >= 0
+        return _Observations(remap[self.ap[keep]], self.fp[keep], self.band[keep], self.rssi[keep])
+
+
+class _Problem:
+    """The readings of the APs to place, with their survey geometry and model terms, as flat arrays.
+
+    Rows are sorted by AP; ``start[a]:start[a + 1]`` are AP ``a``'s rows.
+    """
+
+    def __init__(self, m: OsmAgMap, walls: WallMap, model: PropagationModel, obs: _Observations) -> None:
+        self.map, self.walls = m, walls
+        fps = m.fingerprints
+        self.ap, self.rssi, self.band, self.fp = obs.ap, obs.rssi, obs.band, obs.fp
+        # Per fingerprint, then per row (observations only come from fingerprints with a level).
+        fp_xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
+        fp_level = np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64)
+        self.fxy, self.flv = fp_xy[obs.fp], fp_level[obs.fp]
+        self.fz = self._elevations(self.flv) + DEFAULT_RX_HEIGHT_M
+        bands, row_band = np.unique(obs.band, return_inverse=True)
+        params = np.array([[p.rssi0, p.n, p.wall_loss, p.floor_loss, np.inf if p.max_walls is None else p.max_walls]
+                           for p in (model.for_band(b if b in model.bands else None) for b in bands.tolist())]
+                          ).reshape(-1, 5)[row_band]
+        self.r0, self.nexp, self.wall, self.floor, self.cap = (params[:, k].copy() for k in range(5))
+        self._index()
+
+    def _index(self) -> None:
+        self.n = int(self.ap.max()) + 1 if len(self.ap) else 0
+        self.start = np.searchsorted(self.ap, np.arange(self.n + 1))
+
+    def rows_of(self, a: int) -> IntArray:
+        """Row indices of AP ``a``."""
+        return np.arange(self.start[a], self.start[a + 1])
+
+    def replicate(self, of: IntArray, strongest: int | None = None) -> _Problem:
+        """A problem whose AP ``k`` has the rows of this problem's AP ``of[k]`` (one per start).
+
+        With ``strongest``, only each AP's that many strongest readings.
+        """
+        chosen = np.arange(len(self.ap))
+        if strongest is not None:
+            # Rank of each row among its AP's rows, strongest first.
+            order = np.lexsort((-self.rssi, self.ap))
+            rank = np.empty(len(order), dtype=np.int64)
+            rank[order] = np.arange(len(order)) - self.start[self.ap[order]]
+            chosen = np.flatnonzero(rank < strongest)
+        first = np.searchsorted(self.ap[chosen], np.arange(self.n + 1))
+        counts = first[of + 1] - first[of]
+        offsets = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
+        rows = chosen[np.repeat(first[of], counts) + offsets]
+        out = object.__new__(_Problem)
+        out.map, out.walls = self.map, self.walls
+        for name in ("rssi", "band", "fp", "fxy", "flv", "fz", "r0", "nexp", "wall", "floor", "cap"):
+            setattr(out, name, getattr(self, name)[rows])
+        out.ap = np.repeat(np.arange(len(of)), counts).astype(np.int64)
+        out._index()
+        return out
+
+    # -- shared pieces -----------------------------------------------------------------
+
+    def _sum(self, values: FloatArray, ap: IntArray | None = None, n: int | None = None) -> FloatArray:
+        out = np.bincount(self.ap if ap is None else ap, weights=values, minlength=self.n if n is None else n)
+        return out.astype(float)
+
+    def _elevations(self, levels: IntArray) -> FloatArray:
+        known = np.unique(levels)
+        heights = np.array([self.map.elevation(int(v)) for v in known])
+        out: FloatArray = heights[np.searchsorted(known, levels)] if len(levels) else np.zeros(0)
+        return out
+
+    def _z(self, levels: IntArray) -> FloatArray:
+        return self._elevations(levels) + DEFAULT_AP_HEIGHT_M
+
+    def _links(self, xy: FloatArray, levels: IntArray, rows: IntArray | None = None,
+               origin: IntArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Distance, walls and floors of observation ``rows`` seen from AP positions ``xy`` (by ``origin``)."""
+        rows = np.arange(len(self.ap)) if rows is None else rows
+        origin = self.ap[rows] if origin is None else origin
+        # An AP's two bands at one fingerprint are one link: count its walls once.
+        key = origin * (int(self.fp.max(initial=0)) + 1) + self.fp[rows]
+        _, first, back = np.unique(key, return_index=True, return_inverse=True)
+        unique_rows = rows[first]
+        geo = LinkGeometry(self.map, self.walls, xy, levels, self._z(levels))
+        dist, _, walls, floors = geo.links(origin[first], self.fxy[unique_rows], self.flv[unique_rows],
+                                           self.fz[unique_rows])
+        return dist[back], walls[back], floors[back]
+
+    def _predict(self, dist: FloatArray, walls: FloatArray, floors: FloatArray,
+                 rows: IntArray | slice = slice(None)) -> FloatArray:
+        out: FloatArray = (self.r0[rows] - 10.0 * self.nexp[rows] * np.log10(np.maximum(dist, MIN_DISTANCE_M))
+                           - self.wall[rows] * np.minimum(walls, self.cap[rows]) - self.floor[rows] * floors)
+        return out
+
+    def _inside(self, xy: FloatArray, levels: IntArray) -> FloatArray:
+        """Positions outside the mapped areas of their level, moved onto the nearest mapped point."""
+        out = xy.copy()
+        for lv in np.unique(levels):
+            f = self.walls.levels[int(lv)].footprint if int(lv) in self.walls.levels else None
+            if f is None:
+                continue
+            sel = np.flatnonzero(levels == lv)
+            outside = sel[~shapely.contains_xy(f, xy[sel, 0], xy[sel, 1])]
+            if len(outside):
+                out[outside] = shapely.get_coordinates(shapely.shortest_line(shapely.points(xy[outside]), f))[1::2]
+        return out
+
+    def _step(self, xy: FloatArray, deriv: FloatArray, res: FloatArray, w: FloatArray
+              ) -> tuple[FloatArray, FloatArray]:
+        """One weighted Gauss-Newton step per AP for residuals ``res`` with gradient ``deriv * (xy - f)``.
+
+        Returns the steps and the normal matrices, (n, 2, 2).
+        """
+        dx = xy[self.ap, 0] - self.fxy[:, 0]
+        dy = xy[self.ap, 1] - self.fxy[:, 1]
+        jx, jy = deriv * dx, deriv * dy
+        h = np.empty((self.n, 2, 2))
+        h[:, 0, 0] = self._sum(w * jx * jx) + 1e-9
+        h[:, 1, 1] = self._sum(w * jy * jy) + 1e-9
+        h[:, 0, 1] = h[:, 1, 0] = self._sum(w * jx * jy)
+        g = np.column_stack([self._sum(w * jx * res), self._sum(w * jy * res)])
+        step = np.asarray(-np.linalg.solve(h, g[:, :, None])[:, :, 0], dtype=float)
+        norm = np.hypot(step[:, 0], step[:, 1])
+        step *= np.minimum(1.0, MAX_STEP_M / np.maximum(norm, 1e-12))[:, None]
+        return step, h
+
+    def strongest_levels(self) -> IntArray:
+        """Each AP's level by its strongest readings: the most common level of its ten strongest."""
+        out = np.empty(self.n, dtype=np.int64)
+        for a in range(self.n):
+            s, e = self.start[a], self.start[a + 1]
+            top = s + np.argsort(-self.rssi[s:e])[:10]
+            out[a] = Counter(self.flv[top].tolist()).most_common(1)[0][0]
+        return out
+
+    # -- wall-aware --------------------------------------------------------------------
+
+    def search(self, tick: Callable[[int], None]) -> tuple[FloatArray, IntArray]:
+        """Start positions and levels for the refinement, by a coarse-to-fine search with exact walls.
+
+        Starts, per AP and per level among its ten strongest readings':
+        plain trilateration and the position of the strongest reading.  The
+        cheapest start (walls counted exactly) is the centre of a pattern
+        search on shrinking grids, :data:`PATTERN`.  Costs here use each
+        AP's :data:`SEARCH_READINGS` strongest readings, which carry most of
+        the information and keep the rays short.
+        """
+        strongest = self.strongest_levels()
+        plain = self.trilaterate(strongest)
+        of: list[int] = []
+        xy: list[FloatArray] = []
+        level: list[int] = []
+        for a in range(self.n):
+            rows = self.rows_of(a)
+            top = rows[np.argsort(-self.rssi[rows], kind="stable")[:10]]
+            for lv in sorted(set(self.flv[top].tolist())):
+                on_level = top[self.flv[top] == lv]
+                of += [a, a]
+                xy += [plain[a], self.fxy[on_level[0]]]
+                level += [lv, lv]
+        c_of, c_xy, c_lv = np.array(of, dtype=np.int64), np.array(xy), np.array(level, dtype=np.int64)
+        c_xy = self._inside(c_xy, c_lv)
+        c_of, c_xy, c_lv = self._cheapest(c_of, c_xy, c_lv)
+        tick(2)
+        for radius, spacing in PATTERN:
+            offsets = _disc(radius, spacing)
+            k = len(offsets)
+            c_of = np.repeat(c_of, k)
+            c_lv = np.repeat(c_lv, k)
+            c_xy = self._inside((c_xy[:, None, :] + offsets[None]).reshape(-1, 2), c_lv)
+            # Points outside the areas land on the same border point: try each once.
+            _, once = np.unique(np.column_stack([c_of, np.round(c_xy, 3)]), axis=0, return_index=True)
+            once.sort()
+            c_of, c_xy, c_lv = self._cheapest(c_of[once], c_xy[once], c_lv[once])
+            tick(1)
+        return c_xy, c_lv
+
+    def _cheapest(self, of: IntArray, xy: FloatArray, level: IntArray) -> tuple[IntArray, FloatArray, IntArray]:
+        """Of several candidates (AP ``of[k]`` at ``xy[k]`` on ``level[k]``), each AP's cheapest."""
+        sub = self.replicate(of, strongest=SEARCH_READINGS)
+        cost = sub.exact_cost(xy, level)
+        order = np.lexsort((cost, of))
+        first = order[np.r_[True, of[order][1:] != of[order][:-1]]]
+        return of[first], xy[first], level[first]
+
+    def refine(self, xy: FloatArray, levels: IntArray, tick: Callable[[int], None]
+               ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Wall-aware robust least squares on the RSSI residuals, all APs at once.
+
+        Each iteration takes an iteratively reweighted Gauss-Newton step with
+        the walls as last counted, recounts the walls at the new position, and
+        keeps it only if the exact cost fell; otherwise the step is halved.
+        Wall counts jump as an estimate crosses a wall, so without that check
+        the steps can climb.  Returns the positions, their exact costs and
+        the walls of every reading's link from them.
+        """
+        xy = xy.copy()
+        walls = self._links(xy, levels)[1]
+        cost = self.exact_cost(xy, levels, walls)
+        scale = np.ones(self.n)
+        active = np.ones(self.n, dtype=bool)
+        for _ in range(ITERATIONS):
+            dist, floors = self._distance_floors(xy, levels)
+            res = self.rssi - self._predict(dist, walls, floors)
+            step, _ = self._step(xy, self._rssi_slope(dist), res, _irls_weight(res))
+            trial = self._inside(xy + step * scale[:, None], levels)
+            active &= np.hypot(*(trial - xy).T) > SETTLED_M
+            if not active.any():
+                break
+            rows = np.flatnonzero(active[self.ap])
+            trial_walls = walls.copy()
+            _, trial_walls[rows], _ = self._links(trial, levels, rows)
+            trial_cost = self.exact_cost(trial, levels, trial_walls)
+            better = active & (trial_cost < cost)
+            xy[better], cost[better] = trial[better], trial_cost[better]
+            take = better[self.ap]
+            walls[take] = trial_walls[take]
+            scale = np.where(better, 1.0, scale * 0.5)
+            tick(1)
+        return xy, cost, walls
+
+    def exact_cost(self, xy: FloatArray, levels: IntArray, walls: FloatArray | None = None) -> FloatArray:
+        """Robust cost of each AP at ``xy`` on ``levels`` (walls counted there unless given)."""
+        if walls is None:
+            walls = self._links(xy, levels)[1]
+        dist, floors = self._distance_floors(xy, levels)
+        return self._sum(_soft_l1(self.rssi - self._predict(dist, walls, floors)))
+
+    def _distance_floors(self, xy: FloatArray, levels: IntArray) -> tuple[FloatArray, FloatArray]:
+        horiz = np.hypot(xy[self.ap, 0] - self.fxy[:, 0], xy[self.ap, 1] - self.fxy[:, 1])
+        dz = self._z(levels)[self.ap] - self.fz
+        return np.sqrt(horiz ** 2 + dz ** 2), np.abs(self.flv - levels[self.ap]).astype(float)
+
+    def _rssi_slope(self, dist: FloatArray) -> FloatArray:
+        # d(residual)/d(xy) = 10 n / ln 10 * (xy - f) / d^2  (the prediction falls with distance)
+        out: FloatArray = 10.0 * self.nexp / math.log(10.0) / np.maximum(dist, MIN_DISTANCE_M) ** 2
+        return out
+
+    # -- trilateration (plain and paper) ------------------------------------------------------
+
+    def trilaterate(self, levels: IntArray, walls: FloatArray | None = None, iterations: int = 20) -> FloatArray:
+        """Robust least squares on distances from the model, compensated for floors (and ``walls`` if given)."""
+        floors = np.abs(self.flv - levels[self.ap])
+        loss = self.floor * floors + (0.0 if walls is None else self.wall * np.minimum(walls, self.cap))
+        d_obs = np.maximum(10.0 ** ((self.r0 - (self.rssi + loss)) / (10.0 * self.nexp)), MIN_DISTANCE_M)
+        dz = self._z(levels)[self.ap] - self.fz
+        # Start at the power-weighted centroid of the AP's survey positions.
+        power = 10.0 ** (self.rssi / 10.0)
+        xy = np.column_stack([self._sum(power * self.fxy[:, 0]), self._sum(power * self.fxy[:, 1])])
+        xy /= self._sum(power)[:, None]
+        for _ in range(iterations):
+            d3 = np.sqrt(np.hypot(xy[self.ap, 0] - self.fxy[:, 0], xy[self.ap, 1] - self.fxy[:, 1]) ** 2
+                         + dz ** 2)
+            # A distance from RSSI is uncertain in proportion to itself: residuals relative to it.
+            res = (d3 - d_obs) / d_obs
+            step, _ = self._step(xy, 1.0 / (np.maximum(d3, 1e-6) * d_obs), res, _irls_weight(res, 0.3))
+            xy = self._inside(xy + step, levels)
+        return xy
+
+    def paper(self, xy: FloatArray, levels: IntArray, tick: Callable[[int], None]) -> FloatArray:
+        """The paper's loop: count walls at the estimate, compensate the distances, trilaterate again."""
+        for _ in range(PAPER_ITERATIONS):
+            _, walls, _ = self._links(xy, levels)
+            xy = self.trilaterate(levels, walls=walls)
+            tick(1)
+        return xy
+
+    # -- uncertainty -------------------------------------------------------------------------
+
+    def uncertainty(self, xy: FloatArray, levels: IntArray, walls: FloatArray | None = None
+                    ) -> tuple[FloatArray, FloatArray]:
+        """1-sigma position uncertainty (sqrt of the covariance trace) and RMS residual of each AP.
+
+        ``walls`` are the links' walls from ``xy`` where already counted.
+        """
+        if walls is None:
+            walls = self._links(xy, levels)[1]
+        dist, floors = self._distance_floors(xy, levels)
+        res = self.rssi - self._predict(dist, walls, floors)
+        w = _irls_weight(res)
+        _, h = self._step(xy, self._rssi_slope(dist), res, w)
+        counts = np.bincount(self.ap, minlength=self.n)
+        rms = np.sqrt(self._sum(res * res) / np.maximum(counts, 1))
+        s2 = self._sum(w * res * res) / np.maximum(self._sum(w) - 2.0, 1.0)
+        cov_trace = (h[:, 0, 0] + h[:, 1, 1]) / np.maximum(np.linalg.det(h), 1e-300)
+        sigma = np.sqrt(np.maximum(s2 * cov_trace * self._inflation(res), 0.0))
+        return sigma, rms
+
+    def _inflation(self, res: FloatArray) -> FloatArray:
+        """Per AP, (1 + rho) / (1 - rho) for the correlation rho of residuals up to 2 m apart on one level."""
+        # One index for all APs: each AP's rows, and each level, shifted far apart so pairs stay within both.
+        span = 1e4
+        pos = shapely.points(self.fxy[:, 0] + self.ap * span, self.fxy[:, 1] + self.flv * span)
+        i, j = shapely.STRtree(pos).query(pos, predicate="dwithin", distance=2.0)
+        keep = i < j
+        i, j = i[keep], j[keep]
+        out = np.ones(self.n)
+        pairs = np.bincount(self.ap[i], minlength=self.n)
+        a, b = res[i], res[j]
+        # Per-AP Pearson correlation from sums over its pairs.
+        s_a, s_b = self._sum(a, self.ap[i]), self._sum(b, self.ap[i])
+        s_aa, s_bb, s_ab = self._sum(a * a, self.ap[i]), self._sum(b * b, self.ap[i]), self._sum(a * b, self.ap[i])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            cov = s_ab / pairs - s_a * s_b / pairs ** 2
+            var = np.sqrt((s_aa / pairs - (s_a / pairs) ** 2) * (s_bb / pairs - (s_b / pairs) ** 2))
+            rho = np.clip(cov / var, 0.0, 0.95)
+        ok = (pairs >= 10) & np.isfinite(rho)
+        out[ok] = (1.0 + rho[ok]) / (1.0 - rho[ok])
+        return out
+
+
+def _soft_l1(res: FloatArray, scale: float = F_SCALE_DB) -> FloatArray:
+    out: FloatArray = 2.0 * (np.sqrt(1.0 + (res / scale) ** 2) - 1.0)
+    return out
+
+
+def _irls_weight(res: FloatArray, scale: float = F_SCALE_DB) -> FloatArray:
+    """Weights that make least squares minimise the soft-L1 loss."""
+    out: FloatArray = 1.0 / np.sqrt(1.0 + (res / scale) ** 2)
+    return out
+
+
+def _disc(radius: float, spacing: float) -> FloatArray:
+    """Offsets of a square grid of ``spacing`` through the centre, within ``radius`` of it."""
+    k = math.floor(radius / spacing + 1e-9)
+    r = np.arange(-k, k + 1) * spacing
+    gx, gy = np.meshgrid(r, r)
+    pts = np.column_stack([gx.ravel(), gy.ravel()])
+    out: FloatArray = pts[np.hypot(pts[:, 0], pts[:, 1]) <= radius + 1e-9]
+    return out
