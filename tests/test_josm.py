@@ -38,6 +38,22 @@ def _command_outputs(tmp_path: Path) -> list[Path]:
     return [fix]
 
 
+def _offline_outputs(tmp_path: Path) -> list[tuple[Path, Path]]:
+    """(input, output) of simulate, fit-model and localize-aps on the sample."""
+    from typer.testing import CliRunner
+
+    from osmag_wifi_spec.tools.main import app
+
+    building = SAMPLES / "building.osm"
+    survey, fitted, apmap = tmp_path / "survey.osm", tmp_path / "fitted.osm", tmp_path / "apmap.osm"
+    for args in (["simulate", str(building), "--aps", str(building), "-o", str(survey), "--points", "300"],
+                 ["fit-model", str(survey), "--aps", str(building), "-o", str(fitted)],
+                 ["localize-aps", str(fitted), "-o", str(apmap)]):
+        result = CliRunner().invoke(app, args)
+        assert result.exit_code == 0, result.output
+    return [(building, survey), (survey, fitted), (fitted, apmap)]
+
+
 def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp_path: Path) -> None:
     files = {"building": SAMPLES / "building.osm"}
     pairs = []
@@ -46,6 +62,7 @@ def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp
             pairs.append((REAL_DATA / name, _edited_copy(REAL_DATA / name, tmp_path / name)))
     edited_sample = _edited_copy(SAMPLES / "building.osm", tmp_path / "building-edited.osm")
     pairs.append((SAMPLES / "building.osm", edited_sample))
+    pairs += _offline_outputs(tmp_path)
     # Files our commands create from scratch must load with no JOSM error at all.
     created = _command_outputs(tmp_path)
     # A file JOSM does flag, to show the harness sees errors at all.

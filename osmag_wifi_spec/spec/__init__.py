@@ -6,9 +6,21 @@
 * :mod:`~osmag_wifi_spec.spec.render`: the human-readable spec page.
 """
 
+from typing import Any
+
 from osmag_wifi_spec.spec.bands import BAND_TOKENS, band_of, channel_table, is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
-from osmag_wifi_spec.spec.schemas import SCHEMA_NAMES, TagSchema, load_schema, tag_schema
+
+_SCHEMA_NAMES = ("SCHEMA_NAMES", "TagSchema", "load_schema", "tag_schema")
+
+
+def __getattr__(name: str) -> Any:
+    # The schemas import jsonschema, which commands that only read keys do not need.
+    if name in _SCHEMA_NAMES:
+        from osmag_wifi_spec.spec import schemas
+
+        return getattr(schemas, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 __all__ = [
     "BAND_TOKENS",

@@ -49,7 +49,7 @@ def evaluate(
                               hint="give a file with osmAG:node:type=fingerprint nodes")
     locator = localizer if method is Method.ap else CentroidLocator(localizer)
     with progress("locating", len(tests.fingerprints), quiet=is_quiet()) as advance:
-        result = run(locator, tests.fingerprints, progress=advance)  # type: ignore[arg-type]
+        result = run(locator, tests.fingerprints, progress=advance)
     m = result.metrics()
     if format is OutputFormat.json:
         typer.echo(json.dumps({"method": method.value, "map": str(map_file), "test": str(test),

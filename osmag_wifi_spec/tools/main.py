@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import functools
 import logging
+import os
 import sys
 from collections.abc import Callable
 from typing import Annotated, Any, TypeVar
@@ -57,6 +58,11 @@ def error_boundary(func: F) -> F:
             fail(str(exc), exc.exit_code)
         except KeyboardInterrupt:
             fail("interrupted", 130)
+        except BrokenPipeError:
+            # The reader went away (``| head``): stop quietly, as Unix tools do.
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            raise typer.Exit(0) from None
         except Exception as exc:
             if _state["debug"]:
                 raise
@@ -105,11 +111,14 @@ def is_quiet() -> bool:
 
 
 def _register() -> None:
-    from osmag_wifi_spec.tools import evaluate, localize_scan, spec, validate
+    from osmag_wifi_spec.tools import evaluate, fit_model, localize_aps, localize_scan, simulate, spec, validate
 
     app.command(name="validate")(error_boundary(validate.validate))
     app.command(name="localize-scan")(error_boundary(localize_scan.localize_scan))
     app.command(name="evaluate")(error_boundary(evaluate.evaluate))
+    app.command(name="simulate")(error_boundary(simulate.simulate))
+    app.command(name="fit-model")(error_boundary(fit_model.fit_model))
+    app.command(name="localize-aps")(error_boundary(localize_aps.localize_aps))
     app.command(name="spec")(error_boundary(spec.spec))
 
 

@@ -1,0 +1,85 @@
+"""``osmag-tool fit-model``: fit the propagation model of a survey and store it on the root node."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated
+
+import typer
+
+from osmag_wifi_spec.localization.fitting import FitMethod
+from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.localization.fitting import BandFit, FitResult
+
+
+def fit_model(
+    survey: MapFile,
+    aps: Annotated[Path, typer.Option("--aps", help="APs of known position (AP nodes), e.g. placed by hand.",
+                                      show_default=False, readable=False)],
+    output: Output,
+    format: Format = OutputFormat.text,
+    method: Annotated[FitMethod, typer.Option(
+        "--method", help="Fit stored on the root node: censored (links not heard count too), robust "
+        "(soft-L1 least squares) or two-stage (the paper's).")] = FitMethod.censored,
+    overwrite: Overwrite = False,
+) -> None:
+    """Fit RSSI0, n, wall loss and floor loss to a survey, given APs of known position.
+
+    Prints the paper's two-stage fit and the joint fits (per band, with standard
+    errors and the residual sigma), and writes SURVEY with the chosen fit as
+    osmAG:WiFi:model:* tags on its root node, which every later step
+    (localize-aps, localize-scan) reads. Nothing else in SURVEY changes.
+    """
+    import json
+
+    from osmag_wifi_spec.errors import OsmAgModelError
+    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.localization.fitting import fit_model as run
+    from osmag_wifi_spec.model.wifi_edit import set_model
+    from osmag_wifi_spec.tools.common import load_map
+
+    check_writable(output, overwrite=overwrite)
+    m = load_map(survey)
+    known = load_map(aps).access_points
+    if not known:
+        raise OsmAgModelError("has no AP nodes", path=aps, hint="give the APs whose positions you know")
+    if not m.fingerprints:
+        raise OsmAgModelError("has no fingerprint nodes", path=survey,
+                              hint="give a survey (import-fingerprints, or simulate)")
+    m.require_frame()
+    assert m.root is not None
+    try:
+        result = run(m, known)
+    except ValueError as exc:
+        raise OsmAgModelError(str(exc), path=survey, hint="check that --aps holds APs this survey hears") from None
+    stored = result.method_tag(method)
+    set_model(m.document, m.root, [*result.model(method).to_tags(), ("osmAG:WiFi:model:method", stored)])
+    m.document.write(output, overwrite=overwrite)
+    if format is OutputFormat.json:
+        typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
+                               **result.to_json()}, indent=2))
+        return
+    _print_text(survey, output, len(known), result, stored)
+
+
+def _print_text(survey: Path, output: Path, known: int, result: FitResult, stored: str) -> None:
+    typer.echo(f"{survey}: {result.links} links to {known} known APs ({result.los_links} line of sight, "
+               f"{result.walled_links} through walls, {result.floor_links} between levels; "
+               f"{result.censored_links} not heard)")
+    typer.echo("  fit              band  links  RSSI0 (dBm)     n              wall (dB)      floor (dB)     "
+               "sigma (dB)")
+    typer.echo("  paper            5G        -  -28.79          2.54           10.77 (1 wall) -              -")
+
+    def pm(b: BandFit, name: str, value: float, digits: int) -> str:
+        err = b.se.get(name, float("nan"))
+        text = "-" if value != value else f"{value:.{digits}f}"
+        return text + (f" ± {err:.{digits}f}" if err == err and value == value else "")
+
+    for fit_method, fits in result.fits.items():
+        for band, b in sorted(fits.items()):
+            typer.echo(f"  {fit_method.value:<16} {band:<4} {b.links:>6}  {pm(b, 'RSSI0', b.rssi0, 2):<15} "
+                       f"{pm(b, 'n', b.n, 3):<14} {pm(b, 'wall_loss', b.wall_loss, 2):<14} "
+                       f"{pm(b, 'floor_loss', b.floor_loss, 2):<14} {b.sigma:.2f}")
+    typer.echo(f"  stored the {stored} fit on the root node of {output}")

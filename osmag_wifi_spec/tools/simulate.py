@@ -1,0 +1,81 @@
+"""``osmag-tool simulate``: a synthetic survey on a real floor plan, with known APs as the truth."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from osmag_wifi_spec.tools.options import MapFile, Output, Overwrite
+
+
+def simulate(
+    map_file: MapFile,
+    aps: Annotated[Path, typer.Option("--aps", help="File with the true AP nodes (positions, levels, BSSIDs).",
+                                      show_default=False, readable=False)],
+    output: Output,
+    points: Annotated[int, typer.Option("--points", "-n", min=1, help="Number of survey positions.")] = 1500,
+    sigma: Annotated[float, typer.Option("--sigma", min=0.0, help="Shadowing standard deviation (dB).")] = 6.0,
+    seed: Annotated[int, typer.Option("--seed", help="Random seed; the same seed gives the same survey.")] = 0,
+    levels: Annotated[str | None, typer.Option(
+        "--levels", help="Survey only these levels, e.g. 1,2 (default: every level).", show_default=False)] = None,
+    truth_out: Annotated[Path | None, typer.Option(
+        "--truth-out", help="Also write the APs as simulated: --aps with every BSSID the simulation gave them, "
+        "on both bands (to compare an AP map with).", dir_okay=False, show_default=False)] = None,
+    overwrite: Overwrite = False,
+) -> None:
+    """Simulate a WiFi survey of MAP as a robot would record it, hearing the APs of --aps.
+
+    Survey positions follow the paths a robot drives (through each area and its
+    doors, about 1 m apart, on every level). Readings come from the multi-wall
+    model with a random loss per wall, spatially correlated shadowing, a -90 dBm
+    cut-off, and several BSSIDs per radio on 5 and 2.4 GHz. The output is MAP
+    plus fingerprint nodes; it holds no AP, so the truth stays in --aps.
+    """
+    from osmag_wifi_spec.errors import OsmAgModelError
+    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.localization.simulate import apply_survey, simulate_survey
+    from osmag_wifi_spec.model.wifi_edit import set_bssids
+    from osmag_wifi_spec.tools.common import load_map
+
+    check_writable(output, overwrite=overwrite)
+    if truth_out is not None:
+        check_writable(truth_out, overwrite=overwrite)
+    wanted = _levels(levels)
+    m = load_map(map_file)
+    truth_map = load_map(aps)
+    truth = truth_map.access_points
+    if not truth:
+        raise OsmAgModelError("has no AP nodes", path=aps, hint="give the AP nodes the survey should hear")
+    m.require_frame()
+    try:
+        survey = simulate_survey(m, truth, points=points, sigma=sigma, seed=seed, levels=wanted)
+    except ValueError as exc:
+        raise OsmAgModelError(str(exc), path=map_file, hint="check --levels against the map's levels"
+                              if wanted else "the map needs areas to drive through") from None
+    removed = apply_survey(m, survey)  # the survey carries no AP truth
+    m.document.write(output, overwrite=overwrite)
+    if truth_out is not None:
+        for radio in survey.radios:
+            node = truth[radio.ap].element
+            if not any(k.lower().startswith(f"osmag:wifi:bssid:{radio.band.lower()}:") for k, _ in node.tags):
+                set_bssids(node, radio.band, radio.bssids)
+        truth_map.document.write(truth_out, overwrite=overwrite)
+    prints = survey.fingerprints
+    heard = sum(len(fp.readings) for fp in prints)
+    typer.echo(f"{output}: {len(prints)} fingerprints on {len({fp.level for fp in prints})} levels, "
+               f"{heard} readings ({heard / max(len(prints), 1):.0f} per fingerprint) from {len(truth)} APs, "
+               f"sigma {sigma:g} dB, seed {seed}" + (f"; {removed} AP nodes of the map left out" if removed else ""))
+    if truth_out is not None:
+        typer.echo(f"  wrote the simulated APs to {truth_out}")
+
+
+def _levels(text: str | None) -> set[int] | None:
+    if text is None:
+        return None
+    try:
+        return {int(part) for part in text.split(",") if part.strip()}
+    except ValueError:
+        raise typer.BadParameter(f"{text!r} is not a list of level numbers such as 1,2",
+                                 param_hint="--levels") from None

@@ -1,0 +1,138 @@
+"""``osmag-tool simulate``, ``fit-model`` and ``localize-aps`` on the sample: outputs, losslessness, errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+
+from osmag_wifi_spec.io.osm_reader import read_osm
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.tools.main import app
+from osmag_wifi_spec.validators import validate_path
+
+
+@pytest.fixture(scope="module")
+def offline(samples: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """survey.osm (simulated), fitted.osm (with the model), apmap.osm (with the APs placed)."""
+    d = tmp_path_factory.mktemp("offline")
+    runner = CliRunner()
+    building = str(samples / "building.osm")
+    steps = [
+        ["simulate", building, "--aps", building, "-o", str(d / "survey.osm"), "--points", "600", "--sigma", "4",
+         "--seed", "2", "--truth-out", str(d / "truth.osm")],
+        ["fit-model", str(d / "survey.osm"), "--aps", building, "-o", str(d / "fitted.osm")],
+        ["localize-aps", str(d / "fitted.osm"), "-o", str(d / "apmap.osm")],
+    ]
+    for args in steps:
+        result = runner.invoke(app, args)
+        assert result.exit_code == 0, (args[0], result.output)
+    bare = read_osm(samples / "building.osm")
+    for el in list(bare.elements("node")):
+        if el.get("osmAG:node:type"):
+            bare.remove(el)
+    bare.write(d / "bare.osm")
+    return {name: d / f"{name}.osm" for name in ("survey", "fitted", "apmap", "truth", "bare")}
+
+
+def test_simulate_writes_a_survey_without_the_truth(offline: dict[str, Path], samples: Path) -> None:
+    survey = OsmAgMap.from_document(read_osm(offline["survey"]))
+    assert survey.access_points == [] and len(survey.fingerprints) > 500
+    new = [fp for fp in survey.fingerprints if fp.element.attrs.get("action") == "modify"]
+    assert len(new) >= 500 and all(fp.id < 0 for fp in new)
+    truth = OsmAgMap.from_document(read_osm(offline["truth"]))
+    assert all(set(ap.bssids) == {"2G4", "5G"} for ap in truth.access_points)
+    assert not [f for f in validate_path(offline["survey"]).findings if f.severity == "error"]
+
+
+def test_fit_model_stores_the_model_and_changes_nothing_else(offline: dict[str, Path], samples: Path,
+                                                            runner: CliRunner, tmp_path: Path) -> None:
+    before, after = read_osm(offline["survey"]), read_osm(offline["fitted"])
+    root = OsmAgMap.from_document(after).root
+    assert root is not None and root.get("osmAG:WiFi:model:method") == "joint-censored"
+    assert float(root.get("osmAG:WiFi:model:5G:n") or 0) == pytest.approx(2.4, abs=0.4)
+    changed = [(a.kind, a.id) for a, b in zip(before.elements(), after.elements(), strict=True)
+               if a.raw != b.raw]
+    assert changed == [("node", root.id)]
+    out = runner.invoke(app, ["fit-model", str(offline["survey"]), "--aps", str(samples / "building.osm"),
+                              "-o", str(tmp_path / "two-stage.osm"), "--format", "json", "--method", "two-stage"])
+    doc = json.loads(out.stdout)
+    assert doc["stored"] == "two-stage" and set(doc["censored"]) == {"2G4", "5G"}
+    assert {"RSSI0", "n", "wall_loss", "floor_loss", "sigma", "se"} <= set(doc["censored"]["5G"])
+    assert doc["links"] > 1000 and doc["censored_links"] > 0
+
+
+def test_localize_aps_writes_ap_nodes_and_keeps_everything_else(offline: dict[str, Path]) -> None:
+    before, after = read_osm(offline["fitted"]), read_osm(offline["apmap"])
+    kept = {(el.kind, el.id): el.raw for el in before.elements()}
+    assert all(kept[(el.kind, el.id)] == el.raw for el in after.elements() if (el.kind, el.id) in kept)
+    assert set(kept) <= {(el.kind, el.id) for el in after.elements()}
+    aps = OsmAgMap.from_document(after).access_points
+    assert len(aps) == 3 and all(ap.id < 0 and ap.element.attrs.get("action") == "modify" for ap in aps)
+    tags = aps[0].tags
+    assert {"osmAG:WiFi:AP:level", "osmAG:WiFi:AP:sigma_m", "osmAG:WiFi:AP:evidence", "osmAG:WiFi:AP:height",
+            "osmAG:WiFi:AP:source"} <= set(tags) and set(aps[0].bssids) == {"2G4", "5G"}
+    assert not [f for f in validate_path(offline["apmap"]).findings if f.severity == "error"]
+
+
+def test_localize_aps_again_updates_instead_of_duplicating(offline: dict[str, Path], tmp_path: Path,
+                                                           runner: CliRunner) -> None:
+    again = tmp_path / "again.osm"
+    result = runner.invoke(app, ["localize-aps", str(offline["apmap"]), "-o", str(again)])
+    assert result.exit_code == 0 and "(0 added, 3 updated)" in result.stdout
+    assert len(OsmAgMap.from_document(read_osm(again)).access_points) == 3
+
+
+def test_known_aps_are_kept_as_they_are(offline: dict[str, Path], samples: Path, tmp_path: Path,
+                                        runner: CliRunner) -> None:
+    out = tmp_path / "known.osm"
+    result = runner.invoke(app, ["localize-aps", str(offline["fitted"]), "-o", str(out), "--known",
+                                 str(samples / "building.osm"), "--format", "json"])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(result.stdout)
+    assert doc["placed"] == 0 and doc["known_kept"] == 3
+    known = {ap.element.attrs["lat"]: ap.tags for ap in OsmAgMap.from_document(read_osm(samples / "building.osm"))
+             .access_points}
+    written = {ap.element.attrs["lat"]: ap.tags for ap in OsmAgMap.from_document(read_osm(out)).access_points}
+    assert written == known
+
+
+def test_localize_aps_truth_comparison(offline: dict[str, Path], runner: CliRunner) -> None:
+    args = ["localize-aps", str(offline["fitted"]), "-o", str(offline["apmap"]), "--overwrite", "--truth",
+            str(offline["truth"])]
+    text = runner.invoke(app, args)
+    assert text.exit_code == 0, text.output
+    assert "against the truth: 3 of 3 true APs placed" in text.stdout
+    assert "wall-aware" in text.stdout and "plain" in text.stdout and "per AP" in text.stdout
+    doc = json.loads(runner.invoke(app, [*args, "--format", "json"]).stdout)
+    summary = doc["truth"]["wall-aware"]
+    assert summary["n"] == 3 and summary["floor_accuracy"] == 1.0 and summary["mean_m"] < 3.0
+    assert set(doc["truth"]) == {"wall-aware", "plain"} and len(doc["aps"]) == 3
+    assert doc["size"]["ap_bytes"] / doc["size"]["ap_nodes"] < 1000 and doc["size"]["ratio"] > 50
+
+
+@pytest.mark.parametrize(
+    ("args", "code", "words"),
+    [
+        (["localize-aps", "{building}", "-o", "{tmp}/x.osm"], 0, ""),  # the sample's own fingerprints
+        (["localize-aps", "{tmp}/nope.osm", "-o", "{tmp}/x.osm"], 2, "no such file"),
+        (["localize-aps", "{fitted}", "-o", "{tmp}/x.osm", "--known", "{survey}"], 2, "has no AP nodes"),
+        (["localize-aps", "{fitted}", "-o", "{fitted}"], 2, "--overwrite"),
+        (["fit-model", "{survey}", "--aps", "{survey}", "-o", "{tmp}/x.osm"], 2, "has no AP nodes"),
+        (["fit-model", "{bare}", "--aps", "{building}", "-o", "{tmp}/x.osm"], 2, "has no fingerprint nodes"),
+        (["localize-aps", "{bare}", "-o", "{tmp}/x.osm"], 2, "has no fingerprint nodes"),
+        (["simulate", "{building}", "--aps", "{building}", "-o", "{tmp}/x.osm", "--levels", "one"], 2, "--levels"),
+        (["simulate", "{building}", "--aps", "{building}", "-o", "{tmp}/x.osm", "--levels", "9"], 2,
+         "no areas to drive through on those levels"),
+    ],
+)
+def test_bad_input(offline: dict[str, Path], samples: Path, tmp_path: Path, runner: CliRunner, args: list[str],
+                   code: int, words: str) -> None:
+    names = {k: str(v) for k, v in offline.items()} | {"building": str(samples / "building.osm"), "tmp": str(tmp_path)}
+    result = runner.invoke(app, [a.format(**names) for a in args])
+    assert result.exit_code == code, result.output
+    assert words in result.output and "Traceback" not in result.output
+    if code:
+        assert not (tmp_path / "x.osm").exists(), "no output on failure"
