@@ -8,6 +8,8 @@ from typing import Annotated
 
 import typer
 
+from osmag_wifi_spec.localization.knn import DEFAULT_K
+from osmag_wifi_spec.localization.localizer import NoFixError
 from osmag_wifi_spec.tools.options import Format, OutputFormat
 
 
@@ -16,53 +18,122 @@ class Method(StrEnum):
 
     ap = "ap"
     centroid = "centroid"
+    knn = "knn"
 
 
 def evaluate(
-    map_file: Annotated[Path, typer.Option("--map", "-m", help="AP map: an osmAG map with AP nodes.",
-                                           show_default=False, readable=False)],
-    test: Annotated[Path, typer.Option("--test", "-t", help="Test scans: fingerprint nodes whose positions "
-                                                            "are the truth.", show_default=False, readable=False)],
+    map_file: Annotated[Path | None, typer.Option(
+        "--map", "-m", help="AP map: an osmAG map with AP nodes (methods ap and centroid).",
+        show_default=False, readable=False)] = None,
+    test: Annotated[Path | None, typer.Option(
+        "--test", "-t", help="Test scans: fingerprint nodes whose positions are the truth.",
+        show_default=False, readable=False)] = None,
     format: Format = OutputFormat.text,
     method: Annotated[Method, typer.Option(
-        "--method", help="ap: the AP-map localizer; centroid: power-weighted centroid of the 3 strongest APs "
-        "(a baseline).")] = Method.ap,
+        "--method", help="ap: the AP-map localizer; centroid: power-weighted centroid of the 3 strongest APs; "
+        "knn: weighted-KNN fingerprinting on --fingerprints (baselines).")] = Method.ap,
+    fingerprints: Annotated[Path | None, typer.Option(
+        "--fingerprints", help="Fingerprint database for --method knn (fingerprint nodes with levels).",
+        show_default=False, readable=False)] = None,
+    k: Annotated[int, typer.Option("--k", min=1, help="Neighbours of --method knn.")] = DEFAULT_K,
+    cv: Annotated[str | None, typer.Option(
+        "--cv", help="knn without a test file: 'loo' locates each fingerprint of --fingerprints on all the others; "
+        "a number K deals them into K random folds (seed 0) and locates each fold on the rest.",
+        show_default=False)] = None,
 ) -> None:
     """Localize every fingerprint of the test file from its readings alone, and compare with its position.
 
     The localizer never sees a test node's position or floor tag. Prints the
     statistics of the paper's Table I (metres, 2-D) and the floor accuracy.
+    The JSON keys are the same for every method.
     """
     import json
 
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.localization.baselines import CentroidLocator
+    from osmag_wifi_spec.localization.evaluate import Evaluation, Locator
     from osmag_wifi_spec.localization.evaluate import evaluate as run
+    from osmag_wifi_spec.localization.knn import KnnLocator
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.tools.common import load_map, progress
     from osmag_wifi_spec.tools.main import is_quiet
 
-    localizer = Localizer(load_map(map_file))
-    tests = load_map(test)
-    if not tests.fingerprints:
+    folds = _folds(cv, method)
+    if method is Method.knn and fingerprints is None:
+        raise typer.BadParameter("--method knn needs --fingerprints DB.osm", param_hint="--fingerprints")
+    if method is not Method.knn and map_file is None:
+        raise typer.BadParameter(f"--method {method.value} needs --map AP_MAP.osm", param_hint="--map")
+    if cv is not None and test is not None:
+        raise typer.BadParameter("give either --test or --cv, not both", param_hint="--cv")
+    if cv is None and test is None:
+        raise typer.BadParameter("give --test TEST.osm" + (" (or --cv loo)" if method is Method.knn else ""),
+                                 param_hint="--test")
+    tests = load_map(test) if test is not None else None
+    if tests is not None and not tests.fingerprints:
         raise OsmAgModelError("the test file has no fingerprint nodes", path=test,
                               hint="give a file with osmAG:node:type=fingerprint nodes")
-    locator = localizer if method is Method.ap else CentroidLocator(localizer)
-    with progress("locating", len(tests.fingerprints), quiet=is_quiet()) as advance:
-        result = run(locator, tests.fingerprints, progress=advance)
+    model = "none"
+    locator: Locator
+    if method is Method.knn:
+        assert fingerprints is not None
+        db = load_map(fingerprints)
+        if not db.fingerprints:
+            raise OsmAgModelError("has no fingerprint nodes", path=fingerprints,
+                                  hint="give a survey: a map with osmAG:node:type=fingerprint nodes")
+        frame = (tests if tests is not None else db).require_frame()
+        try:
+            locator = KnnLocator(db.fingerprints, frame, k=k)
+        except NoFixError as exc:
+            raise OsmAgModelError(exc.message, path=fingerprints) from None
+        source = fingerprints
+    else:
+        assert map_file is not None
+        localizer = Localizer(load_map(map_file))
+        locator = localizer if method is Method.ap else CentroidLocator(localizer)
+        model = localizer.model.source if method is Method.ap else "none"
+        source = map_file
+    result: Evaluation
+    if tests is None:
+        assert isinstance(locator, KnnLocator)
+        if folds is not None and not 2 <= folds <= len(locator):
+            raise typer.BadParameter(f"{folds} folds for {len(locator)} fingerprints: give 2 to {len(locator)}",
+                                     param_hint="--cv")
+        with progress("cross-validating", len(locator), quiet=is_quiet()) as advance:
+            result = locator.cross_validate(folds, progress=advance)
+        test_name = f"{fingerprints} ({'leave-one-out' if folds is None else f'{folds}-fold'})"
+    else:
+        with progress("locating", len(tests.fingerprints), quiet=is_quiet()) as advance:
+            result = run(locator, tests.fingerprints, progress=advance)
+        test_name = str(test)
     m = result.metrics()
     if format is OutputFormat.json:
-        typer.echo(json.dumps({"method": method.value, "map": str(map_file), "test": str(test),
-                               "model": localizer.model.source if method is Method.ap else "none",
-                               **m, "points": [p.to_json() for p in result.points]}, indent=2))
+        extra = {"k": k, "cv": cv} if method is Method.knn else {}
+        typer.echo(json.dumps({"method": method.value, "map": str(source), "test": test_name, "model": model,
+                               **extra, **m, "points": [p.to_json() for p in result.points]}, indent=2))
         return
-    typer.echo(f"{test} on {map_file} ({method.value}): {m['n']} scans, {m['failed']} failed")
+    detail = f"knn, k={k}" if method is Method.knn else method.value
+    typer.echo(f"{test_name} on {source} ({detail}): {m['n']} scans, {m['failed']} failed")
     typer.echo("  mean    std     RMSE    median  p95     max     (m)   floor    within sigma")
     cols = [m[k] for k in ("mean_m", "std_m", "rmse_m", "median_m", "p95_m", "max_m")]
     typer.echo("  " + "".join(f"{c:<8.2f}" if c is not None else "-       " for c in cols)
                + "      " + _percent(m["floor_accuracy"], 1).ljust(9) + _percent(m["within_sigma"], 0))
     if m["latency_ms_median"] is not None:
         typer.echo(f"  median time per fix {m['latency_ms_median']:.2f} ms")
+
+
+def _folds(cv: str | None, method: Method) -> int | None:
+    """None for leave-one-out (or no --cv), else the number of folds."""
+    if cv is None:
+        return None
+    if method is not Method.knn:
+        raise typer.BadParameter("--cv works with --method knn only (the AP map is not built from the test scans)",
+                                 param_hint="--cv")
+    if cv.strip().lower() == "loo":
+        return None
+    try:
+        return int(cv)
+    except ValueError:
+        raise typer.BadParameter(f"{cv!r}: give loo or a number of folds such as 5", param_hint="--cv") from None
 
 
 def _percent(value: float | None, digits: int) -> str:

@@ -1,0 +1,169 @@
+"""Weighted-KNN fingerprinting: matching, the level vote, unknown BSSIDs, cross-validation."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from typer.testing import CliRunner
+
+from osmag_wifi_spec.localization.knn import KnnLocator
+from osmag_wifi_spec.localization.localizer import NoFixError, Reading, Scan
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.tools.main import app
+from tests.mapkit import FRAME, MapKit, two_rooms
+
+APS = [(0.0, 0.0), (10.0, 0.0), (5.0, 5.0)]
+
+
+def _bssid(level: int, j: int) -> str:
+    return f"aa:00:00:00:0{level}:0{j}"  # each level hears its own APs
+
+
+def _readings(p: tuple[float, float], level: int = 1) -> list[tuple[str, float]]:
+    return [(_bssid(level, j), _rssi(p, ap)) for j, ap in enumerate(APS)]
+
+
+def _rssi(p: tuple[float, float], ap: tuple[float, float]) -> float:
+    return round(-40.0 - 25.0 * math.log10(max(math.dist(p, ap), 0.5)), 1)
+
+
+def _grid_map(levels: tuple[int, ...] = (1,)) -> OsmAgMap:
+    """Fingerprints every metre on a 10 m x 5 m floor, with a smooth RSSI field per level."""
+    kit = MapKit()
+    for level in levels:
+        two_rooms(kit, level=level)
+        for x in range(11):
+            for y in range(6):
+                p = (float(x), float(y))
+                kit.fingerprint(p, level, [(b, str(r), "5180") for b, r in _readings(p, level)])
+    return OsmAgMap.from_document(kit.doc)
+
+
+def _scan(*readings: tuple[str, float]) -> Scan:
+    return Scan.of(Reading(b, r, 5180.0) for b, r in readings)
+
+
+def test_a_scan_equal_to_a_fingerprint_is_located_there() -> None:
+    m = _grid_map()
+    knn = KnnLocator(m.fingerprints, FRAME, k=3)
+    fix = knn.locate(_scan(*_readings((3.0, 2.0))))
+    assert math.hypot(fix.x - 3.0, fix.y - 2.0) < 0.01
+    assert fix.level == 1
+    assert len(fix.aps_used) == 3  # the neighbours' node ids
+
+
+def test_between_fingerprints_the_neighbours_are_averaged() -> None:
+    knn = KnnLocator(_grid_map().fingerprints, FRAME, k=4)
+    fix = knn.locate(_scan(*_readings((3.5, 2.5))))
+    assert math.hypot(fix.x - 3.5, fix.y - 2.5) < 0.6
+    assert fix.sigma_m > 0.3  # the neighbours are spread
+
+
+def test_the_level_is_voted_first() -> None:
+    m = _grid_map(levels=(1, 2))
+    knn = KnnLocator(m.fingerprints, FRAME, k=5)
+    fix = knn.locate(_scan(*_readings((7.0, 1.0), 2)))
+    assert fix.level == 2
+    assert fix.level_probability == pytest.approx(1.0)
+
+
+def test_unknown_bssids_are_ignored_and_counted() -> None:
+    knn = KnnLocator(_grid_map().fingerprints, FRAME)
+    readings = _readings((2.0, 2.0))
+    fix = knn.locate(_scan(*readings, ("ff:ff:ff:ff:ff:01", -50.0), ("ff:ff:ff:ff:ff:02", -60.0)))
+    assert fix.unknown_bssids == 2
+    assert math.hypot(fix.x - 2.0, fix.y - 2.0) < 0.01
+    with pytest.raises(NoFixError, match="none of the 1 BSSIDs"):
+        knn.locate(_scan(("ff:ff:ff:ff:ff:01", -50.0)))
+    with pytest.raises(NoFixError, match="no readings"):
+        knn.locate(Scan.of([]))
+
+
+def test_leave_one_out_never_finds_the_fingerprint_itself() -> None:
+    knn = KnnLocator(_grid_map().fingerprints, FRAME, k=1)
+    result = knn.cross_validate()
+    errors = result.errors
+    assert len(errors) == 66
+    assert np.all(errors > 0.5)  # the nearest other print is a metre away
+    assert np.median(errors) == pytest.approx(1.0)
+    five = knn.cross_validate(5)
+    assert five.metrics()["n"] == 66
+    assert five.metrics()["mean_m"] >= result.metrics()["mean_m"]  # fewer prints to match
+    with pytest.raises(ValueError, match="2 to 66 folds"):
+        knn.cross_validate(100)
+
+
+def test_held_out_bssids_not_in_the_rest_are_not_dimensions() -> None:
+    kit = MapKit()
+    two_rooms(kit)
+    kit.fingerprint((1.0, 1.0), 1, [("aa:00:00:00:00:01", "-50", "5180")])
+    kit.fingerprint((8.0, 1.0), 1, [("aa:00:00:00:00:01", "-70", "5180")])
+    kit.fingerprint((2.0, 1.0), 1, [("aa:00:00:00:00:01", "-52", "5180"), ("bb:00:00:00:00:01", "-40", "5180")])
+    knn = KnnLocator(OsmAgMap.from_document(kit.doc).fingerprints, FRAME, k=1)
+    result = knn.cross_validate()
+    # The third print's own BSSID counts nowhere else: it still matches the first.
+    assert result.points[2].x == pytest.approx(1.0, abs=0.01)
+
+
+
+def test_evaluate_knn_has_the_ap_method_keys(samples: Path, runner: CliRunner) -> None:
+    building = str(samples / "building.osm")
+    ap = runner.invoke(app, ["evaluate", "--map", building, "--test", building, "--format", "json"])
+    knn = runner.invoke(app, ["evaluate", "--method", "knn", "--fingerprints", building, "--test", building,
+                              "--format", "json"])
+    loo = runner.invoke(app, ["evaluate", "--method", "knn", "--fingerprints", building, "--cv", "loo",
+                              "--format", "json"])
+    for r in (ap, knn, loo):
+        assert r.exit_code == 0, r.output
+    a, b, c = (json.loads(r.stdout) for r in (ap, knn, loo))
+    assert set(a) <= set(b) and set(b) == set(c)
+    assert set(a["points"][0]) == set(b["points"][0])
+    assert b["mean_m"] == pytest.approx(0.0, abs=1e-6)  # every test scan is in the database
+    assert c["mean_m"] > 0.5 and "leave-one-out" in c["test"]
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["--method", "knn", "--cv", "loo"], "--fingerprints"),
+    (["--cv", "loo", "--map", "{b}"], "--method knn only"),
+    (["--method", "knn", "--fingerprints", "{b}", "--cv", "loo", "--test", "{b}"], "not both"),
+    (["--method", "knn", "--fingerprints", "{b}", "--cv", "many"], "loo or a number"),
+    (["--method", "knn", "--fingerprints", "{b}", "--cv", "1"], "give 2 to"),
+    (["--map", "{b}"], "--test"),
+])
+def test_evaluate_knn_usage_errors(samples: Path, runner: CliRunner, args: list[str], message: str) -> None:
+    b = str(samples / "building.osm")
+    result = runner.invoke(app, ["evaluate", *(a.replace("{b}", b) for a in args)])
+    assert result.exit_code == 2
+    assert message in result.output
+
+
+@pytest.mark.realdata
+def test_real_leave_one_out(real_data: Path, runner: CliRunner) -> None:
+    result = runner.invoke(app, ["evaluate", "--method", "knn", "--fingerprints",
+                                 str(real_data / "FingerprintedAreas.osm"), "--cv", "loo", "--format", "json"])
+    assert result.exit_code == 0, result.output
+    m = json.loads(result.stdout)
+    assert m["n"] == 66 and m["failed"] == 0
+    assert m["floor_accuracy"] >= 0.95
+    assert 2.0 < m["median_m"] < 8.0  # 66 scans far apart: neighbours are metres away
+
+
+def test_only_neighbours_on_the_voted_level_are_averaged() -> None:
+    kit = MapKit()
+    two_rooms(kit)
+    two_rooms(kit, level=2)
+    b = "aa:00:00:00:00:01"
+    kit.fingerprint((0.0, 0.0), 1, [(b, "-50", "5180")])
+    kit.fingerprint((9.0, 0.0), 2, [(b, "-51", "5180")])
+    kit.fingerprint((9.0, 1.0), 2, [(b, "-51.5", "5180")])
+    knn = KnnLocator(OsmAgMap.from_document(kit.doc).fingerprints, FRAME, k=3)
+    near_one = knn.locate(_scan((b, -50.2)))
+    assert near_one.level == 1 and math.hypot(near_one.x, near_one.y) < 0.01
+    near_two = knn.locate(_scan((b, -51.2)))
+    assert near_two.level == 2
+    assert near_two.x == pytest.approx(9.0, abs=0.01) and 0.0 < near_two.y < 1.0  # not pulled west by level 1
+    assert near_two.level_probability < 1.0
