@@ -1,0 +1,203 @@
+"""``osmag-tool import-fingerprints``: a robot's WiFi scans and trajectory, joined into fingerprint nodes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import TYPE_CHECKING, Annotated, Any
+
+import typer
+
+from osmag_wifi_spec.io.scan_formats import ScanFormat
+from osmag_wifi_spec.model.survey_join import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S
+from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.io.osm_xml import OsmDocument
+    from osmag_wifi_spec.io.scan_formats import BadRow
+    from osmag_wifi_spec.model.frame import LocalFrame
+    from osmag_wifi_spec.model.survey_join import SurveyFingerprints
+
+#: Bad rows listed one by one on stderr, per file; the rest are counted.
+SHOWN_BAD_ROWS = 5
+
+_REASONS = {"outside_trajectory": "outside the trajectory", "too_fast": "too fast",
+            "below_lowest_level": "below the lowest level"}
+
+
+def import_fingerprints(
+    map_file: MapFile,
+    scans: Annotated[Path, typer.Option(
+        "--scans", help="The survey's WiFi scans: JSON lines, a WiGLE CSV, or iw scan output (detected).",
+        show_default=False, readable=False)],
+    poses: Annotated[Path, typer.Option(
+        "--poses", help="The robot's trajectory: CSV with a header (t or timestamp_ns; x, y or lat, lon; "
+        "optional z, yaw, level) or TUM (timestamp tx ty tz qx qy qz qw).", show_default=False, readable=False)],
+    output: Output,
+    scan_format: Annotated[ScanFormat | None, typer.Option(
+        "--scan-format", help="Read --scans as this format instead of detecting it.", show_default=False)] = None,
+    scan_time: Annotated[float | None, typer.Option(
+        "--scan-time", help="Unix time (s) of an iw dump that has no '# timestamp_ns: N' line.",
+        show_default=False)] = None,
+    window: Annotated[float, typer.Option(
+        "--window", min=0.0, help="Average consecutive scans within this many seconds at one spot into one "
+        "fingerprint (0: one fingerprint per scan).")] = DEFAULT_WINDOW_S,
+    radius: Annotated[float, typer.Option(
+        "--radius", min=0.01, help="A window ends when the robot is this far (m) from where it began.")
+    ] = DEFAULT_RADIUS_M,
+    max_speed: Annotated[float, typer.Option(
+        "--max-speed", min=0.01, help="Drop scans taken while the robot moved faster than this (m/s).")
+    ] = DEFAULT_MAX_SPEED,
+    level: Annotated[int | None, typer.Option(
+        "--level", help="Put every fingerprint on this level (default: the trajectory's level column, "
+        "else its z against the map's level heights).", show_default=False)] = None,
+    strict: Annotated[bool, typer.Option(
+        "--strict", help="Stop at the first bad row (exit 2) instead of skipping and counting it.")] = False,
+    format: Format = OutputFormat.text,
+    overwrite: Overwrite = False,
+) -> None:
+    """Join a survey's WiFi scans with the robot's trajectory; write MAP plus fingerprint nodes.
+
+    Each scan is placed where the trajectory was at the scan's time (linear
+    interpolation; both files on one clock, Unix time). Scans outside the
+    trajectory's time span, or taken faster than --max-speed, are dropped and
+    counted. Consecutive scans at one spot (within --radius of the first,
+    less than --window s after it) are averaged into one fingerprint: the
+    mean position and, per BSSID, the mean RSSI in dB over the scans that
+    heard it. The level comes from --level, else the trajectory's level
+    column, else its z (metres above the lowest floor): the highest level
+    whose floor is at or below z + 0.5 m.
+
+    Fingerprints get the spec's tags (readings, level, yaw, time_start_ns,
+    time_end_ns, osmAG:WiFi:Samples) as new JOSM objects; the rest of MAP is
+    written back unchanged. Formats are detected by content; nmcli output is
+    refused, as its SIGNAL is not dBm. An iw file is timed by a line
+    '# timestamp_ns: N' (or '# t: SECONDS') before each dump, or by
+    --scan-time for a single dump.
+
+    Unreadable rows are reported with file and line, skipped and counted;
+    with --strict the first one stops the import. Exit codes: 0 written;
+    2 unreadable input, a bad row with --strict, or no usable scan.
+    """
+    import json
+    import logging
+    import time
+
+    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
+    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.io.poses import read_poses
+    from osmag_wifi_spec.io.scan_formats import read_scans, seconds_to_ns
+    from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, track_from_poses
+    from osmag_wifi_spec.tools.common import load_map, progress
+    from osmag_wifi_spec.tools.main import is_quiet
+
+    start = time.perf_counter()
+    check_writable(output, overwrite=overwrite)
+    scan_time_ns = None
+    if scan_time is not None:
+        scan_time_ns = seconds_to_ns(repr(scan_time))
+        if scan_time_ns is None or scan_time_ns < 0:
+            raise typer.BadParameter(f"{scan_time} is not a Unix time in seconds", param_hint="--scan-time")
+    m = load_map(map_file)
+    if m.document.read_only:
+        raise OsmAgFileError("a map read through pyosmium (.pbf, .o5m, .opl) cannot be edited", path=map_file,
+                             hint="give the map as .osm XML, as JOSM saves it")
+    frame = m.require_frame()
+    if level is not None and m.levels and level not in m.levels:
+        raise typer.BadParameter(f"{level} is not a level of {map_file} ({_join(sorted(m.levels))})",
+                                 param_hint="--level")
+    with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet()) as advance:
+        log = read_scans(scans, format=scan_format, scan_time_ns=scan_time_ns, strict=strict, progress=advance)
+    if scan_time is not None and log.format is not ScanFormat.iw:
+        raise typer.BadParameter(f"{scans} is {log.format.value}, whose scans carry their own times; "
+                                 "--scan-time is for iw output", param_hint="--scan-time")
+    with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet()) as advance:
+        trajectory = read_poses(poses, strict=strict, progress=advance)
+    logger = logging.getLogger(__name__)
+    for path, rows in ((scans, log.bad_rows), (poses, trajectory.bad_rows)):
+        _warn(logger, path, rows)
+
+    try:
+        options = JoinOptions(window_s=window, radius_m=radius, max_speed=max_speed, level=level)
+    except ValueError as exc:
+        raise typer.BadParameter(str(exc)) from None
+    try:
+        fps = join_survey(log, track_from_poses(trajectory, frame), options=options,
+                          levels={n: lv.elevation_m for n, lv in m.levels.items()})
+    except OsmAgModelError as exc:
+        raise OsmAgModelError(exc.message, path=poses, hint=exc.hint) from None
+    unknown = sorted(set(fps.levels) - set(m.levels)) if m.levels else []
+    if unknown and trajectory.level is not None:
+        line = int(trajectory.line[trajectory.level == unknown[0]][0])
+        raise OsmAgModelError(f"level {unknown[0]} is not a level of the map ({_join(sorted(m.levels))})",
+                              path=poses, line=line, hint="fix the level column, or pass --level N")
+
+    with progress("adding fingerprints", len(fps), quiet=is_quiet()) as advance:
+        _add_fingerprints(m.document, frame, fps, advance)
+    m.document.write(output, overwrite=overwrite)
+    seconds = time.perf_counter() - start
+
+    report: dict[str, Any] = {
+        "map": str(map_file), "output": str(output), "scans_file": str(scans), "poses_file": str(poses),
+        "scan_format": log.format.value, "pose_format": trajectory.format.value,
+        "fingerprints": len(fps), "scans": fps.scans, "scans_used": fps.used, "readings": len(fps.rssi),
+        "window_s": window, "radius_m": radius, "max_speed_mps": max_speed, "levels": fps.levels,
+        "dropped": fps.dropped, "bad_rows": {"scans": len(log.bad_rows), "poses": len(trajectory.bad_rows)},
+        "bad_row_examples": [str(r) for r in (*log.bad_rows, *trajectory.bad_rows)][:20],
+        "stale_readings": log.stale, "seconds": round(seconds, 3),
+    }
+    if format is OutputFormat.json:
+        typer.echo(json.dumps(report, indent=2))
+        return
+    typer.echo(_summary(output, fps, window, len(log.bad_rows) + len(trajectory.bad_rows), log.stale))
+
+
+def _add_fingerprints(doc: OsmDocument, frame: LocalFrame, fps: SurveyFingerprints, advance: Any) -> None:
+    from osmag_wifi_spec.model.wifi_edit import fingerprint_tags
+
+    # One projection for all nodes; add_fingerprint would project them one by one.
+    lat, lon = frame.to_latlon(fps.x, fps.y)
+    for i in range(len(fps)):
+        extra = [("time_start_ns", str(int(fps.time_start_ns[i]))), ("time_end_ns", str(int(fps.time_end_ns[i]))),
+                 ("osmAG:WiFi:Samples", str(int(fps.samples[i])))]
+        yaw = float(fps.yaw[i])
+        if yaw == yaw:  # NaN without yaw in the trajectory
+            extra.append(("osmAG:WiFi:Yaw", repr(yaw)))
+        doc.add("node", fingerprint_tags(int(fps.level[i]), fps.readings(i), extra),
+                lat=float(lat[i]), lon=float(lon[i]))
+        advance()
+
+
+def _warn(logger: Any, path: Path, rows: tuple[BadRow, ...]) -> None:
+    for r in rows[:SHOWN_BAD_ROWS]:
+        logger.warning("%s (row skipped)", r)
+    if len(rows) > SHOWN_BAD_ROWS:
+        logger.warning("%s: %d more bad rows skipped", path, len(rows) - SHOWN_BAD_ROWS)
+
+
+def _size(path: Path) -> int:
+    try:
+        return path.stat().st_size
+    except OSError:
+        return 0  # the reader reports it
+
+
+def _join(numbers: list[int]) -> str:
+    return ", ".join(str(n) for n in numbers)
+
+
+def _summary(output: Path, fps: SurveyFingerprints, window: float, bad: int, stale: int) -> str:
+    levels = fps.levels
+    text = (f"{output}: {_count(len(fps), 'fingerprint')} from {_count(fps.scans, 'scan')} (window {window:g} s) "
+            f"on level{'s' if len(levels) > 1 else ''} {_join(levels)}")
+    dropped = [f"{n:,} {_REASONS[k]}" for k, n in fps.dropped.items() if n]
+    if dropped:
+        text += "; dropped " + ", ".join(dropped)
+    if bad:
+        text += f"; skipped {_count(bad, 'bad row')}"
+    if stale:
+        text += f"; left out {_count(stale, 'stale iw reading')}"
+    return text
+
+
+def _count(n: int, what: str) -> str:
+    return f"{n:,} {what}{'' if n == 1 else 's'}"
