@@ -1,0 +1,84 @@
+"""``osmag-tool plot``: a picture of the map per level, with APs, fingerprints, errors or one AP's coverage."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from osmag_wifi_spec.tools.options import MapFile, Overwrite
+
+_FORMATS = ("png", "svg", "pdf")
+
+
+def plot(
+    map_file: MapFile,
+    output: Annotated[Path, typer.Option(
+        "--output", "-o", help="Image to write: .png, .svg or .pdf.", dir_okay=False, show_default=False)],
+    level: Annotated[list[int] | None, typer.Option(
+        "--level", "-l", metavar="L", help="Draw only this level (repeatable; default: every level, one panel "
+        "each).", show_default=False)] = None,
+    errors: Annotated[Path | None, typer.Option(
+        "--errors", help="JSON of 'osmag-tool evaluate --format json' made with --map MAP (the same map, so "
+        "the same root node): an arrow from each true position to its estimate, coloured by the error.",
+        dir_okay=False, show_default=False, readable=False)] = None,
+    bssid: Annotated[str | None, typer.Option(
+        "--bssid", help="Draw the RSSI the localizer predicts for this BSSID under the plan (the map's "
+        "root-node model, else the paper's), with the fingerprints' readings of it on the same colour scale.",
+        show_default=False)] = None,
+    fingerprints: Annotated[Path | None, typer.Option(
+        "--fingerprints", help="Also draw the fingerprints of this osmAG file (a survey or test scans of the "
+        "same building; placed by latitude and longitude).", dir_okay=False, show_default=False,
+        readable=False)] = None,
+    grid: Annotated[float | None, typer.Option(
+        "--grid", min=0.05, max=10.0, help="Cell size of the --bssid heat map in metres (default: about 400 "
+        "cells across the map).", show_default=False)] = None,
+    dpi: Annotated[int, typer.Option("--dpi", min=30, max=600, help="Resolution of a PNG.")] = 110,
+    overwrite: Overwrite = False,
+) -> None:
+    """Draw MAP level by level: areas by type, walls, doors, access points and fingerprints.
+
+    Walls are those the localizer counts (shared edges merged, doors cut out);
+    an AP with osmAG:WiFi:AP:sigma_m gets a dashed circle of that radius.
+    Coordinates are local metres from the root node (x east, y north), with a
+    scale bar. --errors and --bssid add the localization errors or one AP's
+    predicted coverage. Needs matplotlib, the plot extra of osmag-wifi.
+
+    Exit codes: 0 written; 2 unreadable input, unknown level or BSSID, a file
+    that is not evaluate's JSON, an existing output without --overwrite, or
+    matplotlib not installed.
+    """
+    import json
+
+    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParseError
+    from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic
+    from osmag_wifi_spec.plotting import error_points, render
+    from osmag_wifi_spec.tools.common import load_map
+
+    fmt = output.suffix.lower().lstrip(".")
+    if fmt not in _FORMATS:
+        raise typer.BadParameter(f"{output.name} does not end in .png, .svg or .pdf", param_hint="--output")
+    check_writable(output, overwrite=overwrite)
+    points = None
+    if errors is not None:
+        try:
+            text = errors.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise OsmAgFileError(f"cannot read the errors file: {getattr(exc, 'strerror', None) or exc}",
+                                 path=errors) from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise OsmAgParseError(f"malformed JSON: {exc.msg}", path=errors, line=exc.lineno, column=exc.colno,
+                                  hint="give the output of osmag-tool evaluate --format json") from None
+        points = error_points(data, path=errors)
+    m = load_map(map_file)
+    extra = load_map(fingerprints).fingerprints if fingerprints is not None else []
+    if fingerprints is not None and not extra:
+        raise OsmAgModelError("has no fingerprint nodes", path=fingerprints,
+                              hint="give a file with osmAG:node:type=fingerprint nodes")
+    image, summary = render(m, title=map_file.name, levels=level, errors=points, bssid=bssid, fingerprints=extra,
+                            grid_m=grid, dpi=dpi, fmt=fmt)
+    write_bytes_atomic(output, image, overwrite=overwrite)
+    typer.echo(f"{output}: {summary.describe()}")
