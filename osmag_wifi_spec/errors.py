@@ -78,3 +78,7 @@ class OsmAgModelError(OsmAgError, ValueError):
 
 class SpecError(OsmAgError, ValueError):
     """The packaged tag specification is inconsistent (a bug in this package)."""
+
+
+class ReadOnlyDocumentError(OsmAgError, TypeError):
+    """A document read with pyosmium (.pbf) was asked to change or be written."""

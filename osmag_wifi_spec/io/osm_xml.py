@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
+from osmag_wifi_spec.errors import ReadOnlyDocumentError
 from osmag_wifi_spec.io.atomic import write_bytes_atomic
 
 ElementKind = Literal["node", "way", "relation"]
@@ -441,6 +442,18 @@ class OsmDocument:
         del self._index[element.kind][element.id]
         self._insert_at_cache = None
 
+    def remove_all(self, elements: Iterable[OsmElement]) -> int:
+        """Take many objects out at once (one pass over the file); returns how many."""
+        self._check_writable()
+        chosen = list(elements)
+        gone = {id(el) for el in chosen}
+        before = len(self.items)
+        self.items = [item for item in self.items if id(item) not in gone]
+        for el in chosen:
+            self._index[el.kind].pop(el.id, None)
+        self._insert_at_cache = None
+        return before - len(self.items)
+
     @property
     def _insert_at(self) -> dict[ElementKind, int]:
         if self._insert_at_cache is None:
@@ -460,8 +473,9 @@ class OsmDocument:
 
     def _check_writable(self) -> None:
         if self.read_only:
-            raise TypeError(
-                "this document was read with pyosmium and is read-only; read .osm XML to edit"
+            raise ReadOnlyDocumentError(
+                "this document was read with pyosmium and is read-only", path=self.path,
+                hint="commands that write a map need .osm XML: convert the .pbf with osmium cat, or save it from JOSM",
             )
 
     # -- output --------------------------------------------------------------

@@ -22,10 +22,16 @@ def fingerprint_tags(level: int, readings: Iterable[tuple[str, float, float | No
     """Tags of a fingerprint node, sorted by key as JOSM writes them."""
     tags = [("osmAG:WiFi:Fingerprint:Floor", str(level)), ("osmAG:node:type", "fingerprint"), *extra]
     for i, (bssid, rssi, freq) in enumerate(readings, 1):
-        tags += [(f"osmAG:WiFi:BSSID:{i}", bssid.lower()), (f"osmAG:WiFi:RSSI:{i}", f"{rssi:.1f}")]
+        tags += [(f"osmAG:WiFi:BSSID:{i}", bssid.lower()), (f"osmAG:WiFi:RSSI:{i}", _rssi_text(rssi))]
         if freq is not None:
             tags.append((f"osmAG:WiFi:Freq:{i}", str(round(freq))))
     return sorted(tags)
+
+
+def _rssi_text(rssi: float) -> str:
+    """RSSI to 0.01 dB, written as short as it reads: -57.5, -38.25, -50.0."""
+    text = f"{rssi:.2f}"
+    return text[:-1] if text.endswith("0") else text
 
 
 def add_fingerprint(doc: OsmDocument, frame: LocalFrame, x: float, y: float, level: int,
@@ -113,3 +119,17 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
             node.set_position(float(lat), float(lon))
             updated += 1
     return added, updated
+
+
+def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) -> tuple[int, list[OsmElement]]:
+    """Take fingerprint nodes out of the document, for a compact AP map.
+
+    Nodes a way or relation refers to stay (removing them would break that
+    object), as do nodes JOSM marked deleted (their deletion must reach the
+    server).  Returns the number removed and the nodes kept.
+    """
+    used = {int(r) for w in doc.elements("way") for r in w.refs}
+    used |= {int(mb["ref"]) for rel in doc.elements("relation") for mb in rel.members if mb.get("type") == "node"}
+    keep = [n for n in fingerprints if n.id in used or n.is_deleted]
+    kept = {id(n) for n in keep}
+    return doc.remove_all(n for n in fingerprints if id(n) not in kept), keep

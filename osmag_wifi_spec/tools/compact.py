@@ -1,0 +1,52 @@
+"""``osmag-tool compact``: the AP map a robot needs, without the survey's fingerprints."""
+
+from __future__ import annotations
+
+import typer
+
+from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+
+
+def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
+            format: Format = OutputFormat.text) -> None:
+    """Write MAP without its fingerprint nodes: the building, the AP nodes and the model tags stay.
+
+    Every other element is written back byte for byte. Reports the sizes
+    before and after. Fingerprints a way or relation uses, or that JOSM marked
+    deleted, are kept and counted.
+    """
+    import json
+
+    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.model.wifi_edit import remove_fingerprints
+    from osmag_wifi_spec.tools.common import load_map
+
+    check_writable(output, overwrite=overwrite)
+    m = load_map(map_file)
+    doc = m.document
+    before = map_file.stat().st_size
+    fp_bytes = sum(doc.size_of(fp.element) for fp in m.fingerprints)
+    ap_bytes = sum(doc.size_of(ap.element) for ap in m.access_points)
+    removed, kept = remove_fingerprints(doc, [fp.element for fp in m.fingerprints])
+    doc.write(output, overwrite=overwrite)
+    after = output.stat().st_size
+    report = {"input": str(map_file), "output": str(output), "removed_fingerprints": removed,
+              "kept_fingerprints": len(kept), "access_points": len(m.access_points),
+              "bytes_before": before, "bytes_after": after, "fingerprint_bytes": fp_bytes, "ap_bytes": ap_bytes,
+              "ratio": round(before / after, 2) if after else None,
+              "fingerprints_per_ap_data": round(fp_bytes / ap_bytes, 1) if ap_bytes else None}
+    if format is OutputFormat.json:
+        typer.echo(json.dumps(report, indent=2))
+        return
+    typer.echo(f"{map_file} -> {output}: removed {removed:,} fingerprint nodes, kept {len(m.access_points)} AP nodes"
+               + (f" ({len(kept)} fingerprints kept: used by a way or relation, or deleted)" if kept else ""))
+    typer.echo(f"  {_kb(before)} -> {_kb(after)}" + (f" ({before / after:.1f}x smaller)" if after else ""))
+    if ap_bytes:
+        typer.echo(f"  WiFi data: fingerprints {_kb(fp_bytes)}, AP nodes {_kb(ap_bytes)}"
+                   + (f": {fp_bytes / ap_bytes:.0f}x smaller" if fp_bytes else ""))
+    elif not m.access_points:
+        typer.echo("  note: the map has no AP nodes; run osmag-tool localize-aps first to keep an AP map")
+
+
+def _kb(n: int) -> str:
+    return f"{n / 1000:,.1f} kB"
