@@ -39,7 +39,7 @@ def _command_outputs(tmp_path: Path) -> list[Path]:
 
 
 def _offline_outputs(tmp_path: Path) -> list[tuple[Path, Path]]:
-    """(input, output) of simulate, fit-model and localize-aps on the sample."""
+    """(input, output) of simulate, fit-model, localize-aps and compact on the sample."""
     from typer.testing import CliRunner
 
     from osmag_wifi_spec.tools.main import app
@@ -48,10 +48,28 @@ def _offline_outputs(tmp_path: Path) -> list[tuple[Path, Path]]:
     survey, fitted, apmap = tmp_path / "survey.osm", tmp_path / "fitted.osm", tmp_path / "apmap.osm"
     for args in (["simulate", str(building), "--aps", str(building), "-o", str(survey), "--points", "300"],
                  ["fit-model", str(survey), "--aps", str(building), "-o", str(fitted)],
-                 ["localize-aps", str(fitted), "-o", str(apmap)]):
+                 ["localize-aps", str(fitted), "-o", str(apmap)],
+                 ["compact", str(apmap), "-o", str(tmp_path / "compact.osm")]):
         result = CliRunner().invoke(app, args)
         assert result.exit_code == 0, result.output
-    return [(building, survey), (survey, fitted), (fitted, apmap)]
+    return [(building, survey), (survey, fitted), (fitted, apmap), (apmap, tmp_path / "compact.osm")]
+
+
+def _import_output(tmp_path: Path) -> tuple[Path, Path]:
+    """(input, output) of import-fingerprints: the sample's fingerprints exported as a survey, imported back."""
+    from typer.testing import CliRunner
+
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.tools.main import app
+    from tests.surveykit import export_survey, strip_fingerprints
+
+    scans, poses = tmp_path / "survey.jsonl", tmp_path / "poses.csv"
+    export_survey(OsmAgMap.from_document(read_osm(SAMPLES / "building.osm")), scans, poses)
+    bare, imported = strip_fingerprints(SAMPLES / "building.osm", tmp_path / "bare.osm"), tmp_path / "imported.osm"
+    result = CliRunner().invoke(app, ["import-fingerprints", str(bare), "--scans", str(scans), "--poses", str(poses),
+                                      "-o", str(imported)])
+    assert result.exit_code == 0, result.output
+    return bare, imported
 
 
 def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp_path: Path) -> None:
@@ -63,6 +81,7 @@ def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp
     edited_sample = _edited_copy(SAMPLES / "building.osm", tmp_path / "building-edited.osm")
     pairs.append((SAMPLES / "building.osm", edited_sample))
     pairs += _offline_outputs(tmp_path)
+    pairs.append(_import_output(tmp_path))
     # Files our commands create from scratch must load with no JOSM error at all.
     created = _command_outputs(tmp_path)
     # A file JOSM does flag, to show the harness sees errors at all.

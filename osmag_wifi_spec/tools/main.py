@@ -111,7 +111,19 @@ def is_quiet() -> bool:
 
 
 def _register() -> None:
-    from osmag_wifi_spec.tools import evaluate, fit_model, localize_aps, localize_scan, simulate, spec, validate
+    from osmag_wifi_spec.tools import (
+        compact,
+        evaluate,
+        fit_model,
+        import_fingerprints,
+        info,
+        localize_aps,
+        localize_scan,
+        plot,
+        simulate,
+        spec,
+        validate,
+    )
 
     app.command(name="validate")(error_boundary(validate.validate))
     app.command(name="localize-scan")(error_boundary(localize_scan.localize_scan))
@@ -119,7 +131,11 @@ def _register() -> None:
     app.command(name="simulate")(error_boundary(simulate.simulate))
     app.command(name="fit-model")(error_boundary(fit_model.fit_model))
     app.command(name="localize-aps")(error_boundary(localize_aps.localize_aps))
+    app.command(name="import-fingerprints")(error_boundary(import_fingerprints.import_fingerprints))
+    app.command(name="compact")(error_boundary(compact.compact))
+    app.command(name="info")(error_boundary(info.info))
     app.command(name="spec")(error_boundary(spec.spec))
+    app.command(name="plot")(error_boundary(plot.plot))
 
 
 _register()
