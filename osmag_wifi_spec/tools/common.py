@@ -9,6 +9,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 
 from osmag_wifi_spec.io import read_map_document
+from osmag_wifi_spec.io.osm_xml import OsmDocument
 from osmag_wifi_spec.model.osmag import OsmAgMap
 
 
@@ -36,3 +37,27 @@ def progress(label: str, total: int, *, quiet: bool = False) -> Iterator[Callabl
                   transient=True) as bar:
         task = bar.add_task(label, total=total)
         yield lambda steps=1: bar.advance(task, steps)
+
+
+def open_in_josm(path: Path, doc: OsmDocument) -> None:
+    """Send a written file to a running JOSM and zoom to its data; one line either way, never an error."""
+    import typer
+
+    from osmag_wifi_spec.io.josm_remote import JosmNotRunning, send_file
+
+    try:
+        sent = send_file(path, _bounds(doc), layer_name=path.name)
+    except JosmNotRunning as exc:
+        typer.echo(f"josm: {exc}; start JOSM and enable Preferences > Remote Control, then open {path} "
+                   "(it is written)", err=True)
+        return
+    typer.echo(f"josm: opened {path} as a new layer ({sent.method}) and zoomed to it", err=True)
+
+
+def _bounds(doc: OsmDocument) -> tuple[float, float, float, float] | None:
+    lat = [float(n.attrs["lat"]) for n in doc.elements("node") if "lat" in n.attrs and not n.is_deleted]
+    lon = [float(n.attrs["lon"]) for n in doc.elements("node") if "lon" in n.attrs and not n.is_deleted]
+    if not lat:
+        return None
+    pad = 0.0001  # a few metres, so that the data does not touch the window's edge
+    return min(lon) - pad, min(lat) - pad, max(lon) + pad, max(lat) + pad

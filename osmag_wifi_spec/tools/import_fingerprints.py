@@ -9,7 +9,7 @@ import typer
 
 from osmag_wifi_spec.io.scan_formats import ScanFormat
 from osmag_wifi_spec.model.survey_join import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S
-from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.osm_xml import OsmDocument
@@ -54,6 +54,7 @@ def import_fingerprints(
         "--strict", help="Stop at the first bad row (exit 2) instead of skipping and counting it.")] = False,
     format: Format = OutputFormat.text,
     overwrite: Overwrite = False,
+    josm: SendToJosm = False,
 ) -> None:
     """Join a survey's WiFi scans with the robot's trajectory; write MAP plus fingerprint nodes.
 
@@ -87,7 +88,7 @@ def import_fingerprints(
     from osmag_wifi_spec.io.poses import read_poses
     from osmag_wifi_spec.io.scan_formats import read_scans, seconds_to_ns
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, track_from_poses
-    from osmag_wifi_spec.tools.common import load_map, progress
+    from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
     from osmag_wifi_spec.tools.main import is_quiet
 
     start = time.perf_counter()
@@ -134,6 +135,8 @@ def import_fingerprints(
     with progress("adding fingerprints", len(fps), quiet=is_quiet()) as advance:
         _add_fingerprints(m.document, frame, fps, advance)
     m.document.write(output, overwrite=overwrite)
+    if josm:
+        open_in_josm(output, m.document)
     seconds = time.perf_counter() - start
 
     report: dict[str, Any] = {

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from osmag_wifi_spec.localization.aps import Method
-from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.localization.aps import APResult
@@ -30,6 +30,7 @@ def localize_aps(
         "wall-compensated trilateration; plain: trilateration without walls.")] = Method.wall_aware,
     format: Format = OutputFormat.text,
     overwrite: Overwrite = False,
+    josm: SendToJosm = False,
 ) -> None:
     """Place every access point the survey's fingerprints hear, and write them as AP nodes.
 
@@ -52,7 +53,7 @@ def localize_aps(
     from osmag_wifi_spec.localization.propagation import PropagationModel
     from osmag_wifi_spec.model.walls import build_walls
     from osmag_wifi_spec.model.wifi_edit import copy_node, write_access_points
-    from osmag_wifi_spec.tools.common import load_map, progress
+    from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
     from osmag_wifi_spec.tools.main import is_quiet
 
     check_writable(output, overwrite=overwrite)
@@ -86,6 +87,8 @@ def localize_aps(
     existing = {b: ap.element for ap in m.access_points if ap not in kept for b in ap.all_bssids()}
     added, updated = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing)
     doc.write(output, overwrite=overwrite)
+    if josm:
+        open_in_josm(output, doc)
     placed_nodes = [n for n in doc.elements("node") if n.get("osmAG:node:type") == "AP"]
     size = _sizes(m, placed_nodes)
 

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from osmag_wifi_spec.tools.options import Format, OutputFormat, Overwrite
+from osmag_wifi_spec.tools.options import Format, OutputFormat, Overwrite, SendToJosm
 
 
 def localize_scan(
@@ -20,6 +20,7 @@ def localize_scan(
                                                             "(open it in JOSM over the map).",
                                              dir_okay=False, show_default=False)] = None,
     overwrite: Overwrite = False,
+    josm: SendToJosm = False,
 ) -> None:
     """Locate one WiFi scan on an AP map: position, level and 1-sigma uncertainty.
 
@@ -32,7 +33,7 @@ def localize_scan(
     from osmag_wifi_spec.io.osm_xml import OsmDocument
     from osmag_wifi_spec.io.scan_json import read_scan_file
     from osmag_wifi_spec.localization.localizer import Localizer, Reading, Scan
-    from osmag_wifi_spec.tools.common import load_map
+    from osmag_wifi_spec.tools.common import load_map, open_in_josm
 
     samples = read_scan_file(scan)
     if osm is not None and osm.exists() and not overwrite:
@@ -52,6 +53,8 @@ def localize_scan(
             ("osmAG:node:type", "fix"),
         ], lat=fix.lat, lon=fix.lon)
         doc.write(osm, overwrite=overwrite)
+        if josm:
+            open_in_josm(osm, doc)
     if format is OutputFormat.json:
         typer.echo(json.dumps({"scan": str(scan), **fix.to_json()}, indent=2))
         return

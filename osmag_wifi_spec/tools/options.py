@@ -44,3 +44,8 @@ Overwrite = Annotated[
     bool,
     typer.Option("--overwrite", help="Replace the output file if it exists."),
 ]
+SendToJosm = Annotated[
+    bool,
+    typer.Option("--josm", help="Also open the written file as a new layer in a running JOSM (remote control on "
+                 "127.0.0.1:8111; set OSMAG_JOSM_URL for another address). Without JOSM the file is still written."),
+]
