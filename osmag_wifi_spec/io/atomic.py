@@ -48,7 +48,10 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Bina
     """
     target = Path(path)
     check_writable(target, overwrite=overwrite)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:  # a read-only folder, a full disk: one line, not an internal error
+        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=target) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh
@@ -56,9 +59,11 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Bina
             os.fsync(fh.fileno())
         _copy_mode(target, Path(tmp_name))
         os.replace(tmp_name, target)
-    except BaseException:
+    except BaseException as exc:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
+        if isinstance(exc, OSError) and not isinstance(exc, OsmAgFileError):
+            raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=target) from None
         raise
 
 

@@ -19,7 +19,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from osmag_wifi_spec.errors import OsmAgModelError
+from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, bulk_allocation
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import (
@@ -159,6 +159,21 @@ class OsmAgMap:
     def root(self) -> OsmElement | None:
         """The root node when there is exactly one."""
         return self.roots[0] if len(self.roots) == 1 else None
+
+    @property
+    def has_osmag_content(self) -> bool:
+        """Whether the file holds anything of osmAG: a root node, areas, passages or WiFi nodes."""
+        return bool(self.roots or self.areas or self.passages or self.fingerprints or self.access_points
+                    or self.fixes)
+
+    def require_osmag_content(self) -> None:
+        """Raise the one-line error for a file that is OSM but not osmAG."""
+        if not self.has_osmag_content:
+            raise OsmAgParseError(
+                "not an osmAG map: no root node, no osmAG:type ways and no WiFi nodes",
+                path=self.document.path, line=1, column=1,
+                hint="give an osmAG map (osmAG:type=area/passage ways)",
+            )
 
     def require_frame(self) -> LocalFrame:
         """The local frame, or an error naming the missing root node."""

@@ -21,6 +21,7 @@ def load_map(path: Path) -> OsmAgMap:
     million tags again.
     """
     m = OsmAgMap.from_document(read_map_document(path))
+    m.require_osmag_content()
     gc.freeze()
     return m
 

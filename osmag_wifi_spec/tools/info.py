@@ -21,6 +21,7 @@ def info(map_file: MapFile, format: Format = OutputFormat.text) -> None:
     from osmag_wifi_spec.model.summary import summarize
 
     m = OsmAgMap.from_document(read_map_document(map_file))
+    m.require_osmag_content()
     s = summarize(m, map_file.stat().st_size)
     if format is OutputFormat.json:
         typer.echo(json.dumps({"file": str(map_file), **s.to_json()}, indent=2))

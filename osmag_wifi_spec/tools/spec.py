@@ -11,7 +11,7 @@ def spec(
     schema: Annotated[
         str | None,
         typer.Option("--schema", metavar="NAME", help="Print one JSON Schema instead (fingerprint-node, "
-                     "ap-node, root-node, scan)."),
+                     "ap-node, fix-node, root-node, scan)."),
     ] = None,
 ) -> None:
     """Print the tag specification as Markdown (the page in docs/spec.md), or one schema."""

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from osmag_wifi_spec.errors import OsmAgParseError
 from osmag_wifi_spec.io import read_map_document
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.validators.findings import RULES, Finding, Report, Rule, Severity
@@ -48,11 +47,7 @@ def validate_path(path: str | Path) -> Report:
     """
     doc = read_map_document(path)
     m = OsmAgMap.from_document(doc)
-    if not (m.roots or m.areas or m.passages or m.fingerprints or m.access_points or m.fixes):
-        raise OsmAgParseError(
-            "not an osmAG map: no root node, no osmAG:type ways and no WiFi nodes",
-            path=path, line=1, column=1, hint="give an osmAG map (osmAG:type=area/passage ways)",
-        )
+    m.require_osmag_content()
     return validate_map(m, path=str(path))
 
 

@@ -92,3 +92,9 @@ def test_info_and_compact_on_real_data(real_data: Path, runner: CliRunner, tmp_p
     report = json.loads(result.stdout)
     assert report["access_points"] == 48 and report["removed_fingerprints"] == 0
     assert (tmp_path / "c.osm").read_bytes() == (real_data / "AP_MAP.osm").read_bytes()  # nothing to strip
+
+
+def test_info_refuses_a_file_without_osmag(runner: CliRunner, osm_file) -> None:  # type: ignore[no-untyped-def]
+    path = osm_file("  <node id='1' lat='31.0' lon='121.0'><tag k='amenity' v='bench' /></node>\n", root=False)
+    result = runner.invoke(app, ["info", str(path)])
+    assert result.exit_code == 2 and "not an osmAG map" in result.output

@@ -241,10 +241,10 @@ def test_fingerprints_file_without_fingerprints(building: Path, runner: CliRunne
     assert result.exit_code == 2 and f"Error: {empty}: has no fingerprint nodes" in result.stderr
 
 
-def test_map_without_root(runner: CliRunner, tmp_path: Path, osm_file: Any) -> None:
+def test_file_without_osmag_content(runner: CliRunner, tmp_path: Path, osm_file: Any) -> None:
     path = osm_file("", root=False)
     result = _plot(runner, str(path), "-o", str(tmp_path / "x.png"))
-    assert result.exit_code == 2 and "name=root" in result.stderr
+    assert result.exit_code == 2 and "not an osmAG map" in result.stderr
 
 
 def test_missing_matplotlib_names_the_extra(
