@@ -72,12 +72,28 @@ def _import_output(tmp_path: Path) -> tuple[Path, Path]:
     return bare, imported
 
 
+def _normalized_real(tmp_path: Path) -> list[tuple[Path, Path]]:
+    """(input, output) of normalize on each real file (the AP map has upper-case and repeated BSSIDs)."""
+    from typer.testing import CliRunner
+
+    from osmag_wifi_spec.tools.main import app
+
+    pairs = []
+    for name in REAL_FILES:
+        out = tmp_path / f"normalized-{name}"
+        result = CliRunner().invoke(app, ["normalize", str(REAL_DATA / name), "-o", str(out)])
+        assert result.exit_code == 0, result.output
+        pairs.append((REAL_DATA / name, out))
+    return pairs
+
+
 def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp_path: Path) -> None:
     files = {"building": SAMPLES / "building.osm"}
     pairs = []
     if all((REAL_DATA / f).is_file() for f in REAL_FILES):
         for name in REAL_FILES:
             pairs.append((REAL_DATA / name, _edited_copy(REAL_DATA / name, tmp_path / name)))
+        pairs += _normalized_real(tmp_path)
     edited_sample = _edited_copy(SAMPLES / "building.osm", tmp_path / "building-edited.osm")
     pairs.append((SAMPLES / "building.osm", edited_sample))
     pairs += _offline_outputs(tmp_path)

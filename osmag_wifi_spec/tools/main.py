@@ -14,6 +14,7 @@ import functools
 import logging
 import os
 import sys
+import traceback
 from collections.abc import Callable
 from typing import Annotated, Any, TypeVar
 
@@ -54,7 +55,7 @@ def error_boundary(func: F) -> F:
             raise  # exits and usage errors (exit 2) are Typer's to render
         except OsmAgError as exc:
             if _state["debug"]:
-                raise
+                traceback.print_exc()  # and still the documented exit code
             fail(str(exc), exc.exit_code)
         except KeyboardInterrupt:
             fail("interrupted", 130)
@@ -119,6 +120,7 @@ def _register() -> None:
         info,
         localize_aps,
         localize_scan,
+        normalize,
         plot,
         simulate,
         spec,
@@ -136,6 +138,7 @@ def _register() -> None:
     app.command(name="info")(error_boundary(info.info))
     app.command(name="spec")(error_boundary(spec.spec))
     app.command(name="plot")(error_boundary(plot.plot))
+    app.command(name="normalize")(error_boundary(normalize.normalize))
 
 
 _register()

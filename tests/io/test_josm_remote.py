@@ -126,3 +126,18 @@ def test_without_josm_the_file_is_still_written(samples: Path, runner: CliRunner
     lines = [line for line in result.output.splitlines() if line.startswith("josm:")]
     assert len(lines) == 1 and f"no JOSM answers at {url}" in lines[0] and "it is written" in lines[0]
     assert fix.is_file()
+
+
+@pytest.mark.parametrize("command", ["localize-aps", "import-fingerprints", "normalize", "localize-scan"])
+def test_every_command_that_writes_a_map_takes_josm(runner: CliRunner, command: str) -> None:
+    result = runner.invoke(app, [command, "--help"], terminal_width=200)
+    assert result.exit_code == 0 and "--josm" in result.output
+
+
+def test_normalize_sends_its_output(josm: FakeJosm, samples: Path, runner: CliRunner, tmp_path: Path,
+                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OSMAG_JOSM_URL", josm.url)
+    out = tmp_path / "normalized.osm"
+    result = runner.invoke(app, ["normalize", str(samples / "building.osm"), "-o", str(out), "--josm"])
+    assert result.exit_code == 0, result.output
+    assert josm.fetched == [out.read_bytes()]  # 99 kB: fetched by URL
