@@ -38,7 +38,7 @@ from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, BandModel, 
 from osmag_wifi_spec.localization.readings import SurveyReadings
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
-from osmag_wifi_spec.model.wifi import AccessPoint
+from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -80,11 +80,17 @@ class Links:
 def survey_links(
     survey: OsmAgMap, aps: list[AccessPoint], walls: WallMap | None = None
 ) -> Links:
-    """Every (fingerprint, known AP, band) link of the survey with its geometry."""
+    """Every (fingerprint, known AP, band) link of the survey with its geometry.
+
+    AP positions are taken from their lat/lon in the survey's frame (the APs'
+    file may have another root node); APs without a level have no links.
+    """
     walls = walls if walls is not None else build_walls(survey)
+    aps = in_frame(aps, survey.require_frame())
     readings = SurveyReadings.of(survey.fingerprints)
     index = APIndex(aps, sibling_radios(aps, readings))
     owner = np.array([-1 if (i := index.lookup(b)) is None else i for b in readings.bssids], dtype=np.int64)
+    owner[np.isin(owner, [i for i, a in enumerate(aps) if a.level is None])] = -1  # nowhere to put them
     who, fp_i, band_i, rssi_i = readings.strongest(owner, default_band="")
     heard = band_i != ""
     best = {(int(j), int(i), str(b)): float(r) for i, j, b, r in
@@ -106,9 +112,12 @@ def survey_links(
     ap_z = np.array([survey.elevation(int(lv)) + ap_height(a.tags) for lv, a in zip(ap_lv, aps, strict=True)])
     geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z)
     fps = survey.fingerprints
-    xy = np.array([[fps[j].x, fps[j].y] for j in fp_i])
-    lv = np.array([fps[j].level for j in fp_i], dtype=np.int64)
-    z = np.array([survey.elevation(int(v)) for v in lv]) + DEFAULT_RX_HEIGHT_M
+    # Per fingerprint once, then per link by index (links outnumber fingerprints a hundredfold).
+    fp_xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
+    fp_lv = np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64)
+    elevation = {int(v): survey.elevation(int(v)) for v in np.unique(fp_lv[fp_i])}
+    fp_z = np.array([elevation.get(int(v), 0.0) for v in fp_lv]) + DEFAULT_RX_HEIGHT_M
+    xy, lv, z = fp_xy[fp_i], fp_lv[fp_i], fp_z[fp_i]
     dist, _, n_walls, floors = geometry.links(ap_i, xy, lv, z)
     return Links(fp_i, ap_i, band, rssi, dist, n_walls, floors)
 

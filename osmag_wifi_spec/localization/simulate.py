@@ -30,7 +30,7 @@ import shapely
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.model.osmag import Area, OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
-from osmag_wifi_spec.model.wifi import AccessPoint
+from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
 from osmag_wifi_spec.model.wifi_edit import add_fingerprint
 
 FloatArray = npt.NDArray[np.float64]
@@ -193,6 +193,7 @@ def simulate_survey(
     """
     rng = np.random.default_rng(seed)
     walls = walls if walls is not None else build_walls(m)
+    aps = in_frame(aps, m.require_frame())  # the APs' file may have another root node
     path = [p for p in survey_path(m) if levels is None or p[2] in levels]
     if not path:
         raise ValueError("the map has no areas to drive through" + (" on those levels" if levels else ""))
@@ -258,17 +259,18 @@ def simulate_survey(
     return SimulatedSurvey(out, radios)
 
 
-def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> int:
-    """Turn ``m``'s document into the survey: fingerprint nodes added, its AP nodes removed (the truth).
+def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> tuple[int, int]:
+    """Turn ``m``'s document into the survey: its AP and fingerprint nodes out, the survey's in.
 
-    Returns the number of AP nodes removed.
+    The AP nodes are the truth, and old fingerprints another survey.  Returns
+    the numbers of AP and fingerprint nodes removed.
     """
     doc, frame = m.document, m.require_frame()
-    for ap in m.access_points:
-        doc.remove(ap.element)
+    # The survey holds neither the AP truth nor fingerprints of another survey.
+    doc.remove_all([ap.element for ap in m.access_points] + [fp.element for fp in m.fingerprints])
     for fp in survey.fingerprints:
         add_fingerprint(doc, frame, fp.x, fp.y, fp.level, fp.readings)
-    return len(m.access_points)
+    return len(m.access_points), len(m.fingerprints)
 
 
 def hand_placed(aps: Sequence[AccessPoint], per_level: int = 4) -> list[AccessPoint]:

@@ -9,12 +9,14 @@ the non-canonical keys it used (``aliased``), for the validator.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass, field
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.io.osm_xml import OsmElement
+from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.spec.keys import KeyStatus, ResolvedKey, key_table
 
 NODE_TYPE_KEY = "osmAG:node:type"
@@ -93,6 +95,18 @@ class AccessPoint(WifiNode):
             for b in band:
                 seen.setdefault(b, None)
         return list(seen)
+
+
+def in_frame(aps: Sequence[AccessPoint], frame: LocalFrame) -> list[AccessPoint]:
+    """The APs with x, y re-expressed in ``frame`` (from their lat/lon).
+
+    An AP file may have its own root node (or none): positions from it only
+    mean something in another map after this.
+    """
+    if not aps:
+        return []
+    x, y = frame.to_xy(np.array([a.lat for a in aps]), np.array([a.lon for a in aps]))
+    return [replace(a, x=float(xi), y=float(yi)) for a, xi, yi in zip(aps, x.tolist(), y.tolist(), strict=True)]
 
 
 _LEVEL = re.compile(r"\s*-?[0-9]+\s*")

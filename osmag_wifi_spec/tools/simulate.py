@@ -54,7 +54,7 @@ def simulate(
     except ValueError as exc:
         raise OsmAgModelError(str(exc), path=map_file, hint="check --levels against the map's levels"
                               if wanted else "the map needs areas to drive through") from None
-    removed = apply_survey(m, survey)  # the survey carries no AP truth
+    removed_aps, removed_fps = apply_survey(m, survey)  # the survey carries no AP truth
     m.document.write(output, overwrite=overwrite)
     if truth_out is not None:
         for radio in survey.radios:
@@ -66,7 +66,9 @@ def simulate(
     heard = sum(len(fp.readings) for fp in prints)
     typer.echo(f"{output}: {len(prints)} fingerprints on {len({fp.level for fp in prints})} levels, "
                f"{heard} readings ({heard / max(len(prints), 1):.0f} per fingerprint) from {len(truth)} APs, "
-               f"sigma {sigma:g} dB, seed {seed}" + (f"; {removed} AP nodes of the map left out" if removed else ""))
+               f"sigma {sigma:g} dB, seed {seed}"
+               + (f"; {removed_aps} AP nodes of the map left out" if removed_aps else "")
+               + (f"; its {removed_fps} fingerprints replaced" if removed_fps else ""))
     if truth_out is not None:
         typer.echo(f"  wrote the simulated APs to {truth_out}")
 

@@ -71,3 +71,24 @@ def test_links_need_known_aps_the_survey_hears(simulated: tuple[OsmAgMap, OsmAgM
     assert len(survey_links(survey, stranger)) == 0
     with pytest.raises(ValueError, match="no reading of the survey belongs to one of the known APs"):
         fit_model(survey, stranger)
+
+
+def test_known_aps_from_a_file_with_another_root_are_placed_by_lat_lon(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from dataclasses import replace
+
+    from osmag_wifi_spec.localization.fitting import survey_links
+    from osmag_wifi_spec.model.wifi import in_frame
+    from tests.mapkit import FRAME, MapKit, two_rooms
+
+    kit = two_rooms(MapKit())
+    kit.fingerprint((2.0, 2.0), 1, [("aa:00:00:00:00:01", "-50", "5180")])
+    kit.fingerprint((8.0, 2.0), 1, [("aa:00:00:00:00:01", "-60", "5180")])
+    kit.ap((1.0, 1.0), 1, {"5G": ["aa:00:00:00:00:01"]})
+    survey = OsmAgMap.from_document(kit.doc)
+    ap = survey.access_points[0]
+    # As read from a file whose root node lies 11 m away: other x, y, the same lat/lon.
+    shifted = replace(ap, x=ap.x + 11.0, y=ap.y - 3.0)
+    assert in_frame([shifted], FRAME)[0].x == pytest.approx(1.0, abs=1e-6)
+    assert survey_links(survey, [shifted]).dist.tolist() == pytest.approx(survey_links(survey, [ap]).dist.tolist())
+    no_level = replace(ap, level=None)
+    assert len(survey_links(survey, [no_level]).dist) == 0

@@ -84,6 +84,7 @@ def test_sibling_radio_and_the_survey_document(sample: OsmAgMap, samples: Path) 
     assert sibling_bssid("a0:44:5c:9b:ec:62", +1) == "a0:44:5c:9b:ec:72"
     m = OsmAgMap.from_document(read_osm(samples / "building.osm"))
     survey = _simulate(m, points=50, seed=1)
-    assert apply_survey(m, survey) == 3
+    assert apply_survey(m, survey) == (3, len(sample.fingerprints))
     out = OsmAgMap.from_document(m.document)
-    assert out.access_points == [] and len(out.fingerprints) == len(sample.fingerprints) + len(survey.fingerprints)
+    # Neither the AP truth nor the map's own (real) survey is left in it.
+    assert out.access_points == [] and len(out.fingerprints) == len(survey.fingerprints)
