@@ -7,11 +7,13 @@ and nothing else in the document is touched.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, replace
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
 from osmag_wifi_spec.model.frame import LocalFrame
+from osmag_wifi_spec.model.wifi import AccessPoint
 from osmag_wifi_spec.spec.keys import spec_version
 
 MODEL_PREFIX = "osmAG:WiFi:model:"
@@ -98,28 +100,41 @@ def copy_node(doc: OsmDocument, node: OsmElement) -> OsmElement:
 
 
 def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[APRecord],
-                        existing: dict[str, OsmElement]) -> tuple[int, int]:
+                        existing: Mapping[str, AccessPoint]) -> tuple[int, int]:
     """Add or update AP nodes; ``existing`` maps BSSIDs to AP nodes already in ``doc``.
 
-    An AP sharing a BSSID with a node in the document updates that node
-    (position and tags), so APs are never duplicated.  Returns (added, updated).
+    An AP sharing a BSSID with a node in the document updates that node, so
+    APs are never duplicated: the node moves, keeps every tag outside the
+    WiFi namespace and the BSSIDs it listed (the estimate's are added), and
+    keeps a height a mapper tagged.  Returns (added, updated).
     """
     added = updated = 0
     for rec in records:
         lat, lon = frame.to_latlon(rec.x, rec.y)
-        node = next((existing[b] for macs in rec.bssids.values() for b in macs if b in existing), None)
-        tags = ap_tags(rec)
-        if node is None:
-            doc.add("node", tags, lat=float(lat), lon=float(lon))
+        ap = next((existing[b] for macs in rec.bssids.values() for b in macs if b in existing), None)
+        if ap is None:
+            doc.add("node", ap_tags(rec), lat=float(lat), lon=float(lon))
             added += 1
-        else:
-            keep = [(k, v) for k, v in node.tags if not (k.startswith("osmAG:WiFi:") or k.startswith("osmAG:WIFI:")
-                                                         or k == "osmAG:node:type")]
-            node.replace_tags(sorted([*keep, *tags]))
-            node.set_position(float(lat), float(lon))
-            updated += 1
+            continue
+        bands = sorted({*ap.bssids, *rec.bssids})
+        merged = {band: [*ap.bssids.get(band, []), *rec.bssids.get(band, [])] for band in bands}
+        height = _number(ap.tags.get("osmAG:WiFi:AP:height"))
+        rec = replace(rec, bssids=merged, height_m=height if height is not None else rec.height_m)
+        node = ap.element
+        keep = [(k, v) for k, v in node.tags if not (k.startswith("osmAG:WiFi:") or k.startswith("osmAG:WIFI:")
+                                                     or k == "osmAG:node:type")]
+        node.replace_tags(sorted([*keep, *ap_tags(rec)]))
+        node.set_position(float(lat), float(lon))
+        updated += 1
     return added, updated
 
+
+def _number(text: str | None) -> float | None:
+    try:
+        value = float(text) if text is not None else math.nan
+    except ValueError:
+        return None
+    return value if math.isfinite(value) else None
 
 def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) -> tuple[int, list[OsmElement]]:
     """Take fingerprint nodes out of the document, for a compact AP map.

@@ -23,8 +23,9 @@ def localize_aps(
         "--known", help="APs whose positions you know (AP nodes): kept as they are, not placed again.",
         show_default=False, readable=False)] = None,
     truth: Annotated[Path | None, typer.Option(
-        "--truth", help="True AP nodes to compare with: per-AP and summary errors, for this method and plain "
-        "trilateration.", show_default=False, readable=False)] = None,
+        "--truth", help="True AP nodes to compare with: per-AP and summary errors for this method, plain "
+        "trilateration and the wall-aware method (each placed once more).", show_default=False,
+        readable=False)] = None,
     method: Annotated[Method, typer.Option(
         "--method", help="wall-aware: robust least squares on RSSI with walls; paper: the paper's "
         "wall-compensated trilateration; plain: trilateration without walls.")] = Method.wall_aware,
@@ -72,7 +73,9 @@ def localize_aps(
     if model.source == "paper":
         logging.getLogger(__name__).warning(
             "%s has no fitted model on its root node: using the paper's; run osmag-tool fit-model first", survey)
-    known_bssids = [b for ap in known_aps for b in ap.all_bssids()]
+    # APs a mapper surveyed are known too: kept as they are, not placed again.
+    surveyed = [ap for ap in m.access_points if ap.tags.get("osmAG:WiFi:AP:source") == "surveyed"]
+    known_bssids = [b for ap in [*known_aps, *surveyed] for b in ap.all_bssids()]
     walls = build_walls(m)
 
     start = time.perf_counter()
@@ -84,7 +87,7 @@ def localize_aps(
     kept = [ap for ap in m.access_points if set(ap.all_bssids()) & set(known_bssids)]
     listed = {b for ap in m.access_points for b in ap.all_bssids()}
     copied = [copy_node(doc, ap.element) for ap in known_aps if not set(ap.all_bssids()) & listed]
-    existing = {b: ap.element for ap in m.access_points if ap not in kept for b in ap.all_bssids()}
+    existing = {b: ap for ap in m.access_points if ap not in kept for b in ap.all_bssids()}
     added, updated = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing)
     doc.write(output, overwrite=overwrite)
     if josm:

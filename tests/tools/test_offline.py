@@ -85,6 +85,37 @@ def test_localize_aps_again_updates_instead_of_duplicating(offline: dict[str, Pa
     assert len(OsmAgMap.from_document(read_osm(again)).access_points) == 3
 
 
+def test_an_update_keeps_what_the_mapper_added(offline: dict[str, Path], tmp_path: Path,
+                                              runner: CliRunner) -> None:
+    doc = read_osm(offline["apmap"])
+    node = next(n for n in doc.elements("node") if n.get("osmAG:node:type") == "AP")
+    node.set_tag("osmAG:WiFi:BSSID:6G:0", "de:ad:be:ef:00:01")  # a radio the survey never heard
+    node.set_tag("osmAG:WiFi:AP:height", "2.2")
+    node.set_tag("note", "behind the ceiling panel")
+    edited, again = tmp_path / "edited.osm", tmp_path / "again.osm"
+    doc.write(edited)
+    result = runner.invoke(app, ["localize-aps", str(edited), "-o", str(again)])
+    assert result.exit_code == 0, result.output
+    after = read_osm(again).nodes[node.id]
+    assert after.get("osmAG:WiFi:BSSID:6G:0") == "de:ad:be:ef:00:01"
+    assert after.get("osmAG:WiFi:AP:height") == "2.2" and after.get("note") == "behind the ceiling panel"
+    assert after.get("osmAG:WiFi:AP:source") == "estimated"
+
+
+def test_surveyed_aps_are_not_moved(offline: dict[str, Path], tmp_path: Path, runner: CliRunner) -> None:
+    doc = read_osm(offline["apmap"])
+    node = next(n for n in doc.elements("node") if n.get("osmAG:node:type") == "AP")
+    node.set_tag("osmAG:WiFi:AP:source", "surveyed")
+    node.set_position("31.0001", "121.0001")
+    edited, again = tmp_path / "edited.osm", tmp_path / "again.osm"
+    doc.write(edited)
+    result = runner.invoke(app, ["localize-aps", str(edited), "-o", str(again), "-f", "json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["known_kept"] == 1
+    after = read_osm(again).nodes[node.id]
+    assert (after.attrs["lat"], after.attrs["lon"]) == ("31.0001", "121.0001")
+
+
 def test_known_aps_are_kept_as_they_are(offline: dict[str, Path], samples: Path, tmp_path: Path,
                                         runner: CliRunner) -> None:
     out = tmp_path / "known.osm"
