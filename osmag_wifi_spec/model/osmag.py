@@ -176,7 +176,12 @@ class OsmAgMap:
             )
 
     def require_frame(self) -> LocalFrame:
-        """The local frame, or an error naming the missing root node."""
+        """The local frame, or an error naming the missing (or a second) root node."""
+        if len(self.roots) > 1:
+            raise OsmAgModelError(
+                f"the map has {len(self.roots)} nodes tagged name=root; its local frame needs exactly one",
+                path=self.document.path, hint="delete all but one in JOSM (osmag-tool validate lists them)",
+            )
         if self.frame is None:
             raise OsmAgModelError(
                 "the map has no node tagged name=root, so it has no local frame",
