@@ -18,7 +18,8 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult
-from osmag_wifi_spec.localization.localizer import RSSI_VALID_DBM, Fix, NoFixError, Scan
+from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Scan, average_scan
+from osmag_wifi_spec.localization.readings import RSSI_VALID_DBM
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import Fingerprint
 
@@ -82,7 +83,7 @@ class KnnLocator:
 
     def locate(self, scan: Scan) -> Fix:
         """Locate one scan (see the module docstring)."""
-        readings, dropped = _scan_means(scan)
+        readings, _, dropped = average_scan(scan)
         known = {b: r for b, r in readings.items() if b in self.column}
         unknown = len(readings) - len(known)
         if not known:
@@ -139,19 +140,22 @@ class KnnLocator:
                 raise ValueError(f"--cv needs 2 to {n} folds for {n} fingerprints")
             fold = np.random.default_rng(seed).permutation(n) % folds
         heard = self.vectors > MISSING_DBM
+        gram = self.vectors @ self.vectors.T
+        d2 = self._norms[:, None] + self._norms[None, :] - 2.0 * gram
         out = Evaluation()
         results: dict[int, PointResult] = {}
         for f in np.unique(fold):
             test, train = np.flatnonzero(fold == f), np.flatnonzero(fold != f)
-            # Only BSSIDs the training prints hear are dimensions, as for a new scan.
-            cols = heard[train].any(axis=0)
-            a, b = self.vectors[np.ix_(test, cols)], self.vectors[np.ix_(train, cols)]
-            d2 = (a * a).sum(axis=1)[:, None] + (b * b).sum(axis=1)[None, :] - 2.0 * (a @ b.T)
+            # Only BSSIDs the training prints hear are dimensions, as for a new scan.  On the
+            # others every training print reads MISSING_DBM, so they add the same amount to a
+            # test print's distance to each of them: take it off.
+            unseen = ~heard[train].any(axis=0)
+            extra = ((self.vectors[np.ix_(test, unseen)] - MISSING_DBM) ** 2).sum(axis=1)
             dist = np.full((len(test), len(self)), np.inf)
-            dist[:, train] = np.sqrt(np.maximum(d2, 0.0))
+            dist[:, train] = np.sqrt(np.maximum(d2[np.ix_(test, train)] - extra[:, None], 0.0))
+            known = (heard[test] & ~unseen).sum(axis=1)
             for row, i in enumerate(test.tolist()):
-                known = int(heard[i, cols].sum())
-                results[i] = self._held_out(i, dist[row], int(heard[i].sum()) - known, known)
+                results[i] = self._held_out(i, dist[row], int(heard[i].sum() - known[row]), int(known[row]))
                 if progress is not None:
                     progress()
         out.points = [results[i] for i in range(len(self))]
@@ -172,25 +176,10 @@ class KnnLocator:
 
 
 def _reading_means(fp: Fingerprint) -> dict[str, float]:
+    lo, hi = RSSI_VALID_DBM
     values: dict[str, list[float]] = defaultdict(list)
     for b, r in zip(fp.bssids, fp.rssi.tolist(), strict=True):
-        if math.isfinite(r):
+        if math.isfinite(r) and lo <= r <= hi:  # the readings a scan would keep
             values[b].append(r)
     return {b: float(np.mean(v)) for b, v in values.items()}
 
-
-def _scan_means(scan: Scan) -> tuple[dict[str, float], int]:
-    """Mean RSSI per BSSID over the samples (a BSSID twice in one sample: its mean), and readings dropped."""
-    lo, hi = RSSI_VALID_DBM
-    per: dict[str, list[float]] = defaultdict(list)
-    dropped = 0
-    for sample in scan.samples:
-        seen: dict[str, list[float]] = defaultdict(list)
-        for r in sample:
-            if not math.isfinite(r.rssi) or not lo <= r.rssi <= hi:
-                dropped += 1
-                continue
-            seen[r.bssid.lower()].append(r.rssi)
-        for b, v in seen.items():
-            per[b].append(float(np.mean(v)))
-    return {b: float(np.mean(v)) for b, v in per.items()}, dropped

@@ -40,6 +40,7 @@ from osmag_wifi_spec.errors import OsmAgError, OsmAgModelError
 from osmag_wifi_spec.localization.grouping import APIndex
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.localization.propagation import PropagationModel
+from osmag_wifi_spec.localization.readings import RSSI_VALID_DBM
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls, grid_points
 from osmag_wifi_spec.model.wifi import AccessPoint
@@ -53,8 +54,6 @@ FloatArray = npt.NDArray[np.float64]
 DEFAULT_GRID_M = 1.0
 #: Degrees of freedom of the Student-t likelihood: heavy tails for outlier readings.
 STUDENT_NU = 4.0
-#: Readings outside this range (dBm) are not physical and are dropped.
-RSSI_VALID_DBM = (-120.0, 0.0)
 
 
 class NoFixError(OsmAgError):
@@ -175,6 +174,31 @@ def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:
     return out
 
 
+def average_scan(scan: Scan) -> tuple[dict[str, float], dict[str, float], int]:
+    """Mean RSSI per lower-case BSSID over the samples, a frequency per BSSID, and the readings dropped.
+
+    A BSSID listed twice in one sample counts once there, as its mean;
+    readings outside :data:`RSSI_VALID_DBM` (or not numbers) are dropped.
+    """
+    per_bssid: dict[str, list[float]] = defaultdict(list)
+    freq_of: dict[str, float] = {}
+    dropped = 0
+    lo, hi = RSSI_VALID_DBM
+    for sample in scan.samples:
+        seen: dict[str, list[float]] = defaultdict(list)
+        for r in sample:
+            if not (lo <= r.rssi <= hi) or not math.isfinite(r.rssi):
+                dropped += 1
+                continue
+            b = r.bssid.lower()
+            seen[b].append(r.rssi)
+            if r.freq is not None:
+                freq_of[b] = r.freq
+        for b, values in seen.items():
+            per_bssid[b].append(float(np.mean(values)))
+    return {b: float(np.mean(v)) for b, v in per_bssid.items()}, freq_of, dropped
+
+
 def _no_fix_reason(scan: Scan, unknown: int, dropped: int) -> str:
     if not scan.readings:
         return "the scan has no readings"
@@ -277,26 +301,10 @@ class Localizer:
         return self.map.elevation(level)
 
     def _observations(self, scan: Scan) -> tuple[list[_Observation], int, int]:
-        per_bssid: dict[str, list[float]] = defaultdict(list)
-        freq_of: dict[str, float | None] = {}
-        dropped = 0
-        lo, hi = RSSI_VALID_DBM
-        for sample in scan.samples:
-            seen: dict[str, list[float]] = defaultdict(list)
-            for r in sample:
-                if not (lo <= r.rssi <= hi) or not math.isfinite(r.rssi):
-                    dropped += 1
-                    continue
-                b = r.bssid.lower()
-                seen[b].append(r.rssi)
-                if r.freq is not None:
-                    freq_of[b] = r.freq
-            # A BSSID listed twice in one sample counts once, as its mean.
-            for b, values in seen.items():
-                per_bssid[b].append(float(np.mean(values)))
+        means, freq_of, dropped = average_scan(scan)
         unknown = 0
         best: dict[tuple[int, str], float] = {}
-        for b, values in per_bssid.items():
+        for b, rssi in means.items():
             ap = self._index.lookup(b)
             if ap is None:
                 unknown += 1
@@ -304,7 +312,6 @@ class Localizer:
             f = freq_of.get(b)
             band = str(band_of(f)) if f is not None else ""
             band = band or self._ap_band(ap, b)
-            rssi = float(np.mean(values))  # averaged over the samples of the scan
             key = (ap, band)
             best[key] = max(best.get(key, -math.inf), rssi)  # virtual interfaces: strongest
         obs = [_Observation(ap, band, rssi) for (ap, band), rssi in best.items()]

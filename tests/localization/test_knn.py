@@ -103,11 +103,12 @@ def test_held_out_bssids_not_in_the_rest_are_not_dimensions() -> None:
     kit.fingerprint((1.0, 1.0), 1, [("aa:00:00:00:00:01", "-50", "5180")])
     kit.fingerprint((8.0, 1.0), 1, [("aa:00:00:00:00:01", "-70", "5180")])
     kit.fingerprint((2.0, 1.0), 1, [("aa:00:00:00:00:01", "-52", "5180"), ("bb:00:00:00:00:01", "-40", "5180")])
-    knn = KnnLocator(OsmAgMap.from_document(kit.doc).fingerprints, FRAME, k=1)
-    result = knn.cross_validate()
-    # The third print's own BSSID counts nowhere else: it still matches the first.
-    assert result.points[2].x == pytest.approx(1.0, abs=0.01)
-
+    knn = KnnLocator(OsmAgMap.from_document(kit.doc).fingerprints, FRAME, k=2)
+    held_out = knn.cross_validate().points[2]
+    # Its own BSSID counts nowhere else: over the shared one it is 2 dB from the first
+    # print and 18 dB from the second, so it lands near the first (with the extra
+    # dimension both would be about 60 dB away, and it would land halfway).
+    assert held_out.x is not None and held_out.x < 2.0
 
 
 def test_evaluate_knn_has_the_ap_method_keys(samples: Path, runner: CliRunner) -> None:
