@@ -28,7 +28,11 @@ FETCH_TIMEOUT_S = 60.0
 
 
 class JosmNotRunning(Exception):
-    """No JOSM answered on the remote-control port (or it refused the request)."""
+    """No JOSM answered on the remote-control port, or it refused the request (``refused``)."""
+
+    def __init__(self, message: str, *, refused: bool = False) -> None:
+        super().__init__(message)
+        self.refused = refused
 
 
 @dataclass
@@ -85,7 +89,7 @@ def _get(base: str, request: str, sent: Sent) -> None:
     except urllib.error.HTTPError as exc:
         detail = exc.read().decode("utf-8", "replace").strip().splitlines()
         raise JosmNotRunning(f"JOSM refused {request.split('?')[0]}: HTTP {exc.code}"
-                             + (f" {detail[0][:200]}" if detail else "")) from None
+                             + (f" {detail[0][:200]}" if detail else ""), refused=True) from None
     except (urllib.error.URLError, OSError) as exc:
         reason = getattr(exc, "reason", exc)
         raise JosmNotRunning(f"no JOSM answers at {base} ({reason})") from None

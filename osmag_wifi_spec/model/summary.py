@@ -111,7 +111,8 @@ def summarize(m: OsmAgMap, file_bytes: int | None = None) -> MapSummary:
         passages=len(m.passages), access_points=len(m.access_points), fingerprints=len(m.fingerprints),
         readings=sum(len(fp.bssids) for fp in m.fingerprints),
         bssids_by_band=bands, bssids=len(set().union(*by_band.values())) if by_band else 0,
-        bssids_on_two_bands=sum(n > 1 for n in Counter(b for macs in by_band.values() for b in macs).values()),
+        bssids_on_two_bands=sum(n > 1 for n in Counter(b for band, macs in by_band.items() if band
+                                                        for b in macs).values()),
         model={k[len(MODEL_PREFIX):]: v for k, v in root.items() if k.startswith(MODEL_PREFIX)},
         fingerprint_bytes=sum(doc.size_of(fp.element) for fp in m.fingerprints),
         ap_bytes=sum(doc.size_of(ap.element) for ap in m.access_points),

@@ -49,8 +49,9 @@ def open_in_josm(path: Path, doc: OsmDocument) -> None:
     try:
         sent = send_file(path, _bounds(doc), layer_name=path.name)
     except JosmNotRunning as exc:
-        typer.echo(f"josm: {exc}; start JOSM and enable Preferences > Remote Control, then open {path} "
-                   "(it is written)", err=True)
+        what = ("check Preferences > Remote Control allows loading data" if exc.refused
+                else "start JOSM and enable Preferences > Remote Control")
+        typer.echo(f"josm: {exc}; {what}, then open {path} (it is written)", err=True)
         return
     typer.echo(f"josm: opened {path} as a new layer ({sent.method}) and zoomed to it", err=True)
 

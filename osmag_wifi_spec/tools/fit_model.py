@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from osmag_wifi_spec.localization.fitting import FitMethod
+from osmag_wifi_spec.localization.propagation import PAPER_N, PAPER_RSSI0_DBM, PAPER_WALL_DB
 from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
 
 if TYPE_CHECKING:
@@ -70,7 +71,9 @@ def _print_text(survey: Path, output: Path, known: int, result: FitResult, store
                f"{result.censored_links} not heard)")
     typer.echo("  fit              band  links  RSSI0 (dBm)     n              wall (dB)      floor (dB)     "
                "sigma (dB)")
-    typer.echo("  paper            5G        -  -28.79          2.54           10.77 (1 wall) -              -")
+    # The paper fitted 5 GHz channels only, counting at most one wall, and has no floor loss.
+    typer.echo(f"  paper            5G        -  {PAPER_RSSI0_DBM:<15.2f} {PAPER_N:<14.2f} "
+               f"{f'{PAPER_WALL_DB:.2f} (1 wall)':<14} -              -")
 
     def pm(b: BandFit, name: str, value: float, digits: int) -> str:
         err = b.se.get(name, float("nan"))

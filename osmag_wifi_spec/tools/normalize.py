@@ -52,11 +52,13 @@ def normalize(
     from osmag_wifi_spec.io import read_map_document
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.model.normalize import normalize_document
+    from osmag_wifi_spec.model.osmag import OsmAgMap
 
     target = _target(map_file, output, in_place)
     if not in_place:
         check_writable(target, overwrite=overwrite)  # fail before reading a large map
     doc = read_map_document(map_file)
+    OsmAgMap.from_document(doc).require_osmag_content()
     report = normalize_document(doc)
     written = _write_output(doc, target, rewrite=report.changed or not in_place, overwrite=overwrite or in_place)
     if josm:
