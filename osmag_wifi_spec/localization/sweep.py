@@ -6,12 +6,17 @@ position to the survey positions.  Seen from an origin, each wall covers an
 interval of directions, so after sorting an origin's rays by direction each
 wall finds the rays it may cross by binary search, and only those (ray,
 wall) pairs are tested.  The cost grows with origins x walls plus the
-crossings found, and nothing is rounded: the counts equal
-:class:`~.crossings.WallIndex`'s.
+crossings found, and nothing is rounded.
 
 Each wall covers a half-open interval of directions, so a ray through the
-joint of two walls of a straight line meets one of them.  Walls through an
-origin, seen edge-on, or ending at it block nothing.
+joint of two walls of a straight line meets one of them; at a free end (a
+door jamb: no other wall ends there) the interval is open, so a ray that
+only touches the end passes, as it would a hair to one side.  Walls
+through an origin, seen edge-on, or ending at it block nothing.  One case
+differs from :class:`~.crossings.WallIndex`: a ray passing exactly through
+the tip of a corner whose two legs both lie on its counter-clockwise side
+counts both legs (WallIndex: none), and so may a ray ending exactly on a
+joint; rays that exact are rare off a grid.
 """
 
 from __future__ import annotations
@@ -47,6 +52,7 @@ class SweepCounter:
         self.weights = weights
         #: STRtrees over each level's walls, in their order (built when first needed unless given).
         self._trees: dict[int, shapely.STRtree] = dict(trees or {})
+        self._free: dict[int, tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]] = {}
 
     def count(
         self,
@@ -128,7 +134,10 @@ class SweepCounter:
         s0 = np.mod(np.where(delta[pair] >= 0, ta[pair], tb[pair]), 2 * np.pi)
         s1 = s0 + span[pair]
         # An interval past 2 pi wraps round to the first of the same origin's rays.
-        first = np.searchsorted(key, base + s0, side="left")
+        free_a, free_b = self._free_ends(level)
+        starts_free = np.where(delta[pair] >= 0, free_a[wall[pair]], free_b[wall[pair]])
+        first = np.where(starts_free, np.searchsorted(key, base + s0, side="right"),
+                         np.searchsorted(key, base + s0, side="left"))
         last = np.searchsorted(key, base + np.minimum(s1, 2 * np.pi), side="left")
         wraps = np.flatnonzero(s1 > 2 * np.pi)
         ray1, p1 = _expand(first, last, pair)
@@ -143,6 +152,17 @@ class SweepCounter:
         w = None if weight is None else weight[wall[p[hit]]]
         out: FloatArray = np.bincount(ray[hit], weights=w, minlength=len(origin)).astype(float)
         return out
+
+    def _free_ends(self, level: int) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+        """Whether each wall's first and second end is free: no other wall of the level ends there."""
+        hit = self._free.get(level)
+        if hit is None:
+            seg = self.walls[level]
+            ends = np.round(np.vstack([seg[:, :2], seg[:, 2:]]), 6)  # micrometres: the same node
+            _, inverse, counts = np.unique(ends, axis=0, return_inverse=True, return_counts=True)
+            free = counts[inverse.ravel()] == 1
+            hit = self._free[level] = (free[: len(seg)], free[len(seg):])
+        return hit
 
     def _tree(self, level: int) -> shapely.STRtree:
         tree = self._trees.get(level)

@@ -53,6 +53,13 @@ W = WallIndex(np.array([
 )
 def test_degenerate_rays(p: tuple[float, float], q: tuple[float, float], walls: int) -> None:
     assert int(W.count(np.array([p], float), np.array([q], float))[0]) == walls
+    # The sweep follows the same rule, from either end of the ray, except for a ray
+    # grazing a corner with both legs on its counter-clockwise side (module docstring).
+    for a, b in ((p, q), (q, p)):
+        if (a, b) in (((16, 2), (8, 2)), ((-3, 1), (0, 0))):
+            continue
+        sweep = SweepCounter(np.array([a], float), {1: W.segments})
+        assert int(sweep.count(np.zeros(1, int), np.ones(1, int), np.array([b], float))[0]) == walls, (a, b)
 
 
 @given(st.floats(0.05, 0.95), st.floats(0, 2 * np.pi), st.floats(0.01, 3.1), st.floats(-300, 300))
