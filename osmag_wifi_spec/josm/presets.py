@@ -1,0 +1,164 @@
+"""JOSM tagging presets (``osmag-wifi.presets.xml``): one form per osmAG object, fields from the key table.
+
+Each preset sets the key that makes the object what it is (``osmAG:type=area``,
+``osmAG:node:type=AP``...) and has a field for every canonical key the key
+table gives that object: a combo where the spec lists the values, a check for
+the keys that only need to be present, text otherwise. Templated keys get a
+field for their first instance (``osmAG:WiFi:BSSID:5G:0``, ``osmAG:WiFi:RSSI:1``).
+"""
+
+from __future__ import annotations
+
+from lxml import etree
+
+from osmag_wifi_spec.josm.keys import band_spellings, fill
+from osmag_wifi_spec.spec.keys import KeySpec, key_table, raw_spec, spec_version
+
+NAMESPACE = "http://josm.openstreetmap.de/tagging-preset-1.0"
+
+#: Short field labels; the key table's description is the fallback.
+LABELS = {
+    "name": "Name (parents and passages refer to it)",
+    "osmAG:areaType": "Area type",
+    "osmAG:parent": "Parent area (name)",
+    "osmAG:from": "From area (name)",
+    "osmAG:to": "To area (name)",
+    "level": "Level (an integer)",
+    "height": "Storey height",
+    "osmAG:WiFi:AP:level": "Level (an integer)",
+    "osmAG:WiFi:AP:height": "Height above the floor",
+    "osmAG:WiFi:AP:sigma_m": "Position uncertainty, 1 sigma",
+    "osmAG:WiFi:AP:evidence": "Readings the position comes from",
+    "osmAG:WiFi:AP:source": "Position source",
+    "osmAG:WiFi:AP:learn": "Known position, used to fit the model",
+    "osmAG:WiFi:BSSID:<band>:<k>": "First {band} BSSID",
+    "osmAG:WiFi:Fingerprint:Floor": "Level (an integer)",
+    "osmAG:WiFi:Yaw": "Heading, counter-clockwise from east",
+    "osmAG:WiFi:Learn": "Used to fit the propagation model",
+    "time_start_ns": "Scan start, Unix time",
+    "time_end_ns": "Scan end, Unix time",
+    "osmAG:WiFi:Samples": "Scans averaged",
+    "osmAG:WiFi:BSSID:<i>": "BSSID of reading 1",
+    "osmAG:WiFi:RSSI:<i>": "RSSI of reading 1",
+    "osmAG:WiFi:Freq:<i>": "Frequency of reading 1",
+    "osmAG:WiFi:spec_version": "WiFi spec version",
+    "osmAG:WiFi:model:method": "How the model was fitted",
+    "osmAG:WiFi:model:<param>": "Model: {param}",
+}
+
+#: What the propagation-model parameters are, for their labels.
+MODEL_PARAMETERS = {
+    "RSSI0": "RSSI0, dBm at 1 m",
+    "n": "n, path-loss exponent",
+    "wall_loss": "wall_loss, dB per wall",
+    "floor_loss": "floor_loss, dB per floor",
+    "sigma": "sigma, residual dB",
+    "links": "links fitted",
+    "max_walls": "max_walls counted per link",
+}
+
+# Keys whose value only says "yes, this one": a check box.
+_FLAGS = ("osmAG:WiFi:Learn", "osmAG:WiFi:AP:learn")
+# Level fields step up and down with buttons.
+_LEVELS = ("level", "osmAG:WiFi:AP:level", "osmAG:WiFi:Fingerprint:Floor")
+
+
+def _e(parent: etree._Element, tag: str, **attrs: str) -> etree._Element:
+    return etree.SubElement(parent, f"{{{NAMESPACE}}}{tag}", attrs)
+
+
+def _label(spec: KeySpec, **params: str) -> str:
+    text = LABELS.get(spec.key, spec.description[:1].upper() + spec.description[1:])
+    if "band" in params:
+        params = {**params, "band": raw_spec()["bands"][params["band"]]["label"].split(" (")[0]}
+    if "param" in params:
+        params = {**params, "param": MODEL_PARAMETERS.get(params["param"], params["param"])}
+    text = text.format(**params)
+    return f"{text} ({spec.unit})" if spec.unit else text
+
+
+def _fields(item: etree._Element, kind: str, skip: tuple[str, ...]) -> None:
+    """A field for every key of ``kind`` in the key table, templated keys last."""
+    specs = [s for s in key_table().specs if kind in s.objects]
+    for spec in sorted(specs, key=lambda s: "<" in s.key):
+        if spec.key in skip:
+            continue
+        if "<band>" in spec.key and "<param>" in spec.key:
+            continue  # per-band model overrides: fit-model writes them
+        instances: list[dict[str, str]] = [{}]
+        if "<i>" in spec.key:
+            instances = [{"i": "1"}]
+        elif "<band>" in spec.key:
+            instances = [{"band": band, "k": "0"} for band in band_spellings()]
+        elif "<param>" in spec.key:
+            instances = [{"param": p} for p in raw_spec()["placeholders"]["param"]["pattern"].split("|")]
+        for params in instances:
+            key = fill(spec.key, params)
+            label = _label(spec, **params)
+            if spec.values:
+                _e(item, "combo", key=key, text=label, values=",".join(spec.values), values_searchable="true")
+            elif spec.key in _FLAGS:
+                _e(item, "check", key=key, text=label)
+            elif spec.key in _LEVELS:
+                _e(item, "text", key=key, text=label, auto_increment="-1,+1")
+            else:
+                _e(item, "text", key=key, text=label)
+
+
+def _sentence(text: str) -> str:
+    return text[:1].upper() + text[1:] + "."
+
+
+def render() -> str:
+    """The whole ``osmag-wifi.presets.xml``."""
+    version = spec_version()
+    root = etree.Element(f"{{{NAMESPACE}}}presets", nsmap={None: NAMESPACE}, attrib={
+        "author": "osmag-wifi", "version": version, "shortdescription": "osmAG WiFi",
+        "description": "osmAG areas and passages, WiFi access points and fingerprints "
+                       f"(osmag-wifi tag specification {version})",
+    })
+    root.addprevious(etree.Comment(
+        f" osmAG WiFi: JOSM tagging presets, generated from the osmag-wifi tag specification {version}. "
+        "Do not edit: regenerate with `osmag-tool josm export DIR`. "))
+    group = _e(root, "group", name="osmAG")
+    objects = raw_spec()["objects"]
+
+    area = _e(group, "item", name="Area", type="closedway", preset_name_label="true",
+              icon="presets/landmark/building.svg")
+    _e(area, "label", text=_sentence(objects["area"]))
+    _e(area, "key", key="osmAG:type", value="area")
+    _e(area, "text", key="name", text=LABELS["name"])
+    _fields(area, "area", skip=("osmAG:type",))
+
+    passage = _e(group, "item", name="Passage (door)", type="way", preset_name_label="true",
+                 icon="presets/barrier/entrance.svg")
+    _e(passage, "label", text=_sentence(objects["passage"] + ", on the wall the two areas share"))
+    _e(passage, "key", key="osmAG:type", value="passage")
+    _e(passage, "text", key="name", text=LABELS["name"])
+    _fields(passage, "passage", skip=("osmAG:type",))
+
+    _e(group, "separator")
+    ap = _e(group, "item", name="WiFi access point", type="node", preset_name_label="true",
+            icon="presets/tower/antenna.svg")
+    _e(ap, "label", text=_sentence(objects["AP"]))
+    _e(ap, "key", key="osmAG:node:type", value="AP")
+    _fields(ap, "AP", skip=("osmAG:node:type",))
+    _e(ap, "label", text="More BSSIDs: osmAG:WiFi:BSSID:<band>:1, :2, ... (2G4, 5G, 6G)")
+
+    fp = _e(group, "item", name="WiFi fingerprint", type="node", preset_name_label="true",
+            icon="presets/telecom/connection_point.svg")
+    _e(fp, "label", text=_sentence(objects["fingerprint"]))
+    _e(fp, "key", key="osmAG:node:type", value="fingerprint")
+    _fields(fp, "fingerprint", skip=("osmAG:node:type",))
+    _e(fp, "label", text="More readings: osmAG:WiFi:BSSID:i, RSSI:i and Freq:i for i = 2, 3, ... "
+                         "(osmag-tool import-fingerprints writes them)")
+
+    _e(group, "separator")
+    origin = _e(group, "item", name="Map origin (root)", type="node", preset_name_label="true",
+                icon="presets/landmark/boundary_marker.svg")
+    _e(origin, "label", text=_sentence(objects["root"]))
+    _e(origin, "key", key="name", value="root")
+    _fields(origin, "root", skip=())
+    text: str = etree.tostring(root.getroottree(), pretty_print=True, xml_declaration=True,
+                               encoding="UTF-8").decode("utf-8")
+    return text

@@ -1,0 +1,64 @@
+"""``osmag-tool josm``: files for the JOSM editor, generated from the tag specification."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+app = typer.Typer(
+    name="josm",
+    help="Files for the JOSM editor, generated from the tag specification: tagging presets, "
+         "a paint style and validator rules.",
+    no_args_is_help=True,
+)
+
+#: What each file is, and where it goes in JOSM's preferences.
+WHERE = {
+    "osmag-wifi.presets.xml": "tagging presets: Preferences > Map Settings > Tagging Presets",
+    "osmag-wifi.mapcss": "paint style: Preferences > Map Settings > Map Paint Styles",
+    "osmag-wifi.validator.mapcss": "validator rules: Preferences > Data Validator > Tag checker rules",
+}
+
+
+@app.command("export")
+def export(
+    directory: Annotated[
+        Path, typer.Argument(metavar="DIR", help="Folder to write the three files into (created if missing).",
+                             show_default=False),
+    ],
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace the files if they exist.")] = False,
+) -> None:
+    """Write the JOSM tagging presets, paint style and validator rules into DIR.
+
+    The files are generated from the tag specification this osmag-tool
+    implements: osmag-wifi.presets.xml (forms for areas, passages, access
+    points, fingerprints and the root node), osmag-wifi.mapcss (a paint style:
+    areas by type, doors, APs, fingerprints) and osmag-wifi.validator.mapcss
+    (the per-object rules of osmag-tool validate; JOSM groups each finding as
+    "osmAG CODE: ...", CODE being the osmag-tool validate rule).
+
+    Add them in JOSM with the + buttons of Preferences > Map Settings > Tagging
+    Presets, Preferences > Map Settings > Map Paint Styles and Preferences >
+    Data Validator > Tag checker rules.
+
+    Exit codes: 0 written; 2 a file exists (nothing is written without
+    --overwrite), or DIR is a file.
+    """
+    # Sub-app commands do not pass through main's registration, so take its error boundary here.
+    from osmag_wifi_spec.tools.main import error_boundary
+
+    error_boundary(_export)(directory, overwrite)
+
+
+def _export(directory: Path, overwrite: bool) -> None:
+    from osmag_wifi_spec.josm.generate import export as write_files
+    from osmag_wifi_spec.spec.keys import spec_version
+
+    paths = write_files(directory, overwrite=overwrite)
+    typer.echo(f"Wrote {len(paths)} JOSM files for the osmAG WiFi tag specification {spec_version()}:")
+    width = max(len(str(p)) for p in paths)
+    for path in paths:
+        size = path.stat().st_size / 1000
+        typer.echo(f"  {path!s:<{width}}  {size:6.1f} kB  {WHERE[path.name]}")
