@@ -118,6 +118,7 @@ def _register() -> None:
         fit_model,
         import_fingerprints,
         info,
+        josm,
         localize_aps,
         localize_scan,
         normalize,
@@ -138,6 +139,7 @@ def _register() -> None:
     app.command(name="info")(error_boundary(info.info))
     app.command(name="spec")(error_boundary(spec.spec))
     app.command(name="plot")(error_boundary(plot.plot))
+    app.add_typer(josm.app, name="josm")
     app.command(name="normalize")(error_boundary(normalize.normalize))
 
 
