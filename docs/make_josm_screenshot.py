@@ -39,7 +39,7 @@ def one_level(level: int, sources: list[Path]) -> str:
             on_level = parse_level(n.get("osmAG:WiFi:AP:level") or n.get("osmAG:WiFi:Fingerprint:Floor")) == level
             if n.get("name") == "root" or (n.get("osmAG:node:type") and on_level):
                 keep.add(n.id)
-        for w in doc.elements("way"):
+        for w in doc.elements("way") if src == sources[0] else ():  # the building from the first file only
             if parse_level(w.get("level")) == level:
                 ways[w.id] = w
                 keep.update(int(r) for r in w.refs)

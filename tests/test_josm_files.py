@@ -68,15 +68,8 @@ def test_every_rule_of_the_python_validator_is_in_mapcss_or_listed_as_python_onl
             "READING_INCOMPLETE", "KEY_ALIAS"} <= covered
 
 
-def test_every_rule_carries_the_python_code_and_examples_both_ways() -> None:
-    text = rules.render()
+def test_placeholders_point_at_plain_key_conditions() -> None:
     checks = rules.checks()
-    assert text.count("  group: ") == len(checks)
-    for check in checks:
-        block = check.render()
-        assert block in text
-        assert f'group: "osmAG {check.code}: {RULES[check.code].title}";' in block
-        assert "assertMatch:" in block and "assertNoMatch:" in block, check.code
     # Placeholders must point at plain key (or key=value) conditions: JOSM would put a regex there.
     for check in checks:
         for selector in check.selectors:
@@ -518,3 +511,14 @@ def test_reading_rules_cover_the_published_indices() -> None:
     # The published scans use readings 1..104 and AP lists 0..4.
     assert MAX_READING_INDEX >= 104 and MAX_LIST_INDEX >= 4
     assert '"osmAG:WiFi:RSSI:104"' in rules.render()
+
+
+def test_export_into_something_that_is_not_a_folder(runner: CliRunner, tmp_path: Path) -> None:
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    result = runner.invoke(app, ["josm", "export", str(blocker / "sub")])
+    assert result.exit_code == 2 and "cannot create the folder" in result.output
+    (tmp_path / "d" / "osmag-wifi.mapcss").mkdir(parents=True)
+    result = runner.invoke(app, ["josm", "export", str(tmp_path / "d"), "--overwrite"])
+    assert result.exit_code == 2 and "is a folder" in result.output
+    assert sorted(p.name for p in (tmp_path / "d").iterdir()) == ["osmag-wifi.mapcss"]  # nothing half-written

@@ -70,8 +70,13 @@ def export(directory: str | Path, *, overwrite: bool = False) -> list[Path]:
     targets = [folder / name for name in texts]
     if folder.is_dir():
         for target in targets:
+            if target.is_dir():  # found before anything is written
+                raise OsmAgFileError("is a folder", path=target, hint="remove it, or export into another folder")
             check_writable(target, overwrite=overwrite)
-    folder.mkdir(parents=True, exist_ok=True)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OsmAgFileError(f"cannot create the folder: {exc.strerror or exc}", path=folder) from None
     for target, text in zip(targets, texts.values(), strict=True):
         write_bytes_atomic(target, text.encode("utf-8"), overwrite=overwrite)
     return targets

@@ -98,7 +98,8 @@ def _fields(item: etree._Element, kind: str, skip: tuple[str, ...]) -> None:
             if spec.values:
                 _e(item, "combo", key=key, text=label, values=",".join(spec.values), values_searchable="true")
             elif spec.key in _FLAGS:
-                _e(item, "check", key=key, text=label)
+                # Two states only: JOSM's third would write "no", which still counts as present.
+                _e(item, "check", key=key, text=label, disable_off="true")
             elif spec.key in _LEVELS:
                 _e(item, "text", key=key, text=label, auto_increment="-1,+1")
             else:

@@ -13,7 +13,9 @@ MapCSS cannot loop over the reading index ``i`` of ``osmAG:WiFi:RSSI:<i>``,
 so the per-reading rules are spelled out for ``i`` in 0 to
 :data:`MAX_READING_INDEX` and for the AP list index ``k`` in 0 to
 :data:`MAX_LIST_INDEX`. Each rule carries ``assertMatch`` and
-``assertNoMatch`` examples, which JOSM checks when it loads the file.
+``assertNoMatch`` examples, which ``josm validate`` checks (the editor
+checks them only with the advanced preference
+``validator.check_assert_local_rules``).
 """
 
 from __future__ import annotations

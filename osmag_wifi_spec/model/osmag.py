@@ -80,8 +80,8 @@ class Area:
 
     @property
     def is_closed(self) -> bool:
-        """First node equals last node."""
-        return len(self.node_ids) > 1 and self.node_ids[0] == self.node_ids[-1]
+        """First node equals last node, with another between (as JOSM counts a way closed)."""
+        return len(self.node_ids) > 2 and self.node_ids[0] == self.node_ids[-1]
 
     @property
     def label(self) -> str:

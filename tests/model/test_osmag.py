@@ -118,3 +118,17 @@ def test_reading_indices_keep_their_spelling() -> None:
                            ("osmAG:WiFi:Freq:01", "2412")])
     fp = OsmAgMap.from_document(parse_osm_bytes(kit.doc.to_bytes())).fingerprints[0]
     assert fp.index == ["01", "1"] and len(fp.bssids) == 2
+
+
+def test_a_way_back_to_its_only_node_is_not_a_closed_area() -> None:
+    from tests.mapkit import MapKit
+
+    kit = MapKit()
+    a = kit.node((1.0, 1.0))
+    kit.doc.add("way", [("level", "1"), ("name", "A"), ("osmAG:areaType", "room"), ("osmAG:type", "area")],
+                refs=[a.id, a.id])
+    kit.area("B", [(0, 0), (4, 0), (4, 4)])
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+
+    closed = {area.name: area.is_closed for area in OsmAgMap.from_document(kit.doc).areas}
+    assert closed == {"A": False, "B": True}  # as JOSM counts it: a closed way has three nodes

@@ -28,7 +28,7 @@
       <text key="osmAG:WiFi:AP:sigma_m" text="Position uncertainty, 1 sigma (m)"/>
       <text key="osmAG:WiFi:AP:evidence" text="Readings the position comes from"/>
       <combo key="osmAG:WiFi:AP:source" text="Position source" values="surveyed,estimated" values_searchable="true"/>
-      <check key="osmAG:WiFi:AP:learn" text="Known position, used to fit the model"/>
+      <check key="osmAG:WiFi:AP:learn" text="Known position, used to fit the model" disable_off="true"/>
       <text key="osmAG:WiFi:BSSID:2G4:0" text="First 2.4 GHz BSSID"/>
       <text key="osmAG:WiFi:BSSID:5G:0" text="First 5 GHz BSSID"/>
       <text key="osmAG:WiFi:BSSID:6G:0" text="First 6 GHz BSSID"/>
@@ -39,7 +39,7 @@
       <key key="osmAG:node:type" value="fingerprint"/>
       <text key="osmAG:WiFi:Fingerprint:Floor" text="Level (an integer)" auto_increment="-1,+1"/>
       <text key="osmAG:WiFi:Yaw" text="Heading, counter-clockwise from east (rad)"/>
-      <check key="osmAG:WiFi:Learn" text="Used to fit the propagation model"/>
+      <check key="osmAG:WiFi:Learn" text="Used to fit the propagation model" disable_off="true"/>
       <text key="time_start_ns" text="Scan start, Unix time (ns)"/>
       <text key="time_end_ns" text="Scan end, Unix time (ns)"/>
       <text key="osmAG:WiFi:Samples" text="Scans averaged"/>
