@@ -52,8 +52,11 @@ def shipped() -> dict[str, str]:
     return {name: data.joinpath(name).read_text("utf-8") for name in FILES}
 
 
-def export(directory: str | Path, *, overwrite: bool = False) -> list[Path]:
+def export(directory: str | Path, *, overwrite: bool = False, texts: dict[str, str] | None = None) -> list[Path]:
     """Write the three files into ``directory`` (created if missing); return their paths.
+
+    The files are the shipped copies (a test keeps them equal to what the
+    spec generates); ``texts`` writes others, such as freshly generated ones.
 
     Nothing is written when one of the files exists and ``overwrite`` is
     false; each file is written to a temporary file and renamed into place.
@@ -66,7 +69,7 @@ def export(directory: str | Path, *, overwrite: bool = False) -> list[Path]:
     folder = Path(directory)
     if folder.exists() and not folder.is_dir():
         raise OsmAgFileError("is a file, not a folder", path=folder, hint="give a folder for the three files")
-    texts = generated()
+    texts = shipped() if texts is None else texts
     targets = [folder / name for name in texts]
     if folder.is_dir():
         for target in targets:
@@ -83,5 +86,5 @@ def export(directory: str | Path, *, overwrite: bool = False) -> list[Path]:
 
 
 if __name__ == "__main__":
-    for path in export(Path(__file__).resolve().parent / "data", overwrite=True):
+    for path in export(Path(__file__).resolve().parent / "data", overwrite=True, texts=generated()):
         print(f"wrote {path}")
