@@ -55,6 +55,8 @@ MODEL_PARAMETERS = {
     "sigma": "sigma, residual dB",
     "links": "links fitted",
     "max_walls": "max_walls counted per link",
+    "sigma_slope": "sigma_slope, sigma growth per 10 dB",
+    "fix_sigma_scale": "fix_sigma_scale, uncertainty factor",
 }
 
 # Keys whose value only says "yes, this one": a check box.

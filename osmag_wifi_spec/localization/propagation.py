@@ -6,6 +6,11 @@ with one parameter set for all bands and, where fitted, one per band.  The
 parameters live on the map's root node (``osmAG:WiFi:model:*``, see the spec);
 where the map has none, the paper's fitted values are used.
 
+Two further parameters serve the robot localizer, which calibrates them on a
+survey (:mod:`~.calibrate`): ``sigma_slope`` lets a reading's spread grow
+with how far it lies below the scan's strongest reading, and
+``fix_sigma_scale`` scales the reported position uncertainty.
+
 A wall loss only means something with the wall count it was fitted with.
 The paper's published code counts at most one wall per link, so its
 W = 10.77 dB goes with ``max_walls=1``; models fitted here count every wall.
@@ -38,7 +43,7 @@ DEFAULT_SIGMA_DB = 6.0
 #: Distances below this are treated as this (the model's reference distance).
 MIN_DISTANCE_M = 1.0
 
-_PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls")
+_PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls", "sigma_slope")
 _KEY = "osmAG:WiFi:model:"
 
 
@@ -53,11 +58,22 @@ class BandModel:
     sigma: float = DEFAULT_SIGMA_DB
     #: Walls counted per link at most (None: every wall crossed).
     max_walls: int | None = None
+    #: A reading's sigma grows by this fraction of ``sigma`` per 10 dB below the scan's strongest reading.
+    sigma_slope: float = 0.0
 
     def __post_init__(self) -> None:
         problem = _invalid(self)
         if problem:
             raise ValueError(problem)
+
+    def reading_sigma(self, rssi: float, strongest: float) -> float:
+        """Spread (dB) of a reading ``rssi`` in a scan whose strongest reading is ``strongest``.
+
+        Weaker readings come from farther APs through more clutter than the
+        model resolves; relative to the strongest, the spread is also immune
+        to a receiver's gain offset.
+        """
+        return self.sigma * (1.0 + self.sigma_slope * max(strongest - rssi, 0.0) / 10.0)
 
     def wall_term(self, walls: npt.ArrayLike) -> FloatArray:
         """Loss of the walls on a link (dB), with the count capped at ``max_walls``."""
@@ -86,6 +102,8 @@ class PropagationModel:
     #: Where the values came from: "map" (root node tags) or "paper".
     source: str = "map"
     links: int | None = None
+    #: Factor on the localizer's position covariance's square root (calibrated: 63 % of fixes within sigma_m).
+    fix_sigma_scale: float = 1.0
 
     # -- construction ----------------------------------------------------------
 
@@ -106,7 +124,7 @@ class PropagationModel:
         values = {p: _number(tags.get(_KEY + p), _KEY + p) for p in _PARAMS}
         if all(v is None for v in values.values()) and not any(
             tags.get(f"{_KEY}{b}:{p}") is not None for b in BAND_TOKENS for p in _PARAMS
-        ):
+        ) and tags.get(_KEY + "fix_sigma_scale") is None:
             return None
         default = _band(base, values, _KEY)
         bands = {}
@@ -115,7 +133,11 @@ class PropagationModel:
             if any(v is not None for v in vals.values()):
                 bands[band] = _band(default, vals, f"{_KEY}{band}:")
         links = _number(tags.get(_KEY + "links"), _KEY + "links")
-        return cls(default, bands, "map", int(links) if links is not None else None)
+        scale = _number(tags.get(_KEY + "fix_sigma_scale"), _KEY + "fix_sigma_scale")
+        if scale is not None and not scale > 0:
+            raise _bad_tag(f"{_KEY}fix_sigma_scale={tags[_KEY + 'fix_sigma_scale']} is not positive")
+        return cls(default, bands, "map", int(links) if links is not None else None,
+                   scale if scale is not None else 1.0)
 
     @classmethod
     def for_map_root(cls, tags: Mapping[str, str] | None) -> PropagationModel:
@@ -133,6 +155,8 @@ class PropagationModel:
             out += _band_tags(f"{_KEY}{band}:", bm)
         if self.links is not None:
             out.append((_KEY + "links", str(self.links)))
+        if self.fix_sigma_scale != 1.0:
+            out.append((_KEY + "fix_sigma_scale", f"{self.fix_sigma_scale:.3f}"))
         return out
 
     def with_band(self, band: str, model: BandModel) -> PropagationModel:
@@ -180,14 +204,16 @@ class PropagationModel:
 
 def _invalid(b: BandModel) -> str | None:
     """What is wrong with a parameter set, or None."""
-    values = {"RSSI0": b.rssi0, "n": b.n, "wall_loss": b.wall_loss, "floor_loss": b.floor_loss, "sigma": b.sigma}
+    values = {"RSSI0": b.rssi0, "n": b.n, "wall_loss": b.wall_loss, "floor_loss": b.floor_loss, "sigma": b.sigma,
+              "sigma_slope": b.sigma_slope}
     for name, v in values.items():
         if not np.isfinite(v):
             return f"{name} must be a finite number, not {v}"
     if not b.n > 0 or not b.sigma > 0:
         return f"n and sigma must be positive, not n={b.n}, sigma={b.sigma}"
-    if b.wall_loss < 0 or b.floor_loss < 0:
-        return f"wall and floor loss must be >= 0, not {b.wall_loss} and {b.floor_loss}"
+    for name in ("wall_loss", "floor_loss", "sigma_slope"):
+        if values[name] < 0:
+            return f"{name} must be >= 0, not {values[name]}"
     if b.max_walls is not None and b.max_walls < 0:
         return f"max_walls must be >= 0, not {b.max_walls}"
     return None
@@ -223,6 +249,7 @@ def _band(base: BandModel, values: Mapping[str, float | None], prefix: str) -> B
             rssi0=pick("RSSI0", base.rssi0), n=pick("n", base.n), wall_loss=pick("wall_loss", base.wall_loss),
             floor_loss=pick("floor_loss", base.floor_loss), sigma=pick("sigma", base.sigma),
             max_walls=int(cap) if cap is not None else base.max_walls,
+            sigma_slope=pick("sigma_slope", base.sigma_slope),
         )
     except ValueError as exc:
         raise _bad_tag(f"{prefix}*: {exc}") from None
@@ -236,4 +263,6 @@ def _band_tags(prefix: str, b: BandModel) -> list[tuple[str, str]]:
     ]
     if b.max_walls is not None:
         out.append((prefix + "max_walls", str(b.max_walls)))
+    if b.sigma_slope:
+        out.append((prefix + "sigma_slope", f"{b.sigma_slope:.3f}"))
     return out

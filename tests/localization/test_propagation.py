@@ -34,6 +34,20 @@ def test_per_band_tags_round_trip() -> None:
     assert again == m
 
 
+def test_localizer_noise_settings_round_trip_and_widen_weak_readings() -> None:
+    m = PropagationModel.from_tags({"osmAG:WiFi:model:sigma": "6", "osmAG:WiFi:model:sigma_slope": "1.5",
+                                    "osmAG:WiFi:model:fix_sigma_scale": "0.55"})
+    assert m is not None and m.fix_sigma_scale == 0.55 and m.default.sigma_slope == 1.5
+    assert PropagationModel.from_tags(dict(m.to_tags())) == m
+    b = m.default
+    assert b.reading_sigma(-45.0, -45.0) == 6.0, "the strongest reading keeps the model's sigma"
+    assert b.reading_sigma(-65.0, -45.0) == pytest.approx(6.0 * (1 + 1.5 * 2))
+    # Without the tags nothing changes: no slope, no scale, and no tags written for them.
+    plain = PropagationModel.paper()
+    assert plain.default.reading_sigma(-80.0, -40.0) == plain.default.sigma and plain.fix_sigma_scale == 1.0
+    assert not any("slope" in k or "scale" in k for k, _ in plain.to_tags())
+
+
 def test_fallback_says_so(caplog: pytest.LogCaptureFixture) -> None:
     with caplog.at_level(logging.INFO):
         m = PropagationModel.for_map_root({"name": "root"})
@@ -49,7 +63,9 @@ def test_fallback_says_so(caplog: pytest.LogCaptureFixture) -> None:
         ("n", "fast", "n=fast is not a finite number"),
         ("max_walls", "1.5", "max_walls=1.5 is not a whole number"),
         ("5G:sigma", "-1", "5G:*: n and sigma must be positive"),
-        ("floor_loss", "-3", "wall and floor loss must be >= 0"),
+        ("floor_loss", "-3", "floor_loss must be >= 0"),
+        ("sigma_slope", "-0.5", "sigma_slope must be >= 0"),
+        ("fix_sigma_scale", "0", "fix_sigma_scale=0 is not positive"),
     ],
 )
 def test_bad_model_tags_name_the_tag(key: str, value: str, words: str) -> None:

@@ -61,6 +61,8 @@
       <text key="osmAG:WiFi:model:sigma" text="Model: sigma, residual dB"/>
       <text key="osmAG:WiFi:model:links" text="Model: links fitted"/>
       <text key="osmAG:WiFi:model:max_walls" text="Model: max_walls counted per link"/>
+      <text key="osmAG:WiFi:model:sigma_slope" text="Model: sigma_slope, sigma growth per 10 dB"/>
+      <text key="osmAG:WiFi:model:fix_sigma_scale" text="Model: fix_sigma_scale, uncertainty factor"/>
     </item>
   </group>
 </presets>
