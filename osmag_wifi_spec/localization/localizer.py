@@ -12,9 +12,11 @@ localizer searches globally instead, and cheaply:
    height), walls from the directional crossing tables, floors between
    levels.  Predictions are computed once per AP and band, then cached.
 3. A scan's readings give a robust (Student-t) likelihood over all
-   candidates of all levels.  The level is the one holding most posterior
-   mass; the position is the posterior mean on it, and its covariance the
-   uncertainty.  So the level comes from the scan alone, and a scan
+   candidates of all levels; a reading's spread grows with how far it lies
+   below the scan's strongest one, by the model's calibrated ``sigma_slope``.
+   The level is the one holding most posterior mass; the position is the
+   posterior mean on it, and its covariance (times the calibrated
+   ``fix_sigma_scale`` squared) the uncertainty.  So the level comes from the scan alone, and a scan
    that fits two places says so in a large ``sigma_m``.
 
 Readings are grouped per access point and band: each BSSID is averaged over
@@ -26,6 +28,7 @@ virtual interface of that radio and is used.
 
 from __future__ import annotations
 
+import copy
 import logging
 import math
 from collections import defaultdict
@@ -151,8 +154,8 @@ class _Observation:
 AP_OUTSIDE_LIMIT_M = 500.0
 
 
-def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:
-    """The map's APs that have a finite position near the map and a level.
+def usable_access_points(m: OsmAgMap, aps: list[AccessPoint] | None = None) -> list[AccessPoint]:
+    """The map's APs (or ``aps``) that have a finite position near the map and a level.
 
     On a map with one level an AP without a level tag is on it.  Others
     are left out with a warning (``validate`` reports each of them).
@@ -162,7 +165,7 @@ def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:
     box = shapely.envelope(shapely.union_all(areas)).buffer(AP_OUTSIDE_LIMIT_M) if areas else None
     out: list[AccessPoint] = []
     skipped: list[AccessPoint] = []
-    for a in m.access_points:
+    for a in m.access_points if aps is None else aps:
         if a.level is None and len(levels) == 1:
             a = replace(a, level=levels[0])
         ok = (a.level is not None and math.isfinite(a.x) and math.isfinite(a.y)
@@ -223,6 +226,8 @@ class Localizer:
         Receiver height above the floor.
     warm
         Compute every AP's predicted RSSI now rather than on first use.
+    access_points
+        Use these APs (in the map's frame) instead of the map's AP nodes.
 
     Raises
     ------
@@ -239,10 +244,11 @@ class Localizer:
         rx_height_m: float = DEFAULT_RX_HEIGHT_M,
         warm: bool = False,
         walls: WallMap | None = None,
+        access_points: list[AccessPoint] | None = None,
     ) -> None:
         self.map = m
         self.frame = m.require_frame()
-        self.aps = usable_access_points(m)
+        self.aps = usable_access_points(m, access_points)
         if not self.aps:
             raise OsmAgModelError(
                 "the map has no access point nodes (osmAG:node:type=AP) with a level",
@@ -290,6 +296,15 @@ class Localizer:
                              hint="check the scan is from this building, or add its APs to the map (localize-aps)")
         loglik = self._loglik(obs)
         return self._fix(obs, loglik, unknown, dropped)
+
+    def tuned(self, sigma_slope: float, fix_sigma_scale: float) -> Localizer:
+        """A localizer with other noise settings, sharing this one's geometry and predictions."""
+        out = copy.copy(self)
+        m = self.model
+        out.model = replace(m, default=replace(m.default, sigma_slope=sigma_slope),
+                            bands={b: replace(bm, sigma_slope=sigma_slope) for b, bm in m.bands.items()},
+                            fix_sigma_scale=fix_sigma_scale)
+        return out
 
     def predicted_rssi(self, ap_index: int, band: str = "5G") -> npt.NDArray[np.float32]:
         """Model RSSI of one AP at every candidate position (for plots and tests)."""
@@ -339,9 +354,10 @@ class Localizer:
     def _loglik(self, obs: Sequence[_Observation]) -> FloatArray:
         ll = np.zeros(len(self._cand_xy))
         nu = STUDENT_NU
+        strongest = max(o.rssi for o in obs)
         for o in obs:
-            # The t distribution's scale, so that its standard deviation is the model's sigma.
-            scale = self.model.for_band(o.band).sigma * math.sqrt((nu - 2.0) / nu)
+            # The t distribution's scale, so that its standard deviation is the reading's sigma.
+            scale = self.model.for_band(o.band).reading_sigma(o.rssi, strongest) * math.sqrt((nu - 2.0) / nu)
             z = (o.rssi - self._prediction(o.ap, o.band)) / scale
             ll -= 0.5 * (nu + 1.0) * np.log1p(z * z / nu)
         return ll
@@ -358,7 +374,7 @@ class Localizer:
         d = xy - mean
         cov = (d * w[:, None]).T @ d
         # A grid cell is a square of side g: its own spread adds g^2/12 per axis.
-        cov = cov + np.eye(2) * (self.grid_m ** 2 / 12.0)
+        cov = (cov + np.eye(2) * (self.grid_m ** 2 / 12.0)) * self.model.fix_sigma_scale ** 2
         x, y = float(mean[0]), float(mean[1])
         lat, lon = self.frame.to_latlon(x, y)
         best = np.flatnonzero(sel)[int(np.argmin(np.hypot(xy[:, 0] - x, xy[:, 1] - y)))]

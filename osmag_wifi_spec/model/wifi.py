@@ -11,6 +11,7 @@ from __future__ import annotations
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -97,16 +98,19 @@ class AccessPoint(WifiNode):
         return list(seen)
 
 
-def in_frame(aps: Sequence[AccessPoint], frame: LocalFrame) -> list[AccessPoint]:
-    """The APs with x, y re-expressed in ``frame`` (from their lat/lon).
+N = TypeVar("N", bound=WifiNode)
 
-    An AP file may have its own root node (or none): positions from it only
+
+def in_frame(nodes: Sequence[N], frame: LocalFrame) -> list[N]:
+    """The APs (or fingerprints) with x, y re-expressed in ``frame`` (from their lat/lon).
+
+    Another file may have its own root node (or none): positions from it only
     mean something in another map after this.
     """
-    if not aps:
+    if not nodes:
         return []
-    x, y = frame.to_xy(np.array([a.lat for a in aps]), np.array([a.lon for a in aps]))
-    return [replace(a, x=float(xi), y=float(yi)) for a, xi, yi in zip(aps, x.tolist(), y.tolist(), strict=True)]
+    x, y = frame.to_xy(np.array([a.lat for a in nodes]), np.array([a.lon for a in nodes]))
+    return [replace(a, x=float(xi), y=float(yi)) for a, xi, yi in zip(nodes, x.tolist(), y.tolist(), strict=True)]
 
 
 _LEVEL = re.compile(r"\s*-?[0-9]+\s*")
