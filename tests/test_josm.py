@@ -39,7 +39,7 @@ def _command_outputs(tmp_path: Path) -> list[Path]:
 
 
 def _offline_outputs(tmp_path: Path) -> list[tuple[Path, Path]]:
-    """(input, output) of simulate, fit-model, localize-aps and compact on the sample."""
+    """(input, output) of simulate, fit-model, localize-aps, calibrate and compact on the sample."""
     from typer.testing import CliRunner
 
     from osmag_wifi_spec.tools.main import app
@@ -49,10 +49,12 @@ def _offline_outputs(tmp_path: Path) -> list[tuple[Path, Path]]:
     for args in (["simulate", str(building), "--aps", str(building), "-o", str(survey), "--points", "300"],
                  ["fit-model", str(survey), "--aps", str(building), "-o", str(fitted)],
                  ["localize-aps", str(fitted), "-o", str(apmap)],
+                 ["calibrate", str(apmap), "--scans", str(survey), "-o", str(tmp_path / "calibrated.osm")],
                  ["compact", str(apmap), "-o", str(tmp_path / "compact.osm")]):
         result = CliRunner().invoke(app, args)
         assert result.exit_code == 0, result.output
-    return [(building, survey), (survey, fitted), (fitted, apmap), (apmap, tmp_path / "compact.osm")]
+    return [(building, survey), (survey, fitted), (fitted, apmap), (apmap, tmp_path / "calibrated.osm"),
+            (apmap, tmp_path / "compact.osm")]
 
 
 def _import_output(tmp_path: Path) -> tuple[Path, Path]:

@@ -4,13 +4,16 @@ from __future__ import annotations
 
 from enum import StrEnum
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from osmag_wifi_spec.localization.knn import DEFAULT_K
 from osmag_wifi_spec.localization.localizer import NoFixError
 from osmag_wifi_spec.tools.options import Format, OutputFormat
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.localization.calibrate import Calibration
 
 
 class Method(StrEnum):
@@ -37,8 +40,10 @@ def evaluate(
         show_default=False, readable=False)] = None,
     k: Annotated[int, typer.Option("--k", min=1, help="Neighbours of --method knn.")] = DEFAULT_K,
     cv: Annotated[str | None, typer.Option(
-        "--cv", help="knn without a test file: 'loo' locates each fingerprint of --fingerprints on all the others; "
-        "a number K deals them into K random folds (seed 0) and locates each fold on the rest.",
+        "--cv", help="Locate each fold with what the other folds teach. 'loo' leaves one out; a number K deals "
+        "the scans into K random folds (seed 0). knn, without --test: folds of --fingerprints. ap, with --test: "
+        "the localizer's noise settings are calibrated (as by osmag-tool calibrate) on the test scans of the "
+        "other folds.",
         show_default=False)] = None,
 ) -> None:
     """Localize every fingerprint of the test file from its readings alone, and compare with its position.
@@ -51,10 +56,12 @@ def evaluate(
 
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.localization.baselines import CentroidLocator
+    from osmag_wifi_spec.localization.calibrate import SLOPES, cross_validate
     from osmag_wifi_spec.localization.evaluate import Evaluation, Locator
     from osmag_wifi_spec.localization.evaluate import evaluate as run
     from osmag_wifi_spec.localization.knn import KnnLocator
     from osmag_wifi_spec.localization.localizer import Localizer
+    from osmag_wifi_spec.model.wifi import in_frame
     from osmag_wifi_spec.tools.common import load_map, progress
     from osmag_wifi_spec.tools.main import is_quiet
 
@@ -63,8 +70,10 @@ def evaluate(
         raise typer.BadParameter("--method knn needs --fingerprints DB.osm", param_hint="--fingerprints")
     if method is not Method.knn and map_file is None:
         raise typer.BadParameter(f"--method {method.value} needs --map AP_MAP.osm", param_hint="--map")
-    if cv is not None and test is not None:
-        raise typer.BadParameter("give either --test or --cv, not both", param_hint="--cv")
+    if cv is not None and test is not None and method is Method.knn:
+        raise typer.BadParameter("knn: give --test or --cv, not both", param_hint="--cv")
+    if cv is not None and test is None and method is Method.ap:
+        raise typer.BadParameter("--cv with --method ap needs --test TEST.osm to calibrate on", param_hint="--test")
     if cv is None and test is None:
         raise typer.BadParameter("give --test TEST.osm" + (" (or --cv loo)" if method is Method.knn else ""),
                                  param_hint="--test")
@@ -72,6 +81,8 @@ def evaluate(
     if tests is not None and not tests.fingerprints:
         raise OsmAgModelError("the test file has no fingerprint nodes", path=test,
                               hint="give a file with osmAG:node:type=fingerprint nodes")
+    test_fps = tests.fingerprints if tests is not None else []
+    calibrations: list[Calibration] = []
     model = "none"
     locator: Locator
     if method is Method.knn:
@@ -90,6 +101,7 @@ def evaluate(
         assert map_file is not None
         localizer = Localizer(load_map(map_file))
         locator = localizer if method is Method.ap else CentroidLocator(localizer)
+        test_fps = in_frame(test_fps, localizer.frame)  # the test file may have another root node
         model = localizer.model.source if method is Method.ap else "none"
         source = map_file
     result: Evaluation
@@ -100,14 +112,27 @@ def evaluate(
                                      param_hint="--cv")
         with progress("cross-validating", len(locator), quiet=is_quiet()) as advance:
             result = locator.cross_validate(folds, progress=advance)
-        test_name = f"{fingerprints} ({'leave-one-out' if folds is None else f'{folds}-fold'})"
+        test_name = f"{fingerprints} ({_cv_name(folds)})"
+    elif cv is not None:
+        assert isinstance(locator, Localizer)
+        n = len(test_fps)
+        if folds is not None and not 2 <= folds <= n:
+            raise typer.BadParameter(f"{folds} folds for {n} test scans: give 2 to {n}", param_hint="--cv")
+        with progress("calibrating", n * len(SLOPES), quiet=is_quiet()) as advance:
+            try:
+                result, calibrations = cross_validate(locator, test_fps, folds, progress=advance)
+            except ValueError as exc:
+                raise OsmAgModelError(str(exc), path=test, hint="give more test scans, or fewer folds") from None
+        test_name = f"{test} ({_cv_name(folds)}, calibrated on the other folds)"
     else:
-        with progress("locating", len(tests.fingerprints), quiet=is_quiet()) as advance:
-            result = run(locator, tests.fingerprints, progress=advance)
+        with progress("locating", len(test_fps), quiet=is_quiet()) as advance:
+            result = run(locator, test_fps, progress=advance)
         test_name = str(test)
     m = result.metrics()
     if format is OutputFormat.json:
-        extra = {"k": k, "cv": cv} if method is Method.knn else {}
+        extra: dict[str, object] = {"k": k, "cv": cv} if method is Method.knn else {}
+        if calibrations:
+            extra = {"cv": cv, "calibrations": [c.to_json() for c in calibrations]}
         typer.echo(json.dumps({"method": method.value, "map": str(source), "test": test_name, "model": model,
                                **extra, **m, "points": [p.to_json() for p in result.points]}, indent=2))
         return
@@ -119,14 +144,23 @@ def evaluate(
                + "      " + _percent(m["floor_accuracy"], 1).ljust(9) + _percent(m["within_sigma"], 0))
     if m["latency_ms_median"] is not None:
         typer.echo(f"  median time per fix {m['latency_ms_median']:.2f} ms")
+    if calibrations:
+        slopes = sorted({c.sigma_slope for c in calibrations})
+        scales = [c.fix_sigma_scale for c in calibrations]
+        typer.echo(f"  calibrated per fold: sigma_slope {', '.join(f'{s:g}' for s in slopes)}; "
+                   f"fix_sigma_scale {min(scales):.2f}..{max(scales):.2f}")
+
+
+def _cv_name(folds: int | None) -> str:
+    return "leave-one-out" if folds is None else f"{folds}-fold"
 
 
 def _folds(cv: str | None, method: Method) -> int | None:
     """None for leave-one-out (or no --cv), else the number of folds."""
     if cv is None:
         return None
-    if method is not Method.knn:
-        raise typer.BadParameter("--cv works with --method knn only (the AP map is not built from the test scans)",
+    if method is Method.centroid:
+        raise typer.BadParameter("--cv works with --method ap or knn (the centroid learns nothing)",
                                  param_hint="--cv")
     if cv.strip().lower() == "loo":
         return None

@@ -113,6 +113,7 @@ def is_quiet() -> bool:
 
 def _register() -> None:
     from osmag_wifi_spec.tools import (
+        calibrate,
         compact,
         evaluate,
         fit_model,
@@ -134,6 +135,7 @@ def _register() -> None:
     app.command(name="simulate")(error_boundary(simulate.simulate))
     app.command(name="fit-model")(error_boundary(fit_model.fit_model))
     app.command(name="localize-aps")(error_boundary(localize_aps.localize_aps))
+    app.command(name="calibrate")(error_boundary(calibrate.calibrate))
     app.command(name="import-fingerprints")(error_boundary(import_fingerprints.import_fingerprints))
     app.command(name="compact")(error_boundary(compact.compact))
     app.command(name="info")(error_boundary(info.info))

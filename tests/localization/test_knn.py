@@ -129,7 +129,7 @@ def test_evaluate_knn_has_the_ap_method_keys(samples: Path, runner: CliRunner) -
 
 @pytest.mark.parametrize(("args", "message"), [
     (["--method", "knn", "--cv", "loo"], "--fingerprints"),
-    (["--cv", "loo", "--map", "{b}"], "--method knn only"),
+    (["--cv", "loo", "--map", "{b}"], "--cv with --method ap needs --test"),
     (["--method", "knn", "--fingerprints", "{b}", "--cv", "loo", "--test", "{b}"], "not both"),
     (["--method", "knn", "--fingerprints", "{b}", "--cv", "many"], "loo or a number"),
     (["--method", "knn", "--fingerprints", "{b}", "--cv", "1"], "give 2 to"),
