@@ -3,7 +3,8 @@
     python bench/bench_localize.py [--repeat 5]
 
 Prints map load time, per-fix latency over the 66 test scans (first pass,
-with predictions computed on first use, and warm), wall counting for a
+with predictions computed on first use, and warm), the time and accuracy of
+calibrating the noise settings on the other folds (``evaluate --cv 6``), wall counting for a
 48-ray scan and for 100,000 rays, and the same counts done the published
 code's way (shapely, one ray at a time) for the ratio.
 """
@@ -19,6 +20,7 @@ import numpy as np
 import shapely
 
 from osmag_wifi_spec.io import read_map_document
+from osmag_wifi_spec.localization.calibrate import SLOPES, cross_validate
 from osmag_wifi_spec.localization.crossings import WallIndex
 from osmag_wifi_spec.localization.evaluate import evaluate, scan_of
 from osmag_wifi_spec.localization.localizer import Localizer
@@ -75,6 +77,16 @@ def main() -> None:
     evaluate(warm_loc, tests)
     print(f"  (a localizer built with warm=True: {loc.candidates} candidates x {len(loc.aps)} APs predicted at "
           f"load; evaluate over the test set {time.perf_counter() - t:.3f} s)")
+
+    t = time.perf_counter()
+    cv, cals = cross_validate(warm_loc, tests, 6)
+    cv_s = time.perf_counter() - t
+    plain, calibrated = evaluate(warm_loc, tests).metrics(), cv.metrics()
+    print(f"calibration on the other folds (6 folds, {len(SLOPES)} slopes x {len(tests)} scans): {cv_s:.2f} s; "
+          f"mean {plain['mean_m']:.2f} -> {calibrated['mean_m']:.2f} m "
+          f"({calibrated['mean_m'] / plain['mean_m'] - 1:+.0%}), p95 {plain['p95_m']:.2f} -> "
+          f"{calibrated['p95_m']:.2f} m, within sigma {plain['within_sigma']:.0%} -> {calibrated['within_sigma']:.0%}"
+          f" (slopes chosen: {sorted({c.sigma_slope for c in cals})})")
 
     m = loc.map
     walls = build_walls(m)
