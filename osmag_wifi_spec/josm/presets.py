@@ -57,6 +57,7 @@ MODEL_PARAMETERS = {
     "max_walls": "max_walls counted per link",
     "sigma_slope": "sigma_slope, sigma growth per 10 dB",
     "fix_sigma_scale": "fix_sigma_scale, uncertainty factor",
+    "rx_offset": "rx_offset, dB added to readings",
 }
 
 # Keys whose value only says "yes, this one": a check box.

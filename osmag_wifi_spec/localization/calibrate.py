@@ -1,18 +1,21 @@
-"""Calibrate the robot localizer's noise settings on scans of known position.
+"""Calibrate the robot localizer's receiver and noise settings on scans of known position.
 
-Two settings are learnt, and stored on the root node with the model:
+Three settings are learnt, and stored on the root node with the model:
 
+* ``rx_offset``: dB added to every reading, the receiver's gain against the
+  model's.  A robot's WiFi card rarely reads what the survey's did.
 * ``sigma_slope``: how fast a reading's spread grows with how far it lies
   below the scan's strongest reading.  The log-distance model is worst for
   far, weak links (more clutter than a wall count captures), so trusting them
-  less helps; by how much is a property of the building and the AP map, so
-  it is chosen by the localization error on the calibration scans.
+  less helps; by how much is a property of the building and the AP map.
 * ``fix_sigma_scale``: the factor that makes ``sigma_m`` honest, so that 63 %
   of the calibration fixes fall within it (a 2-D Gaussian's share within
   sqrt(trace) of its covariance).
 
-Calibration scans must not be the scans the result is judged on:
-``evaluate --cv`` calibrates on the other folds.
+The first two are chosen by the mean localization error over the scans, by
+coordinate search on grids (offset, then slope, until neither moves); each
+setting tried locates every scan once.  Calibration scans must not be the
+scans the result is judged on: ``evaluate --cv`` calibrates on the other folds.
 """
 
 from __future__ import annotations
@@ -22,14 +25,19 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+import numpy.typing as npt
 
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult, evaluate
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.model.wifi import Fingerprint
 
+#: Receiver offsets tried (dB).
+OFFSETS = tuple(float(v) for v in range(-12, 13, 2))
 #: Slopes tried, in fractions of sigma per 10 dB below the strongest reading.
 SLOPES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
+#: Rounds of the coordinate search at most (it settles in two or three).
+MAX_ROUNDS = 4
 #: Share of errors a 2-D Gaussian has within sqrt(trace(cov)): 1 - 1/e.
 COVERAGE = 1.0 - math.exp(-1.0)
 #: Calibration scans used at most (a seeded sample of a larger survey).
@@ -37,41 +45,76 @@ MAX_SCANS = 400
 #: Fewer calibration scans than this give no usable calibration.
 MIN_SCANS = 5
 
+#: (rx_offset, sigma_slope)
+Setting = tuple[float, float]
+
 
 @dataclass(frozen=True)
 class Calibration:
-    """The chosen noise settings and the error each slope gave."""
+    """The chosen settings and the mean error of every setting the search tried."""
 
+    rx_offset: float
     sigma_slope: float
     fix_sigma_scale: float
     scans: int
-    mean_error_m: dict[float, float]
+    mean_error_m: dict[Setting, float]
 
     def apply(self, model: PropagationModel) -> PropagationModel:
-        """``model`` with these settings on every band."""
+        """``model`` with these settings (the slope on every band)."""
         return replace(model, default=replace(model.default, sigma_slope=self.sigma_slope),
                        bands={b: replace(bm, sigma_slope=self.sigma_slope) for b, bm in model.bands.items()},
-                       fix_sigma_scale=self.fix_sigma_scale)
+                       fix_sigma_scale=self.fix_sigma_scale, rx_offset=self.rx_offset)
+
+    def along(self, axis: int) -> dict[float, float]:
+        """Mean error along one grid through the chosen setting: 0 offsets, 1 slopes."""
+        chosen = (self.rx_offset, self.sigma_slope)
+        return {k[axis]: e for k, e in sorted(self.mean_error_m.items()) if k[1 - axis] == chosen[1 - axis]}
 
     def to_json(self) -> dict[str, object]:
         """The calibration as ``calibrate --format json`` prints it."""
-        return {"sigma_slope": self.sigma_slope, "fix_sigma_scale": round(self.fix_sigma_scale, 3),
-                "scans": self.scans,
-                "mean_error_m": {f"{s:g}": round(e, 3) for s, e in self.mean_error_m.items()}}
+        return {"rx_offset": self.rx_offset, "sigma_slope": self.sigma_slope,
+                "fix_sigma_scale": round(self.fix_sigma_scale, 3), "scans": self.scans,
+                "tried": [{"rx_offset": o, "sigma_slope": s, "mean_error_m": round(e, 3)}
+                          for (o, s), e in sorted(self.mean_error_m.items())]}
+
+
+class _Runs:
+    """Every scan located once per setting, on demand and kept."""
+
+    def __init__(self, localizer: Localizer, scans: Sequence[Fingerprint],
+                 progress: Callable[[], None] | None) -> None:
+        self.localizer, self.scans, self.progress = localizer, scans, progress
+        self.runs: dict[Setting, Evaluation] = {}
+
+    def __call__(self, setting: Setting) -> Evaluation:
+        if setting not in self.runs:
+            located = self.localizer.tuned(setting[0], setting[1], 1.0)
+            self.runs[setting] = evaluate(located, self.scans)
+            if self.progress is not None:
+                self.progress()
+        return self.runs[setting]
+
+    def scored(self, setting: Setting, mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.float64]:
+        """(error, sigma) of each located scan where ``mask`` holds."""
+        points = self(setting).points
+        return np.array([(p.error_m, p.sigma_m) for p, m in zip(points, mask, strict=True)
+                         if m and p.error_m is not None and p.sigma_m], dtype=float).reshape(-1, 2)
 
 
 def calibrate(
     localizer: Localizer,
     scans: Sequence[Fingerprint],
     *,
-    slopes: Sequence[float] = SLOPES,
     max_scans: int = MAX_SCANS,
+    offsets: Sequence[float] = OFFSETS,
+    slopes: Sequence[float] = SLOPES,
     progress: Callable[[], None] | None = None,
 ) -> Calibration:
-    """Choose ``sigma_slope`` by mean error over ``scans`` and ``fix_sigma_scale`` by coverage.
+    """Choose ``rx_offset`` and ``sigma_slope`` by mean error over ``scans``, ``fix_sigma_scale`` by coverage.
 
     Only the fingerprints' readings reach the localizer; their positions
-    score the fixes.  Ties go to the smaller slope.
+    score the fixes.  ``progress`` is called once per setting tried.  Give
+    ``offsets=(0.0,)`` for a receiver that reads as the model expects.
 
     Raises
     ------
@@ -81,8 +124,7 @@ def calibrate(
     if len(scans) > max_scans:
         pick = np.sort(np.random.default_rng(0).choice(len(scans), max_scans, replace=False))
         scans = [scans[int(i)] for i in pick]
-    runs = _runs(localizer, scans, slopes, progress)
-    return _choose(runs, np.ones(len(scans), dtype=bool))
+    return _search(_Runs(localizer, scans, progress), np.ones(len(scans), dtype=bool), offsets, slopes)
 
 
 def cross_validate(
@@ -91,14 +133,15 @@ def cross_validate(
     folds: int | None = None,
     *,
     seed: int = 0,
+    offsets: Sequence[float] = OFFSETS,
     slopes: Sequence[float] = SLOPES,
     progress: Callable[[], None] | None = None,
 ) -> tuple[Evaluation, list[Calibration]]:
     """Locate each fold of ``scans`` calibrated on the other folds (``None``: leave one out).
 
-    The localizer learns nothing from a scan but these two settings, so
-    every scan is located once per slope and each fold's choice is made
-    on the others' errors.
+    The localizer learns nothing from a scan but these settings, so the
+    folds share the located scans and each fold's choice is made on the
+    others' errors only.
 
     Raises
     ------
@@ -113,38 +156,45 @@ def cross_validate(
         raise ValueError(f"{folds} folds for {n} scans: give 2 to {n}")
     else:
         fold = np.random.default_rng(seed).permutation(n) % folds
-    runs = _runs(localizer, scans, slopes, progress)
+    runs = _Runs(localizer, scans, progress)
     points: list[PointResult | None] = [None] * n
     chosen = []
     for k in np.unique(fold):
-        cal = _choose(runs, fold != k)
+        cal = _search(runs, fold != k, offsets, slopes)
         chosen.append(cal)
+        located = runs((cal.rx_offset, cal.sigma_slope)).points
         for i in np.flatnonzero(fold == k):
-            p = runs[cal.sigma_slope].points[i]
+            p = located[i]
             points[i] = replace(p, sigma_m=None if p.sigma_m is None else p.sigma_m * cal.fix_sigma_scale)
     out = Evaluation([p for p in points if p is not None])
-    for r in runs.values():
+    for r in runs.runs.values():
         out.latencies_s += r.latencies_s
     return out, chosen
 
 
-def _runs(localizer: Localizer, scans: Sequence[Fingerprint], slopes: Sequence[float],
-          progress: Callable[[], None] | None) -> dict[float, Evaluation]:
-    return {s: evaluate(localizer.tuned(s, 1.0), scans, progress=progress) for s in slopes}
-
-
-def _choose(runs: dict[float, Evaluation], mask: np.ndarray) -> Calibration:
+def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
+            slopes: Sequence[float]) -> Calibration:
     """The calibration the scans where ``mask`` holds give."""
-    slopes = list(runs)
-    # (error, sigma) of each located calibration scan, per slope.
-    scored = {s: np.array([(p.error_m, p.sigma_m) for p, m in zip(r.points, mask, strict=True)
-                           if m and p.error_m is not None and p.sigma_m], dtype=float).reshape(-1, 2)
-              for s, r in runs.items()}
-    located = len(scored[slopes[0]])
+    # Start from no offset and a middling slope.
+    offset, slope = min(offsets, key=abs), min(slopes, key=lambda s: abs(s - 1.0))
+    located = len(runs.scored((offset, slope), mask))
     if located < MIN_SCANS:
         raise ValueError(f"only {located} of {int(mask.sum())} calibration scans could be located;"
                          f" {MIN_SCANS} are needed")
-    mean = {s: float(e[:, 0].mean()) for s, e in scored.items()}
-    best = min(slopes, key=lambda s: (round(mean[s], 6), s))
-    ratios = scored[best][:, 0] / scored[best][:, 1]
-    return Calibration(best, max(float(np.quantile(ratios, COVERAGE)), 1e-3), int(mask.sum()), mean)
+    mean: dict[Setting, float] = {}
+
+    def error(setting: Setting) -> float:
+        if setting not in mean:
+            mean[setting] = float(runs.scored(setting, mask)[:, 0].mean())
+        # Ties go to the smaller offset and slope.
+        return round(mean[setting], 6)
+
+    for _ in range(MAX_ROUNDS):
+        before = (offset, slope)
+        offset = min(offsets, key=lambda o: (error((o, slope)), abs(o)))
+        slope = min(slopes, key=lambda s: (error((offset, s)), s))
+        if (offset, slope) == before:
+            break
+    best = runs.scored((offset, slope), mask)
+    scale = float(np.quantile(best[:, 0] / best[:, 1], COVERAGE))
+    return Calibration(offset, slope, max(scale, 1e-3), int(mask.sum()), mean)

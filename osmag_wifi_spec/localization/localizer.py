@@ -9,15 +9,16 @@ localizer searches globally instead, and cheaply:
    positions (1 m): the robot stands inside a mapped area of some level.
 2. For each access point heard, the model predicts its RSSI at every
    candidate: log-distance in 3-D (AP near the ceiling, receiver at robot
-   height), walls from the directional crossing tables, floors between
+   height), walls from an angular sweep around the AP, floors between
    levels.  Predictions are computed once per AP and band, then cached.
-3. A scan's readings give a robust (Student-t) likelihood over all
-   candidates of all levels; a reading's spread grows with how far it lies
-   below the scan's strongest one, by the model's calibrated ``sigma_slope``.
-   The level is the one holding most posterior mass; the position is the
-   posterior mean on it, and its covariance (times the calibrated
-   ``fix_sigma_scale`` squared) the uncertainty.  So the level comes from the scan alone, and a scan
-   that fits two places says so in a large ``sigma_m``.
+3. A scan's readings, shifted by the model's calibrated ``rx_offset``, give
+   a robust (Student-t) likelihood over all candidates of all levels; a
+   reading's spread grows with how far it lies below the scan's strongest
+   one, by the calibrated ``sigma_slope``.  The level is the one holding
+   most posterior mass; the position is the posterior mean on it, and its
+   covariance (times the calibrated ``fix_sigma_scale`` squared) the
+   uncertainty.  So the level comes from the scan alone, and a scan that
+   fits two places says so in a large ``sigma_m``.
 
 Readings are grouped per access point and band: each BSSID is averaged over
 the samples of the scan, and an AP's virtual interfaces (BSSIDs of one radio)
@@ -297,13 +298,13 @@ class Localizer:
         loglik = self._loglik(obs)
         return self._fix(obs, loglik, unknown, dropped)
 
-    def tuned(self, sigma_slope: float, fix_sigma_scale: float) -> Localizer:
-        """A localizer with other noise settings, sharing this one's geometry and predictions."""
+    def tuned(self, rx_offset: float, sigma_slope: float, fix_sigma_scale: float) -> Localizer:
+        """A localizer with other receiver and noise settings, sharing this one's geometry and predictions."""
         out = copy.copy(self)
         m = self.model
         out.model = replace(m, default=replace(m.default, sigma_slope=sigma_slope),
                             bands={b: replace(bm, sigma_slope=sigma_slope) for b, bm in m.bands.items()},
-                            fix_sigma_scale=fix_sigma_scale)
+                            fix_sigma_scale=fix_sigma_scale, rx_offset=rx_offset)
         return out
 
     def predicted_rssi(self, ap_index: int, band: str = "5G") -> npt.NDArray[np.float32]:
@@ -329,7 +330,8 @@ class Localizer:
             band = band or self._ap_band(ap, b)
             key = (ap, band)
             best[key] = max(best.get(key, -math.inf), rssi)  # virtual interfaces: strongest
-        obs = [_Observation(ap, band, rssi) for (ap, band), rssi in best.items()]
+        offset = self.model.rx_offset
+        obs = [_Observation(ap, band, rssi + offset) for (ap, band), rssi in best.items()]
         obs.sort(key=lambda o: -o.rssi)
         return obs, unknown, dropped
 

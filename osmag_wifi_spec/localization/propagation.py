@@ -6,10 +6,11 @@ with one parameter set for all bands and, where fitted, one per band.  The
 parameters live on the map's root node (``osmAG:WiFi:model:*``, see the spec);
 where the map has none, the paper's fitted values are used.
 
-Two further parameters serve the robot localizer, which calibrates them on a
-survey (:mod:`~.calibrate`): ``sigma_slope`` lets a reading's spread grow
-with how far it lies below the scan's strongest reading, and
-``fix_sigma_scale`` scales the reported position uncertainty.
+Three further parameters serve the robot localizer, which calibrates them on
+scans of known position (:mod:`~.calibrate`): ``rx_offset`` is added to
+every reading (a receiver's gain against the model's), ``sigma_slope`` lets a
+reading's spread grow with how far it lies below the scan's strongest
+reading, and ``fix_sigma_scale`` scales the reported position uncertainty.
 
 A wall loss only means something with the wall count it was fitted with.
 The paper's published code counts at most one wall per link, so its
@@ -44,6 +45,8 @@ DEFAULT_SIGMA_DB = 6.0
 MIN_DISTANCE_M = 1.0
 
 _PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls", "sigma_slope")
+#: Parameters of the whole model, not per band.
+_GLOBAL = ("links", "fix_sigma_scale", "rx_offset")
 _KEY = "osmAG:WiFi:model:"
 
 
@@ -104,6 +107,8 @@ class PropagationModel:
     links: int | None = None
     #: Factor on the localizer's position covariance's square root (calibrated: 63 % of fixes within sigma_m).
     fix_sigma_scale: float = 1.0
+    #: dB the localizer adds to every reading before comparing it with the model (the receiver's gain offset).
+    rx_offset: float = 0.0
 
     # -- construction ----------------------------------------------------------
 
@@ -124,7 +129,7 @@ class PropagationModel:
         values = {p: _number(tags.get(_KEY + p), _KEY + p) for p in _PARAMS}
         if all(v is None for v in values.values()) and not any(
             tags.get(f"{_KEY}{b}:{p}") is not None for b in BAND_TOKENS for p in _PARAMS
-        ) and tags.get(_KEY + "fix_sigma_scale") is None:
+        ) and not any(tags.get(_KEY + k) is not None for k in _GLOBAL):
             return None
         default = _band(base, values, _KEY)
         bands = {}
@@ -132,12 +137,11 @@ class PropagationModel:
             vals = {p: _number(tags.get(f"{_KEY}{band}:{p}"), f"{_KEY}{band}:{p}") for p in _PARAMS}
             if any(v is not None for v in vals.values()):
                 bands[band] = _band(default, vals, f"{_KEY}{band}:")
-        links = _number(tags.get(_KEY + "links"), _KEY + "links")
-        scale = _number(tags.get(_KEY + "fix_sigma_scale"), _KEY + "fix_sigma_scale")
+        links, scale, offset = (_number(tags.get(_KEY + k), _KEY + k) for k in _GLOBAL)
         if scale is not None and not scale > 0:
             raise _bad_tag(f"{_KEY}fix_sigma_scale={tags[_KEY + 'fix_sigma_scale']} is not positive")
         return cls(default, bands, "map", int(links) if links is not None else None,
-                   scale if scale is not None else 1.0)
+                   scale if scale is not None else 1.0, offset if offset is not None else 0.0)
 
     @classmethod
     def for_map_root(cls, tags: Mapping[str, str] | None) -> PropagationModel:
@@ -157,6 +161,8 @@ class PropagationModel:
             out.append((_KEY + "links", str(self.links)))
         if self.fix_sigma_scale != 1.0:
             out.append((_KEY + "fix_sigma_scale", f"{self.fix_sigma_scale:.3f}"))
+        if self.rx_offset:
+            out.append((_KEY + "rx_offset", f"{self.rx_offset:.2f}"))
         return out
 
     def with_band(self, band: str, model: BandModel) -> PropagationModel:

@@ -1,4 +1,4 @@
-"""``osmag-tool calibrate``: tune the robot localizer's noise settings on scans of known position."""
+"""``osmag-tool calibrate``: tune the robot localizer's receiver and noise settings on scans of known position."""
 
 from __future__ import annotations
 
@@ -14,27 +14,28 @@ from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat,
 def calibrate(
     ap_map: MapFile,
     scans: Annotated[Path, typer.Option(
-        "--scans", "-s", help="Scans of known position: fingerprint nodes (a survey, or test scans held out "
-        "from the survey that placed the APs).", show_default=False, readable=False)],
+        "--scans", "-s", help="Scans of known position: fingerprint nodes taken by the robot's receiver (a "
+        "survey, or better, scans held out from the survey that placed the APs).", show_default=False,
+        readable=False)],
     output: Output,
     format: Format = OutputFormat.text,
     max_scans: Annotated[int, typer.Option(
         "--max-scans", min=5, help="Use at most this many scans (a fixed random sample of more).")] = MAX_SCANS,
     overwrite: Overwrite = False,
 ) -> None:
-    """Choose the localizer's sigma_slope and fix_sigma_scale by locating scans of known position.
+    """Choose the localizer's rx_offset, sigma_slope and fix_sigma_scale by locating scans of known position.
 
-    Each scan is located on AP_MAP from its readings alone, once per slope
-    tried; the slope with the smallest mean error wins, and the uncertainty
-    factor is set so that 63% of the fixes fall within sigma_m. Writes AP_MAP
-    with both as osmAG:WiFi:model:* tags on its root node (with the model
-    they were tuned for); nothing else changes.
+    Each scan is located on AP_MAP from its readings alone, once per setting
+    tried: the receiver offset and the slope with the smallest mean error
+    win (a coordinate search on grids), and the uncertainty factor is set so
+    that 63% of the fixes fall within sigma_m. Writes AP_MAP with the three
+    as osmAG:WiFi:model:* tags on its root node (with the model they were
+    tuned for); nothing else changes.
     """
     import json
 
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
-    from osmag_wifi_spec.localization.calibrate import SLOPES
     from osmag_wifi_spec.localization.calibrate import calibrate as run
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
@@ -50,7 +51,7 @@ def calibrate(
                               hint="give scans of known position (osmAG:node:type=fingerprint)")
     localizer = Localizer(m)
     known = in_frame(known, localizer.frame)  # the scans' file may have another root node
-    with progress("calibrating", min(len(known), max_scans) * len(SLOPES), quiet=is_quiet()) as advance:
+    with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
         try:
             cal = run(localizer, known, max_scans=max_scans, progress=advance)
         except ValueError as exc:
@@ -63,9 +64,13 @@ def calibrate(
         typer.echo(json.dumps({"map": str(ap_map), "scans": str(scans), "output": str(output),
                                "model": localizer.model.source, **cal.to_json()}, indent=2))
         return
-    typer.echo(f"{scans}: {cal.scans} scans located on {ap_map} ({localizer.model.source} model)")
-    typer.echo("  sigma_slope  mean error (m)")
-    for slope, err in cal.mean_error_m.items():
-        typer.echo(f"  {slope:<12g} {err:.2f}" + ("  <- chosen" if slope == cal.sigma_slope else ""))
-    typer.echo(f"  fix_sigma_scale {cal.fix_sigma_scale:.3f} (63% of these fixes within sigma_m)")
-    typer.echo(f"  stored both on the root node of {output}")
+    typer.echo(f"{scans}: {cal.scans} scans located on {ap_map} ({localizer.model.source} model), "
+               f"{len(cal.mean_error_m)} settings tried")
+    for axis, name, other in ((0, "rx_offset (dB)", f"sigma_slope {cal.sigma_slope:g}"),
+                              (1, "sigma_slope", f"rx_offset {cal.rx_offset:g} dB")):
+        chosen = (cal.rx_offset, cal.sigma_slope)[axis]
+        row = "  ".join(f"{v:g}: {e:.2f}" + ("*" if v == chosen else "") for v, e in cal.along(axis).items())
+        typer.echo(f"  {name}, mean error (m) with {other}:\n    {row}")
+    typer.echo(f"  chosen: rx_offset {cal.rx_offset:g} dB, sigma_slope {cal.sigma_slope:g}; "
+               f"fix_sigma_scale {cal.fix_sigma_scale:.3f} (63% of these fixes within sigma_m)")
+    typer.echo(f"  stored on the root node of {output}")

@@ -27,15 +27,26 @@ def load_map(path: Path) -> OsmAgMap:
 
 
 @contextlib.contextmanager
-def progress(label: str, total: int, *, quiet: bool = False) -> Iterator[Callable[..., None]]:
-    """A progress bar on stderr (nothing when quiet or not a terminal); yields ``advance(steps=1)``."""
+def progress(label: str, total: int | None, *, quiet: bool = False) -> Iterator[Callable[..., None]]:
+    """A progress bar on stderr (nothing when quiet or not a terminal); yields ``advance(steps=1)``.
+
+    With ``total=None`` (work of unknown length) it counts steps and time instead.
+    """
     if quiet or not sys.stderr.isatty():
         yield lambda steps=1: None
         return
-    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
 
-    with Progress(TextColumn(label), BarColumn(), MofNCompleteColumn(), TimeRemainingColumn(),
-                  transient=True) as bar:
+    columns = ((MofNCompleteColumn(), TimeRemainingColumn()) if total is not None
+               else (TextColumn("{task.completed} done"), TimeElapsedColumn()))
+    with Progress(TextColumn(label), BarColumn(), *columns, transient=True) as bar:
         task = bar.add_task(label, total=total)
         yield lambda steps=1: bar.advance(task, steps)
 

@@ -56,7 +56,7 @@ def evaluate(
 
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.localization.baselines import CentroidLocator
-    from osmag_wifi_spec.localization.calibrate import SLOPES, cross_validate
+    from osmag_wifi_spec.localization.calibrate import cross_validate
     from osmag_wifi_spec.localization.evaluate import Evaluation, Locator
     from osmag_wifi_spec.localization.evaluate import evaluate as run
     from osmag_wifi_spec.localization.knn import KnnLocator
@@ -118,7 +118,7 @@ def evaluate(
         n = len(test_fps)
         if folds is not None and not 2 <= folds <= n:
             raise typer.BadParameter(f"{folds} folds for {n} test scans: give 2 to {n}", param_hint="--cv")
-        with progress("calibrating", n * len(SLOPES), quiet=is_quiet()) as advance:
+        with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
             try:
                 result, calibrations = cross_validate(locator, test_fps, folds, progress=advance)
             except ValueError as exc:
@@ -145,10 +145,14 @@ def evaluate(
     if m["latency_ms_median"] is not None:
         typer.echo(f"  median time per fix {m['latency_ms_median']:.2f} ms")
     if calibrations:
-        slopes = sorted({c.sigma_slope for c in calibrations})
-        scales = [c.fix_sigma_scale for c in calibrations]
-        typer.echo(f"  calibrated per fold: sigma_slope {', '.join(f'{s:g}' for s in slopes)}; "
-                   f"fix_sigma_scale {min(scales):.2f}..{max(scales):.2f}")
+        typer.echo("  calibrated per fold: " + "; ".join(
+            f"{name} {_span([getattr(c, name) for c in calibrations])}"
+            for name in ("rx_offset", "sigma_slope", "fix_sigma_scale")))
+
+
+def _span(values: list[float]) -> str:
+    lo, hi = round(min(values), 2), round(max(values), 2)
+    return f"{lo:g}" if lo == hi else f"{lo:g}..{hi:g}"
 
 
 def _cv_name(folds: int | None) -> str:

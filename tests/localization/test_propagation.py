@@ -36,8 +36,8 @@ def test_per_band_tags_round_trip() -> None:
 
 def test_localizer_noise_settings_round_trip_and_widen_weak_readings() -> None:
     m = PropagationModel.from_tags({"osmAG:WiFi:model:sigma": "6", "osmAG:WiFi:model:sigma_slope": "1.5",
-                                    "osmAG:WiFi:model:fix_sigma_scale": "0.55"})
-    assert m is not None and m.fix_sigma_scale == 0.55 and m.default.sigma_slope == 1.5
+                                    "osmAG:WiFi:model:fix_sigma_scale": "0.55", "osmAG:WiFi:model:rx_offset": "-4.5"})
+    assert m is not None and m.fix_sigma_scale == 0.55 and m.default.sigma_slope == 1.5 and m.rx_offset == -4.5
     assert PropagationModel.from_tags(dict(m.to_tags())) == m
     b = m.default
     assert b.reading_sigma(-45.0, -45.0) == 6.0, "the strongest reading keeps the model's sigma"
@@ -45,7 +45,9 @@ def test_localizer_noise_settings_round_trip_and_widen_weak_readings() -> None:
     # Without the tags nothing changes: no slope, no scale, and no tags written for them.
     plain = PropagationModel.paper()
     assert plain.default.reading_sigma(-80.0, -40.0) == plain.default.sigma and plain.fix_sigma_scale == 1.0
-    assert not any("slope" in k or "scale" in k for k, _ in plain.to_tags())
+    assert plain.rx_offset == 0.0
+    assert not any(w in k for k, _ in plain.to_tags() for w in ("slope", "scale", "offset"))
+    assert PropagationModel.from_tags({"osmAG:WiFi:model:rx_offset": "3"}) is not None
 
 
 def test_fallback_says_so(caplog: pytest.LogCaptureFixture) -> None:

@@ -31,7 +31,12 @@ def test_calibrate_stores_the_settings_and_changes_nothing_else(files: dict[str,
                                  "--format", "json"])
     assert result.exit_code == 0, result.output
     doc = json.loads(result.stdout)
-    assert set(doc["mean_error_m"]) >= {"0", "1", "3"} and doc["scans"] == 34
+    assert doc["scans"] == 34 and len(doc["tried"]) >= 13 + 7
+    chosen = next(t for t in doc["tried"]
+                  if (t["rx_offset"], t["sigma_slope"]) == (doc["rx_offset"], doc["sigma_slope"]))
+    through = [t["mean_error_m"] for t in doc["tried"]
+               if doc["rx_offset"] == t["rx_offset"] or doc["sigma_slope"] == t["sigma_slope"]]
+    assert chosen["mean_error_m"] == min(through), "the search stops where neither grid improves"
     before, after = read_osm(Path(files["building"])), read_osm(out)
     m = OsmAgMap.from_document(after)
     assert m.root is not None
@@ -40,7 +45,7 @@ def test_calibrate_stores_the_settings_and_changes_nothing_else(files: dict[str,
     model = PropagationModel.from_tags(m.root.tag_dict())
     assert model is not None
     assert model.fix_sigma_scale == pytest.approx(doc["fix_sigma_scale"], abs=1e-3)
-    assert model.default.sigma_slope == doc["sigma_slope"]
+    assert model.default.sigma_slope == doc["sigma_slope"] and model.rx_offset == doc["rx_offset"]
     # The model it was tuned for stays as it was.
     original = OsmAgMap.from_document(before).root
     assert original is not None

@@ -63,6 +63,7 @@
       <text key="osmAG:WiFi:model:max_walls" text="Model: max_walls counted per link"/>
       <text key="osmAG:WiFi:model:sigma_slope" text="Model: sigma_slope, sigma growth per 10 dB"/>
       <text key="osmAG:WiFi:model:fix_sigma_scale" text="Model: fix_sigma_scale, uncertainty factor"/>
+      <text key="osmAG:WiFi:model:rx_offset" text="Model: rx_offset, dB added to readings"/>
     </item>
   </group>
 </presets>
