@@ -4,7 +4,7 @@
 
 Prints map load time, per-fix latency over the 66 test scans (first pass,
 with predictions computed on first use, and warm), the time and accuracy of
-calibrating the noise settings on the other folds (``evaluate --cv 6``), wall counting for a
+calibrating on the other folds (``evaluate --cv``, several fold splits), wall counting for a
 48-ray scan and for 100,000 rays, and the same counts done the published
 code's way (shapely, one ray at a time) for the ratio.
 """
@@ -20,7 +20,7 @@ import numpy as np
 import shapely
 
 from osmag_wifi_spec.io import read_map_document
-from osmag_wifi_spec.localization.calibrate import SLOPES, cross_validate
+from osmag_wifi_spec.localization.calibrate import cross_validate
 from osmag_wifi_spec.localization.crossings import WallIndex
 from osmag_wifi_spec.localization.evaluate import evaluate, scan_of
 from osmag_wifi_spec.localization.localizer import Localizer
@@ -78,15 +78,18 @@ def main() -> None:
     print(f"  (a localizer built with warm=True: {loc.candidates} candidates x {len(loc.aps)} APs predicted at "
           f"load; evaluate over the test set {time.perf_counter() - t:.3f} s)")
 
-    t = time.perf_counter()
-    cv, cals = cross_validate(warm_loc, tests, 6)
-    cv_s = time.perf_counter() - t
-    plain, calibrated = evaluate(warm_loc, tests).metrics(), cv.metrics()
-    print(f"calibration on the other folds (6 folds, {len(SLOPES)} slopes x {len(tests)} scans): {cv_s:.2f} s; "
-          f"mean {plain['mean_m']:.2f} -> {calibrated['mean_m']:.2f} m "
-          f"({calibrated['mean_m'] / plain['mean_m'] - 1:+.0%}), p95 {plain['p95_m']:.2f} -> "
-          f"{calibrated['p95_m']:.2f} m, within sigma {plain['within_sigma']:.0%} -> {calibrated['within_sigma']:.0%}"
-          f" (slopes chosen: {sorted({c.sigma_slope for c in cals})})")
+    plain = evaluate(warm_loc, tests).metrics()
+    print(f"calibration on the other folds (evaluate --cv), against {plain['mean_m']:.2f} m mean, "
+          f"{plain['p95_m']:.2f} m p95, {plain['within_sigma']:.0%} within sigma uncalibrated:")
+    for folds, seed in ((6, 0), (6, 1), (6, 2), (3, 0), (None, 0)):
+        t = time.perf_counter()
+        cv, cals = cross_validate(warm_loc, tests, folds, seed=seed)
+        cv_s, c = time.perf_counter() - t, cv.metrics()
+        name = "leave-one-out" if folds is None else f"{folds} folds, seed {seed}"
+        print(f"  {name}: {cv_s:.2f} s; mean {c['mean_m']:.2f} m ({c['mean_m'] / plain['mean_m'] - 1:+.0%}), "
+              f"p95 {c['p95_m']:.2f} m, max {c['max_m']:.2f} m, within sigma {c['within_sigma']:.0%}, "
+              f"floor {c['floor_accuracy']:.0%}; rx_offset {sorted({k.rx_offset for k in cals})}, "
+              f"sigma_slope {sorted({k.sigma_slope for k in cals})}")
 
     m = loc.map
     walls = build_walls(m)
