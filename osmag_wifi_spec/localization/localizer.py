@@ -155,8 +155,8 @@ class _Observation:
 AP_OUTSIDE_LIMIT_M = 500.0
 
 
-def usable_access_points(m: OsmAgMap, aps: list[AccessPoint] | None = None) -> list[AccessPoint]:
-    """The map's APs (or ``aps``) that have a finite position near the map and a level.
+def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:
+    """The map's APs that have a finite position near the map and a level.
 
     On a map with one level an AP without a level tag is on it.  Others
     are left out with a warning (``validate`` reports each of them).
@@ -166,7 +166,7 @@ def usable_access_points(m: OsmAgMap, aps: list[AccessPoint] | None = None) -> l
     box = shapely.envelope(shapely.union_all(areas)).buffer(AP_OUTSIDE_LIMIT_M) if areas else None
     out: list[AccessPoint] = []
     skipped: list[AccessPoint] = []
-    for a in m.access_points if aps is None else aps:
+    for a in m.access_points:
         if a.level is None and len(levels) == 1:
             a = replace(a, level=levels[0])
         ok = (a.level is not None and math.isfinite(a.x) and math.isfinite(a.y)
@@ -227,8 +227,6 @@ class Localizer:
         Receiver height above the floor.
     warm
         Compute every AP's predicted RSSI now rather than on first use.
-    access_points
-        Use these APs (in the map's frame) instead of the map's AP nodes.
 
     Raises
     ------
@@ -245,11 +243,10 @@ class Localizer:
         rx_height_m: float = DEFAULT_RX_HEIGHT_M,
         warm: bool = False,
         walls: WallMap | None = None,
-        access_points: list[AccessPoint] | None = None,
     ) -> None:
         self.map = m
         self.frame = m.require_frame()
-        self.aps = usable_access_points(m, access_points)
+        self.aps = usable_access_points(m)
         if not self.aps:
             raise OsmAgModelError(
                 "the map has no access point nodes (osmAG:node:type=AP) with a level",

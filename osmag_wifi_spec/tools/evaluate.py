@@ -42,8 +42,8 @@ def evaluate(
     cv: Annotated[str | None, typer.Option(
         "--cv", help="Locate each fold with what the other folds teach. 'loo' leaves one out; a number K deals "
         "the scans into K random folds (seed 0). knn, without --test: folds of --fingerprints. ap, with --test: "
-        "the localizer's noise settings are calibrated (as by osmag-tool calibrate) on the test scans of the "
-        "other folds.",
+        "the localizer's receiver offset and noise settings are calibrated (as by osmag-tool calibrate) on the "
+        "test scans of the other folds.",
         show_default=False)] = None,
 ) -> None:
     """Localize every fingerprint of the test file from its readings alone, and compare with its position.
