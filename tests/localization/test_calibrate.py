@@ -16,16 +16,6 @@ from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.wifi import Fingerprint
 
 
-@pytest.fixture(scope="module")
-def sample_map(samples: Path) -> OsmAgMap:
-    return OsmAgMap.from_document(read_osm(samples / "building.osm"))
-
-
-@pytest.fixture(scope="module")
-def localizer(sample_map: OsmAgMap) -> Localizer:
-    return Localizer(sample_map)
-
-
 def _weak_readings_scrambled(fps: list[Fingerprint], seed: int = 0) -> list[Fingerprint]:
     """The fingerprints with every reading 15 dB or more below the strongest shifted by up to +-15 dB."""
     rng = np.random.default_rng(seed)

@@ -14,16 +14,6 @@ from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Readin
 from osmag_wifi_spec.model.osmag import OsmAgMap
 
 
-@pytest.fixture(scope="module")
-def sample_map(samples: Path) -> OsmAgMap:
-    return OsmAgMap.from_document(read_osm(samples / "building.osm"))
-
-
-@pytest.fixture(scope="module")
-def localizer(sample_map: OsmAgMap) -> Localizer:
-    return Localizer(sample_map)
-
-
 def test_sample_fingerprints_are_located(localizer: Localizer, sample_map: OsmAgMap) -> None:
     m = evaluate(localizer, sample_map.fingerprints).metrics()
     assert m["failed"] == 0 and m["floor_accuracy"] == 1.0
