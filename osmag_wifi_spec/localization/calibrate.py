@@ -61,9 +61,7 @@ class Calibration:
 
     def apply(self, model: PropagationModel) -> PropagationModel:
         """``model`` with these settings (the slope on every band)."""
-        return replace(model, default=replace(model.default, sigma_slope=self.sigma_slope),
-                       bands={b: replace(bm, sigma_slope=self.sigma_slope) for b, bm in model.bands.items()},
-                       fix_sigma_scale=self.fix_sigma_scale, rx_offset=self.rx_offset)
+        return model.with_localizer_settings(self.rx_offset, self.sigma_slope, self.fix_sigma_scale)
 
     def along(self, axis: int) -> dict[float, float]:
         """Mean error along one grid through the chosen setting: 0 offsets, 1 slopes."""

@@ -298,10 +298,7 @@ class Localizer:
     def tuned(self, rx_offset: float, sigma_slope: float, fix_sigma_scale: float) -> Localizer:
         """A localizer with other receiver and noise settings, sharing this one's geometry and predictions."""
         out = copy.copy(self)
-        m = self.model
-        out.model = replace(m, default=replace(m.default, sigma_slope=sigma_slope),
-                            bands={b: replace(bm, sigma_slope=sigma_slope) for b, bm in m.bands.items()},
-                            fix_sigma_scale=fix_sigma_scale, rx_offset=rx_offset)
+        out.model = self.model.with_localizer_settings(rx_offset, sigma_slope, fix_sigma_scale)
         return out
 
     def predicted_rssi(self, ap_index: int, band: str = "5G") -> npt.NDArray[np.float32]:

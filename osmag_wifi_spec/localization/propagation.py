@@ -165,6 +165,13 @@ class PropagationModel:
             out.append((_KEY + "rx_offset", f"{self.rx_offset:.2f}"))
         return out
 
+    def with_localizer_settings(self, rx_offset: float, sigma_slope: float,
+                                fix_sigma_scale: float) -> PropagationModel:
+        """A copy with the localizer's calibrated settings (the slope on every band)."""
+        return replace(self, default=replace(self.default, sigma_slope=sigma_slope),
+                       bands={b: replace(bm, sigma_slope=sigma_slope) for b, bm in self.bands.items()},
+                       fix_sigma_scale=fix_sigma_scale, rx_offset=rx_offset)
+
     def with_band(self, band: str, model: BandModel) -> PropagationModel:
         """A copy with ``model`` for ``band``."""
         return replace(self, bands={**self.bands, band: model})
