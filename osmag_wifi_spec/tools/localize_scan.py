@@ -26,21 +26,26 @@ def localize_scan(
 
     The scan file holds {"readings": [{"bssid", "rssi", "freq"}]}, or {"scans": [...]}
     of several samples taken at one spot, which are averaged. Exit code 1 when no
-    reading belongs to an AP of the map.
+    reading belongs to an AP of the map, 2 when a file cannot be read or the
+    --osm output exists.
     """
     import json
 
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.osm_xml import OsmDocument
     from osmag_wifi_spec.io.scan_json import read_scan_file
-    from osmag_wifi_spec.localization.localizer import Localizer, Reading, Scan
+    from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
     from osmag_wifi_spec.tools.common import load_map, open_in_josm
 
     samples = read_scan_file(scan)
-    if osm is not None and osm.exists() and not overwrite:
-        raise typer.BadParameter(f"{osm} exists; pass --overwrite to replace it", param_hint="--osm")
+    if osm is not None:
+        check_writable(osm, overwrite=overwrite)
     ap_map = load_map(map_file)
     localizer = Localizer(ap_map)
-    fix = localizer.locate(Scan(tuple(tuple(Reading(b, r, f) for b, r, f in s.readings) for s in samples)))
+    try:
+        fix = localizer.locate(Scan(tuple(tuple(Reading(b, r, f) for b, r, f in s.readings) for s in samples)))
+    except NoFixError as exc:
+        raise NoFixError(exc.message, path=scan, hint=exc.hint) from None
     if osm is not None:
         # The map's root too, so the file is an osmAG file of its own (and validates).
         doc = OsmDocument.new()

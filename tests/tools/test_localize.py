@@ -36,7 +36,7 @@ def test_localize_scan_writes_a_fix_node_for_josm(samples: Path, runner: CliRunn
     assert root.get("name") == "root"
     assert node.id < 0 and node.get("osmAG:node:type") == "fix" and node.get("osmAG:WiFi:Fix:level") == "1"
     again = runner.invoke(app, args)
-    assert again.exit_code == 2 and "--overwrite" in again.output
+    assert again.exit_code == 2 and again.stderr == f"Error: {out}: output file exists (pass --overwrite to replace it)\n"
     assert runner.invoke(app, [*args, "--overwrite"]).exit_code == 0
 
 
@@ -54,7 +54,8 @@ def test_localize_scan_bad_input(samples: Path, runner: CliRunner, tmp_path: Pat
     path.write_text(scan)
     result = runner.invoke(app, ["localize-scan", str(path), "--map", str(samples / "building.osm")])
     assert result.exit_code == exit_code, result.output
-    assert result.stderr.startswith("Error: ") and words in result.stderr and "Traceback" not in result.output
+    assert result.stderr.startswith(f"Error: {path}:") and words in result.stderr and "Traceback" not in result.output
+    assert result.stderr.count("\n") == 1
 
 
 def test_localize_scan_map_problems(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
