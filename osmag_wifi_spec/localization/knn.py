@@ -56,6 +56,9 @@ class KnnLocator:
             log.warning("left out %d fingerprint(s) without a level or readings", len(fingerprints) - len(usable))
         if not usable:
             raise NoFixError("the fingerprint database has no fingerprint with a level and readings")
+        if k > len(usable):
+            log.warning("k = %d is more than the %d usable fingerprints: every fix is their weighted mean",
+                        k, len(usable))
         self.k = k
         self.frame = frame
         self.ids = np.array([fp.id for fp in usable], dtype=np.int64)

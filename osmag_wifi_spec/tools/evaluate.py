@@ -68,6 +68,8 @@ def evaluate(
     folds = _folds(cv, method)
     if method is Method.knn and fingerprints is None:
         raise typer.BadParameter("--method knn needs --fingerprints DB.osm", param_hint="--fingerprints")
+    if method is not Method.knn and fingerprints is not None:
+        raise typer.BadParameter("only --method knn uses a fingerprint database", param_hint="--fingerprints")
     if method is not Method.knn and map_file is None:
         raise typer.BadParameter(f"--method {method.value} needs --map AP_MAP.osm", param_hint="--map")
     if cv is not None and test is not None and method is Method.knn:

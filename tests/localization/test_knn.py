@@ -134,12 +134,20 @@ def test_evaluate_knn_has_the_ap_method_keys(samples: Path, runner: CliRunner) -
     (["--method", "knn", "--fingerprints", "{b}", "--cv", "many"], "loo or a number"),
     (["--method", "knn", "--fingerprints", "{b}", "--cv", "1"], "give 2 to"),
     (["--map", "{b}"], "--test"),
+    (["--map", "{b}", "--test", "{b}", "--fingerprints", "{b}"], "only --method knn"),
 ])
 def test_evaluate_knn_usage_errors(samples: Path, runner: CliRunner, args: list[str], message: str) -> None:
     b = str(samples / "building.osm")
     result = runner.invoke(app, ["evaluate", *(a.replace("{b}", b) for a in args)])
     assert result.exit_code == 2
     assert message in result.output
+
+
+def test_more_neighbours_than_fingerprints_is_warned(samples: Path, runner: CliRunner) -> None:
+    b = str(samples / "building.osm")
+    result = runner.invoke(app, ["evaluate", "--method", "knn", "--fingerprints", b, "--test", b, "--k", "1000"])
+    assert result.exit_code == 0, result.output
+    assert "k = 1000 is more than the" in result.stderr
 
 
 @pytest.mark.realdata
