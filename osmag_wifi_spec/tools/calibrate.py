@@ -30,7 +30,8 @@ def calibrate(
     win (a coordinate search on grids), and the uncertainty factor is set so
     that 63% of the fixes fall within sigma_m. Writes AP_MAP with the three
     as osmAG:WiFi:model:* tags on its root node (with the model they were
-    tuned for); nothing else changes.
+    tuned for); nothing else changes. Exit code 2 when a file cannot be read,
+    the output exists, or fewer than 5 scans can be located.
     """
     import json
 

@@ -13,7 +13,8 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
 
     Every other element is written back byte for byte. Reports the sizes
     before and after. Fingerprints a way or relation uses, or that JOSM marked
-    deleted, are kept and counted.
+    deleted, are kept and counted. Exit code 2 when MAP cannot be read or the
+    output exists.
     """
     import json
 
@@ -46,6 +47,8 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
                    + (f": {fp_bytes / ap_bytes:.0f}x smaller" if fp_bytes else ""))
     elif not m.access_points:
         typer.echo("  note: the map has no AP nodes; run osmag-tool localize-aps first to keep an AP map")
+    if m.root is None:
+        typer.echo("  note: the map has no root node (name=root), so localize-scan cannot use it; add one in JOSM")
 
 
 def _kb(n: int) -> str:

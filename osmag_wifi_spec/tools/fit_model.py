@@ -31,7 +31,8 @@ def fit_model(
     Prints the paper's two-stage fit and the joint fits (per band, with standard
     errors and the residual sigma), and writes SURVEY with the chosen fit as
     osmAG:WiFi:model:* tags on its root node, which every later step
-    (localize-aps, localize-scan) reads. Nothing else in SURVEY changes.
+    (localize-aps, localize-scan) reads. Nothing else in SURVEY changes. Exit code
+    2 when a file cannot be read, the output exists, or there are too few links to fit.
     """
     import json
 

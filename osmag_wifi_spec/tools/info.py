@@ -12,7 +12,7 @@ def info(map_file: MapFile, format: Format = OutputFormat.text) -> None:
 
     Levels, areas by type, passages, APs and fingerprints per level, BSSIDs
     per band, the model tags on the root node, and how much of the file is
-    WiFi data.
+    WiFi data. Exit code 2 when MAP cannot be read as an osmAG map.
     """
     import json
 

@@ -42,6 +42,8 @@ def localize_aps(
     on SURVEY's root node (run fit-model first). Existing AP nodes with the same
     BSSIDs are updated, never duplicated; everything else is written back
     unchanged. APs heard in fewer than 5 fingerprints are skipped and listed.
+    Exit code 2 when a file cannot be read, the output exists, or SURVEY has no
+    fingerprints.
     """
     import json
     import logging

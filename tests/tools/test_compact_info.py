@@ -78,6 +78,8 @@ def test_info_without_model_or_root(runner: CliRunner, tmp_path: Path) -> None:
     result = runner.invoke(app, ["info", str(src)])
     assert result.exit_code == 0, result.output
     assert "no root node" in result.output and "no osmAG:WiFi:model:* tags" in result.output
+    compacted = runner.invoke(app, ["compact", str(src), "-o", str(tmp_path / "ap.osm")])
+    assert compacted.exit_code == 0 and "no root node (name=root), so localize-scan cannot use it" in compacted.output
 
 
 @pytest.mark.realdata
