@@ -279,7 +279,7 @@ def predicted_rssi(
 
 def model_of(m: OsmAgMap) -> PropagationModel:
     """The map's root-node model, else the paper's (as the localizer picks it)."""
-    return PropagationModel.for_map_root(m.root.tag_dict() if m.root is not None else None)
+    return PropagationModel.of_map(m)
 
 
 @dataclass(frozen=True)

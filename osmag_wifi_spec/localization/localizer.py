@@ -252,9 +252,7 @@ class Localizer:
                 "the map has no access point nodes (osmAG:node:type=AP) with a level",
                 path=m.document.path, hint="give an AP map, for example one written by localize-aps",
             )
-        self.model = model if model is not None else PropagationModel.for_map_root(
-            m.root.tag_dict() if m.root is not None else None
-        )
+        self.model = model if model is not None else PropagationModel.of_map(m)
         self.walls = walls if walls is not None else build_walls(m)
         if not self.walls.levels:
             raise OsmAgModelError("the map has no levels with areas", path=m.document.path)

@@ -22,12 +22,18 @@ from __future__ import annotations
 import logging
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgModelError
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
+from osmag_wifi_spec.spec.model_ranges import model_value_problem
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.model.osmag import OsmAgMap
 
 log = logging.getLogger(__name__)
 
@@ -118,39 +124,58 @@ class PropagationModel:
         return cls(BandModel(PAPER_RSSI0_DBM, PAPER_N, PAPER_WALL_DB, DEFAULT_FLOOR_DB, max_walls=1), source="paper")
 
     @classmethod
-    def from_tags(cls, tags: Mapping[str, str]) -> PropagationModel | None:
+    def from_tags(cls, tags: Mapping[str, str], *, path: str | Path | None = None,
+                  line: int | None = None) -> PropagationModel | None:
         """Read ``osmAG:WiFi:model:*`` tags (of the root node); None if there are none.
 
         Missing parameters take the paper's values (but every wall counts unless
-        ``max_walls`` is given).  A value that is not a number, or out of
-        range, raises :class:`OsmAgModelError` naming the tag.
+        ``max_walls`` is given).  A value that is not a number, or outside the
+        spec's range (:mod:`~osmag_wifi_spec.spec.model_ranges`, the bounds
+        ``osmag-tool validate`` checks), raises :class:`OsmAgModelError` naming
+        the tag, and the file ``path`` and ``line`` of the root node when given.
         """
+        def number(key: str) -> float | None:
+            text = tags.get(key)
+            if text is None:
+                return None
+            problem = model_value_problem(key, text)
+            if problem is not None:
+                raise _bad_tag(problem, path, line)
+            return float(text)
+
         base = replace(cls.paper().default, max_walls=None)
-        values = {p: _number(tags.get(_KEY + p), _KEY + p) for p in _PARAMS}
+        values = {p: number(_KEY + p) for p in _PARAMS}
         if all(v is None for v in values.values()) and not any(
             tags.get(f"{_KEY}{b}:{p}") is not None for b in BAND_TOKENS for p in _PARAMS
         ) and not any(tags.get(_KEY + k) is not None for k in _GLOBAL):
             return None
-        default = _band(base, values, _KEY)
+        default = _band(base, values, _KEY, path, line)
         bands = {}
         for band in BAND_TOKENS:
-            vals = {p: _number(tags.get(f"{_KEY}{band}:{p}"), f"{_KEY}{band}:{p}") for p in _PARAMS}
+            vals = {p: number(f"{_KEY}{band}:{p}") for p in _PARAMS}
             if any(v is not None for v in vals.values()):
-                bands[band] = _band(default, vals, f"{_KEY}{band}:")
-        links, scale, offset = (_number(tags.get(_KEY + k), _KEY + k) for k in _GLOBAL)
-        if scale is not None and not scale > 0:
-            raise _bad_tag(f"{_KEY}fix_sigma_scale={tags[_KEY + 'fix_sigma_scale']} is not positive")
+                bands[band] = _band(default, vals, f"{_KEY}{band}:", path, line)
+        links, scale, offset = (number(_KEY + k) for k in _GLOBAL)
         return cls(default, bands, "map", int(links) if links is not None else None,
                    scale if scale is not None else 1.0, offset if offset is not None else 0.0)
 
     @classmethod
-    def for_map_root(cls, tags: Mapping[str, str] | None) -> PropagationModel:
-        """The map's model, or the paper's (with a log message saying so)."""
-        model = cls.from_tags(tags or {})
+    def for_map_root(cls, tags: Mapping[str, str] | None, *, path: str | Path | None = None,
+                     line: int | None = None) -> PropagationModel:
+        """The map's model, or the paper's (with a log message saying so); errors name ``path``:``line``."""
+        model = cls.from_tags(tags or {}, path=path, line=line)
         if model is None:
             log.info("the map has no osmAG:WiFi:model:* tags on its root node; using the paper's model")
             return cls.paper()
         return model
+
+    @classmethod
+    def of_map(cls, m: OsmAgMap) -> PropagationModel:
+        """The root-node model of map ``m``, else the paper's; errors name the file and the root's line."""
+        root = m.root
+        if root is None:
+            return cls.for_map_root(None)
+        return cls.for_map_root(root.tag_dict(), path=m.document.path, line=root.line)
 
     def to_tags(self) -> list[tuple[str, str]]:
         """The model as root-node tags in canonical spelling."""
@@ -232,26 +257,15 @@ def _invalid(b: BandModel) -> str | None:
     return None
 
 
-def _number(text: str | None, key: str = "") -> float | None:
-    if text is None:
-        return None
-    try:
-        value = float(text)
-    except ValueError:
-        value = float("nan")
-    if not np.isfinite(value) or (key.endswith("max_walls") and not value.is_integer()):
-        raise _bad_tag(f"{key}={text} is not a {'whole' if key.endswith('max_walls') else 'finite'} number")
-    return value
-
-
-def _bad_tag(what: str) -> OsmAgModelError:
+def _bad_tag(what: str, path: str | Path | None = None, line: int | None = None) -> OsmAgModelError:
     return OsmAgModelError(
-        f"root node tag {what}",
+        f"root node tag {what}", path=path, line=line,
         hint="correct or delete the osmAG:WiFi:model:* tags in JOSM, or rerun osmag-tool fit-model",
     )
 
 
-def _band(base: BandModel, values: Mapping[str, float | None], prefix: str) -> BandModel:
+def _band(base: BandModel, values: Mapping[str, float | None], prefix: str, path: str | Path | None,
+          line: int | None) -> BandModel:
     def pick(name: str, fallback: float) -> float:
         v = values.get(name)
         return fallback if v is None else v
@@ -265,7 +279,7 @@ def _band(base: BandModel, values: Mapping[str, float | None], prefix: str) -> B
             sigma_slope=pick("sigma_slope", base.sigma_slope),
         )
     except ValueError as exc:
-        raise _bad_tag(f"{prefix}*: {exc}") from None
+        raise _bad_tag(f"{prefix}*: {exc}", path, line) from None
 
 
 def _band_tags(prefix: str, b: BandModel) -> list[tuple[str, str]]:

@@ -113,6 +113,10 @@ def render_markdown() -> str:
         also = ", ".join(f"`{a}`" for a in row.get("also", []))
         repl = f"`{row['replacement']}`" if row.get("replacement") else "none (removed)"
         out.append(f"| `{row['key']}` | {also} | {', '.join(row['objects'])} | {repl} | {_cell(row['why'])} |")
+    ranges = spec["model_ranges"]
+    out += ["", "## Propagation-model ranges", "", _cell(ranges["description"]),
+            "", "| parameter | lowest | highest |", "| --- | --- | --- |"]
+    out += [f"| `{p}` | {lo:.12g} | {hi:.12g} |" for p, (lo, hi) in ranges["ranges"].items()]
     out += ["", "## Bands and channels", "", "| band | label | aliases | channels (MHz) |", "| --- | --- | --- | --- |"]
     table = channel_table()
     for token, band in spec["bands"].items():

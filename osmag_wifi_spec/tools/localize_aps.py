@@ -71,7 +71,7 @@ def localize_aps(
     truth_aps = load_map(truth).access_points if truth is not None else []
     if truth is not None and not truth_aps:
         raise OsmAgModelError("has no AP nodes", path=truth, hint="give the true AP nodes to compare with")
-    model = PropagationModel.for_map_root(m.root.tag_dict() if m.root is not None else None)
+    model = PropagationModel.of_map(m)
     if model.source == "paper":
         logging.getLogger(__name__).warning(
             "%s has no fitted model on its root node: using the paper's; run osmag-tool fit-model first", survey)

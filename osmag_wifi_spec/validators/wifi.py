@@ -17,6 +17,7 @@ from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint, WifiNode
 from osmag_wifi_spec.spec.bands import is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
+from osmag_wifi_spec.spec.model_ranges import model_value_problem
 from osmag_wifi_spec.spec.schemas import TagSchema, tag_schema
 from osmag_wifi_spec.validators.findings import Finding, Severity
 
@@ -225,7 +226,12 @@ def _check_root_model(m: OsmAgMap) -> list[Finding]:
         return []
     tags = {key_table().canonical_key(k): v for k, v in root.tags}
     relevant = {k: v for k, v in tags.items() if k == "name" or k.startswith("osmAG:WiFi:")}
-    out = [Finding.of("MODEL_INVALID", v.message, root) for v in tag_schema("root-node").violations(relevant)]
+    violations = tag_schema("root-node").violations(relevant)
+    out = [Finding.of("MODEL_INVALID", v.message, root) for v in violations]
+    # The loader's bounds too (a well-formed 1e308 is no path-loss exponent); once per tag.
+    reported = {v.key for v in violations}
+    out += [Finding.of("MODEL_INVALID", problem, root) for k, v in relevant.items()
+            if k not in reported and (problem := model_value_problem(k, v)) is not None]
     version = tags.get("osmAG:WiFi:spec_version")
     if version is not None and _major(version) > _major(spec_version()):
         out.append(Finding.of("SPEC_NEWER", f"map follows spec {version}; this osmag-wifi knows "

@@ -64,16 +64,33 @@ def test_fallback_says_so(caplog: pytest.LogCaptureFixture) -> None:
         ("wall_loss", "nan", "wall_loss=nan is not a finite number"),
         ("n", "fast", "n=fast is not a finite number"),
         ("max_walls", "1.5", "max_walls=1.5 is not a whole number"),
-        ("5G:sigma", "-1", "5G:*: n and sigma must be positive"),
-        ("floor_loss", "-3", "floor_loss must be >= 0"),
-        ("sigma_slope", "-0.5", "sigma_slope must be >= 0"),
-        ("fix_sigma_scale", "0", "fix_sigma_scale=0 is not positive"),
+        ("5G:sigma", "-1", "5G:sigma=-1 is outside 0.1..100"),
+        ("floor_loss", "-3", "floor_loss=-3 is outside 0..100"),
+        ("sigma_slope", "-0.5", "sigma_slope=-0.5 is outside 0..10"),
+        ("fix_sigma_scale", "0", "fix_sigma_scale=0 is outside 0.001..1000"),
+        ("n", "1e308", "n=1e308 is outside 0.5..10"),
+        ("RSSI0", "1e308", "RSSI0=1e308 is outside -150..50"),
+        ("links", "1e99", "links=1e99 is outside 0..1e\\+12"),
     ],
 )
 def test_bad_model_tags_name_the_tag(key: str, value: str, words: str) -> None:
     with pytest.raises(OsmAgModelError, match=words.replace("*", r"\*")) as info:
         PropagationModel.from_tags({"osmAG:WiFi:model:" + key: value})
     assert "fit-model" in str(info.value)
+
+
+def test_a_bad_model_tag_names_the_file_and_the_root_line() -> None:
+    with pytest.raises(OsmAgModelError) as info:
+        PropagationModel.for_map_root({"osmAG:WiFi:model:n": "nan"}, path="map.osm", line=3)
+    assert str(info.value).startswith("map.osm:3: root node tag osmAG:WiFi:model:n=nan is not a finite number")
+
+
+def test_the_loader_accepts_what_fit_model_and_calibrate_write() -> None:
+    # The edges of the fit's bounds and of the calibration grids are inside the spec's ranges.
+    tags = {"osmAG:WiFi:model:RSSI0": "-100", "osmAG:WiFi:model:n": "8", "osmAG:WiFi:model:wall_loss": "40",
+            "osmAG:WiFi:model:floor_loss": "60", "osmAG:WiFi:model:sigma": "0.5", "osmAG:WiFi:model:sigma_slope": "3",
+            "osmAG:WiFi:model:rx_offset": "-12", "osmAG:WiFi:model:fix_sigma_scale": "0.001"}
+    assert PropagationModel.from_tags(tags) is not None
 
 
 def test_invalid_parameters() -> None:

@@ -1,0 +1,64 @@
+"""The values a propagation-model tag on the root node may take.
+
+One definition for ``osmag-tool validate`` (MODEL_INVALID) and for the model
+loader (:meth:`~osmag_wifi_spec.localization.propagation.PropagationModel.from_tags`):
+a value the validator passes never makes a command compute NaN, and one it
+reports is refused by every command.  The ranges are data, in ``keys.json``.
+
+>>> model_value_problem("osmAG:WiFi:model:n", "2.5") is None
+True
+>>> model_value_problem("osmAG:WiFi:model:5G:n", "1e308")
+'osmAG:WiFi:model:5G:n=1e308 is outside 0.5..10'
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from functools import cache
+
+from osmag_wifi_spec.spec.keys import raw_spec
+
+MODEL_PREFIX = "osmAG:WiFi:model:"
+#: Parameters that count something: whole numbers only.
+WHOLE_PARAMS = ("links", "max_walls")
+
+
+@cache
+def model_ranges() -> dict[str, tuple[float, float]]:
+    """Parameter name -> (lowest, highest) accepted value, both included."""
+    return {p: (float(lo), float(hi)) for p, (lo, hi) in raw_spec()["model_ranges"]["ranges"].items()}
+
+
+@cache
+def _model_key() -> re.Pattern[str]:
+    bands = "|".join(raw_spec()["bands"])
+    params = "|".join(map(re.escape, model_ranges()))
+    return re.compile(rf"{re.escape(MODEL_PREFIX)}(?:(?:{bands}):)?({params})")
+
+
+def model_param(key: str) -> str | None:
+    """The parameter a canonical model key sets (``osmAG:WiFi:model:5G:n`` -> ``n``), or None."""
+    match = _model_key().fullmatch(key)
+    return match.group(1) if match else None
+
+
+def model_value_problem(key: str, text: str) -> str | None:
+    """Why ``key=text`` is no usable model value (one phrase naming the tag), or None if it is.
+
+    ``key`` is a canonical key; keys that set no model parameter are None.
+    """
+    param = model_param(key)
+    if param is None:
+        return None
+    whole = param in WHOLE_PARAMS
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or (whole and not value.is_integer()):
+        return f"{key}={text} is not a {'whole' if whole else 'finite'} number"
+    lo, hi = model_ranges()[param]
+    if not lo <= value <= hi:
+        return f"{key}={text} is outside {lo:g}..{hi:g}"
+    return None
