@@ -60,6 +60,9 @@ PYTHON_ONLY: dict[str, str] = {
     "PASSAGE_LEVEL_MISMATCH": "compares the levels of the areas a passage joins",
     "PASSAGE_OFF_BOUNDARY": "geometry of a passage and two areas",
     "NODE_MISSING": "JOSM refuses a file whose way refers to a missing new node",
+    "NODE_POSITION_INVALID": "MapCSS cannot test a node's coordinates",
+    "ID_DUPLICATE": "JOSM refuses a file with a repeated id",
+    "ID_OUT_OF_RANGE": "JOSM refuses a file with an id of 0 or beyond 64 bits",
     "WAY_DUPLICATE": "compares ways (JOSM's own 'Duplicated ways' error finds it too)",
     "TAG_TOO_LONG": "JOSM's own 'Tag value longer than 255 characters' error finds it",
     "TAG_REPEATED": "JOSM keeps one value per key when it reads a file",
@@ -285,11 +288,11 @@ def _structure() -> Iterator[Check]:
         (area.example(), area.example({at.key: "stair"})))
     yield Check("LEVEL_MISSING", (area.select(_not("level")), passage.select(_not("level"))), "has no level tag",
                 (area.example({"level": None}), passage.example({"level": None})), (area.example(),))
-    # parse_level: ASCII digits, Unicode white space around them.
-    level = regex(r"^(?U)\s*-?[0-9]+\s*$")
+    # parse_level: ASCII digits within -999..999, Unicode white space around them.
+    level = regex(r"^(?U)\s*-?0*[0-9]{1,3}\s*$")
     yield Check("LEVEL_NOT_INTEGER", tuple(kind.select('["level"]', f'["level"!~{level}]') for kind in (area, passage)),
-                "{1.key}={1.value} is not an integer",
-                (area.example({"level": "1;2"}), passage.example({"level": "1.5"})),
+                "{1.key}={1.value} is not an integer from -999 to 999",
+                (area.example({"level": "1;2"}), passage.example({"level": "1.5"}), area.example({"level": "1000"})),
                 (area.example({"level": "-1"}), passage.example()))
     for side in ("osmAG:from", "osmAG:to"):
         yield Check("PASSAGE_REF_MISSING", (passage.select(_not(side)),), f"passage has no {side} tag",

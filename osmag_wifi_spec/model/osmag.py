@@ -9,6 +9,7 @@ the validator to report.  Deleted objects (``action='delete'``) are left out.
 
 from __future__ import annotations
 
+import logging
 import math
 import statistics
 from collections import defaultdict
@@ -31,6 +32,8 @@ from osmag_wifi_spec.model.wifi import (
     read_fingerprint,
 )
 from osmag_wifi_spec.spec.keys import key_table
+
+log = logging.getLogger(__name__)
 
 #: Storey height used where a level has no ``height`` tag (osmAG tools' default).
 DEFAULT_STOREY_HEIGHT_M = 3.2
@@ -154,6 +157,9 @@ class OsmAgMap:
     unknown_wifi_nodes: list[OsmElement] = field(default_factory=list)
     #: Localization results (osmAG:node:type=fix), as written by localize-scan --osm.
     fixes: list[OsmElement] = field(default_factory=list)
+    #: Nodes (but the root) whose lat/lon is no position on Earth.  They are in no
+    #: area's or passage's geometry (NaN there), nor in :attr:`fingerprints` or :attr:`access_points`.
+    unplaced: list[OsmElement] = field(default_factory=list)
 
     @property
     def root(self) -> OsmElement | None:
@@ -181,6 +187,13 @@ class OsmAgMap:
             raise OsmAgModelError(
                 f"the map has {len(self.roots)} nodes tagged name=root; its local frame needs exactly one",
                 path=self.document.path, hint="delete all but one in JOSM (osmag-tool validate lists them)",
+            )
+        if self.frame is None and self.roots:
+            r = self.roots[0]
+            raise OsmAgModelError(
+                f"the root node {r.ref} is at no position on Earth ({position_text(r)}), so the map has no "
+                "local frame", path=self.document.path, line=r.line,
+                hint="give it a lat within -90..90 and a lon within -180..180 in JOSM",
             )
         if self.frame is None:
             raise OsmAgModelError(
@@ -217,10 +230,24 @@ class OsmAgMap:
     # -- building --------------------------------------------------------------
 
     @classmethod
-    def from_document(cls, doc: OsmDocument) -> OsmAgMap:
-        """Build the model of ``doc`` (never raises on map defects)."""
+    def from_document(cls, doc: OsmDocument, *, warn: bool = True) -> OsmAgMap:
+        """Build the model of ``doc`` (never raises on map defects).
+
+        With ``warn``, nodes left out for want of a position (:attr:`unplaced`)
+        are named in one log warning; the validator reports each instead.
+        """
         with bulk_allocation():
-            return cls._build(doc)
+            m = cls._build(doc)
+        if warn and m.unplaced:
+            log.warning("%s", m.unplaced_summary())
+        return m
+
+    def unplaced_summary(self) -> str:
+        """One line naming the nodes without a valid position and what that costs."""
+        shown = "; ".join(f"{n.ref} at line {n.line} ({position_text(n)})" for n in self.unplaced[:3])
+        more = f" and {len(self.unplaced) - 3} more" if len(self.unplaced) > 3 else ""
+        return (f"{self.document.path}: left out {len(self.unplaced)} node(s) at no position on Earth, and the "
+                f"areas and passages through them: {shown}{more} (fix them in JOSM; osmag-tool validate lists them)")
 
     @classmethod
     def _build(cls, doc: OsmDocument) -> OsmAgMap:
@@ -228,6 +255,7 @@ class OsmAgMap:
         roots = [n for n in nodes if n.get("name") == "root"]
         node_index = {n.id: i for i, n in enumerate(nodes)}
         lat, lon = _coordinates(nodes)
+        placed = on_earth(lat, lon)
         frame = None
         if roots:
             r = node_index[roots[0].id]
@@ -237,9 +265,12 @@ class OsmAgMap:
                 frame = None  # not a position on Earth: the validator says so
         if frame is not None:
             x, y = frame.to_xy(lat, lon)
+            # NaN, like a missing node: areas and passages through it get no geometry.
+            x[~placed] = y[~placed] = np.nan
         else:
             x = y = np.full(len(nodes), np.nan)
         node_xy = np.column_stack([x, y]) if nodes else np.zeros((0, 2))
+        unplaced = [nodes[i] for i in np.flatnonzero(~placed).tolist() if not (roots and nodes[i] is roots[0])]
 
         areas, passages, other = _read_ways(doc, node_index, node_xy)
         _resolve_parents(areas)
@@ -258,6 +289,8 @@ class OsmAgMap:
                 continue
             kind = key_table().canonical_value(NODE_TYPE_KEY, kind)
             i = node_index[n.id]
+            if not placed[i] and kind in ("fingerprint", "AP"):
+                continue  # in unplaced: a scan or an AP nowhere would make every result NaN
             args = (n, float(lat[i]), float(lon[i]), float(x[i]), float(y[i]))
             if kind == "fingerprint":
                 fingerprints.append(read_fingerprint(*args))
@@ -271,8 +304,20 @@ class OsmAgMap:
             document=doc, roots=roots, frame=frame, levels=levels, areas=areas,
             passages=passages, fingerprints=fingerprints, access_points=aps,
             other_ways=other, node_index=node_index, node_xy=node_xy,
-            unknown_wifi_nodes=unknown, fixes=fixes,
+            unknown_wifi_nodes=unknown, fixes=fixes, unplaced=unplaced,
         )
+
+
+def on_earth(lat: npt.ArrayLike, lon: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+    """Whether each (lat, lon) in degrees is a position on Earth (NaN, inf, lat 95 are not)."""
+    la, lo = np.asarray(lat, dtype=float), np.asarray(lon, dtype=float)
+    out: npt.NDArray[np.bool_] = (np.abs(la) <= 90.0) & (np.abs(lo) <= 180.0)  # False for NaN
+    return out
+
+
+def position_text(node: OsmElement) -> str:
+    """A node's lat and lon as written, for messages (``lat='nan', lon='121.5'``, ``no lat``)."""
+    return ", ".join(f"{k}={node.attrs[k]!r}" if k in node.attrs else f"no {k}" for k in ("lat", "lon"))
 
 
 def _coordinates(nodes: list[OsmElement]) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:

@@ -113,20 +113,32 @@ def in_frame(nodes: Sequence[N], frame: LocalFrame) -> list[N]:
     return [replace(a, x=float(xi), y=float(yi)) for a, xi, yi in zip(nodes, x.tolist(), y.tolist(), strict=True)]
 
 
-_LEVEL = re.compile(r"\s*-?[0-9]+\s*")
+_LEVEL = re.compile(r"\s*(-?)0*([0-9]+)\s*")
+#: Levels beyond this (either sign) are typos, not floors; numbers that big overflow array maths.
+MAX_LEVEL = 999
 
 
 def parse_level(text: str | None) -> int | None:
-    """An osmAG level number (plain ASCII digits), or None when absent or not an integer.
+    """An osmAG level number (plain ASCII digits, -999..999), or None when absent, not an integer or out of range.
 
     Examples
     --------
-    >>> parse_level("2"), parse_level("-1"), parse_level("1;2"), parse_level("1_0")
-    (2, -1, None, None)
+    >>> parse_level("2"), parse_level("-1"), parse_level("1;2"), parse_level("1_0"), parse_level("1000")
+    (2, -1, None, None, None)
     """
-    if text is None or not _LEVEL.fullmatch(text):
+    if text is None:
         return None
-    return int(text)
+    match = _LEVEL.fullmatch(text)
+    # Length first: int() of thousands of digits is slow, then refused.
+    if match is None or len(match.group(2)) > len(str(MAX_LEVEL)):
+        return None
+    value = int(match.group(1) + match.group(2))
+    return value if abs(value) <= MAX_LEVEL else None
+
+
+def is_integer_text(text: str) -> bool:
+    """Whether ``text`` is an integer as :func:`parse_level` reads one, whatever its size."""
+    return _LEVEL.fullmatch(text) is not None
 
 
 # Per raw key: (canonical key, resolution if not canonical, reading slot, index).

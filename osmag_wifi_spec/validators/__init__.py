@@ -46,7 +46,7 @@ def validate_path(path: str | Path) -> Report:
         readable map are returned in the report instead.
     """
     doc = read_map_document(path)
-    m = OsmAgMap.from_document(doc)
+    m = OsmAgMap.from_document(doc, warn=False)  # the report names each unplaced node
     m.require_osmag_content()
     return validate_map(m, path=str(path))
 

@@ -44,6 +44,14 @@ RULES: dict[str, Rule] = {
          "keep one root node and remove the name=root tag from the others"),
         ("ROOT_POSITION_INVALID", E, "the root node has no valid latitude and longitude",
          "give the root node a position on Earth (lat within -90..90, lon within -180..180)"),
+        ("NODE_POSITION_INVALID", E, "a node's lat/lon is not a position on Earth",
+         "give the node a lat within -90..90 and a lon within -180..180 (move it in JOSM), or delete it"),
+        ("ID_DUPLICATE", E, "two objects of one kind share an id",
+         "give one of them another id (a new object: a negative id below the file's smallest); "
+         "JOSM refuses the file"),
+        ("ID_OUT_OF_RANGE", E, "object id is 0 or does not fit in 64 bits",
+         "use a nonzero id within -9223372036854775808..9223372036854775807 (new objects: small negative ids); "
+         "JOSM cannot read the file"),
         ("WAY_UNTYPED", W, "way without osmAG:type",
          "tag it osmAG:type=area or osmAG:type=passage, or delete it"),
         ("TYPE_UNKNOWN", E, "unknown osmAG:type value",
@@ -62,7 +70,7 @@ RULES: dict[str, Rule] = {
          "give each area a unique name; osmAG:parent/from/to refer to areas by name"),
         ("LEVEL_MISSING", E, "area or passage without level",
          "tag level=<integer>"),
-        ("LEVEL_NOT_INTEGER", E, "level is not an integer",
+        ("LEVEL_NOT_INTEGER", E, "level is not an integer from -999 to 999",
          "use one integer level per object (level=2)"),
         ("PARENT_MISSING", E, "osmAG:parent names no area",
          "fix the name, or add the parent area"),

@@ -19,7 +19,8 @@ import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, OsmElement
-from osmag_wifi_spec.model.osmag import AREA_TYPES, VERTICAL_AREA_TYPES, Area, OsmAgMap, Passage
+from osmag_wifi_spec.model.osmag import AREA_TYPES, VERTICAL_AREA_TYPES, Area, OsmAgMap, Passage, position_text
+from osmag_wifi_spec.model.wifi import MAX_LEVEL, is_integer_text
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table
 from osmag_wifi_spec.validators.findings import Finding
 
@@ -35,6 +36,8 @@ def check_structure(m: OsmAgMap) -> list[Finding]:
     """Every structural finding of map ``m``."""
     out: list[Finding] = []
     out += _check_root(m)
+    out += _check_ids(m)
+    out += _check_positions(m)
     out += _check_tags(m)
     out += _check_spelling(m)
     out += _check_ways(m)
@@ -49,8 +52,7 @@ def _check_root(m: OsmAgMap) -> list[Finding]:
         return [Finding.of("ROOT_MISSING", "the map has no node tagged name=root")]
     if m.frame is None:
         r = m.roots[0]
-        return [Finding.of("ROOT_POSITION_INVALID", f"root node is at lat={r.attrs.get('lat')!r} "
-                           f"lon={r.attrs.get('lon')!r}, not a position on Earth", r)]
+        return [Finding.of("ROOT_POSITION_INVALID", f"root node position ({position_text(r)}) is not on Earth", r)]
     if len(m.roots) > 1:
         others = ", ".join(r.ref for r in m.roots[1:6])
         return [
@@ -58,6 +60,46 @@ def _check_root(m: OsmAgMap) -> list[Finding]:
             for r in m.roots[:1]
         ]
     return []
+
+
+#: Ids JOSM reads: a Java long, and never 0.
+MIN_ID, MAX_ID = -(2**63), 2**63 - 1
+
+
+def _check_ids(m: OsmAgMap) -> list[Finding]:
+    out: list[Finding] = []
+    first: dict[tuple[str, int], OsmElement] = {}
+    for el in m.document.elements():
+        if el.id == 0 or not MIN_ID <= el.id <= MAX_ID:
+            why = "is not allowed" if el.id == 0 else "does not fit in 64 bits"
+            out.append(Finding.of("ID_OUT_OF_RANGE", f"id {el.id} {why}", el))
+        seen = first.setdefault((el.kind, el.id), el)
+        if seen is not el:
+            # Name both lines: what follows from it (NODE_MISSING, a way drawn twice) misleads alone.
+            out.append(Finding.of("ID_DUPLICATE", f"{el.ref} is on line {seen.line} and again on line {el.line}",
+                                  el))
+    return out
+
+
+def _check_positions(m: OsmAgMap) -> list[Finding]:
+    if not m.unplaced:
+        return []
+    bad = {n.id for n in m.unplaced}
+    users: dict[int, list[str]] = defaultdict(list)
+    ways: list[Area | Passage] = [*m.areas, *m.passages]
+    for w in ways:
+        for i in dict.fromkeys(w.node_ids).keys() & bad:
+            users[i].append(w.element.ref)
+    out: list[Finding] = []
+    for n in m.unplaced:
+        used = users.get(n.id, [])
+        kind = n.get("osmAG:node:type")
+        if used:
+            what = f"; {', '.join(used[:3])}{' and more' if len(used) > 3 else ''} lose their geometry"
+        else:
+            what = f"; the {kind} node is left out" if kind else ""
+        out.append(Finding.of("NODE_POSITION_INVALID", f"node position ({position_text(n)}) is not on Earth{what}", n))
+    return out
 
 
 def _check_tags(m: OsmAgMap) -> list[Finding]:
@@ -131,7 +173,8 @@ def _check_ways(m: OsmAgMap) -> list[Finding]:
         if level_text is None:
             out.append(Finding.of("LEVEL_MISSING", "has no level tag", el))
         elif obj.level is None:
-            out.append(Finding.of("LEVEL_NOT_INTEGER", f"level={level_text!r} is not an integer", el))
+            why = f"is outside {-MAX_LEVEL}..{MAX_LEVEL}" if is_integer_text(level_text) else "is not an integer"
+            out.append(Finding.of("LEVEL_NOT_INTEGER", f"level={level_text[:40]!r} {why}", el))
     # Duplicates: the same node set on the same level (the real maps stack
     # levels that share nodes, so geometry alone is not a duplicate).
     seen: dict[tuple[frozenset[int], int | None], OsmElement] = {}

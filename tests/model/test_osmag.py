@@ -105,10 +105,28 @@ def test_gap_levels_and_heights_stack_consistently() -> None:
 
 def test_far_apart_level_numbers_do_not_hang() -> None:
     kit = MapKit()
+    two_rooms(kit, level=-999)
     two_rooms(kit, level=1)
-    two_rooms(kit, level=300_000_000)
+    two_rooms(kit, level=999)
     m = OsmAgMap.from_document(parse_osm_bytes(kit.doc.to_bytes()))
-    assert sorted(m.levels) == [1, 300_000_000]
+    assert sorted(m.levels) == [-999, 1, 999]
+    assert m.elevation(999) == pytest.approx(1998 * DEFAULT_STOREY_HEIGHT_M)
+
+
+@pytest.mark.parametrize("level", ["1000", "-1000", "300000000", "99999999999999999999", "9" * 250])
+def test_a_level_beyond_999_is_no_level(level: str) -> None:
+    kit = MapKit()
+    two_rooms(kit, level=1)
+    two_rooms(kit, level=level)
+    kit.fingerprint((1, 1), 1, [("02:ab:00:00:00:01", "-50", "5180")])
+    m = OsmAgMap.from_document(parse_osm_bytes(kit.doc.to_bytes()))
+    assert sorted(m.levels) == [1] and sorted(a.level for a in m.areas if a.level is not None) == [1, 1, 1]
+
+
+def test_parse_level_refuses_a_number_too_long_for_int() -> None:
+    from osmag_wifi_spec.model.wifi import parse_level
+
+    assert parse_level("9" * 5000) is None and parse_level(" -0007 ") == -7
 
 
 def test_reading_indices_keep_their_spelling() -> None:
