@@ -4,30 +4,56 @@ from __future__ import annotations
 
 import contextlib
 import os
+import stat
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import BinaryIO
 
 from osmag_wifi_spec.errors import OsmAgFileError
+from osmag_wifi_spec.io.files import kind_of
 
 
 def check_writable(path: Path, *, overwrite: bool) -> None:
     """Refuse to replace an existing file unless ``overwrite`` is set.
 
+    Only a regular file is ever replaced: a device, a pipe or a folder at
+    ``path`` is refused even with ``overwrite``. A symbolic link is followed
+    (see :func:`output_target`).
+
     Raises
     ------
     OsmAgFileError
-        If ``path`` exists and ``overwrite`` is false, or its folder is missing.
+        If ``path`` exists and ``overwrite`` is false, is not a regular file,
+        or its folder is missing.
     """
-    if path.exists() and not overwrite:
+    target = output_target(path)
+    try:
+        st: os.stat_result | None = target.stat()
+    except (FileNotFoundError, NotADirectoryError):
+        st = None  # a missing folder, or a file where one should be: worded below
+    except OSError as exc:
+        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=path) from None
+    if st is not None and stat.S_ISDIR(st.st_mode):
+        raise OsmAgFileError("is a folder", path=path, hint="give the path of a file to write")
+    if st is not None and not stat.S_ISREG(st.st_mode):
+        raise OsmAgFileError(f"is {kind_of(st.st_mode)}, not a regular file; it is never replaced", path=path,
+                             hint="give the path of a file to write")
+    if st is not None and not overwrite:
         raise OsmAgFileError(
             "output file exists", path=path, hint="pass --overwrite to replace it"
         )
-    if not path.parent.exists():
-        raise OsmAgFileError(
-            f"folder {path.parent} does not exist", path=path, hint="create it first"
-        )
+    folder = target.parent
+    if not folder.is_dir():
+        if folder.exists():
+            raise OsmAgFileError(f"{folder} is not a folder", path=path, hint="give a path inside a folder")
+        raise OsmAgFileError(f"folder {folder} does not exist", path=path, hint="create it first")
+
+
+def output_target(path: str | Path) -> Path:
+    """The file written for ``path``: a symbolic link's target, so that the link survives the rename."""
+    p = Path(path)
+    return p.resolve() if p.is_symlink() else p
 
 
 @contextlib.contextmanager
@@ -46,12 +72,13 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Bina
     >>> target.read_bytes()
     b'hello'
     """
-    target = Path(path)
-    check_writable(target, overwrite=overwrite)
+    given = Path(path)
+    check_writable(given, overwrite=overwrite)
+    target = output_target(given)
     try:
         fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     except OSError as exc:  # a read-only folder, a full disk: one line, not an internal error
-        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=target) from None
+        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh
@@ -63,7 +90,7 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Bina
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp_name)
         if isinstance(exc, OSError) and not isinstance(exc, OsmAgFileError):
-            raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=target) from None
+            raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
         raise
 
 
@@ -71,6 +98,24 @@ def write_bytes_atomic(path: str | Path, data: bytes, *, overwrite: bool = False
     """Write ``data`` to ``path`` atomically (see :func:`atomic_output`)."""
     with atomic_output(path, overwrite=overwrite) as fh:
         fh.write(data)
+
+
+def write_files_atomic(outputs: Mapping[Path, bytes], *, overwrite: bool = False) -> None:
+    """Write several files, all or none: every one is staged as a temporary file before any is renamed.
+
+    Raises
+    ------
+    OsmAgFileError
+        If two outputs are one file, or as :func:`atomic_output` for any of them; nothing is then written.
+    """
+    seen: dict[Path, Path] = {}
+    for path in outputs:
+        same = seen.setdefault(Path(path).resolve(), path)
+        if same is not path:
+            raise OsmAgFileError(f"is also the output {same}", path=path, hint="give each output its own file")
+    with contextlib.ExitStack() as stack:
+        for path, data in outputs.items():
+            stack.enter_context(atomic_output(path, overwrite=overwrite)).write(data)
 
 
 def _copy_mode(target: Path, tmp: Path) -> None:

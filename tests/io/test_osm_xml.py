@@ -392,7 +392,7 @@ def test_serialised_documents_read_back_identically(nodes: list, quote: str) -> 
 
 def test_a_failed_write_is_a_file_error_and_leaves_nothing(tmp_path: Path) -> None:
     target = tmp_path / "taken"
-    target.mkdir()  # a folder where the file should go: the final rename fails
-    with pytest.raises(OsmAgFileError, match="cannot write"):
+    target.mkdir()  # a folder where the file should go: refused before anything is staged
+    with pytest.raises(OsmAgFileError, match="is a folder"):
         OsmDocument.new().write(target, overwrite=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]  # no temporary file left

@@ -133,8 +133,8 @@ def test_unwritable_output_is_one_line_and_exit_2(osm_file: Callable[..., Path],
     not_a_folder.write_text("", encoding="utf-8")
     result = runner.invoke(app, ["normalize", str(osm_file(AP)), "-o", str(not_a_folder / "out.osm")])
     assert result.exit_code == 2, result.output
-    assert result.output.startswith(f"Error: {not_a_folder / 'out.osm'}: cannot write") and result.output.count(
-        "\n") == 1
+    assert result.output.startswith(f"Error: {not_a_folder / 'out.osm'}: {not_a_folder} is not a folder") and \
+        result.output.count("\n") == 1
 
 
 def test_help_names_the_rules_and_exit_codes(runner: CliRunner) -> None:

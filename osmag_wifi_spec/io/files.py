@@ -1,0 +1,52 @@
+"""Opening input files: one-line errors for a missing file, a folder, a device or a pipe."""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+from osmag_wifi_spec.errors import OsmAgFileError
+
+
+def input_stat(path: Path) -> os.stat_result:
+    """The ``stat`` of an input file, refusing anything but a regular file.
+
+    A device such as ``/dev/zero`` never ends and a FIFO blocks until a writer
+    comes, so they are refused before they are opened.
+
+    Raises
+    ------
+    OsmAgFileError
+        If ``path`` is missing, a folder, not a regular file, or cannot be read.
+    """
+    try:
+        st = path.stat()
+    except FileNotFoundError:
+        raise OsmAgFileError("no such file", path=path, hint="check the path") from None
+    except OSError as exc:
+        raise OsmAgFileError(f"cannot read: {exc.strerror or exc}", path=path) from None
+    if stat.S_ISDIR(st.st_mode):
+        raise OsmAgFileError("is a folder, not a file", path=path)
+    if not stat.S_ISREG(st.st_mode):
+        raise OsmAgFileError(f"is {kind_of(st.st_mode)}, not a regular file", path=path,
+                             hint="save the data to a file and give its path")
+    return st
+
+
+def kind_of(mode: int) -> str:
+    """What a file that is not regular is (``st_mode``), for error messages."""
+    if stat.S_ISFIFO(mode):
+        return "a pipe (FIFO)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "a device"
+
+
+def read_input_bytes(path: Path) -> bytes:
+    """The bytes of a regular input file (see :func:`input_stat` for what is refused)."""
+    input_stat(path)
+    try:
+        return path.read_bytes()
+    except OSError as exc:
+        raise OsmAgFileError(f"cannot read: {exc.strerror or exc}", path=path) from None

@@ -1,0 +1,68 @@
+"""Atomic outputs: only a regular file is ever replaced, a symbolic link is written through, all or none."""
+
+from __future__ import annotations
+
+import os
+import stat
+from pathlib import Path
+
+import pytest
+
+from osmag_wifi_spec.errors import OsmAgFileError
+from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic, write_files_atomic
+
+
+def test_a_pipe_is_never_replaced_even_with_overwrite(tmp_path: Path) -> None:
+    fifo = tmp_path / "out.osm"
+    os.mkfifo(fifo)
+    with pytest.raises(OsmAgFileError) as info:
+        write_bytes_atomic(fifo, b"data", overwrite=True)
+    assert str(info.value) == (f"{fifo}: is a pipe (FIFO), not a regular file; it is never replaced "
+                               "(give the path of a file to write)")
+    assert stat.S_ISFIFO(fifo.lstat().st_mode) and os.listdir(tmp_path) == ["out.osm"]
+
+
+def test_a_device_is_refused_before_anything_is_staged(tmp_path: Path) -> None:
+    # check_writable only looks: /dev/null is never written, whatever the outcome.
+    with pytest.raises(OsmAgFileError, match="is a device, not a regular file; it is never replaced"):
+        check_writable(Path(os.devnull), overwrite=True)
+
+
+def test_a_symlink_to_a_file_is_written_through(tmp_path: Path) -> None:
+    target, link = tmp_path / "real.osm", tmp_path / "link.osm"
+    target.write_bytes(b"old")
+    link.symlink_to(target.name)
+    with pytest.raises(OsmAgFileError, match="output file exists"):
+        write_bytes_atomic(link, b"new")
+    write_bytes_atomic(link, b"new", overwrite=True)
+    assert link.is_symlink() and os.readlink(link) == "real.osm" and target.read_bytes() == b"new"
+    assert sorted(os.listdir(tmp_path)) == ["link.osm", "real.osm"]
+
+
+def test_a_dangling_symlink_creates_its_target(tmp_path: Path) -> None:
+    link = tmp_path / "link.osm"
+    link.symlink_to("new.osm")
+    write_bytes_atomic(link, b"data")
+    assert link.is_symlink() and (tmp_path / "new.osm").read_bytes() == b"data"
+
+
+def test_a_file_where_the_folder_should_be(tmp_path: Path) -> None:
+    (tmp_path / "file").write_text("")
+    with pytest.raises(OsmAgFileError) as info:
+        write_bytes_atomic(tmp_path / "file" / "out.osm", b"data")
+    assert str(info.value) == f"{tmp_path / 'file' / 'out.osm'}: {tmp_path / 'file'} is not a folder " \
+                              "(give a path inside a folder)"
+
+
+def test_several_files_are_written_all_or_none(tmp_path: Path) -> None:
+    a, b = tmp_path / "a.osm", tmp_path / "b.osm"
+    (tmp_path / "file").write_text("")
+    with pytest.raises(OsmAgFileError, match="is not a folder"):
+        write_files_atomic({a: b"A", tmp_path / "file" / "b.osm": b"B"})
+    assert sorted(os.listdir(tmp_path)) == ["file"], "the first was staged, then removed: no output, no temp file"
+    link = tmp_path / "link.osm"
+    link.symlink_to(a)
+    with pytest.raises(OsmAgFileError, match=f"^{link}: is also the output {a}"):
+        write_files_atomic({a: b"A", link: b"B"})
+    write_files_atomic({a: b"A", b: b"B"})
+    assert a.read_bytes() == b"A" and b.read_bytes() == b"B"
