@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 from lxml import etree
 
-from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.io.osm_xml import (
     OSM_START_TAG,
     UPLOAD_VALUES,
@@ -51,15 +52,7 @@ def read_osm(path: str | Path) -> OsmDocument:
         the line and column.
     """
     p = Path(path)
-    try:
-        data = p.read_bytes()
-    except FileNotFoundError:
-        raise OsmAgFileError("no such file", path=p, hint="check the path") from None
-    except IsADirectoryError:
-        raise OsmAgFileError("is a folder, not a file", path=p) from None
-    except OSError as exc:
-        raise OsmAgFileError(f"cannot read: {exc.strerror}", path=p) from None
-    return parse_osm_bytes(data, path=p)
+    return parse_osm_bytes(read_input_bytes(p), path=p)
 
 
 def parse_osm_bytes(data: bytes, *, path: Path | None = None, fast: bool = True) -> OsmDocument:

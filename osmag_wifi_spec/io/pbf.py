@@ -15,7 +15,8 @@ from typing import Any
 
 import osmium
 
-from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.io.files import input_stat
 from osmag_wifi_spec.io.osm_xml import Item, OsmDocument, OsmElement, XmlStyle, format_coordinate
 
 #: File name endings read through pyosmium instead of lxml.
@@ -27,20 +28,31 @@ _EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
 def read_osmium(path: str | Path) -> OsmDocument:
     """Read a PBF/O5M/OPL file into a read-only :class:`OsmDocument`."""
     p = Path(path)
-    if p.is_dir():
-        raise OsmAgFileError("is a folder, not a file", path=p)
-    if not p.is_file():
-        raise OsmAgFileError("no such file", path=p, hint="check the path")
+    input_stat(p)
     items: list[Item] = []
     try:
         for obj in osmium.FileProcessor(str(p)):
             items.append(_element(obj))
     except RuntimeError as exc:
-        raise OsmAgParseError(f"cannot read with libosmium: {exc}", path=p) from None
+        raise _unreadable(p, exc) from None
     return OsmDocument(
         osm_attrs={"version": "0.6", "generator": "osmium"},
         items=items, style=XmlStyle(), path=p, read_only=True,
     )
+
+
+def _unreadable(path: Path, exc: RuntimeError) -> OsmAgParseError:
+    # The name chose libosmium; a file JOSM saved and someone renamed is XML inside.
+    try:
+        with open(path, "rb") as fh:
+            head = fh.read(512).lstrip(b"\xef\xbb\xbf \t\r\n")
+    except OSError:
+        head = b""
+    if head.startswith((b"<?xml", b"<osm")):
+        return OsmAgParseError(f"is .osm XML, not {path.suffix[1:].upper()}", path=path,
+                               hint="rename it to end in .osm, so that it is read as XML")
+    return OsmAgParseError(f"cannot read with libosmium: {exc}", path=path,
+                           hint="check that the file is complete, or give the map as .osm XML")
 
 
 def _element(obj: Any) -> OsmElement:

@@ -37,7 +37,8 @@ from typing import Any, TypeGuard
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.spec.bands import channel_table
 
 
@@ -200,15 +201,10 @@ def read_text_file(path: str | Path, what: str) -> str:
     """The text of a UTF-8 file (a BOM is dropped), with one-line errors for missing or binary files."""
     p = Path(path)
     try:
-        return p.read_text(encoding="utf-8-sig")
-    except FileNotFoundError:
-        raise OsmAgFileError("no such file", path=p, hint="check the path") from None
-    except IsADirectoryError:
-        raise OsmAgFileError("is a folder, not a file", path=p) from None
+        # Universal newlines, as read_text gives: CRLF files read like LF ones.
+        return read_input_bytes(p).decode("utf-8-sig").replace("\r\n", "\n").replace("\r", "\n")
     except UnicodeDecodeError:
         raise OsmAgParseError("not UTF-8 text", path=p, hint=f"give the {what} as a UTF-8 text file") from None
-    except OSError as exc:
-        raise OsmAgFileError(f"cannot read: {exc.strerror}", path=p) from None
 
 
 def read_scans(path: str | Path, *, format: ScanFormat | None = None, scan_time_ns: int | None = None,

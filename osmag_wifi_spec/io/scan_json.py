@@ -10,7 +10,8 @@ from typing import Any
 
 import jsonschema
 
-from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.io.files import input_stat, read_input_bytes
 from osmag_wifi_spec.spec.schemas import load_schema
 
 
@@ -34,22 +35,16 @@ def read_scan_file(path: str | Path) -> list[ScanSample]:
         schema (with the JSON path), or holds no reading at all.
     """
     p = Path(path)
+    size = input_stat(p).st_size
+    if size > MAX_SCAN_BYTES:
+        raise OsmAgParseError(
+            f"{size / 1e6:.0f} MB is too large for a scan file (at most {MAX_SCAN_BYTES // 10**6} MB)",
+            path=p, hint="a scan file holds the scans of one spot; import surveys with import-fingerprints",
+        )
     try:
-        size = p.stat().st_size
-        if size > MAX_SCAN_BYTES:
-            raise OsmAgParseError(
-                f"{size / 1e6:.0f} MB is too large for a scan file (at most {MAX_SCAN_BYTES // 10**6} MB)",
-                path=p, hint="a scan file holds the scans of one spot; import surveys with import-fingerprints",
-            )
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise OsmAgFileError("no such file", path=p, hint="check the path") from None
-    except IsADirectoryError:
-        raise OsmAgFileError("is a folder, not a file", path=p) from None
+        text = read_input_bytes(p).decode("utf-8")
     except UnicodeDecodeError:
         raise OsmAgParseError("not UTF-8 text", path=p, hint="save the scan as UTF-8 JSON") from None
-    except OSError as exc:
-        raise OsmAgFileError(f"cannot read: {exc.strerror}", path=p) from None
     try:
         doc = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
     except json.JSONDecodeError as exc:
