@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgParseError
-from osmag_wifi_spec.io.scan_formats import BadRow, Ticker, read_text_file, seconds_to_ns, time_ns_of
+from osmag_wifi_spec.io.scan_formats import BadRow, NoRowsError, Ticker, read_text_file, seconds_to_ns, time_ns_of
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -129,8 +129,7 @@ class _Rows:
 
     def check_any(self, n: int) -> None:
         if not n:
-            why = f" ({len(self.bad)} bad rows skipped)" if self.bad else ""
-            raise OsmAgParseError(f"no pose could be read{why}", path=self.path, hint="check the trajectory file")
+            raise NoRowsError("no pose could be read", self.bad, path=self.path, hint="check the trajectory file")
 
 
 def _number(text: str) -> float | None:

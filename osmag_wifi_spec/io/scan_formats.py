@@ -31,6 +31,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from decimal import ROUND_HALF_EVEN, Decimal, InvalidOperation
 from enum import StrEnum
+from functools import cache
 from pathlib import Path
 from typing import Any, TypeGuard
 
@@ -39,7 +40,8 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgParseError
 from osmag_wifi_spec.io.files import read_input_bytes
-from osmag_wifi_spec.spec.bands import channel_table
+from osmag_wifi_spec.localization.readings import RSSI_VALID_DBM
+from osmag_wifi_spec.spec.bands import channel_centres_mhz, channel_table
 
 
 class ScanFormat(StrEnum):
@@ -76,9 +78,33 @@ class BadRow:
     path: Path
     line: int
     message: str
+    #: What was left out: the ``row``, or one ``reading`` of it (the rest of the scan is kept).
+    skipped: str = "row"
 
     def __str__(self) -> str:
         return f"{self.path}:{self.line}: {self.message}"
+
+
+class NoRowsError(OsmAgParseError):
+    """Not one row of a file could be read; ``bad_rows`` holds why, and the message the first reason."""
+
+    def __init__(self, message: str, bad_rows: list[BadRow] | tuple[BadRow, ...], **kwargs: Any) -> None:
+        self.bad_rows = tuple(bad_rows)
+        if self.bad_rows:
+            first = self.bad_rows[0]
+            message += f": {count_skipped(self.bad_rows)} skipped, the first at line {first.line}: {first.message}"
+        super().__init__(message, **kwargs)
+
+
+def count_skipped(bad_rows: tuple[BadRow, ...]) -> str:
+    """``3 bad rows and 1 bad reading``: what ``bad_rows`` left out."""
+    readings = sum(r.skipped == "reading" for r in bad_rows)
+    parts = [_count(n, f"bad {what}") for n, what in ((len(bad_rows) - readings, "row"), (readings, "reading")) if n]
+    return " and ".join(parts)
+
+
+def _count(n: int, what: str) -> str:
+    return f"{n:,} {what}{'' if n == 1 else 's'}"
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,7 +121,7 @@ class ScanLog:
     bssids
         Lower-case BSSIDs in order of first appearance.
     bad_rows
-        Rows skipped as unreadable.
+        Rows skipped as unreadable, and readings dropped as not WiFi's (``skipped="reading"``).
     stale
         ``iw`` readings left out as cached (see :data:`IW_STALE_MS`).
     """
@@ -172,6 +198,12 @@ class _Builder:
                                   hint="fix the row, or leave out --strict to skip bad rows")
         self.bad.append(BadRow(self.path, line, message))
 
+    def bad_reading(self, line: int, message: str) -> None:
+        if self.strict:
+            raise OsmAgParseError(message, path=self.path, line=line,
+                                  hint="fix the reading, or leave out --strict to drop bad readings")
+        self.bad.append(BadRow(self.path, line, message, skipped="reading"))
+
     def add_scan(self, time_ns: int, line: int, readings: list[Reading]) -> None:
         scan = len(self.times)
         self.times.append(time_ns)
@@ -185,9 +217,8 @@ class _Builder:
 
     def build(self) -> ScanLog:
         if not self.times:
-            why = f" ({len(self.bad)} bad rows skipped)" if self.bad else ""
-            raise OsmAgParseError(f"no scan could be read{why}", path=self.path,
-                                  hint=f"check the file against the {self.format.value} format")
+            raise NoRowsError("no scan could be read", self.bad, path=self.path,
+                              hint=f"check the file against the {self.format.value} format")
         return ScanLog(
             path=self.path, format=self.format,
             time_ns=np.array(self.times, dtype=np.int64), line=np.array(self.lines, dtype=np.int64),
@@ -335,55 +366,95 @@ def _parse_jsonl(text: str, out: _Builder, _scan_time: int | None) -> None:
         except (ValueError, RecursionError) as exc:
             out.bad_row(no, f"malformed JSON: {getattr(exc, 'msg', exc)}")
             continue
-        problem, time_ns, readings = _check_scan(doc)
+        problem, time_ns, readings, dropped = _check_scan(doc)
         if problem:
             out.bad_row(no, problem)
             continue
-        out.add_scan(time_ns, no, readings)
+        for message in dropped:
+            out.bad_reading(no, message)
+        if readings:  # a scan whose every reading was dropped is not a scan
+            out.add_scan(time_ns, no, readings)
 
 
-def _check_scan(doc: Any) -> tuple[str, int, list[Reading]]:
-    """(problem or '', time, readings) of one decoded JSON line."""
+def _check_scan(doc: Any) -> tuple[str, int, list[Reading], list[str]]:
+    """(problem or '', time, readings, why readings were dropped) of one decoded JSON line.
+
+    A row that is malformed is a problem; a reading whose RSSI or frequency is a number
+    but not one WiFi gives is dropped and the scan's other readings are kept.
+    """
     if not isinstance(doc, dict):
-        return "a line must be a JSON object with timestamp_ns and readings", 0, []
+        return "a line must be a JSON object with timestamp_ns and readings", 0, [], []
     t = doc.get("timestamp_ns")
     if t is None:
-        return "the scan has no timestamp_ns (Unix time in nanoseconds)", 0, []
+        return "the scan has no timestamp_ns (Unix time in nanoseconds)", 0, [], []
     if not isinstance(t, int) or isinstance(t, bool) or not 0 <= t < MAX_TIME_NS:
-        return f"timestamp_ns {t!r} is not a Unix time in nanoseconds (a whole number, 0 or more)", 0, []
+        return f"timestamp_ns {t!r} is not a Unix time in nanoseconds (a whole number, 0 or more)", 0, [], []
     rs = doc.get("readings")
     if not isinstance(rs, list):
-        return "the scan has no readings list", 0, []
+        return "the scan has no readings list", 0, [], []
     if not rs:
-        return "the scan has no readings", 0, []
+        return "the scan has no readings", 0, [], []
     readings: list[Reading] = []
+    dropped: list[str] = []
+    lo, hi = RSSI_VALID_DBM
+    channels = _channel_centres()
     for i, r in enumerate(rs):
         if not isinstance(r, dict):
-            return f"readings[{i}] is not an object with bssid and rssi", 0, []
+            return f"readings[{i}] is not an object with bssid and rssi", 0, [], []
         bssid, rssi, freq = r.get("bssid"), r.get("rssi"), r.get("freq")
         if not isinstance(bssid, str) or not BSSID_RE.fullmatch(bssid):
-            return f"readings[{i}].bssid {bssid!r} is not a BSSID such as 5c:c0:a0:c0:15:12", 0, []
+            return f"readings[{i}].bssid {bssid!r} is not a BSSID such as 5c:c0:a0:c0:15:12", 0, [], []
         if not _is_number(rssi) or not math.isfinite(rssi):
-            return f"readings[{i}].rssi {rssi!r} is not a finite number of dBm", 0, []
-        problem = _freq_problem(freq)
-        if problem:
-            return f"readings[{i}].freq {problem}", 0, []
-        readings.append((bssid, float(rssi), None if freq is None else float(freq)))
-    return "", t, readings
+            return f"readings[{i}].rssi {rssi!r} is not a finite number of dBm", 0, [], []
+        if freq is not None and not _is_whole(freq):
+            return f"readings[{i}].freq {freq!r} is not a whole number of MHz", 0, [], []
+        # The range and channel tests inline: this runs a million times in a large survey.
+        if not lo <= rssi <= hi:
+            dropped.append(f"readings[{i}].rssi {rssi_problem(rssi)}")
+        elif freq is not None and freq not in channels:
+            dropped.append(f"readings[{i}].freq {freq_problem(freq)}")
+        else:
+            readings.append((bssid, float(rssi), None if freq is None else float(freq)))
+    return "", t, readings, dropped
 
 
 def _is_number(value: Any) -> TypeGuard[int | float]:
     return isinstance(value, int | float) and not isinstance(value, bool)
 
 
+def _is_whole(value: Any) -> bool:
+    return _is_number(value) and math.isfinite(value) and value == int(value)
+
+
 def _freq_problem(freq: Any) -> str:
     if freq is None:
         return ""
-    if not _is_number(freq) or not math.isfinite(freq) or freq != int(freq):
+    if not _is_whole(freq):
         return f"{freq!r} is not a whole number of MHz"
+    return freq_problem(freq)
+
+
+def freq_problem(freq: float) -> str:
+    """Why a frequency (MHz) is not a WiFi channel's centre, or ''; the channels validate checks."""
     if not FREQ_MIN_MHZ <= freq <= FREQ_MAX_MHZ:
-        return f"{freq!r} MHz is outside WiFi's {FREQ_MIN_MHZ}-{FREQ_MAX_MHZ} MHz"
+        return f"{freq:g} MHz is outside WiFi's {FREQ_MIN_MHZ}-{FREQ_MAX_MHZ} MHz"
+    if freq not in _channel_centres():
+        return f"{freq:g} MHz is not a WiFi channel's centre frequency (2412, 5180, ...)"
     return ""
+
+
+def rssi_problem(rssi: float) -> str:
+    """Why a finite RSSI (dBm) is not one a receiver reports, or ''; the range validate and the localizer use."""
+    lo, hi = RSSI_VALID_DBM
+    if not lo <= rssi <= hi:
+        return f"{rssi:g} dBm is outside {lo:g}..{hi:g} dBm, the range of a received WiFi signal"
+    return ""
+
+
+@cache
+def _channel_centres() -> frozenset[int]:
+    # A set, not is_channel_centre: this runs once per reading.
+    return frozenset(channel_centres_mhz().tolist())
 
 
 # -- WiGLE CSV --------------------------------------------------------------------------------------
@@ -465,6 +536,9 @@ def _parse_wigle(text: str, out: _Builder, _scan_time: int | None) -> None:
         if rssi is None:
             out.bad_row(no, f"RSSI {rssi_text!r} is not a finite number of dBm")
             continue
+        if problem := rssi_problem(rssi):
+            out.bad_row(no, f"RSSI {problem}")
+            continue
         t = wigle_time_ns(row[i_time])
         if t is None:
             out.bad_row(no, f"FirstSeen {row[i_time].strip()!r} is not a time such as 2025-07-31 05:48:27")
@@ -528,7 +602,11 @@ class _IwBss:
         if (m := _IW_SIGNAL.match(line)) is not None:
             value, unit = _float(m.group(1)), m.group(2)
             if value is None or unit != "dBm":
-                out.bad_row(no, f"signal {(m.group(1) + ' ' + unit).strip()!r} is not in dBm")
+                what = "in dBm" if unit != "dBm" else "a finite number of dBm"
+                out.bad_row(no, f"signal {(m.group(1) + ' ' + unit).strip()!r} is not {what}")
+                self.bad = True
+            elif problem := rssi_problem(value):
+                out.bad_row(no, f"signal {problem}")
                 self.bad = True
             self.signal = value
         elif (m := _IW_FREQ.match(line)) is not None:

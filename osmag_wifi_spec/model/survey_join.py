@@ -26,14 +26,15 @@ from __future__ import annotations
 import datetime as dt
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgModelError
+from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.poses import Poses
-from osmag_wifi_spec.io.scan_formats import MAX_TIME_NS, ScanLog
+from osmag_wifi_spec.io.scan_formats import MAX_TIME_NS, BadRow, NoRowsError, ScanLog
 from osmag_wifi_spec.model.frame import LocalFrame
 
 FloatArray = npt.NDArray[np.float64]
@@ -43,6 +44,8 @@ IntArray = npt.NDArray[np.int64]
 SPEED_SPAN_S = 1.0
 #: A robot's z may dip this far (m) below its floor and still be on that level.
 LEVEL_Z_TOLERANCE_M = 0.5
+#: Poses farther than this (m) from the map's root are bad rows: no indoor survey spans 100 km.
+MAX_POSE_DISTANCE_M = 100_000.0
 #: Defaults of :class:`JoinOptions`.
 DEFAULT_WINDOW_S, DEFAULT_RADIUS_M, DEFAULT_MAX_SPEED = 4.0, 1.0, 1.5
 
@@ -59,7 +62,7 @@ class JoinOptions:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.window_s) and self.window_s >= 0):
-            raise ValueError(f"window {self.window_s} s: give 0 or more seconds")
+            raise ValueError(f"window {self.window_s} s: give a finite number of seconds, 0 or more")
         if not (math.isfinite(self.radius_m) and self.radius_m > 0):
             raise ValueError(f"radius {self.radius_m} m: give a positive distance")
         if not self.max_speed > 0:
@@ -104,6 +107,58 @@ class Track:
 
     def __len__(self) -> int:
         return len(self.time_ns)
+
+
+def poses_on_map(poses: Poses, frame: LocalFrame, *, strict: bool = False) -> Poses:
+    """``poses`` without the rows that are not on Earth or far off the map, which become bad rows.
+
+    A pose farther than :data:`MAX_POSE_DISTANCE_M` from the map's root (in x, y or z) is a
+    unit or frame mix-up; written as a node it would be a coordinate JOSM cannot place.
+
+    Raises
+    ------
+    OsmAgParseError
+        With ``strict``, at the first such row; without, when no pose is left (the first reasons).
+    """
+    if poses.xy is not None:
+        x, y = poses.xy[:, 0], poses.xy[:, 1]
+        lat, lon = frame.to_latlon(x, y)
+    else:
+        assert poses.latlon is not None
+        lat, lon = poses.latlon[:, 0], poses.latlon[:, 1]
+        x, y = frame.to_xy(lat, lon)
+    z = poses.z if poses.z is not None else np.zeros(len(poses))
+    with np.errstate(invalid="ignore", over="ignore"):
+        far = np.maximum.reduce([np.abs(x), np.abs(y), np.abs(z)]) > MAX_POSE_DISTANCE_M
+        off_earth = ~((np.abs(lat) < 90) & (np.abs(lon) <= 180))
+    bad = np.flatnonzero(far | off_earth)
+    if not len(bad):
+        return poses
+    rows = []
+    for i in bad.tolist():
+        where = (f"z {z[i]:g} m" if abs(z[i]) > MAX_POSE_DISTANCE_M
+                 else f"x, y {x[i]:g}, {y[i]:g} m" if poses.xy is not None else f"lat, lon {lat[i]:g}, {lon[i]:g}")
+        why = (f"more than {MAX_POSE_DISTANCE_M / 1000:g} km from the map's root node" if far[i]
+               else f"at lat, lon {lat[i]:g}, {lon[i]:g}, not on Earth")
+        row = BadRow(poses.path, int(poses.line[i]), f"{where} is {why}")
+        if strict:
+            raise OsmAgParseError(row.message, path=row.path, line=row.line,
+                                  hint="fix the row, or leave out --strict to skip bad rows")
+        rows.append(row)
+    keep = np.ones(len(poses), dtype=bool)
+    keep[bad] = False
+    bad_rows = tuple(sorted((*poses.bad_rows, *rows), key=lambda r: r.line))
+    if not keep.any():
+        raise NoRowsError("no pose is on the map", bad_rows, path=poses.path,
+                          hint="x, y are metres east and north of the map's root node" if poses.xy is not None
+                          else "check that the trajectory was recorded in the building of the map")
+
+    def kept(a: npt.NDArray[Any] | None) -> npt.NDArray[Any] | None:
+        return None if a is None else a[keep]
+
+    return replace(poses, time_ns=poses.time_ns[keep], line=poses.line[keep], xy=kept(poses.xy),
+                   latlon=kept(poses.latlon), z=kept(poses.z), yaw=kept(poses.yaw), level=kept(poses.level),
+                   bad_rows=bad_rows)
 
 
 def track_from_poses(poses: Poses, frame: LocalFrame) -> Track:
@@ -270,7 +325,9 @@ def window_groups(t_ns: IntArray, xy: FloatArray, level: IntArray, *, window_s: 
     if window_s <= 0 or n == 0:
         return np.arange(n, dtype=np.int64)
     # The time limit alone, for every scan at once; the distance is checked per window.
-    window_ns = min(round(window_s * 1e9), MAX_TIME_NS)  # scan times are below MAX_TIME_NS: no overflow
+    # Scan times are below MAX_TIME_NS, so a longer window changes nothing; clamped before round(), which
+    # cannot take the inf of 1e308 s * 1e9, and so that t_ns + window_ns fits in int64.
+    window_ns = MAX_TIME_NS if window_s * 1e9 >= MAX_TIME_NS else round(window_s * 1e9)
     limit = np.searchsorted(t_ns, t_ns + window_ns, side="left")
     gid = np.empty(n, dtype=np.int64)
     g = i = 0

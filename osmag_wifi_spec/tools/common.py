@@ -4,13 +4,32 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import math
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from osmag_wifi_spec.io import read_map_document
-from osmag_wifi_spec.io.osm_xml import OsmDocument
-from osmag_wifi_spec.model.osmag import OsmAgMap
+import typer
+
+if TYPE_CHECKING:  # commands import this module for number_in at --help time: keep it light
+    from osmag_wifi_spec.io.osm_xml import OsmDocument
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+
+
+def number_in(lo: float, hi: float, unit: str) -> Callable[[float], float]:
+    """A Typer callback refusing NaN, infinities and numbers outside ``[lo, hi]`` (a usage error, exit 2).
+
+    Typer's own ``min``/``max`` let NaN through to a misleading message, so options
+    that feed arithmetic use this instead.
+    """
+
+    def check(value: float) -> float:
+        if not (math.isfinite(value) and lo <= value <= hi):
+            raise typer.BadParameter(f"{value:g} is not a number of {unit} from {lo:g} to {hi:g}")
+        return value
+
+    return check
 
 
 def load_map(path: Path) -> OsmAgMap:
@@ -20,6 +39,9 @@ def load_map(path: Path) -> OsmAgMap:
     garbage collector's reach: later collections need not scan a survey's
     million tags again.
     """
+    from osmag_wifi_spec.io import read_map_document
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+
     m = OsmAgMap.from_document(read_map_document(path))
     m.require_osmag_content()
     gc.freeze()
@@ -53,8 +75,6 @@ def progress(label: str, total: int | None, *, quiet: bool = False) -> Iterator[
 
 def open_in_josm(path: Path, doc: OsmDocument) -> None:
     """Send a written file to a running JOSM and zoom to its data; one line either way, never an error."""
-    import typer
-
     from osmag_wifi_spec.io.josm_remote import JosmNotRunning, send_file
 
     try:

@@ -9,6 +9,7 @@ import typer
 
 from osmag_wifi_spec.io.scan_formats import ScanFormat
 from osmag_wifi_spec.model.survey_join import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S
+from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
@@ -39,13 +40,16 @@ def import_fingerprints(
         "--scan-time", help="Unix time (s) of an iw dump that has no '# timestamp_ns: N' line.",
         show_default=False)] = None,
     window: Annotated[float, typer.Option(
-        "--window", min=0.0, help="Average consecutive scans within this many seconds at one spot into one "
+        "--window", callback=number_in(0.0, 86_400.0, "seconds"),
+        help="Average consecutive scans within this many seconds at one spot into one "
         "fingerprint (0: one fingerprint per scan).")] = DEFAULT_WINDOW_S,
     radius: Annotated[float, typer.Option(
-        "--radius", min=0.01, help="A window ends when the robot is this far (m) from where it began.")
+        "--radius", callback=number_in(0.01, 10_000.0, "metres"),
+        help="A window ends when the robot is this far (m) from where it began.")
     ] = DEFAULT_RADIUS_M,
     max_speed: Annotated[float, typer.Option(
-        "--max-speed", min=0.01, help="Drop scans taken while the robot moved faster than this (m/s).")
+        "--max-speed", callback=number_in(0.01, 1_000.0, "m/s"),
+        help="Drop scans taken while the robot moved faster than this (m/s).")
     ] = DEFAULT_MAX_SPEED,
     level: Annotated[int | None, typer.Option(
         "--level", help="Put every fingerprint on this level (default: the trajectory's level column, "
@@ -86,8 +90,8 @@ def import_fingerprints(
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.poses import read_poses
-    from osmag_wifi_spec.io.scan_formats import read_scans, seconds_to_ns
-    from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, track_from_poses
+    from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans, seconds_to_ns
+    from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
     from osmag_wifi_spec.tools.main import is_quiet
 
@@ -106,14 +110,18 @@ def import_fingerprints(
     if level is not None and m.levels and level not in m.levels:
         raise typer.BadParameter(f"{level} is not a level of {map_file} ({_join(sorted(m.levels))})",
                                  param_hint="--level")
-    with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet()) as advance:
-        log = read_scans(scans, format=scan_format, scan_time_ns=scan_time_ns, strict=strict, progress=advance)
-    if scan_time is not None and log.format is not ScanFormat.iw:
-        raise typer.BadParameter(f"{scans} is {log.format.value}, whose scans carry their own times; "
-                                 "--scan-time is for iw output", param_hint="--scan-time")
-    with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet()) as advance:
-        trajectory = read_poses(poses, strict=strict, progress=advance)
     logger = logging.getLogger(__name__)
+    try:
+        with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet()) as advance:
+            log = read_scans(scans, format=scan_format, scan_time_ns=scan_time_ns, strict=strict, progress=advance)
+        if scan_time is not None and log.format is not ScanFormat.iw:
+            raise typer.BadParameter(f"{scans} is {log.format.value}, whose scans carry their own times; "
+                                     "--scan-time is for iw output", param_hint="--scan-time")
+        with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet()) as advance:
+            trajectory = poses_on_map(read_poses(poses, strict=strict, progress=advance), frame, strict=strict)
+    except NoRowsError as exc:  # every row bad: list the first ones, as when some are
+        _warn(logger, Path(exc.path or ""), exc.bad_rows)
+        raise
     for path, rows in ((scans, log.bad_rows), (poses, trajectory.bad_rows)):
         _warn(logger, path, rows)
 
@@ -139,19 +147,22 @@ def import_fingerprints(
         open_in_josm(output, m.document)
     seconds = time.perf_counter() - start
 
+    bad_readings = sum(r.skipped == "reading" for r in log.bad_rows)
     report: dict[str, Any] = {
         "map": str(map_file), "output": str(output), "scans_file": str(scans), "poses_file": str(poses),
         "scan_format": log.format.value, "pose_format": trajectory.format.value,
         "fingerprints": len(fps), "scans": fps.scans, "scans_used": fps.used, "readings": len(fps.rssi),
         "window_s": window, "radius_m": radius, "max_speed_mps": max_speed, "levels": fps.levels,
-        "dropped": fps.dropped, "bad_rows": {"scans": len(log.bad_rows), "poses": len(trajectory.bad_rows)},
+        "dropped": fps.dropped,
+        "bad_rows": {"scans": len(log.bad_rows) - bad_readings, "poses": len(trajectory.bad_rows)},
+        "bad_readings": bad_readings,
         "bad_row_examples": [str(r) for r in (*log.bad_rows, *trajectory.bad_rows)][:20],
         "stale_readings": log.stale, "seconds": round(seconds, 3),
     }
     if format is OutputFormat.json:
         typer.echo(json.dumps(report, indent=2))
         return
-    typer.echo(_summary(output, fps, window, len(log.bad_rows) + len(trajectory.bad_rows), log.stale))
+    typer.echo(_summary(output, fps, window, (*log.bad_rows, *trajectory.bad_rows), log.stale))
 
 
 def _add_fingerprints(doc: OsmDocument, frame: LocalFrame, fps: SurveyFingerprints, advance: Any) -> None:
@@ -172,9 +183,10 @@ def _add_fingerprints(doc: OsmDocument, frame: LocalFrame, fps: SurveyFingerprin
 
 def _warn(logger: Any, path: Path, rows: tuple[BadRow, ...]) -> None:
     for r in rows[:SHOWN_BAD_ROWS]:
-        logger.warning("%s (row skipped)", r)
+        logger.warning("%s (%s)", r, "reading dropped" if r.skipped == "reading" else "row skipped")
     if len(rows) > SHOWN_BAD_ROWS:
-        logger.warning("%s: %d more bad rows skipped", path, len(rows) - SHOWN_BAD_ROWS)
+        more = len(rows) - SHOWN_BAD_ROWS
+        logger.warning("%s: %s more bad row%s skipped", path, f"{more:,}", "" if more == 1 else "s")
 
 
 def _size(path: Path) -> int:
@@ -188,7 +200,9 @@ def _join(numbers: list[int]) -> str:
     return ", ".join(str(n) for n in numbers)
 
 
-def _summary(output: Path, fps: SurveyFingerprints, window: float, bad: int, stale: int) -> str:
+def _summary(output: Path, fps: SurveyFingerprints, window: float, bad: tuple[BadRow, ...], stale: int) -> str:
+    from osmag_wifi_spec.io.scan_formats import count_skipped
+
     levels = fps.levels
     text = (f"{output}: {_count(len(fps), 'fingerprint')} from {_count(fps.scans, 'scan')} (window {window:g} s) "
             f"on level{'s' if len(levels) > 1 else ''} {_join(levels)}")
@@ -196,7 +210,7 @@ def _summary(output: Path, fps: SurveyFingerprints, window: float, bad: int, sta
     if dropped:
         text += "; dropped " + ", ".join(dropped)
     if bad:
-        text += f"; skipped {_count(bad, 'bad row')}"
+        text += f"; skipped {count_skipped(bad)}"
     if stale:
         text += f"; left out {_count(stale, 'stale iw reading')}"
     return text

@@ -115,7 +115,7 @@ def test_tum_bad_rows(tmp_path: Path) -> None:
     ("1.0,2.0,3.0\n", "no header line", 1),
     ("time x y\n", "not a trajectory file", 1),
     ("t,x,y\n", "no pose could be read", None),
-    ("t,x,y\nx,1,1\n", r"no pose could be read \(1 bad rows skipped\)", None),
+    ("t,x,y\nx,1,1\n", "no pose could be read: 1 bad row skipped, the first at line 2: t 'x' is not a time", None),
 ])
 def test_unreadable_trajectories(tmp_path: Path, text: str, words: str, line: int | None) -> None:
     with pytest.raises(OsmAgParseError, match=words) as info:

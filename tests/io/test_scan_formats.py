@@ -12,7 +12,14 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
-from osmag_wifi_spec.io.scan_formats import IW_STALE_MS, MAX_TIME_NS, ScanFormat, read_scans, wigle_time_ns
+from osmag_wifi_spec.io.scan_formats import (
+    IW_STALE_MS,
+    MAX_TIME_NS,
+    NoRowsError,
+    ScanFormat,
+    read_scans,
+    wigle_time_ns,
+)
 
 A, B, C = "5c:c0:a0:c0:15:10", "5c:c0:a0:c0:15:12", "98:3f:60:34:fd:05"
 T0 = 1_753_940_907_534_356_992
@@ -86,15 +93,49 @@ def test_progress_reaches_the_file_size(tmp_path: Path) -> None:
     assert len(steps) > 1 and sum(steps) == len(text)
 
 
-def test_a_file_of_bad_rows_is_an_error(tmp_path: Path) -> None:
-    with pytest.raises(OsmAgParseError, match=r"no scan could be read \(2 bad rows skipped\)"):
+def test_a_file_of_bad_rows_is_an_error_naming_the_first(tmp_path: Path) -> None:
+    with pytest.raises(NoRowsError, match="no scan could be read: 2 bad rows skipped, the first at line 1: "
+                                          "the scan has no readings list") as info:
         read_scans(_file(tmp_path, '{"timestamp_ns": 1}\n{"timestamp_ns": 2}\n'))
+    assert [r.line for r in info.value.bad_rows] == [1, 2]
 
 
 def test_a_localize_scan_file_is_not_a_survey(tmp_path: Path, samples: Path) -> None:
     with pytest.raises(OsmAgParseError, match="single scan for localize-scan") as info:
         read_scans(samples / "scan.json")
     assert "one scan per line" in str(info.value)
+
+
+def test_jsonl_readings_no_receiver_gives_are_dropped_and_the_scan_kept(tmp_path: Path) -> None:
+    # What validate would report on the output (RSSI_OUT_OF_RANGE, FREQ_NOT_CHANNEL) never gets there.
+    text = _jsonl(_scan(T0, (A, 500, 5180), (B, -50, 5181), (C, -60, 2412)), _scan(T0 + 1, (A, -121, None)))
+    path = _file(tmp_path, text)
+    log = read_scans(path)
+    assert len(log) == 1 and log.readings(0) == [(C, -60.0, 2412.0)]
+    assert [(str(r), r.skipped) for r in log.bad_rows] == [
+        (f"{path}:1: readings[0].rssi 500 dBm is outside -120..0 dBm, the range of a received WiFi signal", "reading"),
+        (f"{path}:1: readings[1].freq 5181 MHz is not a WiFi channel's centre frequency (2412, 5180, ...)",
+         "reading"),
+        (f"{path}:2: readings[0].rssi -121 dBm is outside -120..0 dBm, the range of a received WiFi signal",
+         "reading")]
+    with pytest.raises(OsmAgParseError, match=r"readings\[0\]\.rssi 500 dBm is outside") as info:
+        read_scans(path, strict=True)
+    assert str(info.value).startswith(f"{path}:1: ") and "--strict" in str(info.value)
+
+
+def test_wigle_and_iw_rows_no_receiver_gives_are_bad_rows(tmp_path: Path) -> None:
+    wigle = WIGLE_16 + f"{A},Lab,[ESS],2025-07-31 05:49:00,36,5181,-51,0,0,0,0,,,WIFI\n" \
+                       f"{A},Lab,[ESS],2025-07-31 05:49:00,36,5180,12,0,0,0,0,,,WIFI\n"
+    log = read_scans(_file(tmp_path, wigle, "w.csv"))
+    assert [(r.line, r.message) for r in log.bad_rows] == [
+        (7, "Frequency 5181 MHz is not a WiFi channel's centre frequency (2412, 5180, ...)"),
+        (8, "RSSI 12 dBm is outside -120..0 dBm, the range of a received WiFi signal")]
+    iw = f"# timestamp_ns: {T0}\n" + _bss(A, "5180", "500.00") + _bss(B, "5181", "-50.00") + _bss(C, "2412", "-60.00")
+    log = read_scans(_file(tmp_path, iw, "iw.txt"))
+    assert [(r.line, r.message) for r in log.bad_rows] == [
+        (7, "signal 500 dBm is outside -120..0 dBm, the range of a received WiFi signal"),
+        (14, "freq 5181 MHz is not a WiFi channel's centre frequency (2412, 5180, ...)")]
+    assert log.readings(0) == [(C, -60.0, 2412.0)]
 
 
 @settings(max_examples=60, deadline=None)
@@ -215,7 +256,8 @@ def test_iw_bad_blocks(tmp_path: Path) -> None:
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.tuples(st.sampled_from([A, B, C]), st.integers(2412, 2484), st.integers(-9500, -2000)),
+@given(st.lists(st.tuples(st.sampled_from([A, B, C]), st.sampled_from([*range(2412, 2473, 5), 2484]),
+                          st.integers(-9500, -2000)),
                 min_size=1, max_size=8))
 def test_iw_round_trip(tmp_path_factory: pytest.TempPathFactory, bsss: list[tuple[str, int, int]]) -> None:
     text = f"# timestamp_ns: {T0}\n" + "".join(_bss(m, str(f), f"{s / 100:.2f}") for m, f, s in bsss)

@@ -10,14 +10,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from osmag_wifi_spec.errors import OsmAgModelError
+from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.poses import PoseFormat, Poses
-from osmag_wifi_spec.io.scan_formats import ScanFormat, ScanLog
+from osmag_wifi_spec.io.scan_formats import NoRowsError, ScanFormat, ScanLog
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.survey_join import (
     JoinOptions,
     Track,
     join_survey,
+    poses_on_map,
     track_from_poses,
     window_groups,
 )
@@ -210,3 +211,52 @@ def test_lat_lon_poses_are_projected_to_the_local_frame() -> None:
 def test_options_are_checked(kw: dict[str, float]) -> None:
     with pytest.raises(ValueError):
         JoinOptions(**kw)  # type: ignore[arg-type]
+
+
+def _xy_poses(xy: list[tuple[float, float]], z: list[float] | None = None) -> Poses:
+    n = len(xy)
+    return Poses(Path("p.csv"), PoseFormat.csv, time_ns=np.arange(n, dtype=np.int64) * S,
+                 line=np.arange(2, n + 2), xy=np.array(xy, dtype=float), latlon=None,
+                 z=None if z is None else np.array(z, dtype=float), level=np.ones(n, dtype=np.int64))
+
+
+def test_poses_off_the_map_become_bad_rows() -> None:
+    poses = _xy_poses([(0.0, 0.0), (1e300, 10.0), (5.0, 0.0), (0.0, 2e5), (6.0, 0.0)], z=[0, 0, 0, 0, 1e9])
+    kept = poses_on_map(poses, LocalFrame(31.0, 121.0))
+    assert kept.xy is not None and kept.xy.tolist() == [[0.0, 0.0], [5.0, 0.0]]
+    assert kept.line.tolist() == [2, 4] and kept.z is not None and kept.level is not None and len(kept.level) == 2
+    assert [(r.line, r.message) for r in kept.bad_rows] == [
+        (3, "x, y 1e+300, 10 m is more than 100 km from the map's root node"),
+        (5, "x, y 0, 200000 m is more than 100 km from the map's root node"),
+        (6, "z 1e+09 m is more than 100 km from the map's root node")]
+
+
+def test_poses_past_the_pole_are_not_on_earth() -> None:
+    poses = _xy_poses([(0.0, 0.0), (0.0, 50_000.0), (0.0, 1.0)])
+    kept = poses_on_map(poses, LocalFrame(89.9, 0.0))  # 50 km north of 89.9 degrees is past the pole
+    assert kept.line.tolist() == [2, 4]
+    assert kept.bad_rows[0].line == 3 and kept.bad_rows[0].message.endswith("not on Earth")
+
+
+def test_lat_lon_poses_far_from_the_map_are_bad_rows() -> None:
+    poses = Poses(Path("p.csv"), PoseFormat.csv, time_ns=np.array([0, S]), line=np.array([2, 3]), xy=None,
+                  latlon=np.array([[31.0, 121.0], [-31.0, -59.0]]))  # the map's root, and the antipode
+    kept = poses_on_map(poses, LocalFrame(31.0, 121.0))
+    assert kept.line.tolist() == [2] and kept.bad_rows[0].message.startswith("lat, lon -31, -59 is more than")
+
+
+def test_poses_off_the_map_with_strict_or_all_of_them_are_errors() -> None:
+    poses = _xy_poses([(0.0, 0.0), (1e300, 0.0)])
+    with pytest.raises(OsmAgParseError, match="more than 100 km") as info:
+        poses_on_map(poses, LocalFrame(31.0, 121.0), strict=True)
+    assert str(info.value).startswith("p.csv:3: x, y 1e+300, 0 m")
+    with pytest.raises(NoRowsError, match="no pose is on the map: 2 bad rows skipped, the first at line 2: ") as none:
+        poses_on_map(_xy_poses([(1e300, 0.0), (0.0, -1e6)]), LocalFrame(31.0, 121.0))
+    assert [r.line for r in none.value.bad_rows] == [2, 3]
+
+
+def test_a_window_longer_than_any_survey_is_one_window() -> None:
+    t = np.array([0, 1, 2], dtype=np.int64) * S
+    xy = np.zeros((3, 2))
+    for window in (1e308, 4.7e9, float(2**62)):  # round(1e308 * 1e9) overflowed
+        assert window_groups(t, xy, np.ones(3, dtype=np.int64), window_s=window, radius_m=1).tolist() == [0, 0, 0]

@@ -221,6 +221,113 @@ def test_a_pbf_map_is_refused_before_any_work(samples: Path, runner: CliRunner, 
     assert result.exit_code == 2 and "cannot be edited" in result.stderr and ".osm XML" in result.stderr
 
 
+def _flat(text: str) -> str:
+    # Usage errors come in a box, wrapped: compare with the whitespace collapsed.
+    return " ".join(text.replace("│", " ").split())
+
+
+def test_poses_off_the_map_are_bad_rows(samples: Path, runner: CliRunner, survey: dict[str, Path]) -> None:
+    rows = POSES.splitlines(keepends=True)
+    survey["poses"].write_text("".join(rows[:2]) + f"{T0 / S + 5:.1f},1e300,10.0,1\n" + "".join(rows[2:]))
+    result = _run(runner, samples / "building.osm", survey)
+    assert result.exit_code == 0, result.output
+    assert (f"WARNING: {survey['poses']}:3: x, y 1e+300, 10 m is more than 100 km from the map's root node "
+            "(row skipped)\n") in result.stderr
+    assert result.stdout.endswith("; skipped 2 bad rows\n")  # and the fixture's bad scan line
+    lons = [float(el.attrs["lon"]) for el in read_osm(survey["out"]).elements("node")]
+    assert max(lons) - min(lons) < 0.01, "no node thrown off the map"
+    assert validate_path(survey["out"]).errors == 0
+
+
+def test_when_every_row_is_bad_the_first_ones_are_listed(samples: Path, runner: CliRunner,
+                                                         survey: dict[str, Path]) -> None:
+    survey["poses"].write_text("t,x,y,level\n" + "".join(f"{T0 / S + i},1e300,10,1\n" for i in range(60)))
+    result = _run(runner, samples / "building.osm", survey)
+    assert result.exit_code == 2, result.output
+    warned = [line for line in result.stderr.splitlines() if line.startswith("WARNING: ")]
+    assert warned[:5] == [f"WARNING: {survey['poses']}:{n}: x, y 1e+300, 10 m is more than 100 km from the map's "
+                          "root node (row skipped)" for n in range(2, 7)]
+    assert warned[5:] == [f"WARNING: {survey['poses']}: 55 more bad rows skipped"]
+    assert result.stderr.splitlines()[-1] == (
+        f"Error: {survey['poses']}: no pose is on the map: 60 bad rows skipped, the first at line 2: x, y 1e+300, "
+        "10 m is more than 100 km from the map's root node (x, y are metres east and north of the map's root node)")
+    assert "Traceback" not in result.output and list(survey["out"].parent.glob("*.osm")) == []
+
+
+@pytest.mark.parametrize(("name", "text", "first"), [
+    ("iw.txt", "# timestamp_ns: 1753940908000000000\nBSS 02:5a:00:00:00:01(on wlan0)\n\tsignal: nan dBm\n",
+     "3: signal 'nan dBm' is not a finite number of dBm"),
+    ("wigle.csv", "WigleWifi-1.6,x\nMAC,FirstSeen,RSSI,Type\n" f"{A},2025-07-31 05:48:28,loud,WIFI\n",
+     "3: RSSI 'loud' is not a finite number of dBm"),
+    ("scans.jsonl", _jsonl([(1, [(A, 500, 5180)])]), "1: readings[0].rssi 500 dBm is outside -120..0 dBm"),
+])
+def test_a_scan_file_of_bad_rows_lists_them(samples: Path, runner: CliRunner, survey: dict[str, Path],
+                                            name: str, text: str, first: str) -> None:
+    survey["scans"] = survey["scans"].with_name(name)
+    survey["scans"].write_text(text)
+    result = _run(runner, samples / "building.osm", survey)
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith(f"WARNING: {survey['scans']}:{first}"), result.stderr
+    error = result.stderr.splitlines()[-1]
+    assert error.startswith(f"Error: {survey['scans']}: no scan could be read: ")
+    assert f"skipped, the first at line {first}" in error
+    assert not survey["out"].exists()
+
+
+def test_readings_no_receiver_gives_are_dropped_so_the_output_validates(
+        samples: Path, runner: CliRunner, survey: dict[str, Path]) -> None:
+    survey["scans"].write_text(_jsonl([(1, [(A, 500, 5180), (B, -70, 2412)]), (2, [(A, -52, 5181)]),
+                                       (3, [(A, -54, 5180)])]))
+    result = _run(runner, samples / "building.osm", survey, "--format", "json")
+    assert result.exit_code == 0, result.output
+    assert result.stderr == (
+        f"WARNING: {survey['scans']}:1: readings[0].rssi 500 dBm is outside -120..0 dBm, the range of a received "
+        "WiFi signal (reading dropped)\n"
+        f"WARNING: {survey['scans']}:2: readings[0].freq 5181 MHz is not a WiFi channel's centre frequency "
+        "(2412, 5180, ...) (reading dropped)\n")
+    doc = json.loads(result.stdout)
+    assert doc["bad_readings"] == 2 and doc["bad_rows"] == {"scans": 0, "poses": 0} and doc["scans"] == 2
+    (fp,) = _new_fingerprints(survey["out"], samples / "building.osm")
+    assert fp.bssids == [B, A] and fp.rssi.tolist() == [-70.0, -54.0]
+    report = validate_path(survey["out"])
+    assert report.errors == 0 and report.warnings == 0, [f.message for f in report.findings]
+
+
+@pytest.mark.parametrize(("option", "words"), [
+    (["--window", "1e308"], "Invalid value for '--window': 1e+308 is not a number of seconds from 0 to 86400"),
+    (["--window", "inf"], "Invalid value for '--window': inf is not a number of seconds from 0 to 86400"),
+    (["--window", "nan"], "Invalid value for '--window': nan is not a number of seconds from 0 to 86400"),
+    (["--window", "-1"], "Invalid value for '--window': -1 is not a number of seconds from 0 to 86400"),
+    (["--radius", "inf"], "Invalid value for '--radius': inf is not a number of metres from 0.01 to 10000"),
+    (["--max-speed", "nan"], "Invalid value for '--max-speed': nan is not a number of m/s from 0.01 to 1000"),
+])
+def test_non_finite_options_are_usage_errors(samples: Path, runner: CliRunner, survey: dict[str, Path],
+                                             option: list[str], words: str) -> None:
+    result = _run(runner, samples / "building.osm", survey, *option)
+    assert result.exit_code == 2, result.output
+    assert words in _flat(result.output), result.output
+    assert not survey["out"].exists()
+
+
+def test_a_pipe_is_neither_read_nor_replaced(samples: Path, runner: CliRunner, survey: dict[str, Path]) -> None:
+    import os
+    import stat
+
+    fifo = survey["out"]
+    os.mkfifo(fifo)
+    result = _run(runner, samples / "building.osm", survey, "--overwrite")
+    assert result.exit_code == 2, result.output
+    assert result.stderr == (f"Error: {fifo}: is a pipe (FIFO), not a regular file; it is never replaced "
+                             "(give the path of a file to write)\n")
+    assert stat.S_ISFIFO(fifo.lstat().st_mode)
+    survey["poses"], survey["out"] = fifo, fifo.with_name("x.osm")
+    result = _run(runner, samples / "building.osm", survey)
+    assert result.exit_code == 2, result.output
+    assert result.stderr == (f"Error: {fifo}: is a pipe (FIFO), not a regular file "
+                             "(save the data to a file and give its path)\n")
+    assert sorted(p.name for p in fifo.parent.iterdir()) == ["out.osm", "poses.csv", "scans.jsonl"]
+
+
 @pytest.mark.realdata
 def test_real_fingerprints_survive_export_and_import(real_data: Path, runner: CliRunner, tmp_path: Path) -> None:
     """The 66 test scans, exported as a survey and imported onto their map without them, come back."""
@@ -233,19 +340,24 @@ def test_real_fingerprints_survive_export_and_import(real_data: Path, runner: Cl
     result = runner.invoke(app, ["import-fingerprints", str(bare), "--scans", str(scans), "--poses", str(poses),
                                  "-o", str(out)])
     assert result.exit_code == 0, result.output
-    assert result.stdout.startswith(f"{out}: 66 fingerprints from 66 scans (window 4 s) on levels 1, 2\n")
+    # The data holds two readings above 0 dBm (+7 and +17, RSSI_OUT_OF_RANGE): dropped, the rest of their scans kept.
+    assert result.stdout == f"{out}: 66 fingerprints from 66 scans (window 4 s) on levels 1, 2; skipped 2 bad readings\n"
+    assert result.stderr.count("dBm is outside -120..0 dBm") == 2 and result.stderr.count("(reading dropped)") == 2
     back = {fp.tags["time_start_ns"]: fp for fp in OsmAgMap.from_document(read_osm(out)).fingerprints}
     assert len(back) == 66
     for fp in timed(original):
         new = back[fp.tags["time_start_ns"]]
         assert math.hypot(new.x - fp.x, new.y - fp.y) < 1e-3
-        assert (new.level, new.bssids, new.freq.tolist()) == (fp.level, fp.bssids, fp.freq.tolist())
+        heard = fp.rssi <= 0
+        assert len(new.bssids) == heard.sum() >= len(fp.bssids) - 1
+        assert (new.level, new.bssids, new.freq.tolist()) == \
+            (fp.level, [b for b, ok in zip(fp.bssids, heard, strict=True) if ok], fp.freq[heard].tolist())
         # RSSI tags are written to 0.01 dB: the data's rare finer means (-30.333...)
         # round, every other value is kept exactly.
-        assert np.abs(new.rssi - fp.rssi).max() <= 0.005 + 1e-9
-        exact = np.round(fp.rssi, 2) == fp.rssi
-        assert (new.rssi[exact] == fp.rssi[exact]).all()
+        assert np.abs(new.rssi - fp.rssi[heard]).max() <= 0.005 + 1e-9
+        exact = np.round(fp.rssi[heard], 2) == fp.rssi[heard]
+        assert (new.rssi[exact] == fp.rssi[heard][exact]).all()
         assert float(new.tags["osmAG:WiFi:Yaw"]) == pytest.approx(float(fp.tags["osmAG:WiFi:Yaw"]), abs=1e-12)
-    # The import adds no finding: the validator says of it what it says of the original.
+    # The import adds no finding: the validator says of it what it says of the original, less the two readings.
     assert Counter(f.code for f in validate_path(out).findings) == \
-        Counter(f.code for f in validate_path(source).findings)
+        Counter(f.code for f in validate_path(source).findings) - Counter({"RSSI_OUT_OF_RANGE": 2})
