@@ -7,7 +7,12 @@ from typing import Annotated
 
 import typer
 
+from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import MapFile, Output, Overwrite
+
+#: Indoor shadowing is 2-12 dB; the bound leaves room for stress tests and stops nonsense such as
+#: 1e300, whose readings would not fit in a tag.
+MAX_SIGMA_DB = 30.0
 
 
 def simulate(
@@ -16,8 +21,10 @@ def simulate(
                                       show_default=False, readable=False)],
     output: Output,
     points: Annotated[int, typer.Option("--points", "-n", min=1, help="Number of survey positions.")] = 1500,
-    sigma: Annotated[float, typer.Option("--sigma", min=0.0, help="Shadowing standard deviation (dB).")] = 6.0,
-    seed: Annotated[int, typer.Option("--seed", help="Random seed; the same seed gives the same survey.")] = 0,
+    sigma: Annotated[float, typer.Option("--sigma", callback=number_in(0.0, MAX_SIGMA_DB, "dB"),
+                                         help="Shadowing standard deviation (dB).")] = 6.0,
+    seed: Annotated[int, typer.Option("--seed", min=0,
+                                      help="Random seed; the same seed gives the same survey.")] = 0,
     levels: Annotated[str | None, typer.Option(
         "--levels", help="Survey only these levels, e.g. 1,2 (default: every level).", show_default=False)] = None,
     truth_out: Annotated[Path | None, typer.Option(
@@ -34,16 +41,22 @@ def simulate(
     plus fingerprint nodes; it holds no AP, so the truth stays in --aps.
     """
     from osmag_wifi_spec.errors import OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.io.atomic import check_writable, write_files_atomic
     from osmag_wifi_spec.localization.simulate import apply_survey, simulate_survey
     from osmag_wifi_spec.model.wifi_edit import set_bssids
     from osmag_wifi_spec.tools.common import load_map
 
-    check_writable(output, overwrite=overwrite)
-    if truth_out is not None:
-        check_writable(truth_out, overwrite=overwrite)
+    if truth_out is not None and truth_out.resolve() == output.resolve():
+        raise typer.BadParameter(f"{truth_out} is also the survey's output (-o)", param_hint="--truth-out")
+    for path in (output, truth_out):
+        if path is not None:
+            check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
     wanted = _levels(levels)
     m = load_map(map_file)
+    if wanted is not None and m.levels and not wanted <= set(m.levels):
+        missing = wanted - set(m.levels)
+        raise typer.BadParameter(f"{_join(missing)} {'is' if len(missing) == 1 else 'are'} not a level of "
+                                 f"{map_file} ({_join(set(m.levels))})", param_hint="--levels")
     truth_map = load_map(aps)
     truth = truth_map.access_points
     if not truth:
@@ -55,13 +68,14 @@ def simulate(
         raise OsmAgModelError(str(exc), path=map_file, hint="check --levels against the map's levels"
                               if wanted else "the map needs areas to drive through") from None
     removed_aps, removed_fps = apply_survey(m, survey)  # the survey carries no AP truth
-    m.document.write(output, overwrite=overwrite)
+    outputs = {output: m.document.to_bytes()}
     if truth_out is not None:
         for radio in survey.radios:
             node = truth[radio.ap].element
             if not any(k.lower().startswith(f"osmag:wifi:bssid:{radio.band.lower()}:") for k, _ in node.tags):
                 set_bssids(node, radio.band, radio.bssids)
-        truth_map.document.write(truth_out, overwrite=overwrite)
+        outputs[truth_out] = truth_map.document.to_bytes()
+    write_files_atomic(outputs, overwrite=overwrite)  # both renamed only once both are staged
     prints = survey.fingerprints
     heard = sum(len(fp.readings) for fp in prints)
     typer.echo(f"{output}: {len(prints)} fingerprints on {len({fp.level for fp in prints})} levels, "
@@ -77,7 +91,13 @@ def _levels(text: str | None) -> set[int] | None:
     if text is None:
         return None
     try:
-        return {int(part) for part in text.split(",") if part.strip()}
+        wanted = {int(part) for part in text.split(",") if part.strip()}
     except ValueError:
-        raise typer.BadParameter(f"{text!r} is not a list of level numbers such as 1,2",
-                                 param_hint="--levels") from None
+        wanted = set()
+    if not wanted:
+        raise typer.BadParameter(f"{text!r} is not a list of level numbers such as 1,2", param_hint="--levels")
+    return wanted
+
+
+def _join(numbers: set[int]) -> str:
+    return ", ".join(str(n) for n in sorted(numbers))

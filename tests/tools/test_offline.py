@@ -156,7 +156,7 @@ def test_localize_aps_truth_comparison(offline: dict[str, Path], runner: CliRunn
         (["localize-aps", "{bare}", "-o", "{tmp}/x.osm"], 2, "has no fingerprint nodes"),
         (["simulate", "{building}", "--aps", "{building}", "-o", "{tmp}/x.osm", "--levels", "one"], 2, "--levels"),
         (["simulate", "{building}", "--aps", "{building}", "-o", "{tmp}/x.osm", "--levels", "9"], 2,
-         "no areas to drive through on those levels"),
+         "--levels: 9 is not a level"),
     ],
 )
 def test_bad_input(offline: dict[str, Path], samples: Path, tmp_path: Path, runner: CliRunner, args: list[str],
@@ -167,3 +167,49 @@ def test_bad_input(offline: dict[str, Path], samples: Path, tmp_path: Path, runn
     assert words in result.output and "Traceback" not in result.output
     if code:
         assert not (tmp_path / "x.osm").exists(), "no output on failure"
+
+
+def _flat(text: str) -> str:
+    # Usage errors come in a box, wrapped: compare with the whitespace collapsed.
+    return " ".join(text.replace("│", " ").split())
+
+
+@pytest.mark.parametrize(("option", "words"), [
+    (["--sigma", "inf"], "Invalid value for '--sigma': inf is not a number of dB from 0 to 30"),
+    (["--sigma", "1e300"], "Invalid value for '--sigma': 1e+300 is not a number of dB from 0 to 30"),
+    (["--sigma", "nan"], "Invalid value for '--sigma': nan is not a number of dB from 0 to 30"),
+    (["--sigma", "-1"], "Invalid value for '--sigma': -1 is not a number of dB from 0 to 30"),
+    (["--seed", "-1"], "Invalid value for '--seed'"),
+    (["--levels", ","], "Invalid value for --levels: ',' is not a list of level numbers"),
+    (["--points", "0"], "Invalid value for '--points'"),
+])
+def test_simulate_refuses_bad_numbers_as_usage_errors(samples: Path, runner: CliRunner, tmp_path: Path,
+                                                      option: list[str], words: str) -> None:
+    building = str(samples / "building.osm")
+    result = runner.invoke(app, ["simulate", building, "--aps", building, "-o", str(tmp_path / "x.osm"), *option])
+    assert result.exit_code == 2, result.output
+    assert words in _flat(result.output), result.output
+    assert "building.osm:" not in result.output, "the option is to blame, not the map"
+    assert "Traceback" not in result.output and list(tmp_path.iterdir()) == []
+
+
+def test_simulate_refuses_one_file_for_both_outputs(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    building, out = str(samples / "building.osm"), tmp_path / "x.osm"
+    out.symlink_to(tmp_path / "target.osm")  # the same file by another name
+    result = runner.invoke(app, ["simulate", building, "--aps", building, "-o", str(tmp_path / "target.osm"),
+                                 "--truth-out", str(out), "-n", "5"])
+    assert result.exit_code == 2, result.output
+    assert f"Invalid value for --truth-out: {out} is also the survey's output (-o)" in _flat(result.output)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.osm"]
+
+
+def test_simulate_writes_neither_output_when_the_truth_cannot_be_written(samples: Path, runner: CliRunner,
+                                                                        tmp_path: Path) -> None:
+    building, out = str(samples / "building.osm"), tmp_path / "survey.osm"
+    (tmp_path / "file").write_text("")
+    result = runner.invoke(app, ["simulate", building, "--aps", building, "-o", str(out),
+                                 "--truth-out", str(tmp_path / "file" / "truth.osm"), "-n", "5"])
+    assert result.exit_code == 2, result.output
+    assert result.stderr == f"Error: {tmp_path / 'file' / 'truth.osm'}: {tmp_path / 'file'} is not a folder " \
+                            "(give a path inside a folder)\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file"], "no survey, no temporary file"
