@@ -218,6 +218,15 @@ def test_export_into_a_file_is_a_usage_error(runner: CliRunner, tmp_path: Path) 
     assert help_text.exit_code == 0 and "Tag checker rules" in help_text.stdout and "Exit codes" in help_text.stdout
 
 
+def test_export_into_an_empty_name_is_a_usage_error(runner: CliRunner, tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # "" once meant the current folder
+    result = runner.invoke(app, ["josm", "export", ""])
+    assert result.exit_code == 2, result.output
+    assert "Invalid value for DIR: the folder name is empty" in " ".join(result.output.replace("│", " ").split())
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_josm_files_ship_in_the_wheel(tmp_path: Path) -> None:
     subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
                     str(tmp_path), str(ROOT)], check=True, capture_output=True)

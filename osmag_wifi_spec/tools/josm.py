@@ -25,8 +25,9 @@ WHERE = {
 @app.command("export")
 def export(
     directory: Annotated[
-        Path, typer.Argument(metavar="DIR", help="Folder to write the three files into (created if missing).",
-                             show_default=False),
+        # A str: Typer would turn "" into Path("."), the current folder, before it could be refused.
+        str, typer.Argument(metavar="DIR", help="Folder to write the three files into (created if missing).",
+                            show_default=False),
     ],
     overwrite: Annotated[bool, typer.Option("--overwrite", help="Replace the files if they exist.")] = False,
 ) -> None:
@@ -49,7 +50,10 @@ def export(
     # Sub-app commands do not pass through main's registration, so take its error boundary here.
     from osmag_wifi_spec.tools.main import error_boundary
 
-    error_boundary(_export)(directory, overwrite)
+    if not directory.strip():
+        raise typer.BadParameter("the folder name is empty: give one such as josm-files, or . for the current folder",
+                                 param_hint="DIR")
+    error_boundary(_export)(Path(directory), overwrite)
 
 
 def _export(directory: Path, overwrite: bool) -> None:
