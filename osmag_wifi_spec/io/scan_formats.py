@@ -40,8 +40,7 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgParseError
 from osmag_wifi_spec.io.files import read_input_bytes
-from osmag_wifi_spec.localization.readings import RSSI_VALID_DBM
-from osmag_wifi_spec.spec.bands import channel_centres_mhz, channel_table
+from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, channel_centres_mhz, channel_table
 
 
 class ScanFormat(StrEnum):

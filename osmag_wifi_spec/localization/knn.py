@@ -19,9 +19,9 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult
 from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Scan, average_scan
-from osmag_wifi_spec.localization.readings import RSSI_VALID_DBM
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import Fingerprint
+from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM
 
 log = logging.getLogger(__name__)
 

@@ -44,11 +44,10 @@ from osmag_wifi_spec.errors import OsmAgError, OsmAgModelError
 from osmag_wifi_spec.localization.grouping import APIndex
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.localization.propagation import PropagationModel
-from osmag_wifi_spec.localization.readings import RSSI_VALID_DBM
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls, grid_points
 from osmag_wifi_spec.model.wifi import AccessPoint
-from osmag_wifi_spec.spec.bands import band_of
+from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, band_of
 
 log = logging.getLogger(__name__)
 

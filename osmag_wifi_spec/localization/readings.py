@@ -11,13 +11,10 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.model.wifi import Fingerprint
-from osmag_wifi_spec.spec.bands import band_of
+from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, band_of
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
-
-#: Readings outside this range (dBm) are not physical and are left out.
-RSSI_VALID_DBM = (-120.0, 0.0)
 
 
 @dataclass(frozen=True)

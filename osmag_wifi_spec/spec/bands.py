@@ -9,6 +9,9 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.spec.keys import raw_spec
 
+#: A received WiFi signal lies in this range (dBm); readings outside it are not physical.
+RSSI_VALID_DBM = (-120.0, 0.0)
+
 #: Band tokens in the order used everywhere (tags, model, reports).
 BAND_TOKENS: tuple[str, ...] = ("2G4", "5G", "6G")
 
