@@ -67,13 +67,15 @@ MIN_ID, MAX_ID = -(2**63), 2**63 - 1
 
 
 def _check_ids(m: OsmAgMap) -> list[Finding]:
-    out: list[Finding] = []
+    elements = list(m.document.elements())
+    keys = [(el.kind, el.id) for el in elements]
+    out = [Finding.of("ID_OUT_OF_RANGE", f"id {i} " + ("is not allowed" if i == 0 else "does not fit in 64 bits"), el)
+           for (_, i), el in zip(keys, elements, strict=True) if i == 0 or not MIN_ID <= i <= MAX_ID]
+    if len(set(keys)) == len(keys):  # the usual case, without a loop over the elements
+        return out
     first: dict[tuple[str, int], OsmElement] = {}
-    for el in m.document.elements():
-        if el.id == 0 or not MIN_ID <= el.id <= MAX_ID:
-            why = "is not allowed" if el.id == 0 else "does not fit in 64 bits"
-            out.append(Finding.of("ID_OUT_OF_RANGE", f"id {el.id} {why}", el))
-        seen = first.setdefault((el.kind, el.id), el)
+    for key, el in zip(keys, elements, strict=True):
+        seen = first.setdefault(key, el)
         if seen is not el:
             # Name both lines: what follows from it (NODE_MISSING, a way drawn twice) misleads alone.
             out.append(Finding.of("ID_DUPLICATE", f"{el.ref} is on line {seen.line} and again on line {el.line}",
