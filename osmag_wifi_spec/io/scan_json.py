@@ -114,4 +114,6 @@ def _explain(doc: Any, errors: list[jsonschema.ValidationError]) -> str:
         return "a scan file must be a JSON object with a readings list"
     if "readings" not in doc and "scans" not in doc:
         return "the scan has neither a readings list nor scans"
+    if "readings" in doc and "scans" in doc:
+        return "the scan has both a readings list and scans: put the readings inside the scans"
     return f"{where or 'scan'}: {best.message}"

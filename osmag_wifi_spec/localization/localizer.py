@@ -202,13 +202,16 @@ def average_scan(scan: Scan) -> tuple[dict[str, float], dict[str, float], int]:
     return {b: float(np.mean(v)) for b, v in per_bssid.items()}, freq_of, dropped
 
 
-def _no_fix_reason(scan: Scan, unknown: int, dropped: int) -> str:
+def _no_fix_reason(scan: Scan, unknown: int, dropped: int) -> tuple[str, str]:
+    """Why a scan gives no fix, and what to do about it."""
     if not scan.readings:
-        return "the scan has no readings"
+        return "the scan has no readings", "give at least one {bssid, rssi, freq} reading"
+    lo, hi = RSSI_VALID_DBM
     if dropped and not unknown:
-        return (f"all {dropped} readings were dropped: RSSI not a number or outside "
-                f"{RSSI_VALID_DBM[0]:g}..{RSSI_VALID_DBM[1]:g} dBm")
-    return f"none of the {unknown} BSSIDs heard is an access point of the map"
+        return (f"all {dropped} readings were dropped: RSSI not a number or outside {lo:g}..{hi:g} dBm",
+                f"a received WiFi signal lies between {lo:g} and {hi:g} dBm; check the receiver's RSSI units")
+    return (f"none of the {unknown} BSSIDs heard is an access point of the map",
+            "check the scan is from this building, or add its APs to the map (localize-aps)")
 
 
 class Localizer:
@@ -287,8 +290,8 @@ class Localizer:
         """
         obs, unknown, dropped = self._observations(scan)
         if not obs:
-            raise NoFixError(_no_fix_reason(scan, unknown, dropped),
-                             hint="check the scan is from this building, or add its APs to the map (localize-aps)")
+            reason, hint = _no_fix_reason(scan, unknown, dropped)
+            raise NoFixError(reason, hint=hint)
         loglik = self._loglik(obs)
         return self._fix(obs, loglik, unknown, dropped)
 

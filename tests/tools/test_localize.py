@@ -45,6 +45,8 @@ def test_localize_scan_writes_a_fix_node_for_josm(samples: Path, runner: CliRunn
     [
         ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -50, "freq": 5180}]}', 1, "none of the 1 BSSIDs"),
         ('{"readings": []}', 2, "no readings"),
+        ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": 50, "freq": 5180}]}', 1,
+         "outside -120..0 dBm (a received WiFi signal lies between -120 and 0 dBm"),
         ("{", 2, "malformed JSON"),
     ],
 )
