@@ -169,6 +169,10 @@ class _Field:
         return out
 
 
+#: Survey positions lie at least this far apart along the paths (m), however many are asked for.
+MIN_SPACING_M = 0.25
+
+
 @dataclass(frozen=True)
 class SimulatedSurvey:
     """The fingerprints of a simulated survey, and the radios they were simulated from (the truth)."""
@@ -198,7 +202,7 @@ def simulate_survey(
     if not path:
         raise ValueError("the map has no areas to drive through" + (" on those levels" if levels else ""))
     if len(path) < points:
-        denser = survey_path(m, spacing=max(0.25, len(path) / points))
+        denser = survey_path(m, spacing=max(MIN_SPACING_M, len(path) / points))
         path = [p for p in denser if levels is None or p[2] in levels]
     chosen = np.linspace(0, len(path) - 1, min(points, len(path))).round().astype(int)
     pos = np.array([path[i][:2] for i in chosen])

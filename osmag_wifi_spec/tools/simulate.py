@@ -42,7 +42,7 @@ def simulate(
     """
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable, write_files_atomic
-    from osmag_wifi_spec.localization.simulate import apply_survey, simulate_survey
+    from osmag_wifi_spec.localization.simulate import MIN_SPACING_M, apply_survey, simulate_survey
     from osmag_wifi_spec.model.wifi_edit import set_bssids
     from osmag_wifi_spec.tools.common import load_map
 
@@ -83,6 +83,9 @@ def simulate(
                f"sigma {sigma:g} dB, seed {seed}"
                + (f"; {removed_aps} AP nodes of the map left out" if removed_aps else "")
                + (f"; its {removed_fps} fingerprints replaced" if removed_fps else ""))
+    if len(prints) < points:
+        typer.echo(f"  note: the map's paths hold {len(prints)} positions at most ({MIN_SPACING_M:g} m apart), "
+                   f"not the {points} asked for")
     if truth_out is not None:
         typer.echo(f"  wrote the simulated APs to {truth_out}")
 

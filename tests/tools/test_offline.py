@@ -213,3 +213,13 @@ def test_simulate_writes_neither_output_when_the_truth_cannot_be_written(samples
     assert result.stderr == f"Error: {tmp_path / 'file' / 'truth.osm'}: {tmp_path / 'file'} is not a folder " \
                             "(give a path inside a folder)\n"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file"], "no survey, no temporary file"
+
+
+def test_simulate_says_when_the_map_holds_fewer_positions_than_asked(samples: Path, runner: CliRunner,
+                                                                    tmp_path: Path) -> None:
+    building, out = str(samples / "building.osm"), tmp_path / "x.osm"
+    result = runner.invoke(app, ["simulate", building, "--aps", building, "-o", str(out), "-n", "100000"])
+    assert result.exit_code == 0, result.output
+    written = len(OsmAgMap.from_document(read_osm(out)).fingerprints)
+    assert written < 100000
+    assert f"hold {written} positions at most (0.25 m apart), not the 100000 asked for" in _flat(result.output)
