@@ -11,6 +11,7 @@ from known APs.
   (walls differ), spatially correlated shadowing per radio (correlation length
   5 m, mostly shared by an AP's radios) plus white noise, together of standard
   deviation ``sigma``; readings below the sensitivity cut-off are not heard,
+  readings above 0 dBm (a large ``sigma`` next to an AP) read 0 dBm,
   and a position that hears nothing gives no fingerprint.  Each AP has a 5 GHz and a
   2.4 GHz radio with several BSSIDs (virtual interfaces) that read nearly alike.
   An AP listing BSSIDs on one band only gets its other radio at the radio
@@ -32,6 +33,7 @@ from osmag_wifi_spec.model.osmag import Area, OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
 from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
 from osmag_wifi_spec.model.wifi_edit import add_fingerprint
+from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -245,6 +247,7 @@ def simulate_survey(
         for b in radio.bssids:
             # Virtual interfaces of one radio read within about a dB of each other, in 0.5 dB steps.
             value = np.round((rssi[j] + rng.normal(0.0, 0.5, len(j))) * 2) / 2
+            value = np.minimum(value, RSSI_VALID_DBM[1])  # a receiver saturates; and so the output validates
             keep = value >= SENSITIVITY_DBM
             heard_fp.append(j[keep])
             heard_rssi.append(value[keep])

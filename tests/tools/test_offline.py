@@ -223,3 +223,12 @@ def test_simulate_says_when_the_map_holds_fewer_positions_than_asked(samples: Pa
     written = len(OsmAgMap.from_document(read_osm(out)).fingerprints)
     assert written < 100000
     assert f"hold {written} positions at most (0.25 m apart), not the 100000 asked for" in _flat(result.output)
+
+
+def test_a_noisy_simulation_still_validates(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    building, out = str(samples / "building.osm"), tmp_path / "x.osm"
+    result = runner.invoke(app, ["simulate", building, "--aps", building, "-o", str(out), "--sigma", "30"])
+    assert result.exit_code == 0, result.output
+    rssi = [r for fp in OsmAgMap.from_document(read_osm(out)).fingerprints for r in fp.rssi.tolist()]
+    assert max(rssi) == 0.0, "30 dB of shadowing next to an AP saturates the receiver"
+    assert "RSSI_OUT_OF_RANGE" not in {f.code for f in validate_path(out).findings}
