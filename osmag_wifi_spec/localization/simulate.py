@@ -181,6 +181,8 @@ class SimulatedSurvey:
 
     fingerprints: list[SimulatedFingerprint]
     radios: list[Radio]
+    #: Survey positions driven to; those that heard no AP gave no fingerprint.
+    positions: int
 
 
 def simulate_survey(
@@ -263,7 +265,7 @@ def simulate_survey(
         if idx:  # a scan that heard nothing is not a fingerprint
             readings = tuple((heard_bssid[i], float(rssi_all[i]), heard_freq[i]) for i in idx)
             out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings))
-    return SimulatedSurvey(out, radios)
+    return SimulatedSurvey(out, radios, len(pos))
 
 
 def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> tuple[int, int]:

@@ -83,9 +83,12 @@ def simulate(
                f"sigma {sigma:g} dB, seed {seed}"
                + (f"; {removed_aps} AP nodes of the map left out" if removed_aps else "")
                + (f"; its {removed_fps} fingerprints replaced" if removed_fps else ""))
-    if len(prints) < points:
-        typer.echo(f"  note: the map's paths hold {len(prints)} positions at most ({MIN_SPACING_M:g} m apart), "
+    if survey.positions < points:
+        typer.echo(f"  note: the map's paths hold {survey.positions} positions at most ({MIN_SPACING_M:g} m apart), "
                    f"not the {points} asked for")
+    if len(prints) < survey.positions:
+        typer.echo(f"  note: {survey.positions - len(prints)} of {survey.positions} positions heard no AP, "
+                   "so they gave no fingerprint")
     if truth_out is not None:
         typer.echo(f"  wrote the simulated APs to {truth_out}")
 

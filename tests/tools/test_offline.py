@@ -222,7 +222,17 @@ def test_simulate_says_when_the_map_holds_fewer_positions_than_asked(samples: Pa
     assert result.exit_code == 0, result.output
     written = len(OsmAgMap.from_document(read_osm(out)).fingerprints)
     assert written < 100000
-    assert f"hold {written} positions at most (0.25 m apart), not the 100000 asked for" in _flat(result.output)
+    assert "not the 100000 asked for" in _flat(result.output) and "heard no AP" not in result.output
+    # APs 2 km away: the same positions, but none hears anything.
+    far = tmp_path / "far.osm"
+    doc = read_osm(samples / "building.osm")
+    for node in doc.elements("node"):
+        if node.get("osmAG:node:type") == "AP":
+            node.set_position(float(node.attrs["lat"]) + 0.02, node.attrs["lon"])
+    doc.write(far)
+    silent = runner.invoke(app, ["simulate", building, "--aps", str(far), "-o", str(tmp_path / "y.osm"), "-n", "50"])
+    assert silent.exit_code == 0, silent.output
+    assert "50 of 50 positions heard no AP" in _flat(silent.output) and "at most" not in silent.output
 
 
 def test_a_noisy_simulation_still_validates(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
