@@ -184,9 +184,14 @@ def _add_fingerprints(doc: OsmDocument, frame: LocalFrame, fps: SurveyFingerprin
 def _warn(logger: Any, path: Path, rows: tuple[BadRow, ...]) -> None:
     for r in rows[:SHOWN_BAD_ROWS]:
         logger.warning("%s (%s)", r, "reading dropped" if r.skipped == "reading" else "row skipped")
-    if len(rows) > SHOWN_BAD_ROWS:
-        more = len(rows) - SHOWN_BAD_ROWS
-        logger.warning("%s: %s more bad row%s skipped", path, f"{more:,}", "" if more == 1 else "s")
+    hidden = rows[SHOWN_BAD_ROWS:]
+    if hidden:
+        dropped = sum(r.skipped == "reading" for r in hidden)
+        # Worded as each line above is: rows are skipped, readings dropped.
+        parts = [f"{n:,} more bad {what}{'' if n == 1 else 's'} {done}"
+                 for n, what, done in ((len(hidden) - dropped, "row", "skipped"), (dropped, "reading", "dropped"))
+                 if n]
+        logger.warning("%s: %s", path, " and ".join(parts))
 
 
 def _size(path: Path) -> int:

@@ -293,6 +293,19 @@ def test_readings_no_receiver_gives_are_dropped_so_the_output_validates(
     assert report.errors == 0 and report.warnings == 0, [f.message for f in report.findings]
 
 
+def test_the_overflow_line_counts_dropped_readings_apart_from_skipped_rows(
+        samples: Path, runner: CliRunner, survey: dict[str, Path]) -> None:
+    # Seven readings no receiver gives, then an unreadable line: five are listed, the rest counted by kind.
+    scans = _jsonl([(1 + t / 4, [(A, 500, 5180), (B, -70, 2412)]) for t in range(7)])
+    survey["scans"].write_text(scans + '{"timestamp_ns": oops}\n')
+    result = _run(runner, samples / "building.osm", survey)
+    assert result.exit_code == 0, result.output
+    warned = [line for line in result.stderr.splitlines() if line.startswith("WARNING: ")]
+    assert len(warned) == 6 and all(line.endswith("(reading dropped)") for line in warned[:5]), warned
+    assert warned[5] == f"WARNING: {survey['scans']}: 1 more bad row skipped and 2 more bad readings dropped"
+    assert result.stdout.endswith("; skipped 1 bad row and 7 bad readings\n"), result.stdout
+
+
 @pytest.mark.parametrize(("option", "words"), [
     (["--window", "1e308"], "Invalid value for '--window': 1e+308 is not a number of seconds from 0 to 86400"),
     (["--window", "inf"], "Invalid value for '--window': inf is not a number of seconds from 0 to 86400"),
