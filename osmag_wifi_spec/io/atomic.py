@@ -6,7 +6,8 @@ import contextlib
 import os
 import stat
 import tempfile
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
@@ -56,6 +57,50 @@ def output_target(path: str | Path) -> Path:
     return p.resolve() if p.is_symlink() else p
 
 
+@dataclass(frozen=True)
+class _Staged:
+    """A temporary file beside an output, written in full and synced, waiting to be renamed."""
+
+    given: Path
+    target: Path
+    tmp: str
+
+    def rename(self, written: Sequence[Path] = ()) -> None:
+        """Rename it onto the output (on failure, remove it and say which outputs were already written)."""
+        try:
+            os.replace(self.tmp, self.target)
+        except BaseException as exc:
+            _remove([self.tmp])
+            if not isinstance(exc, OSError):
+                raise
+            before = f"; already written: {', '.join(map(str, written))}" if written else ""
+            raise OsmAgFileError(f"cannot write: {exc.strerror or exc}{before}", path=self.given) from None
+
+
+@contextlib.contextmanager
+def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _Staged]]:
+    """Open a temporary file beside ``path``'s target; when the block succeeds it is synced and kept, else removed."""
+    given = Path(path)
+    check_writable(given, overwrite=overwrite)
+    target = output_target(given)
+    try:
+        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:  # a read-only folder, a full disk: one line, not an internal error
+        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
+    staged = _Staged(given, target, tmp_name)
+    try:
+        with os.fdopen(fd, "wb") as fh:
+            yield fh, staged
+            fh.flush()
+            os.fsync(fh.fileno())
+        _copy_mode(target, Path(tmp_name))
+    except BaseException as exc:
+        _remove([tmp_name])
+        if isinstance(exc, OSError) and not isinstance(exc, OsmAgFileError):
+            raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
+        raise
+
+
 @contextlib.contextmanager
 def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[BinaryIO]:
     """Open a temporary file that replaces ``path`` only when the block succeeds.
@@ -72,26 +117,9 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Bina
     >>> target.read_bytes()
     b'hello'
     """
-    given = Path(path)
-    check_writable(given, overwrite=overwrite)
-    target = output_target(given)
-    try:
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    except OSError as exc:  # a read-only folder, a full disk: one line, not an internal error
-        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            yield fh
-            fh.flush()
-            os.fsync(fh.fileno())
-        _copy_mode(target, Path(tmp_name))
-        os.replace(tmp_name, target)
-    except BaseException as exc:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp_name)
-        if isinstance(exc, OSError) and not isinstance(exc, OsmAgFileError):
-            raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
-        raise
+    with _staging(path, overwrite=overwrite) as (fh, staged):
+        yield fh
+    staged.rename()
 
 
 def write_bytes_atomic(path: str | Path, data: bytes, *, overwrite: bool = False) -> None:
@@ -100,22 +128,61 @@ def write_bytes_atomic(path: str | Path, data: bytes, *, overwrite: bool = False
         fh.write(data)
 
 
-def write_files_atomic(outputs: Mapping[Path, bytes], *, overwrite: bool = False) -> None:
-    """Write several files, all or none: every one is staged as a temporary file before any is renamed.
+def check_distinct_outputs(paths: Iterable[str | Path]) -> None:
+    """Refuse outputs of which two are one file (the same path, or a symbolic link to another).
 
     Raises
     ------
     OsmAgFileError
-        If two outputs are one file, or as :func:`atomic_output` for any of them; nothing is then written.
+        Naming the second path and the output it is also.
     """
-    seen: dict[Path, Path] = {}
-    for path in outputs:
+    seen: dict[Path, str | Path] = {}
+    for path in paths:
         same = seen.setdefault(Path(path).resolve(), path)
         if same is not path:
             raise OsmAgFileError(f"is also the output {same}", path=path, hint="give each output its own file")
-    with contextlib.ExitStack() as stack:
+
+
+def write_files_atomic(outputs: Mapping[Path, bytes], *, overwrite: bool = False) -> None:
+    """Write several files, each atomically, and none unless every one could be staged.
+
+    Every output is first written in full to a temporary file beside it and
+    synced; only then are they renamed onto their paths, one after another.
+    A failure while staging (a missing folder, a full disk) writes nothing.
+    Renames of distinct files cannot be made atomic together: should one fail
+    (rare once all are staged), the outputs renamed before it stay written and
+    the rest are untouched. Either way no temporary file is left behind, and
+    each path holds its old content or the complete new one, never a part.
+
+    Raises
+    ------
+    OsmAgFileError
+        If two outputs are one file (nothing is written), as :func:`check_writable`
+        or a failed write for any of them while staging (nothing is written), or
+        if a rename fails (naming the file, and the outputs already written).
+    """
+    check_distinct_outputs(outputs)
+    staged: list[_Staged] = []
+    try:
         for path, data in outputs.items():
-            stack.enter_context(atomic_output(path, overwrite=overwrite)).write(data)
+            with _staging(path, overwrite=overwrite) as (fh, st):
+                fh.write(data)
+            staged.append(st)
+    except BaseException:
+        _remove(st.tmp for st in staged)
+        raise
+    for k, st in enumerate(staged):
+        try:
+            st.rename([s.given for s in staged[:k]])
+        except BaseException:
+            _remove(s.tmp for s in staged[k + 1:])
+            raise
+
+
+def _remove(names: Iterable[str]) -> None:
+    for name in names:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(name)
 
 
 def _copy_mode(target: Path, tmp: Path) -> None:

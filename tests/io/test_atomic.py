@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from osmag_wifi_spec.errors import OsmAgFileError
-from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic, write_files_atomic
+from osmag_wifi_spec.io.atomic import check_distinct_outputs, check_writable, write_bytes_atomic, write_files_atomic
 
 
 def test_a_pipe_is_never_replaced_even_with_overwrite(tmp_path: Path) -> None:
@@ -66,3 +66,33 @@ def test_several_files_are_written_all_or_none(tmp_path: Path) -> None:
         write_files_atomic({a: b"A", link: b"B"})
     write_files_atomic({a: b"A", b: b"B"})
     assert a.read_bytes() == b"A" and b.read_bytes() == b"B"
+
+
+def test_a_failed_rename_leaves_no_temporary_file_and_says_what_was_written(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    a, b, c = tmp_path / "a.osm", tmp_path / "b.osm", tmp_path / "c.osm"
+    b.write_bytes(b"old B")
+    renamed: list[str] = []
+    real_replace = os.replace
+
+    def replace(src: str, dst: str | Path) -> None:
+        if Path(dst).name == "b.osm":
+            raise OSError(28, "No space left on device")
+        renamed.append(Path(dst).name)
+        real_replace(src, dst)
+
+    monkeypatch.setattr(os, "replace", replace)
+    with pytest.raises(OsmAgFileError) as info:
+        write_files_atomic({a: b"A", b: b"B", c: b"C"}, overwrite=True)
+    assert str(info.value) == f"{b}: cannot write: No space left on device; already written: {a}"
+    assert renamed == ["a.osm"], "every file was staged before the first rename, and none renamed after a failure"
+    assert sorted(os.listdir(tmp_path)) == ["a.osm", "b.osm"], "no temporary file is left, c is not written"
+    assert a.read_bytes() == b"A" and b.read_bytes() == b"old B"
+
+
+def test_distinct_outputs_are_checked_before_anything_is_written(tmp_path: Path) -> None:
+    a = tmp_path / "a.osm"
+    (tmp_path / "sub").mkdir()
+    check_distinct_outputs([a, tmp_path / "b.osm"])
+    with pytest.raises(OsmAgFileError, match=r"^.*sub/\.\./a\.osm: is also the output .*/a\.osm"):
+        check_distinct_outputs([a, tmp_path / "sub" / ".." / "a.osm"])
