@@ -40,14 +40,18 @@ def simulate(
     cut-off, and several BSSIDs per radio on 5 and 2.4 GHz. The output is MAP
     plus fingerprint nodes; it holds no AP, so the truth stays in --aps.
     """
-    from osmag_wifi_spec.errors import OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_writable, write_files_atomic
+    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
+    from osmag_wifi_spec.io.atomic import check_distinct_outputs, check_writable, write_files_atomic
     from osmag_wifi_spec.localization.simulate import MIN_SPACING_M, apply_survey, simulate_survey
     from osmag_wifi_spec.model.wifi_edit import set_bssids
     from osmag_wifi_spec.tools.common import load_map
 
-    if truth_out is not None and truth_out.resolve() == output.resolve():
-        raise typer.BadParameter(f"{truth_out} is also the survey's output (-o)", param_hint="--truth-out")
+    if truth_out is not None:
+        try:
+            check_distinct_outputs([output, truth_out])
+        except OsmAgFileError:
+            raise typer.BadParameter(f"{truth_out} is also the survey's output (-o)",
+                                     param_hint="--truth-out") from None
     for path in (output, truth_out):
         if path is not None:
             check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
