@@ -160,6 +160,10 @@ class OsmAgMap:
     #: Nodes (but the root) whose lat/lon is no position on Earth.  They are in no
     #: area's or passage's geometry (NaN there), nor in :attr:`fingerprints` or :attr:`access_points`.
     unplaced: list[OsmElement] = field(default_factory=list)
+    #: The fingerprints among :attr:`unplaced` (x, y NaN), for edits that remove or replace fingerprints.
+    unplaced_fingerprints: list[Fingerprint] = field(default_factory=list)
+    #: The AP nodes among :attr:`unplaced` (x, y NaN), for edits that match APs by BSSID.
+    unplaced_access_points: list[AccessPoint] = field(default_factory=list)
 
     @property
     def root(self) -> OsmElement | None:
@@ -279,6 +283,9 @@ class OsmAgMap:
 
         fingerprints: list[Fingerprint] = []
         aps: list[AccessPoint] = []
+        # Kept apart: a scan or an AP nowhere would make every result NaN.
+        unplaced_fps: list[Fingerprint] = []
+        unplaced_aps: list[AccessPoint] = []
         unknown: list[OsmElement] = []
         fixes: list[OsmElement] = []
         for n in nodes:
@@ -289,13 +296,11 @@ class OsmAgMap:
                 continue
             kind = key_table().canonical_value(NODE_TYPE_KEY, kind)
             i = node_index[n.id]
-            if not placed[i] and kind in ("fingerprint", "AP"):
-                continue  # in unplaced: a scan or an AP nowhere would make every result NaN
             args = (n, float(lat[i]), float(lon[i]), float(x[i]), float(y[i]))
             if kind == "fingerprint":
-                fingerprints.append(read_fingerprint(*args))
+                (fingerprints if placed[i] else unplaced_fps).append(read_fingerprint(*args))
             elif kind == "AP":
-                aps.append(read_access_point(*args))
+                (aps if placed[i] else unplaced_aps).append(read_access_point(*args))
             elif kind == "fix":
                 fixes.append(n)
             else:
@@ -305,6 +310,7 @@ class OsmAgMap:
             passages=passages, fingerprints=fingerprints, access_points=aps,
             other_ways=other, node_index=node_index, node_xy=node_xy,
             unknown_wifi_nodes=unknown, fixes=fixes, unplaced=unplaced,
+            unplaced_fingerprints=unplaced_fps, unplaced_access_points=unplaced_aps,
         )
 
 

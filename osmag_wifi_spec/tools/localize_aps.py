@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from osmag_wifi_spec.localization.aps import APResult
     from osmag_wifi_spec.localization.evaluate import Evaluation
     from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.wifi import AccessPoint
 
 
 def localize_aps(
@@ -87,9 +88,14 @@ def localize_aps(
 
     doc = m.document
     kept = [ap for ap in m.access_points if set(ap.all_bssids()) & set(known_bssids)]
-    listed = {b for ap in m.access_points for b in ap.all_bssids()}
+    # An AP node at no position on Earth is still the node of its BSSIDs: moved, never duplicated.
+    unplaced = {b: ap for ap in m.unplaced_access_points for b in ap.all_bssids()}
+    moved = [_move(unplaced, ap) for ap in known_aps]
+    listed = {b for ap in m.access_points for b in ap.all_bssids()} | unplaced.keys()
     copied = [copy_node(doc, ap.element) for ap in known_aps if not set(ap.all_bssids()) & listed]
-    existing = {b: ap for ap in m.access_points if ap not in kept for b in ap.all_bssids()}
+    kept += [ap for ap in moved if ap is not None]
+    existing = {b: ap for ap in [*m.access_points, *m.unplaced_access_points] if ap not in kept
+                for b in ap.all_bssids()}
     added, updated = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing)
     doc.write(output, overwrite=overwrite)
     if josm:
@@ -123,6 +129,14 @@ def localize_aps(
     _print_text(survey, output, method, result, seconds, added, updated, len(kept) + len(copied), size)
     if truth_aps:
         _print_truth(comparisons, method, len(truth_aps), missing)
+
+
+def _move(unplaced: dict[str, AccessPoint], known: AccessPoint) -> AccessPoint | None:
+    """Put the unplaced AP node sharing a BSSID with ``known`` at its position; that node, if any."""
+    ap = next((unplaced[b] for b in known.all_bssids() if b in unplaced), None)
+    if ap is not None:
+        ap.element.set_position(known.element.attrs["lat"], known.element.attrs["lon"])
+    return ap
 
 
 def _sizes(m: OsmAgMap, ap_nodes: list[Any]) -> dict[str, Any]:
