@@ -275,11 +275,13 @@ def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> tuple[int, int]:
     the numbers of AP and fingerprint nodes removed.
     """
     doc, frame = m.document, m.require_frame()
-    # The survey holds neither the AP truth nor fingerprints of another survey.
-    doc.remove_all([ap.element for ap in m.access_points] + [fp.element for fp in m.fingerprints])
+    # The survey holds neither the AP truth nor fingerprints of another survey, placed or not.
+    aps = [ap.element for ap in (*m.access_points, *m.unplaced_access_points)]
+    fingerprints = [fp.element for fp in (*m.fingerprints, *m.unplaced_fingerprints)]
+    doc.remove_all(aps + fingerprints)
     for fp in survey.fingerprints:
         add_fingerprint(doc, frame, fp.x, fp.y, fp.level, fp.readings)
-    return len(m.access_points), len(m.fingerprints)
+    return len(aps), len(fingerprints)
 
 
 def hand_placed(aps: Sequence[AccessPoint], per_level: int = 4) -> list[AccessPoint]:

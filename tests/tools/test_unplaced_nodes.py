@@ -69,3 +69,17 @@ def test_a_known_ap_moves_its_unplaced_node_instead_of_being_copied(samples: Pat
     node = read_osm(out).nodes[ap]
     assert (node.attrs["lat"], node.attrs["lon"]) == (known.attrs["lat"], known.attrs["lon"])
     assert node.attrs["action"] == "modify"
+
+
+def test_simulate_leaves_out_unplaced_ap_and_fingerprint_nodes(samples: Path, tmp_path: Path,
+                                                               runner: CliRunner) -> None:
+    src, out = tmp_path / "x.osm", tmp_path / "survey.osm"
+    _unplace(samples, src, AP=1, fingerprint=1)
+    result = runner.invoke(app, ["simulate", str(src), "--aps", str(samples / "building.osm"), "-o", str(out),
+                                 "-n", "50"])
+    assert result.exit_code == 0, result.output
+    assert "; 3 AP nodes of the map left out; its 34 fingerprints replaced" in result.stdout
+    before = {n.id for n in read_osm(src).elements("node") if n.get("osmAG:node:type") in ("AP", "fingerprint")}
+    after = {n.id for n in read_osm(out).elements("node")}
+    assert not before & after, "no AP or fingerprint node of the input is in the survey"
+    assert not _ap_nodes(out)
