@@ -6,6 +6,7 @@ import json
 from collections import Counter
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
@@ -83,3 +84,17 @@ def test_simulate_leaves_out_unplaced_ap_and_fingerprint_nodes(samples: Path, tm
     after = {n.id for n in read_osm(out).elements("node")}
     assert not before & after, "no AP or fingerprint node of the input is in the survey"
     assert not _ap_nodes(out)
+
+
+@pytest.mark.parametrize("fmt", ["text", "json"])
+def test_compact_removes_and_counts_unplaced_fingerprints(samples: Path, tmp_path: Path, runner: CliRunner,
+                                                         fmt: str) -> None:
+    src, out = tmp_path / "x.osm", tmp_path / "apmap.osm"
+    _unplace(samples, src, fingerprint=2)
+    result = runner.invoke(app, ["compact", str(src), "-o", str(out), "--format", fmt])
+    assert result.exit_code == 0, result.output
+    if fmt == "json":
+        assert json.loads(result.stdout)["removed_fingerprints"] == 34
+    else:
+        assert "removed 34 fingerprint nodes, kept 3 AP nodes" in result.stdout
+    assert not [n for n in read_osm(out).elements("node") if n.get("osmAG:node:type") == "fingerprint"]
