@@ -31,6 +31,7 @@ from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult, evalu
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.model.wifi import Fingerprint
+from osmag_wifi_spec.spec.model_ranges import model_ranges
 
 #: Receiver offsets tried (dB).
 OFFSETS = tuple(float(v) for v in range(-12, 13, 2))
@@ -194,5 +195,6 @@ def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
         if (offset, slope) == before:
             break
     best = runs.scored((offset, slope), mask)
-    scale = float(np.quantile(best[:, 0] / best[:, 1], COVERAGE))
-    return Calibration(offset, slope, max(scale, 1e-3), int(mask.sum()), mean)
+    # Within the range the spec stores, so that the calibrated map loads.
+    scale = float(np.clip(np.quantile(best[:, 0] / best[:, 1], COVERAGE), *model_ranges()["fix_sigma_scale"]))
+    return Calibration(offset, slope, scale, int(mask.sum()), mean)

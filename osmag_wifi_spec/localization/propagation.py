@@ -30,7 +30,7 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgModelError
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
-from osmag_wifi_spec.spec.model_ranges import model_value_problem
+from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX, model_range_problem, model_value_problem
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -53,7 +53,7 @@ MIN_DISTANCE_M = 1.0
 _PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls", "sigma_slope")
 #: Parameters of the whole model, not per band.
 _GLOBAL = ("links", "fix_sigma_scale", "rx_offset")
-_KEY = "osmAG:WiFi:model:"
+_KEY = MODEL_PREFIX
 
 
 @dataclass(frozen=True)
@@ -115,6 +115,12 @@ class PropagationModel:
     fix_sigma_scale: float = 1.0
     #: dB the localizer adds to every reading before comparing it with the model (the receiver's gain offset).
     rx_offset: float = 0.0
+
+    def __post_init__(self) -> None:
+        for name in ("fix_sigma_scale", "rx_offset"):
+            problem = model_range_problem(name, getattr(self, name))
+            if problem is not None:
+                raise ValueError(f"{name}={getattr(self, name):g} {problem}")
 
     # -- construction ----------------------------------------------------------
 
@@ -241,19 +247,13 @@ class PropagationModel:
 
 
 def _invalid(b: BandModel) -> str | None:
-    """What is wrong with a parameter set, or None."""
+    """What is wrong with a parameter set, or None: the spec's ranges, as for the tags, so what is stored loads."""
     values = {"RSSI0": b.rssi0, "n": b.n, "wall_loss": b.wall_loss, "floor_loss": b.floor_loss, "sigma": b.sigma,
-              "sigma_slope": b.sigma_slope}
+              "sigma_slope": b.sigma_slope, **({} if b.max_walls is None else {"max_walls": b.max_walls})}
     for name, v in values.items():
-        if not np.isfinite(v):
-            return f"{name} must be a finite number, not {v}"
-    if not b.n > 0 or not b.sigma > 0:
-        return f"n and sigma must be positive, not n={b.n}, sigma={b.sigma}"
-    for name in ("wall_loss", "floor_loss", "sigma_slope"):
-        if values[name] < 0:
-            return f"{name} must be >= 0, not {values[name]}"
-    if b.max_walls is not None and b.max_walls < 0:
-        return f"max_walls must be >= 0, not {b.max_walls}"
+        problem = model_range_problem(name, float(v))
+        if problem is not None:
+            return f"{name}={v:g} {problem}"
     return None
 
 

@@ -9,8 +9,8 @@ from typing import Any
 import numpy as np
 
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.wifi_edit import MODEL_PREFIX
 from osmag_wifi_spec.spec.bands import BAND_TOKENS, band_of
+from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
 
 @dataclass

@@ -15,8 +15,7 @@ from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import AccessPoint
 from osmag_wifi_spec.spec.keys import spec_version
-
-MODEL_PREFIX = "osmAG:WiFi:model:"
+from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
 
 def fingerprint_tags(level: int, readings: Iterable[tuple[str, float, float | None]],

@@ -43,6 +43,10 @@ def model_param(key: str) -> str | None:
     return match.group(1) if match else None
 
 
+#: A number as the root-node schema writes one: ASCII, no sign but minus, no blanks or underscores.
+_NUMBER = re.compile(r"-?[0-9]+(\.[0-9]+)?([eE][-+]?[0-9]+)?")
+
+
 def model_value_problem(key: str, text: str) -> str | None:
     """Why ``key=text`` is no usable model value (one phrase naming the tag), or None if it is.
 
@@ -52,13 +56,17 @@ def model_value_problem(key: str, text: str) -> str | None:
     if param is None:
         return None
     whole = param in WHOLE_PARAMS
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
+    # float() alone would also take blanks, underscores and non-ASCII digits, which validate refuses.
+    value = float(text) if _NUMBER.fullmatch(text) else math.nan
     if not math.isfinite(value) or (whole and not value.is_integer()):
         return f"{key}={text} is not a {'whole' if whole else 'finite'} number"
+    problem = model_range_problem(param, value)
+    return None if problem is None else f"{key}={text} {problem}"
+
+
+def model_range_problem(param: str, value: float) -> str | None:
+    """Why ``value`` is no value of model parameter ``param`` (``is outside 0.5..10``), or None."""
+    if not math.isfinite(value):
+        return f"is {value}, not a finite number"
     lo, hi = model_ranges()[param]
-    if not lo <= value <= hi:
-        return f"{key}={text} is outside {lo:g}..{hi:g}"
-    return None
+    return None if lo <= value <= hi else f"is outside {lo:g}..{hi:g}"

@@ -40,7 +40,8 @@ def calibrate(
     from osmag_wifi_spec.localization.calibrate import calibrate as run
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
-    from osmag_wifi_spec.model.wifi_edit import MODEL_PREFIX, set_model
+    from osmag_wifi_spec.model.wifi_edit import set_model
+    from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
     from osmag_wifi_spec.tools.common import load_map, progress
     from osmag_wifi_spec.tools.main import is_quiet
 

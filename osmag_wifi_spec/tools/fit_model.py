@@ -57,7 +57,12 @@ def fit_model(
     except ValueError as exc:
         raise OsmAgModelError(str(exc), path=survey, hint="check that --aps holds APs this survey hears") from None
     stored = result.method_tag(method)
-    set_model(m.document, m.root, [*result.model(method).to_tags(), ("osmAG:WiFi:model:method", stored)])
+    try:
+        model = result.model(method)
+    except ValueError as exc:  # an unbounded fit can leave the spec's ranges
+        raise OsmAgModelError(f"the {stored} fit gives no usable model: {exc}", path=survey,
+                              hint="try another --method, or check the survey's positions and --aps") from None
+    set_model(m.document, m.root, [*model.to_tags(), ("osmAG:WiFi:model:method", stored)])
     m.document.write(output, overwrite=overwrite)
     if format is OutputFormat.json:
         typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,

@@ -6,9 +6,13 @@ import logging
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from osmag_wifi_spec.errors import OsmAgModelError
+from osmag_wifi_spec.localization import propagation
 from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
+from osmag_wifi_spec.spec.model_ranges import model_ranges, model_value_problem
 
 
 def test_paper_values_and_inverse() -> None:
@@ -85,12 +89,42 @@ def test_a_bad_model_tag_names_the_file_and_the_root_line() -> None:
     assert str(info.value).startswith("map.osm:3: root node tag osmAG:WiFi:model:n=nan is not a finite number")
 
 
-def test_the_loader_accepts_what_fit_model_and_calibrate_write() -> None:
-    # The edges of the fit's bounds and of the calibration grids are inside the spec's ranges.
-    tags = {"osmAG:WiFi:model:RSSI0": "-100", "osmAG:WiFi:model:n": "8", "osmAG:WiFi:model:wall_loss": "40",
-            "osmAG:WiFi:model:floor_loss": "60", "osmAG:WiFi:model:sigma": "0.5", "osmAG:WiFi:model:sigma_slope": "3",
-            "osmAG:WiFi:model:rx_offset": "-12", "osmAG:WiFi:model:fix_sigma_scale": "0.001"}
-    assert PropagationModel.from_tags(tags) is not None
+def _in_range(param: str) -> st.SearchStrategy[float]:
+    lo, hi = model_ranges()[param]
+    return st.floats(lo, hi)
+
+
+@given(rssi0=_in_range("RSSI0"), n=_in_range("n"), wall=_in_range("wall_loss"), floor=_in_range("floor_loss"),
+       sigma=_in_range("sigma"), slope=_in_range("sigma_slope"), walls=st.none() | st.integers(0, 1000),
+       scale=_in_range("fix_sigma_scale"), offset=_in_range("rx_offset"))
+def test_every_model_that_can_be_built_loads_back_from_its_tags(
+        rssi0: float, n: float, wall: float, floor: float, sigma: float, slope: float, walls: int | None,
+        scale: float, offset: float) -> None:
+    # fit-model and calibrate store what they built: a map they write must load.
+    band = BandModel(rssi0, n, wall, floor, sigma, max_walls=walls, sigma_slope=slope)
+    model = PropagationModel(band, {"5G": band}, links=12, fix_sigma_scale=scale, rx_offset=offset)
+    back = PropagationModel.from_tags(dict(model.to_tags()))
+    assert back is not None and back.default.n == pytest.approx(n, abs=1e-3)
+    assert back.rx_offset == pytest.approx(offset, abs=0.01)
+
+
+def test_out_of_range_models_cannot_be_built() -> None:
+    with pytest.raises(ValueError, match=r"n=0\.3 is outside 0\.5\.\.10"):
+        BandModel(-30, 0.3, 5, 15)
+    with pytest.raises(ValueError, match="fix_sigma_scale=5000 is outside"):
+        PropagationModel(BandModel(-30, 2, 5, 15), fix_sigma_scale=5000)
+
+
+def test_every_model_parameter_has_a_range() -> None:
+    assert set(model_ranges()) == set(propagation._PARAMS + propagation._GLOBAL)
+
+
+@pytest.mark.parametrize("text", [" 2.5", "+2.5", "2_5", "\uff10.5", "2.5 ", "0x2", "inf", ""])
+def test_only_plain_numbers_are_model_values(text: str) -> None:
+    # validate's schema refuses these, and so must the loader, or the two disagree.
+    assert model_value_problem("osmAG:WiFi:model:n", text) == f"osmAG:WiFi:model:n={text} is not a finite number"
+    with pytest.raises(OsmAgModelError, match="is not a finite number"):
+        PropagationModel.from_tags({"osmAG:WiFi:model:n": text})
 
 
 def test_invalid_parameters() -> None:

@@ -242,3 +242,21 @@ def test_a_noisy_simulation_still_validates(samples: Path, runner: CliRunner, tm
     rssi = [r for fp in OsmAgMap.from_document(read_osm(out)).fingerprints for r in fp.rssi.tolist()]
     assert max(rssi) == 0.0, "30 dB of shadowing next to an AP saturates the receiver"
     assert "RSSI_OUT_OF_RANGE" not in {f.code for f in validate_path(out).findings}
+
+
+def test_fit_model_refuses_to_store_a_fit_no_command_could_load(offline: dict[str, Path], samples: Path,
+                                                                runner: CliRunner, tmp_path: Path) -> None:
+    # Every reading -60 dBm, near or far: the two-stage fit's n comes out about 0, outside the spec's range.
+    doc = read_osm(offline["survey"])
+    for node in doc.elements("node"):
+        for k, _ in node.tags:
+            if k.startswith("osmAG:WiFi:RSSI:"):
+                node.set_tag(k, "-60")
+    flat = tmp_path / "flat.osm"
+    doc.write(flat)
+    out = tmp_path / "fitted.osm"
+    result = runner.invoke(app, ["fit-model", str(flat), "--aps", str(samples / "building.osm"), "-o", str(out),
+                                 "--method", "two-stage"])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith(f"Error: {flat}: the two-stage fit gives no usable model: n=")
+    assert "is outside 0.5..10" in result.stderr and not out.exists()
