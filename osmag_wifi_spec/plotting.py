@@ -129,6 +129,10 @@ def _bad_errors(what: str, path: str | Path | None) -> OsmAgParseError:
     )
 
 
+#: Positions farther than this from the root (m) are no evaluation of this map: a plot would shrink it to a dot.
+MAX_POSITION_M = 100_000.0
+
+
 def error_points(data: object, *, path: str | Path | None = None) -> list[ErrorPoint]:
     """The points of an evaluation (the parsed JSON of ``evaluate --format json``), checked.
 
@@ -155,6 +159,9 @@ def error_points(data: object, *, path: str | Path | None = None) -> list[ErrorP
         # bool is an int to Python, never a coordinate to us.
         if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
             raise _bad_errors(f"point {i + 1} has no numeric {key!r} (found {v!r})", path)
+        if key.startswith(("x", "y")) and abs(v) > MAX_POSITION_M:
+            raise _bad_errors(f"point {i + 1} has {key}={v:g} m, more than {MAX_POSITION_M / 1000:g} km from the "
+                              "map's root node", path)
         return float(v)
 
     def required(p: Mapping[str, Any], key: str, i: int) -> float:

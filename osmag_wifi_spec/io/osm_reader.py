@@ -372,7 +372,14 @@ def _line_numbers(buf: bytes, offsets: list[int]) -> list[int]:
 
 
 _INDENT = re.compile(rb"[ \t]*")
-_INTEGER = re.compile(r"-?[0-9]+")
+#: A node id as a reference: an integer of at most 64 digits (JOSM's ids have 19; Python's int()
+#: refuses thousands, so a longer run of digits is no id either).
+_REF = re.compile(r"-?[0-9]{1,64}")
+
+
+def shown(value: str, limit: int = 40) -> str:
+    """``value`` quoted for a one-line message, shortened when long."""
+    return repr(value) if len(value) <= limit else f"{value[:limit]!r}... ({len(value):,} characters)"
 
 
 def _indent_end(data: bytes, pos: int) -> int:
@@ -470,7 +477,7 @@ def _read_element(
             raise ValueError
     except ValueError:
         raise OsmAgParseError(
-            f"<{kind}> has {'no id' if id_text is None else f'id={id_text!r}'}; "
+            f"<{kind}> has {'no id' if id_text is None else f'id={shown(id_text)}'}; "
             "JOSM needs a non-zero integer id",
             path=path, line=line, hint="give it a unique negative id",
         ) from None
@@ -508,10 +515,10 @@ def _read_element(
                 )
     if None in refs:
         raise OsmAgParseError(f"<nd> in {kind}/{id_text} has no ref", path=path, line=line)
-    bad = next((r for r in refs if not _INTEGER.fullmatch(r)), None)
+    bad = next((r for r in refs if not _REF.fullmatch(r)), None)
     if bad is not None:
         raise OsmAgParseError(
-            f"<nd ref={bad!r}> in {kind}/{id_text} is not a node id; JOSM refuses the file",
+            f"<nd ref={shown(bad)}> in {kind}/{id_text} is not a node id; JOSM refuses the file",
             path=path, line=line, hint="refer to nodes by their integer id",
         )
     return OsmElement(kind, attrs, tags, refs, members, extra, line)

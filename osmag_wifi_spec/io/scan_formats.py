@@ -39,6 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, channel_centres_mhz, channel_table
 
@@ -344,23 +345,15 @@ def _is_one_json_object(text: str) -> bool:
 # -- JSON lines -------------------------------------------------------------------------------------
 
 
-class _NotFinite(ValueError):
-    pass
-
-
-def _refuse_constant(name: str) -> Any:
-    raise _NotFinite(name)
-
-
 def _parse_jsonl(text: str, out: _Builder, _scan_time: int | None) -> None:
     for no, line in enumerate(text.splitlines(), 1):
         out.tick(len(line) + 1)
         if not line.strip():
             continue
         try:
-            doc = json.loads(line, parse_constant=_refuse_constant)
-        except _NotFinite as exc:
-            out.bad_row(no, f"{exc} is not a number JSON allows")
+            doc = json_text.loads(line)
+        except json_text.JsonNumberError as exc:
+            out.bad_row(no, str(exc))
             continue
         except (ValueError, RecursionError) as exc:
             out.bad_row(no, f"malformed JSON: {getattr(exc, 'msg', exc)}")

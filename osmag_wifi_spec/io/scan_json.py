@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -11,6 +10,7 @@ from typing import Any
 import jsonschema
 
 from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.files import input_stat, read_input_bytes
 from osmag_wifi_spec.spec.schemas import load_schema
 
@@ -46,14 +46,14 @@ def read_scan_file(path: str | Path) -> list[ScanSample]:
     except UnicodeDecodeError:
         raise OsmAgParseError("not UTF-8 text", path=p, hint="save the scan as UTF-8 JSON") from None
     try:
-        doc = json.loads(text, parse_constant=_refuse_constant, parse_float=_finite_float)
+        doc = json_text.loads(text)
     except json.JSONDecodeError as exc:
         raise OsmAgParseError(
             f"malformed JSON: {exc.msg}", path=p, line=exc.lineno, column=exc.colno,
             hint="a scan file is one JSON object with a readings list",
         ) from None
-    except _NotFinite as exc:
-        raise OsmAgParseError(f"{exc} is not a number JSON allows", path=p,
+    except json_text.JsonNumberError as exc:
+        raise OsmAgParseError(str(exc), path=p,
                               hint="write each RSSI as a finite number of dBm") from None
     except RecursionError:
         raise OsmAgParseError("JSON nested too deeply", path=p,
@@ -63,21 +63,6 @@ def read_scan_file(path: str | Path) -> list[ScanSample]:
 
 #: Scan files beyond this size are refused: one spot's scans take kilobytes.
 MAX_SCAN_BYTES = 8 * 10**6
-
-
-class _NotFinite(ValueError):
-    pass
-
-
-def _refuse_constant(name: str) -> float:
-    raise _NotFinite(name)
-
-
-def _finite_float(text: str) -> float:
-    value = float(text)
-    if not math.isfinite(value):
-        raise _NotFinite(text)
-    return value
 
 
 def parse_scan(doc: Any, *, path: Path | None = None) -> list[ScanSample]:

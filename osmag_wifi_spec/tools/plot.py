@@ -51,8 +51,10 @@ def plot(
     """
     import json
 
-    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParseError
+    from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
+    from osmag_wifi_spec.io import json_text
     from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic
+    from osmag_wifi_spec.io.files import read_input_bytes
     from osmag_wifi_spec.plotting import error_points, render
     from osmag_wifi_spec.tools.common import load_map
 
@@ -63,14 +65,17 @@ def plot(
     points = None
     if errors is not None:
         try:
-            text = errors.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise OsmAgFileError(f"cannot read the errors file: {getattr(exc, 'strerror', None) or exc}",
-                                 path=errors) from None
+            text = read_input_bytes(errors).decode("utf-8")  # a regular file: not a device, not a FIFO
+        except UnicodeDecodeError:
+            raise OsmAgParseError("not UTF-8 text", path=errors,
+                                  hint="give the output of osmag-tool evaluate --format json") from None
         try:
-            data = json.loads(text)
+            data = json_text.loads(text)
         except json.JSONDecodeError as exc:
             raise OsmAgParseError(f"malformed JSON: {exc.msg}", path=errors, line=exc.lineno, column=exc.colno,
+                                  hint="give the output of osmag-tool evaluate --format json") from None
+        except json_text.JsonNumberError as exc:
+            raise OsmAgParseError(str(exc), path=errors,
                                   hint="give the output of osmag-tool evaluate --format json") from None
         points = error_points(data, path=errors)
     m = load_map(map_file)

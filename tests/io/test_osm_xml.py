@@ -306,6 +306,16 @@ def test_non_integer_node_reference_is_an_input_error() -> None:
         parse_osm_bytes(H + b"  <way id='1'>\n    <nd ref='x' />\n  </way>\n</osm>\n")
 
 
+def test_thousands_of_digits_are_no_id_and_the_message_stays_one_short_line() -> None:
+    digits = b"9" * 5000
+    with pytest.raises(OsmAgParseError) as ref:
+        parse_osm_bytes(H + b"  <way id='1'>\n    <nd ref='-" + digits + b"' />\n  </way>\n</osm>\n")
+    assert "not a node id" in str(ref.value) and "(5,001 characters)" in str(ref.value) and len(str(ref.value)) < 200
+    with pytest.raises(OsmAgParseError) as node:
+        parse_osm_bytes(H + b"  <node id='-" + digits + b"' lat='1' lon='2' />\n</osm>\n")
+    assert "(5,001 characters)" in str(node.value) and len(str(node.value)) < 200
+
+
 def test_malformed_value_is_caught_on_the_fast_path() -> None:
     data = (b"<?xml version='1.0'?>\n<osm version='0.6'>\n  <node id='-1' lat='1' lon='2'>\n"
             b"    <tag k='a' v='b<c' />\n  </node>\n</osm>\n")

@@ -64,3 +64,12 @@ def test_oversized_file_is_refused(tmp_path: Path) -> None:
 def test_missing_file(tmp_path: Path) -> None:
     with pytest.raises(OsmAgFileError, match="no such file"):
         read_scan_file(tmp_path / "nope.json")
+
+
+def test_an_rssi_of_thousands_of_digits_is_one_short_line(tmp_path: Path) -> None:
+    scan = tmp_path / "big.json"
+    scan.write_text('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -' + "9" * 5000 + "}]}")
+    with pytest.raises(OsmAgParseError) as info:
+        read_scan_file(scan)
+    assert "is an integer of 5,000 digits, too long for any value here" in str(info.value)
+    assert len(str(info.value)) < 300

@@ -203,6 +203,8 @@ def test_unknown_level_or_bssid(building: Path, runner: CliRunner, tmp_path: Pat
         ('{"points": [{"id": 1, "x": 2, "y": 3}]}', "point 1 has no numeric 'x_true'"),
         ('{"points": [{"x_true": 1, "y_true": 2, "x": 3, "y": null}]}', "point 1 has only one of 'x' and 'y'"),
         ('{"points": [{"x_true": 1, "y_true": 2, "level_true": "2"}]}', "'level_true' that is not a level number"),
+        ('{"points": [{"x_true": 1, "y_true": 2, "x": 1e300, "y": 3}]}', "x=1e+300 m, more than 100 km from the"),
+        ('{"points": [{"x_true": 1, "y_true": -' + "9" * 5000 + '}]}', "is an integer of 5,000 digits"),
     ],
 )
 def test_bad_errors_file(building: Path, runner: CliRunner, tmp_path: Path, content: str, words: str) -> None:
@@ -288,3 +290,12 @@ def test_real_ap_map_with_coverage_and_errors(real_data: Path, runner: CliRunner
     assert result.exit_code == 0, result.output
     assert result.stdout == f"{out}: levels 1, 2; 48 APs, 0 fingerprints, 66 error arrows\n"
     assert "another root node" not in result.stderr
+
+
+def test_an_errors_file_that_is_a_device_is_refused_unread(building: Path, runner: CliRunner, tmp_path: Path) -> None:
+    # /dev/zero never ends: it must be refused before it is read.
+    out = tmp_path / "x.png"
+    result = _plot(runner, str(building), "-o", str(out), "--errors", "/dev/zero")
+    assert result.exit_code == 2, result.output
+    assert result.stderr == "Error: /dev/zero: is a device, not a regular file (save the data to a file and give its path)\n"
+    assert not out.exists()
