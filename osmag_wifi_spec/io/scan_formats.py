@@ -376,6 +376,8 @@ def _check_scan(doc: Any) -> tuple[str, int, list[Reading], list[str]]:
     """
     if not isinstance(doc, dict):
         return "a line must be a JSON object with timestamp_ns and readings", 0, [], []
+    if "scans" in doc:  # the scan-file form, whose samples a survey would lose
+        return "a line is one scan: give its readings list, not scans (one line per scan)", 0, [], []
     t = doc.get("timestamp_ns")
     if t is None:
         return "the scan has no timestamp_ns (Unix time in nanoseconds)", 0, [], []

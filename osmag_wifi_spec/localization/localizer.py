@@ -210,7 +210,8 @@ def _no_fix_reason(scan: Scan, unknown: int, dropped: int) -> tuple[str, str]:
     if dropped and not unknown:
         return (f"all {dropped} readings were dropped: RSSI not a number or outside {lo:g}..{hi:g} dBm",
                 f"a received WiFi signal lies between {lo:g} and {hi:g} dBm; check the receiver's RSSI units")
-    return (f"none of the {unknown} BSSIDs heard is an access point of the map",
+    also = f", and {dropped} readings were dropped (RSSI outside {lo:g}..{hi:g} dBm)" if dropped else ""
+    return (f"none of the {unknown} BSSIDs heard is an access point of the map{also}",
             "check the scan is from this building, or add its APs to the map (localize-aps)")
 
 

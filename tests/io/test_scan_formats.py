@@ -70,6 +70,9 @@ def test_jsonl_scans_keep_times_readings_and_order(tmp_path: Path) -> None:
         (json.dumps(_scan(1, (A, -50, 900))), "900 MHz is outside"),
         (json.dumps({"timestamp_ns": 1, "readings": []}), "no readings"),
         ("[1, 2]", "a line must be a JSON object"),
+        (json.dumps({**_scan(1, (A, -50, None)), "scans": [_scan(2, (B, -60, None))]}),
+         "a line is one scan: give its readings list, not scans"),
+        ('{"timestamp_ns": 1' + "0" * 70 + ', "readings": []}', "is an integer of 71 digits"),
     ],
 )
 def test_jsonl_bad_rows_are_skipped_with_their_line(tmp_path: Path, line: str, words: str) -> None:

@@ -47,6 +47,8 @@ def test_localize_scan_writes_a_fix_node_for_josm(samples: Path, runner: CliRunn
         ('{"readings": []}', 2, "no readings"),
         ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": 50, "freq": 5180}]}', 1,
          "outside -120..0 dBm (a received WiFi signal lies between -120 and 0 dBm"),
+        ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -50}, {"bssid": "aa:bb:cc:dd:ee:00", "rssi": 9}]}',
+         1, "none of the 1 BSSIDs heard is an access point of the map, and 1 readings were dropped"),
         ("{", 2, "malformed JSON"),
     ],
 )
