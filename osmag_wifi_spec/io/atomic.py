@@ -143,6 +143,50 @@ def check_distinct_outputs(paths: Iterable[str | Path]) -> None:
             raise OsmAgFileError(f"is also the output {same}", path=path, hint="give each output its own file")
 
 
+def check_not_an_input(output: str | Path, inputs: Iterable[str | Path | None]) -> None:
+    """Refuse an output that is one of the inputs, so that ``--overwrite`` cannot replace what is read.
+
+    Two paths are one file when they resolve to the same path (symbolic links
+    followed), or when both exist and are the same file (a hard link, another
+    spelling of a mount). Inputs given as None (options not given) are skipped.
+
+    Raises
+    ------
+    OsmAgFileError
+        Naming the output and the input it is.
+
+    Examples
+    --------
+    >>> check_not_an_input("out.osm", ["map.osm", None])
+    >>> check_not_an_input("./map.osm", ["map.osm"])
+    Traceback (most recent call last):
+    ...
+    osmag_wifi_spec.errors.OsmAgFileError: ./map.osm: the output is also the input map.osm (write to another \
+file: an input is never replaced)
+    """
+    out = Path(output)
+    for given in inputs:
+        if given is None:
+            continue
+        src = Path(given)
+        if not _same_file(out, src):
+            continue
+        raise OsmAgFileError(f"the output is also the input {given}", path=output,
+                             hint="write to another file: an input is never replaced")
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        if a.resolve() == b.resolve():
+            return True
+    except (OSError, RuntimeError):  # a symlink loop: compare what can be compared below
+        pass
+    try:
+        return os.path.samefile(a, b)
+    except (OSError, ValueError):
+        return False  # one of them does not exist (yet): not the same file
+
+
 def write_files_atomic(outputs: Mapping[Path, bytes], *, overwrite: bool = False) -> None:
     """Write several files, each atomically, and none unless every one could be staged.
 

@@ -36,7 +36,7 @@ def calibrate(
     import json
 
     from osmag_wifi_spec.errors import OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
     from osmag_wifi_spec.localization.calibrate import calibrate as run
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
@@ -45,6 +45,7 @@ def calibrate(
     from osmag_wifi_spec.tools.common import load_map, progress
     from osmag_wifi_spec.tools.main import is_quiet
 
+    check_not_an_input(output, [ap_map, scans])
     check_writable(output, overwrite=overwrite)
     m = load_map(ap_map)
     known = load_map(scans).fingerprints

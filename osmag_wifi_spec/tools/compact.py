@@ -18,10 +18,11 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
     """
     import json
 
-    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
     from osmag_wifi_spec.model.wifi_edit import remove_fingerprints
     from osmag_wifi_spec.tools.common import load_map
 
+    check_not_an_input(output, [map_file])
     check_writable(output, overwrite=overwrite)
     m = load_map(map_file)
     doc = m.document

@@ -37,11 +37,12 @@ def fit_model(
     import json
 
     from osmag_wifi_spec.errors import OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
     from osmag_wifi_spec.localization.fitting import fit_model as run
     from osmag_wifi_spec.model.wifi_edit import set_model
     from osmag_wifi_spec.tools.common import load_map
 
+    check_not_an_input(output, [survey, aps])
     check_writable(output, overwrite=overwrite)
     m = load_map(survey)
     known = load_map(aps).access_points

@@ -41,7 +41,12 @@ def simulate(
     plus fingerprint nodes; it holds no AP, so the truth stays in --aps.
     """
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_distinct_outputs, check_writable, write_files_atomic
+    from osmag_wifi_spec.io.atomic import (
+        check_distinct_outputs,
+        check_not_an_input,
+        check_writable,
+        write_files_atomic,
+    )
     from osmag_wifi_spec.localization.simulate import MIN_SPACING_M, apply_survey, simulate_survey
     from osmag_wifi_spec.model.wifi_edit import set_bssids
     from osmag_wifi_spec.tools.common import load_map
@@ -54,6 +59,7 @@ def simulate(
                                      param_hint="--truth-out") from None
     for path in (output, truth_out):
         if path is not None:
+            check_not_an_input(path, [map_file, aps])
             check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
     wanted = _levels(levels)
     m = load_map(map_file)

@@ -150,7 +150,8 @@ def test_localize_aps_truth_comparison(offline: dict[str, Path], runner: CliRunn
         (["localize-aps", "{building}", "-o", "{tmp}/x.osm"], 0, ""),  # the sample's own fingerprints
         (["localize-aps", "{tmp}/nope.osm", "-o", "{tmp}/x.osm"], 2, "no such file"),
         (["localize-aps", "{fitted}", "-o", "{tmp}/x.osm", "--known", "{survey}"], 2, "has no AP nodes"),
-        (["localize-aps", "{fitted}", "-o", "{fitted}"], 2, "--overwrite"),
+        (["localize-aps", "{fitted}", "-o", "{apmap}"], 2, "--overwrite"),
+        (["localize-aps", "{fitted}", "-o", "{fitted}", "--overwrite"], 2, "the output is also the input"),
         (["fit-model", "{survey}", "--aps", "{survey}", "-o", "{tmp}/x.osm"], 2, "has no AP nodes"),
         (["fit-model", "{bare}", "--aps", "{building}", "-o", "{tmp}/x.osm"], 2, "has no fingerprint nodes"),
         (["localize-aps", "{bare}", "-o", "{tmp}/x.osm"], 2, "has no fingerprint nodes"),
