@@ -70,6 +70,7 @@ PYTHON_ONLY: dict[str, str] = {
     "BSSID_ON_SEVERAL_APS": "compares AP nodes",
     "WIFI_LEVEL_UNKNOWN": "needs the levels of the whole map",
     "FINGERPRINT_OUTSIDE": "geometry of a fingerprint and the areas of its level",
+    "AP_OUTSIDE": "geometry of an AP and the whole map",
     "MODEL_INVALID": "applies to the map's root node, the first of the nodes tagged name=root",
     "SPEC_NEWER": "applies to the map's root node, the first of the nodes tagged name=root",
 }

@@ -46,7 +46,7 @@ from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls, grid_points
-from osmag_wifi_spec.model.wifi import AccessPoint
+from osmag_wifi_spec.model.wifi import AP_OUTSIDE_LIMIT_M, AccessPoint
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, band_of
 
 log = logging.getLogger(__name__)
@@ -148,10 +148,6 @@ class _Observation:
     ap: int
     band: str
     rssi: float
-
-
-#: APs farther than this outside the map's areas are misplaced (a flipped sign, a wrong frame).
-AP_OUTSIDE_LIMIT_M = 500.0
 
 
 def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:

@@ -23,6 +23,8 @@ from osmag_wifi_spec.spec.keys import KeyStatus, ResolvedKey, key_table
 NODE_TYPE_KEY = "osmAG:node:type"
 FINGERPRINT_LEVEL_KEY = "osmAG:WiFi:Fingerprint:Floor"
 AP_LEVEL_KEY = "osmAG:WiFi:AP:level"
+#: APs farther than this (m) outside the box of the map's areas are misplaced (a flipped sign, a wrong frame).
+AP_OUTSIDE_LIMIT_M = 500.0
 
 # Reading fields, by the template of their key.
 _READING_FIELDS = {

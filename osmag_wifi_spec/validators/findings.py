@@ -140,6 +140,8 @@ RULES: dict[str, Rule] = {
          "use the level of an area of the map"),
         ("FINGERPRINT_OUTSIDE", W, "fingerprint outside every mapped area of its level",
          "move it into the area it was taken in, or check its level"),
+        ("AP_OUTSIDE", W, "AP node far outside the map's areas",
+         "move it to where the access point hangs, or check its lat/lon (a flipped sign, another frame)"),
         ("MODEL_INVALID", E, "propagation-model tags on the root node are malformed",
          "rerun osmag-tool fit-model, or fix the value"),
         ("SPEC_NEWER", W, "map written for a newer version of this spec",

@@ -14,7 +14,7 @@ import shapely
 
 from osmag_wifi_spec.io.osm_xml import OsmElement
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint, WifiNode
+from osmag_wifi_spec.model.wifi import AP_OUTSIDE_LIMIT_M, AccessPoint, Fingerprint, WifiNode
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import model_value_problem
@@ -49,8 +49,21 @@ def check_wifi(m: OsmAgMap) -> list[Finding]:
     out += _check_access_points(m.access_points)
     out += _check_levels(m)
     out += _check_inside(m)
+    out += _check_far_aps(m)
     out += _check_root_model(m)
     return out
+
+
+def _check_far_aps(m: OsmAgMap) -> list[Finding]:
+    areas = [a.valid_polygon for a in m.areas if a.valid_polygon is not None]
+    aps = [ap for ap in m.access_points if np.isfinite(ap.x)]
+    if not areas or not aps:
+        return []
+    box = shapely.envelope(shapely.union_all(areas))  # as the localizer draws it
+    dist = shapely.distance(box, shapely.points([(ap.x, ap.y) for ap in aps]))
+    return [Finding.of("AP_OUTSIDE", f"AP node lies {d:,.0f} m outside the box around the map's areas (more than "
+                       f"{AP_OUTSIDE_LIMIT_M:g} m), so the localizer leaves it out", ap.element)
+            for ap, d in zip(aps, dist.tolist(), strict=True) if d > AP_OUTSIDE_LIMIT_M]
 
 
 def _check_schema_and_spelling(nodes: list[Fingerprint] | list[AccessPoint], schema: str) -> list[Finding]:
