@@ -380,6 +380,23 @@ class OsmDocument:
         """The object ``kind/id_``, or None."""
         return self._index[kind].get(id_)
 
+    def duplicates(self) -> list[tuple[OsmElement, OsmElement]]:
+        """Objects that repeat the kind and id of an earlier one, as (first, again) pairs in file order.
+
+        JOSM refuses to open such a file. The index (:meth:`get`) holds the last
+        of them. Without repeats (the usual case) this is one sum, no loop.
+        """
+        elements = [item for item in self.items if isinstance(item, OsmElement)]
+        if len(elements) == sum(len(d) for d in self._index.values()):
+            return []
+        first: dict[tuple[ElementKind, int], OsmElement] = {}
+        out: list[tuple[OsmElement, OsmElement]] = []
+        for el in elements:
+            seen = first.setdefault((el.kind, el.id), el)
+            if seen is not el:
+                out.append((seen, el))
+        return out
+
     @property
     def upload(self) -> str | None:
         """The ``upload`` policy on ``<osm>`` (``true``, ``false``, ``never``) or None."""

@@ -40,6 +40,10 @@ DEFAULT_STOREY_HEIGHT_M = 3.2
 #: ``height`` tags above this are not storey heights and are ignored.
 MAX_STOREY_HEIGHT_M = 100.0
 
+#: How to fix an id used twice (JOSM cannot open the file to do it).
+_DUPLICATES_HINT = ("in a text editor, give each copy but the first a new negative id below the file's smallest; "
+                    "osmag-tool validate lists them")
+
 AREA_TYPES = ("room", "corridor", "structure", "stairs", "elevator")
 #: Area types whose passages may join adjacent levels.
 VERTICAL_AREA_TYPES = ("stairs", "elevator")
@@ -237,14 +241,42 @@ class OsmAgMap:
     def from_document(cls, doc: OsmDocument, *, warn: bool = True) -> OsmAgMap:
         """Build the model of ``doc`` (never raises on map defects).
 
-        With ``warn``, nodes left out for want of a position (:attr:`unplaced`)
-        are named in one log warning; the validator reports each instead.
+        With ``warn``, the defects a command works around are named in one log
+        warning each (see :meth:`log_warnings`); the validator reports them instead.
         """
         with bulk_allocation():
             m = cls._build(doc)
-        if warn and m.unplaced:
-            log.warning("%s", m.unplaced_summary())
+        if warn:
+            m.log_warnings()
         return m
+
+    def log_warnings(self) -> None:
+        """Log one line for the nodes left out (:attr:`unplaced`), and one for ids the file repeats."""
+        if self.unplaced:
+            log.warning("%s", self.unplaced_summary())
+        if self.duplicates:
+            log.warning("%s", self.duplicates_summary())
+
+    @cached_property
+    def duplicates(self) -> list[tuple[OsmElement, OsmElement]]:
+        """Objects repeating an earlier one's kind and id, as (first, again) pairs (JOSM refuses such a file)."""
+        return self.document.duplicates()
+
+    def duplicates_summary(self) -> str:
+        """One line naming the first repeated ids and their lines, and how to fix them."""
+        return (f"{self.document.path}: {self._duplicates_text()}, which JOSM refuses; each copy is read as an "
+                f"object of its own ({_DUPLICATES_HINT})")
+
+    def require_unique_ids(self) -> None:
+        """Raise the one-line error for a map whose ids repeat, before writing it back (JOSM would refuse it)."""
+        if self.duplicates:
+            raise OsmAgParseError(f"{self._duplicates_text()}, so JOSM would refuse the file written",
+                                  path=self.document.path, line=self.duplicates[0][1].line, hint=_DUPLICATES_HINT)
+
+    def _duplicates_text(self) -> str:
+        n = len(self.duplicates)
+        shown = "; ".join(f"{a.ref} is on line {a.line} and again on line {b.line}" for a, b in self.duplicates[:3])
+        return shown + (f" ({n} ids used twice)" if n > 1 else "")
 
     def unplaced_summary(self) -> str:
         """One line naming the nodes without a valid position and what that costs."""

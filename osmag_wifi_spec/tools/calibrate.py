@@ -47,7 +47,7 @@ def calibrate(
 
     check_not_an_input(output, [ap_map, scans])
     check_writable(output, overwrite=overwrite)
-    m = load_map(ap_map)
+    m = load_map(ap_map, written=True)
     known = load_map(scans).fingerprints
     if not known:
         raise OsmAgModelError("has no fingerprint nodes", path=scans,

@@ -32,8 +32,13 @@ def number_in(lo: float, hi: float, unit: str) -> Callable[[float], float]:
     return check
 
 
-def load_map(path: Path) -> OsmAgMap:
+def load_map(path: Path, *, written: bool = False) -> OsmAgMap:
     """Read a map file and build its model (errors name the file).
+
+    Defects the model works around are named in one warning line each. A map
+    whose ids repeat is read with a warning, but refused when the command
+    writes it back (``written``): JOSM would refuse the output as it refuses
+    the input.
 
     A command keeps its maps to the end, so their objects are moved out of the
     garbage collector's reach: later collections need not scan a survey's
@@ -42,8 +47,11 @@ def load_map(path: Path) -> OsmAgMap:
     from osmag_wifi_spec.io import read_map_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
-    m = OsmAgMap.from_document(read_map_document(path))
+    m = OsmAgMap.from_document(read_map_document(path), warn=False)
     m.require_osmag_content()
+    if written:
+        m.require_unique_ids()  # before any warning: the error is the one line
+    m.log_warnings()
     gc.freeze()
     return m
 

@@ -24,7 +24,7 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
 
     check_not_an_input(output, [map_file])
     check_writable(output, overwrite=overwrite)
-    m = load_map(map_file)
+    m = load_map(map_file, written=True)
     doc = m.document
     before = map_file.stat().st_size
     # Nodes at no position on Earth are still fingerprint or AP nodes of the file.

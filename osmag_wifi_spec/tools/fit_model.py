@@ -44,7 +44,7 @@ def fit_model(
 
     check_not_an_input(output, [survey, aps])
     check_writable(output, overwrite=overwrite)
-    m = load_map(survey)
+    m = load_map(survey, written=True)
     known = load_map(aps).access_points
     if not known:
         raise OsmAgModelError("has no AP nodes", path=aps, hint="give the APs whose positions you know")

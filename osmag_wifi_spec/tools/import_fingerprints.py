@@ -103,7 +103,7 @@ def import_fingerprints(
         scan_time_ns = seconds_to_ns(repr(scan_time))
         if scan_time_ns is None or scan_time_ns < 0:
             raise typer.BadParameter(f"{scan_time} is not a Unix time in seconds", param_hint="--scan-time")
-    m = load_map(map_file)
+    m = load_map(map_file, written=True)
     if m.document.read_only:
         raise OsmAgFileError("a map read through pyosmium (.pbf, .o5m, .opl) cannot be edited", path=map_file,
                              hint="give the map as .osm XML, as JOSM saves it")

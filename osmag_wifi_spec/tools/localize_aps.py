@@ -62,7 +62,7 @@ def localize_aps(
 
     check_not_an_input(output, [survey, known, truth])
     check_writable(output, overwrite=overwrite)
-    m = load_map(survey)
+    m = load_map(survey, written=True)
     frame = m.require_frame()
     if not m.fingerprints:
         raise OsmAgModelError("has no fingerprint nodes to place APs from", path=survey,

@@ -59,7 +59,10 @@ def normalize(
         check_not_an_input(target, [map_file])
         check_writable(target, overwrite=overwrite)  # fail before reading a large map
     doc = read_map_document(map_file)
-    OsmAgMap.from_document(doc).require_osmag_content()
+    m = OsmAgMap.from_document(doc, warn=False)
+    m.require_osmag_content()
+    m.require_unique_ids()  # JOSM would refuse the output as it refuses MAP
+    m.log_warnings()
     report = normalize_document(doc)
     written = _write_output(doc, target, rewrite=report.changed or not in_place, overwrite=overwrite or in_place)
     if josm:

@@ -62,12 +62,12 @@ def simulate(
             check_not_an_input(path, [map_file, aps])
             check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
     wanted = _levels(levels)
-    m = load_map(map_file)
+    m = load_map(map_file, written=True)
     if wanted is not None and m.levels and not wanted <= set(m.levels):
         missing = wanted - set(m.levels)
         raise typer.BadParameter(f"{_join(missing)} {'is' if len(missing) == 1 else 'are'} not a level of "
                                  f"{map_file} ({_join(set(m.levels))})", param_hint="--levels")
-    truth_map = load_map(aps)
+    truth_map = load_map(aps, written=truth_out is not None)
     truth = truth_map.access_points
     if not truth:
         raise OsmAgModelError("has no AP nodes", path=aps, hint="give the AP nodes the survey should hear")
