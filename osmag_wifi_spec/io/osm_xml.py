@@ -10,8 +10,8 @@ objects that were edited.
 
 JOSM's conventions for what we change (see JOSM's OsmWriter/OsmReader):
 
-* new objects get negative ids below the smallest id in the file, and carry
-  no version or changeset;
+* new objects get negative ids below the smallest id in the file (of those
+  within JOSM's 64 bits), and carry no version or changeset;
 * a changed object gets ``action='modify'``; deleted ones keep
   ``action='delete'`` and stay in the file;
 * ``upload`` on ``<osm>`` is kept; files we create carry ``upload='never'``;
@@ -32,11 +32,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from osmag_wifi_spec.errors import ReadOnlyDocumentError
+from osmag_wifi_spec.errors import OsmAgModelError, ReadOnlyDocumentError
 from osmag_wifi_spec.io.atomic import write_bytes_atomic
 
 ElementKind = Literal["node", "way", "relation"]
 KINDS: tuple[ElementKind, ...] = ("node", "way", "relation")
+
+#: The ids JOSM reads: a Java long (0 is no id either).
+MIN_ID, MAX_ID = -(2**63), 2**63 - 1
 
 #: JOSM's limit for tag keys and values (``Tagged.MAX_TAG_LENGTH``).
 MAX_TAG_LENGTH = 255
@@ -339,7 +342,8 @@ class OsmDocument:
         for item in items:
             if isinstance(item, OsmElement):
                 self._index[item.kind][item.id] = item
-        self._min_id = min((i for d in self._index.values() for i in d), default=0)
+        # Ids beyond 64 bits (which JOSM cannot read, and validate reports) must not push new ones out too.
+        self._min_id = min((i for d in self._index.values() for i in d if MIN_ID <= i), default=0)
         self._insert_at_cache: dict[ElementKind, int] | None = None
 
     # -- construction --------------------------------------------------------
@@ -413,7 +417,14 @@ class OsmDocument:
     # -- changes -------------------------------------------------------------
 
     def next_id(self) -> int:
-        """A fresh negative id, below every id in the file (JOSM's rule)."""
+        """A fresh negative id, below every id in the file that JOSM can read (JOSM's rule).
+
+        Ids below :data:`MIN_ID` are no ids to JOSM, so they are not counted:
+        the new id stays within its 64 bits.
+        """
+        if self._min_id <= MIN_ID:
+            raise OsmAgModelError(f"no negative id is left below {MIN_ID}, the smallest JOSM reads",
+                                  path=self.path, hint="renumber the objects in JOSM")
         self._min_id = min(self._min_id, 0) - 1
         return self._min_id
 

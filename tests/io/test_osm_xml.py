@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.osm_reader import parse_osm_bytes, read_osm
 from osmag_wifi_spec.io.osm_xml import OsmDocument, XmlStyle, format_coordinate
 from tests.conftest import REAL_FILES
@@ -73,6 +73,18 @@ def test_new_objects_get_ids_below_the_smallest_and_no_version(tmp_path: Path) -
     kinds = [e.kind for e in out.elements()]
     assert kinds == ["node", "node", "node", "node", "way"], "new nodes go after the nodes, before the ways"
     assert out.nodes[-8].attrs["lat"] == "1.5"
+
+
+def test_new_ids_stay_within_64_bits_below_an_id_beyond_them() -> None:
+    huge = -99999999999999999999999
+    text = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' generator='JOSM'>\n"
+            f"  <node id='{huge}' action='modify' lat='1.0' lon='2.0' />\n"
+            "  <node id='-7' action='modify' lat='1.0' lon='2.0' />\n</osm>\n")
+    doc = parse_osm_bytes(text.encode())
+    assert [doc.next_id(), doc.add("node", [], lat=1.0, lon=2.0).id] == [-8, -9]
+    lowest = parse_osm_bytes(text.replace("-7", str(-(2**63))).encode())
+    with pytest.raises(OsmAgModelError, match="no negative id is left"):
+        lowest.next_id()
 
 
 def test_deleted_objects_stay_with_action_delete() -> None:

@@ -172,3 +172,17 @@ def test_repeated_and_oversized_ids_are_errors(samples: Path, runner: CliRunner,
     result = run(runner, "validate", path)
     assert result.exit_code == 1, result.output
     assert f"{path}:15: error ID_OUT_OF_RANGE node/{huge}: id {huge} does not fit in 64 bits" in result.stdout
+
+
+def test_new_ids_stay_within_64_bits_on_a_map_with_an_id_beyond_them(samples: Path, runner: CliRunner,
+                                                                      tmp_path: Path) -> None:
+    huge = "-99999999999999999999999"
+    text = (samples / "building.osm").read_text(encoding="utf-8")
+    path = tmp_path / "huge.osm"
+    path.write_text(text.replace("<node id='-3' ", f"<node id='{huge}' ").replace("ref='-3'", f"ref='{huge}'"),
+                    encoding="utf-8")
+    out = tmp_path / "survey.osm"
+    result = run(runner, "simulate", path, "--aps", samples / "building.osm", "-o", out, "-n", "20")
+    assert result.exit_code == 0, result.output
+    out_of_range = [f["element"] for f in findings(runner, out) if f["code"] == "ID_OUT_OF_RANGE"]
+    assert out_of_range == [f"node/{huge}"], "only the map's own id; the new ones are JOSM's"
