@@ -91,7 +91,9 @@ def test_evaluate_cv_calibrates_each_fold_on_the_others(files: dict[str, str], r
     [
         (["calibrate", "{building}", "--scans", "{bare}", "-o", "{tmp}/x.osm"], "has no fingerprint nodes"),
         (["calibrate", "{bare}", "--scans", "{tmp}/nope.osm", "-o", "{tmp}/x.osm"], "no such file"),
-        (["calibrate", "{building}", "--scans", "{building}", "-o", "{building}"], "--overwrite"),
+        (["calibrate", "{building}", "--scans", "{building}", "-o", "{bare}"], "--overwrite"),
+        (["calibrate", "{building}", "--scans", "{building}", "-o", "{building}", "--overwrite"],
+         "the output is also the input"),
         (["evaluate", "-m", "{building}", "--cv", "3"], "needs --test"),
         (["evaluate", "-m", "{building}", "-t", "{building}", "--cv", "99"], "99 folds for 34 test scans"),
         (["evaluate", "-m", "{building}", "-t", "{building}", "--cv", "3", "--method", "centroid"],
