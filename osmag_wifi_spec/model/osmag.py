@@ -15,6 +15,7 @@ import statistics
 from collections import defaultdict
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -277,6 +278,26 @@ class OsmAgMap:
         n = len(self.duplicates)
         shown = "; ".join(f"{a.ref} is on line {a.line} and again on line {b.line}" for a, b in self.duplicates[:3])
         return shown + (f" ({n} ids used twice)" if n > 1 else "")
+
+    def require_placed(self, kind: Literal["fingerprint", "AP"]) -> None:
+        """Raise the one-line error for a map whose every ``kind`` node is at no position on Earth.
+
+        Without it, a command would warn of the nodes left out and then say the
+        map has none, which sends the user to look for another file.
+        """
+        placed, unplaced = ((self.fingerprints, self.unplaced_fingerprints) if kind == "fingerprint"
+                            else (self.access_points, self.unplaced_access_points))
+        if placed or not unplaced:
+            return
+        shown = "; ".join(f"{n.element.ref} at line {n.element.line}, {position_text(n.element)}"
+                          for n in unplaced[:3])
+        more = f" and {len(unplaced) - 3} more" if len(unplaced) > 3 else ""
+        what = f"the only {kind} node was" if len(unplaced) == 1 else f"all {len(unplaced)} {kind} nodes were"
+        raise OsmAgModelError(
+            f"{what} left out, at no position on Earth: {shown}{more}", path=self.document.path,
+            line=unplaced[0].element.line,
+            hint="give each a lat within -90..90 and a lon within -180..180 in JOSM; osmag-tool validate lists them",
+        )
 
     def unplaced_summary(self) -> str:
         """One line naming the nodes without a valid position and what that costs."""

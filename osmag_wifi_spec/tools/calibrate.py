@@ -42,17 +42,19 @@ def calibrate(
     from osmag_wifi_spec.model.wifi import in_frame
     from osmag_wifi_spec.model.wifi_edit import set_model
     from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
-    from osmag_wifi_spec.tools.common import load_map, progress
+    from osmag_wifi_spec.tools.common import load_map, progress, warn_about
     from osmag_wifi_spec.tools.main import is_quiet
 
     check_not_an_input(output, [ap_map, scans])
     check_writable(output, overwrite=overwrite)
-    m = load_map(ap_map, written=True)
-    known = load_map(scans).fingerprints
+    m = load_map(ap_map, written=True, needs="AP", warn=False)
+    scans_map = load_map(scans, needs="fingerprint", warn=False)
+    known = scans_map.fingerprints
     if not known:
         raise OsmAgModelError("has no fingerprint nodes", path=scans,
                               hint="give scans of known position (osmAG:node:type=fingerprint)")
     localizer = Localizer(m)
+    warn_about(m, scans_map)
     known = in_frame(known, localizer.frame)  # the scans' file may have another root node
     with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
         try:

@@ -8,7 +8,7 @@ import math
 import sys
 from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import typer
 
@@ -32,13 +32,20 @@ def number_in(lo: float, hi: float, unit: str) -> Callable[[float], float]:
     return check
 
 
-def load_map(path: Path, *, written: bool = False) -> OsmAgMap:
+def load_map(path: Path, *, written: bool = False, needs: Literal["fingerprint", "AP"] | None = None,
+             warn: bool = True) -> OsmAgMap:
     """Read a map file and build its model (errors name the file).
 
     Defects the model works around are named in one warning line each. A map
     whose ids repeat is read with a warning, but refused when the command
     writes it back (``written``): JOSM would refuse the output as it refuses
-    the input.
+    the input. When the command ``needs`` the map's fingerprint or AP nodes
+    and every one is at no position on Earth, that is the one error line
+    (not a warning, then "no fingerprint nodes"); a map without any is left
+    to the command, whose message says what to give instead. A command reading
+    several maps passes ``warn=False`` and calls :func:`warn_about` once all
+    are loaded and checked, so that an error is never preceded by a warning
+    and a file given twice warns once.
 
     A command keeps its maps to the end, so their objects are moved out of the
     garbage collector's reach: later collections need not scan a survey's
@@ -51,9 +58,24 @@ def load_map(path: Path, *, written: bool = False) -> OsmAgMap:
     m.require_osmag_content()
     if written:
         m.require_unique_ids()  # before any warning: the error is the one line
-    m.log_warnings()
+    if needs is not None:
+        m.require_placed(needs)
+    if warn:
+        m.log_warnings()
     gc.freeze()
     return m
+
+
+def warn_about(*maps: OsmAgMap | None) -> None:
+    """Log the warnings of each map (see :meth:`OsmAgMap.log_warnings`), once per file."""
+    seen: set[Path] = set()
+    for m in maps:
+        if m is None or m.document.path is None:
+            continue
+        key = Path(m.document.path).resolve()
+        if key not in seen:
+            seen.add(key)
+            m.log_warnings()
 
 
 @contextlib.contextmanager

@@ -62,7 +62,7 @@ def evaluate(
     from osmag_wifi_spec.localization.knn import KnnLocator
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
-    from osmag_wifi_spec.tools.common import load_map, progress
+    from osmag_wifi_spec.tools.common import load_map, progress, warn_about
     from osmag_wifi_spec.tools.main import is_quiet
 
     folds = _folds(cv, method)
@@ -79,7 +79,7 @@ def evaluate(
     if cv is None and test is None:
         raise typer.BadParameter("give --test TEST.osm" + (" (or --cv loo)" if method is Method.knn else ""),
                                  param_hint="--test")
-    tests = load_map(test) if test is not None else None
+    tests = load_map(test, needs="fingerprint", warn=False) if test is not None else None
     if tests is not None and not tests.fingerprints:
         raise OsmAgModelError("the test file has no fingerprint nodes", path=test,
                               hint="give a file with osmAG:node:type=fingerprint nodes")
@@ -89,11 +89,12 @@ def evaluate(
     locator: Locator
     if method is Method.knn:
         assert fingerprints is not None
-        db = load_map(fingerprints)
+        db = load_map(fingerprints, needs="fingerprint", warn=False)
         if not db.fingerprints:
             raise OsmAgModelError("has no fingerprint nodes", path=fingerprints,
                                   hint="give a survey: a map with osmAG:node:type=fingerprint nodes")
         frame = (tests if tests is not None else db).require_frame()
+        warn_about(tests, db)
         try:
             locator = KnnLocator(db.fingerprints, frame, k=k)
         except NoFixError as exc:
@@ -101,7 +102,9 @@ def evaluate(
         source = fingerprints
     else:
         assert map_file is not None
-        localizer = Localizer(load_map(map_file))
+        ap_map = load_map(map_file, needs="AP", warn=False)
+        localizer = Localizer(ap_map)
+        warn_about(tests, ap_map)
         locator = localizer if method is Method.ap else CentroidLocator(localizer)
         test_fps = in_frame(test_fps, localizer.frame)  # the test file may have another root node
         model = localizer.model.source if method is Method.ap else "none"

@@ -40,12 +40,13 @@ def fit_model(
     from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
     from osmag_wifi_spec.localization.fitting import fit_model as run
     from osmag_wifi_spec.model.wifi_edit import set_model
-    from osmag_wifi_spec.tools.common import load_map
+    from osmag_wifi_spec.tools.common import load_map, warn_about
 
     check_not_an_input(output, [survey, aps])
     check_writable(output, overwrite=overwrite)
-    m = load_map(survey, written=True)
-    known = load_map(aps).access_points
+    m = load_map(survey, written=True, needs="fingerprint", warn=False)
+    aps_map = load_map(aps, needs="AP", warn=False)
+    known = aps_map.access_points
     if not known:
         raise OsmAgModelError("has no AP nodes", path=aps, hint="give the APs whose positions you know")
     if not m.fingerprints:
@@ -53,6 +54,7 @@ def fit_model(
                               hint="give a survey (import-fingerprints, or simulate)")
     m.require_frame()
     assert m.root is not None
+    warn_about(m, aps_map)
     try:
         result = run(m, known)
     except ValueError as exc:

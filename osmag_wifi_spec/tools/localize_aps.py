@@ -57,22 +57,25 @@ def localize_aps(
     from osmag_wifi_spec.localization.propagation import PropagationModel
     from osmag_wifi_spec.model.walls import build_walls
     from osmag_wifi_spec.model.wifi_edit import copy_node, write_access_points
-    from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
+    from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress, warn_about
     from osmag_wifi_spec.tools.main import is_quiet
 
     check_not_an_input(output, [survey, known, truth])
     check_writable(output, overwrite=overwrite)
-    m = load_map(survey, written=True)
+    m = load_map(survey, written=True, needs="fingerprint", warn=False)
     frame = m.require_frame()
     if not m.fingerprints:
         raise OsmAgModelError("has no fingerprint nodes to place APs from", path=survey,
                               hint="give a survey (import-fingerprints, or simulate)")
-    known_aps = load_map(known).access_points if known is not None else []
+    known_map = load_map(known, needs="AP", warn=False) if known is not None else None
+    known_aps = known_map.access_points if known_map is not None else []
     if known is not None and not known_aps:
         raise OsmAgModelError("has no AP nodes", path=known, hint="give the AP nodes whose positions you know")
-    truth_aps = load_map(truth).access_points if truth is not None else []
+    truth_map = load_map(truth, needs="AP", warn=False) if truth is not None else None
+    truth_aps = truth_map.access_points if truth_map is not None else []
     if truth is not None and not truth_aps:
         raise OsmAgModelError("has no AP nodes", path=truth, hint="give the true AP nodes to compare with")
+    warn_about(m, known_map, truth_map)
     model = PropagationModel.of_map(m)
     if model.source == "paper":
         logging.getLogger(__name__).warning(

@@ -42,7 +42,7 @@ def localize_scan(
     samples = read_scan_file(scan)
     if osm is not None:
         check_writable(osm, overwrite=overwrite)
-    ap_map = load_map(map_file)
+    ap_map = load_map(map_file, needs="AP")
     localizer = Localizer(ap_map)
     try:
         fix = localizer.locate(Scan(tuple(tuple(Reading(b, r, f) for b, r, f in s.readings) for s in samples)))

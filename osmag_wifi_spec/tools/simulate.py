@@ -49,7 +49,7 @@ def simulate(
     )
     from osmag_wifi_spec.localization.simulate import MIN_SPACING_M, apply_survey, simulate_survey
     from osmag_wifi_spec.model.wifi_edit import set_bssids
-    from osmag_wifi_spec.tools.common import load_map
+    from osmag_wifi_spec.tools.common import load_map, warn_about
 
     if truth_out is not None:
         try:
@@ -62,16 +62,17 @@ def simulate(
             check_not_an_input(path, [map_file, aps])
             check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
     wanted = _levels(levels)
-    m = load_map(map_file, written=True)
+    m = load_map(map_file, written=True, warn=False)
     if wanted is not None and m.levels and not wanted <= set(m.levels):
         missing = wanted - set(m.levels)
         raise typer.BadParameter(f"{_join(missing)} {'is' if len(missing) == 1 else 'are'} not a level of "
                                  f"{map_file} ({_join(set(m.levels))})", param_hint="--levels")
-    truth_map = load_map(aps, written=truth_out is not None)
+    truth_map = load_map(aps, written=truth_out is not None, needs="AP", warn=False)
     truth = truth_map.access_points
     if not truth:
         raise OsmAgModelError("has no AP nodes", path=aps, hint="give the AP nodes the survey should hear")
     m.require_frame()
+    warn_about(m, truth_map)
     try:
         survey = simulate_survey(m, truth, points=points, sigma=sigma, seed=seed, levels=wanted)
     except ValueError as exc:
