@@ -473,8 +473,9 @@ def _read_element(
     attrs = dict(el.attrib)
     id_text = attrs.get("id")
     try:
-        if id_text is None or int(id_text) == 0:
+        if id_text is None:
             raise ValueError
+        int(id_text)  # 0 is read too, for validate to report it (ID_OUT_OF_RANGE)
     except ValueError:
         raise OsmAgParseError(
             f"<{kind}> has {'no id' if id_text is None else f'id={shown(id_text)}'}; "

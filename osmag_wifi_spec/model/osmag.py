@@ -22,7 +22,7 @@ import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
-from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, bulk_allocation
+from osmag_wifi_spec.io.osm_xml import MAX_ID, MIN_ID, OsmDocument, OsmElement, bulk_allocation
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import (
     NODE_TYPE_KEY,
@@ -257,6 +257,22 @@ class OsmAgMap:
             log.warning("%s", self.unplaced_summary())
         if self.duplicates:
             log.warning("%s", self.duplicates_summary())
+        if self.ids_out_of_range:
+            log.warning("%s", self.ids_out_of_range_summary())
+
+    @cached_property
+    def ids_out_of_range(self) -> list[OsmElement]:
+        """Objects whose id JOSM cannot read: 0, or beyond 64 bits (validate reports ID_OUT_OF_RANGE)."""
+        return [el for el in self.document.elements() if el.id == 0 or not MIN_ID <= el.id <= MAX_ID]
+
+    def ids_out_of_range_summary(self) -> str:
+        """One line naming the first objects whose id JOSM cannot read."""
+        bad = self.ids_out_of_range
+        shown = "; ".join(f"{el.ref} at line {el.line}" for el in bad[:3])
+        more = f" and {len(bad) - 3} more" if len(bad) > 3 else ""
+        return (f"{self.document.path}: {shown}{more}: an id of 0 or beyond 64 bits, which JOSM cannot read; "
+                "a file written with it is refused too (in a text editor, give it a new negative id below the "
+                "file's smallest; osmag-tool validate lists them)")
 
     @cached_property
     def duplicates(self) -> list[tuple[OsmElement, OsmElement]]:

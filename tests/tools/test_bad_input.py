@@ -186,3 +186,17 @@ def test_new_ids_stay_within_64_bits_on_a_map_with_an_id_beyond_them(samples: Pa
     assert result.exit_code == 0, result.output
     out_of_range = [f["element"] for f in findings(runner, out) if f["code"] == "ID_OUT_OF_RANGE"]
     assert out_of_range == [f"node/{huge}"], "only the map's own id; the new ones are JOSM's"
+
+
+def test_an_id_of_0_is_a_finding_for_validate_and_a_warning_elsewhere(samples: Path, runner: CliRunner,
+                                                                       tmp_path: Path) -> None:
+    zero = edited(samples, tmp_path, AP_77, AP_77.replace("id='-77'", "id='0'"), "zero.osm")
+    result = run(runner, "validate", zero)
+    assert result.exit_code == 1, result.output
+    assert f"{zero}:52: error ID_OUT_OF_RANGE node/0: id 0 is not allowed" in result.stdout
+    result = run(runner, "compact", zero, "-o", tmp_path / "out.osm")
+    assert result.exit_code == 0, result.output
+    assert result.stderr.count("\n") == 1, result.stderr
+    assert result.stderr.startswith(f"WARNING: {zero}: node/0 at line 52: an id of 0 or beyond 64 bits, which JOSM "
+                                    "cannot read"), result.stderr
+
