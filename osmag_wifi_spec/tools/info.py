@@ -19,6 +19,7 @@ def info(map_file: MapFile, format: Format = OutputFormat.text) -> None:
     from osmag_wifi_spec.io import read_map_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.summary import summarize
+    from osmag_wifi_spec.tools.common import plural
 
     m = OsmAgMap.from_document(read_map_document(map_file))
     m.require_osmag_content()
@@ -27,7 +28,7 @@ def info(map_file: MapFile, format: Format = OutputFormat.text) -> None:
         typer.echo(json.dumps({"file": str(map_file), **s.to_json()}, indent=2))
         return
     share = f"{s.wifi_bytes / s.file_bytes:.0%}" if s.file_bytes else "-"
-    typer.echo(f"{map_file}: {s.file_bytes / 1000:,.0f} kB, {len(s.levels)} levels"
+    typer.echo(f"{map_file}: {s.file_bytes / 1000:,.0f} kB, {plural(len(s.levels), 'level')}"
                + ("" if s.has_root else "; no root node (name=root): localization needs one"))
     typer.echo("  areas     " + (", ".join(f"{t} {n}" for t, n in s.areas_by_type.items()) or "none"))
     typer.echo("  level  floor (m)  height (m)  areas  passages  APs  fingerprints")

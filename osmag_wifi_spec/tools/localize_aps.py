@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 import typer
 
 from osmag_wifi_spec.localization.aps import Method
+from osmag_wifi_spec.tools.common import plural
 from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
@@ -160,7 +161,7 @@ def _ap_json(e: Any, frame: Any) -> dict[str, Any]:
 
 def _print_text(survey: Path, output: Path, method: Method, result: APResult, seconds: float, added: int,
                 updated: int, kept: int, size: dict[str, Any]) -> None:
-    typer.echo(f"{survey} -> {output}: {len(result.estimates)} APs placed ({added} added, {updated} updated"
+    typer.echo(f"{survey} -> {output}: {plural(len(result.estimates), 'AP')} placed ({added} added, {updated} updated"
                + (f", {kept} known kept" if kept else "") + f"), {len(result.skipped)} skipped; "
                f"{method.value}, {seconds:.1f} s")
     if result.skipped:
@@ -175,11 +176,15 @@ def _print_text(survey: Path, output: Path, method: Method, result: APResult, se
 
 def _print_truth(comparisons: dict[str, Evaluation], method: Method, n_truth: int, missing: list[Any]) -> None:
     def cell(v: float | None, fmt: str) -> str:
-        return "-" if v is None else format(v, fmt)
+        if v is not None:
+            return format(v, fmt)
+        return format("-", fmt.split(".")[0])  # the column's width ("<8" of "<8.2f"): the columns stay aligned
 
     placed = comparisons[method.value].points
-    typer.echo(f"  against the truth: {len(placed)} of {n_truth} true APs placed"
+    typer.echo(f"  against the truth: {len(placed)} of {plural(n_truth, 'true AP')} placed"
                + (f" (not placed: {', '.join(str(a.id) for a in missing[:8])})" if missing else ""))
+    if not any(ev.points for ev in comparisons.values()):
+        return  # no figures to show: not a table of dashes
     typer.echo("  method      mean    std     median  p95     max     (m)   level    within sigma")
     for name, ev in comparisons.items():
         s = ev.metrics()
@@ -187,6 +192,8 @@ def _print_truth(comparisons: dict[str, Evaluation], method: Method, n_truth: in
                                                                            "max_m"))
                    + "      " + cell(s["floor_accuracy"], ".1%").ljust(9) + cell(s["within_sigma"], ".0%"))
     plain = {p.id: p for p in comparisons.get(Method.plain.value, comparisons[method.value]).points}
+    if not placed:
+        return
     typer.echo(f"  per AP, {method.value}, worst first:")
     typer.echo("    node          level     error (m)  sigma (m)  plain (m)")
     for p in sorted(placed, key=lambda p: -(p.error_m or 0.0)):

@@ -89,11 +89,13 @@ def simulate(
     write_files_atomic(outputs, overwrite=overwrite)  # both renamed only once both are staged
     prints = survey.fingerprints
     heard = sum(len(fp.readings) for fp in prints)
-    typer.echo(f"{output}: {len(prints)} fingerprints on {len({fp.level for fp in prints})} levels, "
-               f"{heard} readings ({heard / max(len(prints), 1):.0f} per fingerprint) from {len(truth)} APs, "
+    levels_heard = len({fp.level for fp in prints})
+    typer.echo(f"{output}: {len(prints)} {_s(len(prints), 'fingerprint')} on "
+               f"{levels_heard} {_s(levels_heard, 'level')}, {heard} {_s(heard, 'reading')} "
+               f"({heard / max(len(prints), 1):.0f} per fingerprint) from {len(truth)} {_s(len(truth), 'AP')}, "
                f"sigma {sigma:g} dB, seed {seed}"
-               + (f"; {removed_aps} AP nodes of the map left out" if removed_aps else "")
-               + (f"; its {removed_fps} fingerprints replaced" if removed_fps else ""))
+               + (f"; {removed_aps} {_s(removed_aps, 'AP node')} of the map left out" if removed_aps else "")
+               + (f"; its {removed_fps} {_s(removed_fps, 'fingerprint')} replaced" if removed_fps else ""))
     if survey.positions < points:
         typer.echo(f"  note: the map's paths hold {survey.positions} positions at most ({MIN_SPACING_M:g} m apart), "
                    f"not the {points} asked for")
@@ -114,6 +116,11 @@ def _levels(text: str | None) -> set[int] | None:
     if not wanted:
         raise typer.BadParameter(f"{text!r} is not a list of level numbers such as 1,2", param_hint="--levels")
     return wanted
+
+
+def _s(n: int, word: str) -> str:
+    """``word`` for ``n`` of it: plural unless n is 1."""
+    return word if n == 1 else word + "s"
 
 
 def _join(numbers: set[int]) -> str:

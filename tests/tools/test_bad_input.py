@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from collections.abc import Callable
 from pathlib import Path
 
 import pytest
@@ -200,3 +201,26 @@ def test_an_id_of_0_is_a_finding_for_validate_and_a_warning_elsewhere(samples: P
     assert result.stderr.startswith(f"WARNING: {zero}: node/0 at line 52: an id of 0 or beyond 64 bits, which JOSM "
                                     "cannot read"), result.stderr
 
+
+def test_singular_counts_and_no_table_of_dashes(samples: Path, runner: CliRunner, tmp_path: Path,
+                                                osm_file: Callable[..., Path]) -> None:
+    one_level = osm_file(
+        "  <node id='-2' action='modify' lat='31.0' lon='121.0001' />\n"
+        "  <node id='-3' action='modify' lat='31.0001' lon='121.0001' />\n"
+        "  <node id='-4' action='modify' lat='31.0001' lon='121.0' />\n"
+        "  <way id='-5' action='modify'>\n    <nd ref='-1' />\n    <nd ref='-2' />\n    <nd ref='-3' />\n"
+        "    <nd ref='-4' />\n    <nd ref='-1' />\n    <tag k='level' v='1' />\n"
+        "    <tag k='osmAG:type' v='area' />\n    <tag k='osmAG:areaType' v='room' />\n  </way>\n")
+    result = run(runner, "info", one_level)
+    assert result.exit_code == 0, result.output
+    assert result.stdout.splitlines()[0].endswith("kB, 1 level"), result.stdout
+    result = run(runner, "simulate", samples / "building.osm", "--aps", samples / "building.osm",
+                 "-o", tmp_path / "s.osm", "-n", "1", "--levels", "1")
+    assert result.exit_code == 0, result.output
+    assert ": 1 fingerprint on 1 level, " in result.stdout, result.stdout
+    # Every true AP is known (surveyed), so none is placed: the comparison says so, without a table of dashes.
+    result = run(runner, "localize-aps", samples / "building.osm", "-o", tmp_path / "aps.osm",
+                 "--truth", samples / "building.osm")
+    assert result.exit_code == 0, result.output
+    assert "against the truth: 0 of 3 true APs placed" in result.stdout
+    assert not re.search(r"^  method |--|^    node ", result.stdout, re.M), result.stdout

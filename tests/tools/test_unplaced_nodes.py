@@ -47,7 +47,7 @@ def test_localize_aps_moves_an_unplaced_ap_node_instead_of_adding_a_second(sampl
     (ap,) = _unplace(samples, src, AP=1)
     result = runner.invoke(app, ["localize-aps", str(src), "-o", str(out)])
     assert result.exit_code == 0, result.output
-    assert "1 APs placed (0 added, 1 updated, 2 known kept)" in result.stdout
+    assert "1 AP placed (0 added, 1 updated, 2 known kept)" in result.stdout
     nodes = _ap_nodes(out)
     assert len(nodes) == 3 and max(Counter(b for n in nodes for b in _bssids(n)).values()) == 1, \
         "no BSSID on two AP nodes"
