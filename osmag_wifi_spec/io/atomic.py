@@ -52,9 +52,23 @@ def check_writable(path: Path, *, overwrite: bool) -> None:
 
 
 def output_target(path: str | Path) -> Path:
-    """The file written for ``path``: a symbolic link's target, so that the link survives the rename."""
+    """The file written for ``path``: a symbolic link's target, so that the link survives the rename.
+
+    Raises
+    ------
+    OsmAgFileError
+        If ``path`` is a symbolic link that leads back to itself.
+    """
     p = Path(path)
-    return p.resolve() if p.is_symlink() else p
+    return _resolved(p) if p.is_symlink() else p
+
+
+def _resolved(path: Path) -> Path:
+    try:
+        return path.resolve(strict=False)
+    except (OSError, RuntimeError):  # RuntimeError before Python 3.13, OSError (ELOOP) after
+        raise OsmAgFileError("is a symbolic link that loops", path=path,
+                             hint="remove the link, or give the path of a file to write") from None
 
 
 @dataclass(frozen=True)
@@ -138,7 +152,7 @@ def check_distinct_outputs(paths: Iterable[str | Path]) -> None:
     """
     seen: dict[Path, str | Path] = {}
     for path in paths:
-        same = seen.setdefault(Path(path).resolve(), path)
+        same = seen.setdefault(_resolved(Path(path)), path)
         if same is not path:
             raise OsmAgFileError(f"is also the output {same}", path=path, hint="give each output its own file")
 

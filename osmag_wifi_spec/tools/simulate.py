@@ -51,16 +51,16 @@ def simulate(
     from osmag_wifi_spec.model.wifi_edit import set_bssids
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
+    for path in (output, truth_out):
+        if path is not None:
+            check_not_an_input(path, [map_file, aps])
+            check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
     if truth_out is not None:
         try:
             check_distinct_outputs([output, truth_out])
         except OsmAgFileError:
             raise typer.BadParameter(f"{truth_out} is also the survey's output (-o)",
                                      param_hint="--truth-out") from None
-    for path in (output, truth_out):
-        if path is not None:
-            check_not_an_input(path, [map_file, aps])
-            check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
     wanted = _levels(levels)
     m = load_map(map_file, written=True, warn=False)
     if wanted is not None and m.levels and not wanted <= set(m.levels):

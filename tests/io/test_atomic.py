@@ -96,3 +96,13 @@ def test_distinct_outputs_are_checked_before_anything_is_written(tmp_path: Path)
     check_distinct_outputs([a, tmp_path / "b.osm"])
     with pytest.raises(OsmAgFileError, match=r"^.*sub/\.\./a\.osm: is also the output .*/a\.osm"):
         check_distinct_outputs([a, tmp_path / "sub" / ".." / "a.osm"])
+
+
+def test_an_output_link_that_loops_is_one_line(tmp_path: Path) -> None:
+    loop = tmp_path / "loop.osm"
+    loop.symlink_to(loop)
+    with pytest.raises(OsmAgFileError, match=r"loop\.osm: is a symbolic link that loops \(remove the link"):
+        check_writable(loop, overwrite=True)
+    with pytest.raises(OsmAgFileError, match="loops"):
+        check_distinct_outputs([tmp_path / "a.osm", loop])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["loop.osm"]
