@@ -31,7 +31,9 @@ def render_text(reports: Sequence[Report]) -> str:
             continue
         c = r.by_severity()
         total.update(c)
-        objects = ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in r.counts.items())
+        # The keys are plurals (the JSON's); one of them reads singular.
+        objects = ", ".join(f"{v} {k.replace('_', ' ').removesuffix('s') if v == 1 else k.replace('_', ' ')}"
+                            for k, v in r.counts.items())
         lines.append(f"{r.path}: {_counts_line(c)} ({objects})")
         for f in r.findings:
             where = f"{r.path}:{f.line}" if f.line is not None else r.path

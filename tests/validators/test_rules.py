@@ -8,6 +8,7 @@ import pytest
 
 from osmag_wifi_spec.errors import OsmAgParseError
 from osmag_wifi_spec.validators import validate_path
+from osmag_wifi_spec.validators.reporters import render_text
 from tests.mapkit import MapKit, two_rooms
 
 MAC = "02:ab:00:00:00:01"
@@ -19,6 +20,13 @@ def codes(kit: MapKit, tmp_path: Path) -> list[str]:
 
 def test_two_rooms_are_clean(tmp_path: Path) -> None:
     assert codes(two_rooms(), tmp_path) == []
+
+
+def test_the_summary_counts_one_of_a_kind_in_the_singular(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.ap((3, 3), 1, {"5G": [MAC]})
+    summary = render_text([validate_path(kit.write(tmp_path / "m.osm"))]).splitlines()[0]
+    assert "(1 level, 3 areas, 1 passage, 1 access point, 0 fingerprints, 0 readings)" in summary
 
 
 def test_touching_siblings_do_not_overlap_but_crossing_ones_do(tmp_path: Path) -> None:
