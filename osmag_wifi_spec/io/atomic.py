@@ -15,19 +15,21 @@ from osmag_wifi_spec.errors import OsmAgFileError
 from osmag_wifi_spec.io.files import kind_of
 
 
-def check_writable(path: Path, *, overwrite: bool) -> None:
-    """Refuse to replace an existing file unless ``overwrite`` is set.
+def check_writable(path: Path, *, overwrite: bool, inputs: Iterable[str | Path | None] = ()) -> None:
+    """Refuse to replace an existing file unless ``overwrite`` is set, and never one of the command's ``inputs``.
 
     Only a regular file is ever replaced: a device, a pipe or a folder at
     ``path`` is refused even with ``overwrite``. A symbolic link is followed
-    (see :func:`output_target`).
+    (see :func:`output_target`). ``inputs`` are checked first, by
+    :func:`check_not_an_input`.
 
     Raises
     ------
     OsmAgFileError
-        If ``path`` exists and ``overwrite`` is false, is not a regular file,
-        or its folder is missing.
+        If ``path`` is an input, exists and ``overwrite`` is false, is not a
+        regular file, or its folder is missing.
     """
+    check_not_an_input(path, inputs)
     target = output_target(path)
     try:
         st: os.stat_result | None = target.stat()

@@ -36,7 +36,7 @@ def calibrate(
     import json
 
     from osmag_wifi_spec.errors import OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.localization.calibrate import calibrate as run
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
@@ -45,8 +45,7 @@ def calibrate(
     from osmag_wifi_spec.tools.common import load_map, progress, warn_about
     from osmag_wifi_spec.tools.main import is_quiet
 
-    check_not_an_input(output, [ap_map, scans])
-    check_writable(output, overwrite=overwrite)
+    check_writable(output, overwrite=overwrite, inputs=[ap_map, scans])
     m = load_map(ap_map, written=True, needs="AP", warn=False)
     scans_map = load_map(scans, needs="fingerprint", warn=False)
     known = scans_map.fingerprints

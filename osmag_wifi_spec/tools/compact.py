@@ -18,12 +18,11 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
     """
     import json
 
-    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.model.wifi_edit import remove_fingerprints
     from osmag_wifi_spec.tools.common import load_map
 
-    check_not_an_input(output, [map_file])
-    check_writable(output, overwrite=overwrite)
+    check_writable(output, overwrite=overwrite, inputs=[map_file])
     m = load_map(map_file, written=True)
     doc = m.document
     before = map_file.stat().st_size

@@ -37,13 +37,12 @@ def fit_model(
     import json
 
     from osmag_wifi_spec.errors import OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.localization.fitting import fit_model as run
     from osmag_wifi_spec.model.wifi_edit import set_model
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
-    check_not_an_input(output, [survey, aps])
-    check_writable(output, overwrite=overwrite)
+    check_writable(output, overwrite=overwrite, inputs=[survey, aps])
     m = load_map(survey, written=True, needs="fingerprint", warn=False)
     aps_map = load_map(aps, needs="AP", warn=False)
     known = aps_map.access_points

@@ -88,7 +88,7 @@ def import_fingerprints(
     import time
 
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.poses import read_poses
     from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans, seconds_to_ns
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
@@ -96,8 +96,7 @@ def import_fingerprints(
     from osmag_wifi_spec.tools.main import is_quiet
 
     start = time.perf_counter()
-    check_not_an_input(output, [map_file, scans, poses])
-    check_writable(output, overwrite=overwrite)
+    check_writable(output, overwrite=overwrite, inputs=[map_file, scans, poses])
     scan_time_ns = None
     if scan_time is not None:
         scan_time_ns = seconds_to_ns(repr(scan_time))

@@ -52,7 +52,7 @@ def localize_aps(
     import time
 
     from osmag_wifi_spec.errors import OsmAgModelError
-    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.localization.aps import localize_aps as run
     from osmag_wifi_spec.localization.aps import progress_steps
     from osmag_wifi_spec.localization.propagation import PropagationModel
@@ -61,8 +61,7 @@ def localize_aps(
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress, warn_about
     from osmag_wifi_spec.tools.main import is_quiet
 
-    check_not_an_input(output, [survey, known, truth])
-    check_writable(output, overwrite=overwrite)
+    check_writable(output, overwrite=overwrite, inputs=[survey, known, truth])
     m = load_map(survey, written=True, needs="fingerprint", warn=False)
     frame = m.require_frame()
     if not m.fingerprints:

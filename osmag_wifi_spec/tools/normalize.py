@@ -50,14 +50,13 @@ def normalize(
     import json
 
     from osmag_wifi_spec.io import read_map_document
-    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.model.normalize import normalize_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
     target = _target(map_file, output, in_place)
     if not in_place:  # --in-place is the one way to rewrite MAP itself
-        check_not_an_input(target, [map_file])
-        check_writable(target, overwrite=overwrite)  # fail before reading a large map
+        check_writable(target, overwrite=overwrite, inputs=[map_file])  # fail before reading a large map
     doc = read_map_document(map_file)
     m = OsmAgMap.from_document(doc, warn=False)
     m.require_osmag_content()

@@ -43,7 +43,6 @@ def simulate(
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import (
         check_distinct_outputs,
-        check_not_an_input,
         check_writable,
         write_files_atomic,
     )
@@ -53,8 +52,8 @@ def simulate(
 
     for path in (output, truth_out):
         if path is not None:
-            check_not_an_input(path, [map_file, aps])
-            check_writable(path, overwrite=overwrite)  # both, before the work and before either is written
+            # Both, before the work and before either is written.
+            check_writable(path, overwrite=overwrite, inputs=[map_file, aps])
     if truth_out is not None:
         try:
             check_distinct_outputs([output, truth_out])
