@@ -384,6 +384,13 @@ class OsmDocument:
         """The object ``kind/id_``, or None."""
         return self._index[kind].get(id_)
 
+    def ids_out_of_range(self) -> list[OsmElement]:
+        """Objects whose id JOSM cannot read: 0, or beyond 64 bits. Without any (the usual case), no loop."""
+        ids = [i for d in self._index.values() for i in (min(d, default=-1), max(d, default=-1))]
+        if MIN_ID <= min(ids) and max(ids) <= MAX_ID and all(0 not in d for d in self._index.values()):
+            return []
+        return [el for el in self.elements() if el.id == 0 or not MIN_ID <= el.id <= MAX_ID]
+
     def duplicates(self) -> list[tuple[OsmElement, OsmElement]]:
         """Objects that repeat the kind and id of an earlier one, as (first, again) pairs in file order.
 

@@ -22,7 +22,7 @@ import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
-from osmag_wifi_spec.io.osm_xml import MAX_ID, MIN_ID, OsmDocument, OsmElement, bulk_allocation
+from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, bulk_allocation
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import (
     NODE_TYPE_KEY,
@@ -263,7 +263,7 @@ class OsmAgMap:
     @cached_property
     def ids_out_of_range(self) -> list[OsmElement]:
         """Objects whose id JOSM cannot read: 0, or beyond 64 bits (validate reports ID_OUT_OF_RANGE)."""
-        return [el for el in self.document.elements() if el.id == 0 or not MIN_ID <= el.id <= MAX_ID]
+        return self.document.ids_out_of_range()
 
     def ids_out_of_range_summary(self) -> str:
         """One line naming the first objects whose id JOSM cannot read."""

@@ -62,24 +62,13 @@ def _check_root(m: OsmAgMap) -> list[Finding]:
     return []
 
 
-#: Ids JOSM reads: a Java long, and never 0.
-MIN_ID, MAX_ID = -(2**63), 2**63 - 1
-
-
 def _check_ids(m: OsmAgMap) -> list[Finding]:
-    elements = list(m.document.elements())
-    keys = [(el.kind, el.id) for el in elements]
-    out = [Finding.of("ID_OUT_OF_RANGE", f"id {i} " + ("is not allowed" if i == 0 else "does not fit in 64 bits"), el)
-           for (_, i), el in zip(keys, elements, strict=True) if i == 0 or not MIN_ID <= i <= MAX_ID]
-    if len(set(keys)) == len(keys):  # the usual case, without a loop over the elements
-        return out
-    first: dict[tuple[str, int], OsmElement] = {}
-    for key, el in zip(keys, elements, strict=True):
-        seen = first.setdefault(key, el)
-        if seen is not el:
-            # Name both lines: what follows from it (NODE_MISSING, a way drawn twice) misleads alone.
-            out.append(Finding.of("ID_DUPLICATE", f"{el.ref} is on line {seen.line} and again on line {el.line}",
-                                  el))
+    out = [Finding.of("ID_OUT_OF_RANGE", f"id {el.id} " + ("is not allowed" if el.id == 0 else
+                                                           "does not fit in 64 bits"), el)
+           for el in m.ids_out_of_range]
+    # Name both lines: what follows from a repeat (NODE_MISSING, a way drawn twice) misleads alone.
+    out += [Finding.of("ID_DUPLICATE", f"{again.ref} is on line {first.line} and again on line {again.line}", again)
+            for first, again in m.duplicates]
     return out
 
 
