@@ -239,7 +239,7 @@ def _read_csv(path: Path, lines: list[str], header_no: int, strict: bool, tick: 
                 break
             nums.append(value)
         else:
-            if pos == ("lat", "lon") and not (-90 < nums[0] < 90 and -180 <= nums[1] <= 180):
+            if pos == ("lat", "lon") and not (-90 <= nums[0] <= 90 and -180 <= nums[1] <= 180):  # as frame.on_earth
                 rows.bad_row(no, f"lat, lon {nums[0]:g}, {nums[1]:g} is not a position on Earth")
                 continue
             if "level" in optional:

@@ -29,6 +29,13 @@ WGS84_E2 = 6.69437999014e-3
 FloatArray = npt.NDArray[np.float64]
 
 
+def on_earth(lat: npt.ArrayLike, lon: npt.ArrayLike) -> npt.NDArray[np.bool_]:
+    """Whether each (lat, lon) in degrees is a position on Earth (NaN, inf, lat 95 are not)."""
+    la, lo = np.asarray(lat, dtype=float), np.asarray(lon, dtype=float)
+    out: npt.NDArray[np.bool_] = (np.abs(la) <= 90.0) & (np.abs(lo) <= 180.0)  # False for NaN
+    return out
+
+
 @dataclass(frozen=True)
 class LocalFrame:
     """Local east-north frame in metres, centred on ``(lat0, lon0)`` degrees.

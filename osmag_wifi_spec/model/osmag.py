@@ -23,7 +23,7 @@ import shapely
 
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, bulk_allocation
-from osmag_wifi_spec.model.frame import LocalFrame
+from osmag_wifi_spec.model.frame import LocalFrame, on_earth
 from osmag_wifi_spec.model.wifi import (
     NODE_TYPE_KEY,
     AccessPoint,
@@ -381,13 +381,6 @@ class OsmAgMap:
             unknown_wifi_nodes=unknown, fixes=fixes, unplaced=unplaced,
             unplaced_fingerprints=unplaced_fps, unplaced_access_points=unplaced_aps,
         )
-
-
-def on_earth(lat: npt.ArrayLike, lon: npt.ArrayLike) -> npt.NDArray[np.bool_]:
-    """Whether each (lat, lon) in degrees is a position on Earth (NaN, inf, lat 95 are not)."""
-    la, lo = np.asarray(lat, dtype=float), np.asarray(lon, dtype=float)
-    out: npt.NDArray[np.bool_] = (np.abs(la) <= 90.0) & (np.abs(lo) <= 180.0)  # False for NaN
-    return out
 
 
 def position_text(node: OsmElement) -> str:

@@ -35,7 +35,7 @@ import numpy.typing as npt
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.poses import Poses
 from osmag_wifi_spec.io.scan_formats import MAX_TIME_NS, BadRow, NoRowsError, ScanLog
-from osmag_wifi_spec.model.frame import LocalFrame
+from osmag_wifi_spec.model.frame import LocalFrame, on_earth
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
@@ -130,7 +130,7 @@ def poses_on_map(poses: Poses, frame: LocalFrame, *, strict: bool = False) -> Po
     z = poses.z if poses.z is not None else np.zeros(len(poses))
     with np.errstate(invalid="ignore", over="ignore"):
         far = np.maximum.reduce([np.abs(x), np.abs(y), np.abs(z)]) > MAX_POSE_DISTANCE_M
-        off_earth = ~((np.abs(lat) < 90) & (np.abs(lon) <= 180))
+        off_earth = ~on_earth(lat, lon)
     bad = np.flatnonzero(far | off_earth)
     if not len(bad):
         return poses

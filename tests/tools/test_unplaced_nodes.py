@@ -11,7 +11,8 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.io.osm_xml import OsmElement
-from osmag_wifi_spec.model.osmag import OsmAgMap, on_earth
+from osmag_wifi_spec.model.frame import on_earth
+from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.tools.main import app
 
 
