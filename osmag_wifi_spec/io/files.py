@@ -1,4 +1,7 @@
-"""Opening input files: one-line errors for a missing file, a folder, a device or a pipe."""
+"""Opening input files: one-line errors for a missing file, a folder or a device.
+
+A pipe (FIFO) is read like a file, so that ``validate <(zcat map.osm.gz)`` works.
+"""
 
 from __future__ import annotations
 
@@ -10,15 +13,15 @@ from osmag_wifi_spec.errors import OsmAgFileError
 
 
 def input_stat(path: Path) -> os.stat_result:
-    """The ``stat`` of an input file, refusing anything but a regular file.
+    """The ``stat`` of an input file, refusing anything but a regular file or a pipe.
 
-    A device such as ``/dev/zero`` never ends and a FIFO blocks until a writer
-    comes, so they are refused before they are opened.
+    A device such as ``/dev/zero`` never ends, so it is refused before it is
+    opened; a pipe (process substitution, a FIFO) is read to its end.
 
     Raises
     ------
     OsmAgFileError
-        If ``path`` is missing, a folder, not a regular file, or cannot be read.
+        If ``path`` is missing, a folder, a device or a socket, or cannot be read.
     """
     try:
         st = path.stat()
@@ -28,7 +31,7 @@ def input_stat(path: Path) -> os.stat_result:
         raise OsmAgFileError(f"cannot read: {exc.strerror or exc}", path=path) from None
     if stat.S_ISDIR(st.st_mode):
         raise OsmAgFileError("is a folder, not a file", path=path)
-    if not stat.S_ISREG(st.st_mode):
+    if not (stat.S_ISREG(st.st_mode) or stat.S_ISFIFO(st.st_mode)):
         raise OsmAgFileError(f"is {kind_of(st.st_mode)}, not a regular file", path=path,
                              hint="save the data to a file and give its path")
     return st
@@ -44,7 +47,7 @@ def kind_of(mode: int) -> str:
 
 
 def read_input_bytes(path: Path) -> bytes:
-    """The bytes of a regular input file (see :func:`input_stat` for what is refused)."""
+    """The bytes of an input file or pipe (see :func:`input_stat` for what is refused)."""
     input_stat(path)
     try:
         return path.read_bytes()

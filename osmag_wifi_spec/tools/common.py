@@ -75,6 +75,11 @@ def load_map(path: Path, *, written: bool = False, needs: Literal["fingerprint",
     return m
 
 
+def input_size(path: Path, doc: OsmDocument) -> int:
+    """The bytes of a map as read: the file's size, or for a pipe the document's (written back byte for byte)."""
+    return path.stat().st_size if path.is_file() else len(doc.to_bytes())
+
+
 def warn_about(*maps: OsmAgMap | None) -> None:
     """Log the warnings of each map (see :meth:`OsmAgMap.log_warnings`), once per file."""
     seen: set[Path] = set()

@@ -20,12 +20,12 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
 
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.model.wifi_edit import remove_fingerprints
-    from osmag_wifi_spec.tools.common import load_map
+    from osmag_wifi_spec.tools.common import input_size, load_map
 
     check_writable(output, overwrite=overwrite, inputs=[map_file])
     m = load_map(map_file, written=True)
     doc = m.document
-    before = map_file.stat().st_size
+    before = input_size(map_file, doc)
     # Nodes at no position on Earth are still fingerprint or AP nodes of the file.
     fingerprints = [fp.element for fp in (*m.fingerprints, *m.unplaced_fingerprints)]
     aps = [ap.element for ap in (*m.access_points, *m.unplaced_access_points)]

@@ -194,9 +194,10 @@ def _warn(logger: Any, path: Path, rows: tuple[BadRow, ...]) -> None:
         logger.warning("%s: %s", path, " and ".join(parts))
 
 
-def _size(path: Path) -> int:
+def _size(path: Path) -> int | None:
+    """The progress bar's total: the file's bytes, or unknown for a pipe."""
     try:
-        return path.stat().st_size
+        return path.stat().st_size if path.is_file() else None
     except OSError:
         return 0  # the reader reports it
 

@@ -19,11 +19,11 @@ def info(map_file: MapFile, format: Format = OutputFormat.text) -> None:
     from osmag_wifi_spec.io import read_map_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.summary import summarize
-    from osmag_wifi_spec.tools.common import plural
+    from osmag_wifi_spec.tools.common import input_size, plural
 
     m = OsmAgMap.from_document(read_map_document(map_file))
     m.require_osmag_content()
-    s = summarize(m, map_file.stat().st_size)
+    s = summarize(m, input_size(map_file, m.document))
     if format is OutputFormat.json:
         typer.echo(json.dumps({"file": str(map_file), **s.to_json()}, indent=2))
         return

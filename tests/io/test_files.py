@@ -1,10 +1,11 @@
-"""Input files: a device, a pipe or a folder gets one line (exit 2 in the CLI), never a hang or a MemoryError."""
+"""Input files: a device or a folder gets one line (exit 2 in the CLI), never a hang or a MemoryError; a pipe is read."""
 
 from __future__ import annotations
 
+import json
 import os
 import threading
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -21,24 +22,32 @@ from osmag_wifi_spec.tools.main import app
 READERS: list[Callable[[Path], Any]] = [read_map_document, read_scans, read_poses, read_scan_file]
 
 
-@pytest.fixture
-def fifo(tmp_path: Path) -> Iterator[Path]:
-    """A FIFO with a writer waiting: a reader that opens it gets an empty file instead of hanging."""
-    path = tmp_path / "pipe.osm"
+def _piped(tmp_path: Path, data: bytes, name: str = "pipe.osm") -> tuple[Path, threading.Thread]:
+    """A FIFO whose writer sends ``data``, as ``<(zcat map.osm.gz)`` would."""
+    path = tmp_path / name
     os.mkfifo(path)
-    writer = threading.Thread(target=lambda: open(path, "wb").close(), daemon=True)
+
+    def write() -> None:
+        with open(path, "wb") as fh:
+            fh.write(data)
+
+    writer = threading.Thread(target=write, daemon=True)
     writer.start()
-    yield path
-    if writer.is_alive():  # nobody opened the FIFO (as it should be): let the writer go
-        os.close(os.open(path, os.O_RDONLY | os.O_NONBLOCK))
+    return path, writer
+
+
+def test_a_map_through_a_pipe_is_read_like_a_file(samples: Path, tmp_path: Path, runner: CliRunner) -> None:
+    pipe, writer = _piped(tmp_path, (samples / "building.osm").read_bytes())
+    result = runner.invoke(app, ["validate", str(pipe)])
     writer.join(5)
+    assert result.exit_code == 0, result.output
+    assert "3 access points, 34 fingerprints" in result.output
 
 
-@pytest.mark.parametrize("read", READERS)
-def test_a_pipe_is_refused_without_being_opened(fifo: Path, read: Callable[[Path], Any]) -> None:
-    with pytest.raises(OsmAgFileError) as info:
-        read(fifo)
-    assert str(info.value) == f"{fifo}: is a pipe (FIFO), not a regular file (save the data to a file and give its path)"
+def test_a_scan_through_a_pipe_is_read_like_a_file(samples: Path, tmp_path: Path) -> None:
+    pipe, writer = _piped(tmp_path, (samples / "scan.json").read_bytes(), "scan.json")
+    assert len(read_scan_file(pipe)[0].readings) > 3
+    writer.join(5)
 
 
 @pytest.mark.parametrize("read", READERS)
@@ -48,10 +57,7 @@ def test_a_device_is_refused(read: Callable[[Path], Any]) -> None:
         read(Path(os.devnull))
 
 
-def test_a_pbf_named_device_or_folder_is_refused(tmp_path: Path) -> None:
-    os.mkfifo(tmp_path / "map.osm.pbf")
-    with pytest.raises(OsmAgFileError, match="is a pipe"):
-        read_map_document(tmp_path / "map.osm.pbf")
+def test_a_pbf_named_folder_is_refused(tmp_path: Path) -> None:
     (tmp_path / "dir.pbf").mkdir()
     with pytest.raises(OsmAgFileError, match="is a folder"):
         read_map_document(tmp_path / "dir.pbf")
@@ -69,11 +75,23 @@ def test_xml_named_pbf_says_to_rename_it(samples: Path, tmp_path: Path) -> None:
         read_map_document(junk)
 
 
-def test_commands_refuse_devices_and_pipes_in_one_line(runner: CliRunner, fifo: Path) -> None:
+def test_commands_refuse_devices_in_one_line(runner: CliRunner) -> None:
     result = runner.invoke(app, ["validate", os.devnull])
     assert result.exit_code == 2, result.output
     assert f"{os.devnull}: is a device, not a regular file" in result.output and "Traceback" not in result.output
-    result = runner.invoke(app, ["info", str(fifo)])
-    assert result.exit_code == 2, result.output
-    assert result.stderr == f"Error: {fifo}: is a pipe (FIFO), not a regular file " \
-                            "(save the data to a file and give its path)\n"
+
+
+def test_info_and_compact_through_a_pipe_count_the_bytes_read(samples: Path, tmp_path: Path,
+                                                             runner: CliRunner) -> None:
+    data = (samples / "building.osm").read_bytes()
+    pipe, writer = _piped(tmp_path, data)
+    result = runner.invoke(app, ["info", str(pipe), "--format", "json"])
+    writer.join(5)
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["file_bytes"] == len(data)
+    pipe.unlink()
+    pipe, writer = _piped(tmp_path, data)
+    result = runner.invoke(app, ["compact", str(pipe), "-o", str(tmp_path / "ap.osm"), "--format", "json"])
+    writer.join(5)
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["bytes_before"] == len(data)

@@ -322,7 +322,8 @@ def test_non_finite_options_are_usage_errors(samples: Path, runner: CliRunner, s
     assert not survey["out"].exists()
 
 
-def test_a_pipe_is_neither_read_nor_replaced(samples: Path, runner: CliRunner, survey: dict[str, Path]) -> None:
+def test_a_pipe_is_never_replaced_nor_a_device_read(samples: Path, runner: CliRunner,
+                                                    survey: dict[str, Path]) -> None:
     import os
     import stat
 
@@ -333,10 +334,10 @@ def test_a_pipe_is_neither_read_nor_replaced(samples: Path, runner: CliRunner, s
     assert result.stderr == (f"Error: {fifo}: is a pipe (FIFO), not a regular file; it is never replaced "
                              "(give the path of a file to write)\n")
     assert stat.S_ISFIFO(fifo.lstat().st_mode)
-    survey["poses"], survey["out"] = fifo, fifo.with_name("x.osm")
+    survey["poses"], survey["out"] = Path(os.devnull), fifo.with_name("x.osm")
     result = _run(runner, samples / "building.osm", survey)
     assert result.exit_code == 2, result.output
-    assert result.stderr == (f"Error: {fifo}: is a pipe (FIFO), not a regular file "
+    assert result.stderr == (f"Error: {os.devnull}: is a device, not a regular file "
                              "(save the data to a file and give its path)\n")
     assert sorted(p.name for p in fifo.parent.iterdir()) == ["out.osm", "poses.csv", "scans.jsonl"]
 
