@@ -134,6 +134,8 @@ class BandFit:
     floor_loss: float
     sigma: float
     se: dict[str, float] = field(default_factory=dict)
+    #: Parameters a joint fit left at a bound of its search: the survey does not determine them.
+    at_bound: tuple[str, ...] = ()
 
     def band_model(self) -> BandModel:
         """The fit as model parameters (a loss not estimated counts as none)."""
@@ -147,7 +149,7 @@ class BandFit:
         """The fit as ``fit-model --format json`` prints it."""
         return {"links": self.links, "RSSI0": _r(self.rssi0), "n": _r(self.n), "wall_loss": _r(self.wall_loss),
                 "floor_loss": _r(self.floor_loss), "sigma": _r(self.sigma),
-                "se": {k: _r(v) for k, v in self.se.items()}}
+                "se": {k: _r(v) for k, v in self.se.items()}, "at_bound": list(self.at_bound)}
 
 
 class FitMethod(StrEnum):
@@ -174,10 +176,14 @@ class FitResult:
 
         The censored fit needs links not heard; without any, the robust fit stands in.
         """
-        fits = self.fits.get(method) or self.fits[FitMethod.robust]
+        fits = self.stored(method)
         main = max(fits.values(), key=lambda b: b.links)
         return PropagationModel(main.band_model(), {b: f.band_model() for b, f in fits.items()}, source="map",
                                 links=self.links)
+
+    def stored(self, method: FitMethod) -> dict[str, BandFit]:
+        """The per-band fits :meth:`model` turns into a model (the robust fit stands in for a censored one missing)."""
+        return self.fits.get(method) or self.fits[FitMethod.robust]
 
     def method_tag(self, method: FitMethod) -> str:
         """The value of ``osmAG:WiFi:model:method`` for a stored fit."""
@@ -303,13 +309,20 @@ class _Design:
     def band_fits(self, theta: FloatArray, se: FloatArray, links: Links) -> dict[str, BandFit]:
         value = dict(zip(self.names, theta.tolist(), strict=True))
         err = dict(zip(self.names, se.tolist(), strict=True))
+        lo, hi = self.bounds()
+        # A loss of 0 is physics, not the search's limit: only the other bounds mean "undetermined".
+        near = [(v - a, b - v) for v, a, b in zip(theta.tolist(), lo.tolist(), hi.tolist(), strict=True)]
+        pinned = {n for n, v, (below, above) in zip(self.names, theta.tolist(), near, strict=True)
+                  if min(above, math.inf if n.endswith("_loss") else below) <= 1e-6 * max(1.0, abs(v))}
         out = {}
         for b in self.bands:
             w, f = self.wall_name[b], self.floor_name[b]
+            slots = {"RSSI0": f"{b}:RSSI0", "n": f"{b}:n", "wall_loss": w, "floor_loss": f}
             out[b] = BandFit(
                 b, int(((links.band == b) & links.heard).sum()), value[f"{b}:RSSI0"], value[f"{b}:n"], value[w],
                 value[f], math.exp(value[f"{b}:log_sigma"]),
                 se={"RSSI0": err[f"{b}:RSSI0"], "n": err[f"{b}:n"], "wall_loss": err[w], "floor_loss": err[f]},
+                at_bound=tuple(p for p, slot in slots.items() if slot in pinned),
             )
         return out
 

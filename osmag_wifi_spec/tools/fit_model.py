@@ -70,10 +70,10 @@ def fit_model(
         typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
                                **result.to_json()}, indent=2))
         return
-    _print_text(survey, output, len(known), result, stored)
+    _print_text(survey, output, len(known), result, stored, method)
 
 
-def _print_text(survey: Path, output: Path, known: int, result: FitResult, stored: str) -> None:
+def _print_text(survey: Path, output: Path, known: int, result: FitResult, stored: str, method: FitMethod) -> None:
     typer.echo(f"{survey}: {result.links} links to {known} known APs ({result.los_links} line of sight, "
                f"{result.walled_links} through walls, {result.floor_links} between levels; "
                f"{result.censored_links} not heard)")
@@ -94,3 +94,7 @@ def _print_text(survey: Path, output: Path, known: int, result: FitResult, store
                        f"{pm(b, 'n', b.n, 3):<14} {pm(b, 'wall_loss', b.wall_loss, 2):<14} "
                        f"{pm(b, 'floor_loss', b.floor_loss, 2):<14} {b.sigma:.2f}")
     typer.echo(f"  stored the {stored} fit on the root node of {output}")
+    pinned = [f"{', '.join(b.at_bound)} ({band})" for band, b in sorted(result.stored(method).items()) if b.at_bound]
+    if pinned:
+        typer.echo(f"  note: {'; '.join(pinned)} stopped at the fit's bounds, so the survey does not determine "
+                   "them: check its positions and --aps, or store another --method")

@@ -245,16 +245,35 @@ def test_a_noisy_simulation_still_validates(samples: Path, runner: CliRunner, tm
     assert "RSSI_OUT_OF_RANGE" not in {f.code for f in validate_path(out).findings}
 
 
-def test_fit_model_refuses_to_store_a_fit_no_command_could_load(offline: dict[str, Path], samples: Path,
-                                                                runner: CliRunner, tmp_path: Path) -> None:
-    # Every reading -60 dBm, near or far: the two-stage fit's n comes out about 0, outside the spec's range.
+def _flat_survey(offline: dict[str, Path], path: Path) -> Path:
+    """The simulated survey with every reading -60 dBm, near or far: no path loss to fit."""
     doc = read_osm(offline["survey"])
     for node in doc.elements("node"):
         for k, _ in node.tags:
             if k.startswith("osmAG:WiFi:RSSI:"):
                 node.set_tag(k, "-60")
-    flat = tmp_path / "flat.osm"
-    doc.write(flat)
+    doc.write(path)
+    return path
+
+
+def test_fit_model_says_when_the_stored_fit_stopped_at_its_bounds(offline: dict[str, Path], samples: Path,
+                                                                 runner: CliRunner, tmp_path: Path) -> None:
+    flat = _flat_survey(offline, tmp_path / "flat.osm")
+    args = ["fit-model", str(flat), "--aps", str(samples / "building.osm"), "--method", "robust"]
+    result = runner.invoke(app, [*args, "-o", str(tmp_path / "fitted.osm")])
+    assert result.exit_code == 0, result.output
+    assert "n (5G)" in result.output and "stopped at the fit's bounds" in result.output
+    normal = runner.invoke(app, ["fit-model", str(offline["survey"]), "--aps", str(samples / "building.osm"),
+                                 "-o", str(tmp_path / "normal.osm")])
+    assert normal.exit_code == 0 and "bounds" not in normal.output
+    data = json.loads(runner.invoke(app, [*args, "-o", str(tmp_path / "j.osm"), "--format", "json"]).stdout)
+    assert data["robust"]["5G"]["at_bound"] == ["n"], "a wall loss of 0 is no search limit"
+
+
+def test_fit_model_refuses_to_store_a_fit_no_command_could_load(offline: dict[str, Path], samples: Path,
+                                                                runner: CliRunner, tmp_path: Path) -> None:
+    # The two-stage fit's n comes out about 0, outside the spec's range.
+    flat = _flat_survey(offline, tmp_path / "flat.osm")
     out = tmp_path / "fitted.osm"
     result = runner.invoke(app, ["fit-model", str(flat), "--aps", str(samples / "building.osm"), "-o", str(out),
                                  "--method", "two-stage"])
