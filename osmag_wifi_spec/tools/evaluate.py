@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from enum import StrEnum
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
@@ -134,6 +135,12 @@ def evaluate(
             result = run(locator, test_fps, progress=advance)
         test_name = str(test)
     m = result.metrics()
+    no_level = sum(p.level_true is None for p in result.points)
+    if no_level:
+        logging.getLogger(__name__).warning(
+            "%s: %d test fingerprint(s) have no level tag within -999..999, such as node %s: the floor accuracy "
+            "counts the others (osmag-tool validate lists them)", test or fingerprints, no_level,
+            next(p.id for p in result.points if p.level_true is None))
     if format is OutputFormat.json:
         extra: dict[str, object] = {"k": k, "cv": cv} if method is Method.knn else {}
         if calibrations:

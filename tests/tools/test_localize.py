@@ -116,3 +116,15 @@ def test_fix_file_validates(samples: Path, runner: CliRunner, tmp_path: Path) ->
     runner.invoke(app, ["localize-scan", str(samples / "scan.json"), "--map", str(samples / "building.osm"),
                         "--osm", str(out)])
     assert validate_path(out).findings == []
+
+
+def test_evaluate_warns_of_test_scans_without_a_level(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    doc = read_osm(samples / "building.osm")
+    fp = next(n for n in doc.elements("node") if n.get("osmAG:node:type") == "fingerprint")
+    fp.set_tag("osmAG:WiFi:Fingerprint:Floor", "5000")
+    test = tmp_path / "test.osm"
+    doc.write(test)
+    result = runner.invoke(app, ["evaluate", "--map", str(samples / "building.osm"), "--test", str(test)])
+    assert result.exit_code == 0, result.output
+    assert f"1 test fingerprint(s) have no level tag within -999..999, such as node {fp.id}" in result.stderr
+    assert "34 scans" in result.stdout, "it is still located: the level is the truth, not an input"
