@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import subprocess
 import sys
 import zipfile
@@ -15,6 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from osmag_wifi_spec.model.wifi import MAX_LEVEL, parse_level
 from osmag_wifi_spec.spec import SCHEMA_NAMES, key_table, load_schema, tag_schema
 from osmag_wifi_spec.spec.keys import raw_spec
 from osmag_wifi_spec.spec.render import render_markdown
@@ -103,3 +105,12 @@ def test_schemas_load_from_an_installed_wheel(tmp_path: Path) -> None:
     assert where.startswith(str(target)), "imported from the wheel, not the source tree"
     assert required == ["osmAG:WiFi:Fingerprint:Floor", "osmAG:node:type"]
     assert version == raw_spec()["spec_version"]
+
+
+@pytest.mark.parametrize("schema", ["ap-node", "fingerprint-node", "fix-node"])
+def test_the_schemas_level_is_the_models_level(schema: str) -> None:
+    # The bound is written in the schemas and in model.wifi.MAX_LEVEL: they must not drift apart.
+    pattern = re.compile(load_schema(schema)["$defs"]["level"]["pattern"])
+    for value in range(-MAX_LEVEL - 2, MAX_LEVEL + 3):
+        for text in (str(value), str(value).replace("-", "-0") if value < 0 else f"0{value}"):
+            assert (pattern.search(text) is not None) == (parse_level(text) is not None), text
