@@ -218,6 +218,15 @@ def test_export_into_a_file_is_a_usage_error(runner: CliRunner, tmp_path: Path) 
     assert help_text.exit_code == 0 and "Tag checker rules" in help_text.stdout and "Exit codes" in help_text.stdout
 
 
+def test_export_into_a_link_to_a_missing_folder_says_so(runner: CliRunner, tmp_path: Path) -> None:
+    link = tmp_path / "presets"
+    link.symlink_to(tmp_path / "gone")
+    result = runner.invoke(app, ["josm", "export", str(link)])
+    assert result.exit_code == 2
+    assert result.stderr == (f"Error: {link}: is a symbolic link to {tmp_path / 'gone'}, which does not exist "
+                             "(create that folder first, or give another)\n")
+
+
 def test_export_into_an_empty_name_is_a_usage_error(runner: CliRunner, tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)  # "" once meant the current folder

@@ -9,6 +9,7 @@ cannot drift from the spec. Regenerate them after changing the spec with::
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -69,6 +70,9 @@ def export(directory: str | Path, *, overwrite: bool = False, texts: dict[str, s
     folder = Path(directory)
     if folder.exists() and not folder.is_dir():
         raise OsmAgFileError("is a file, not a folder", path=folder, hint="give a folder for the three files")
+    if folder.is_symlink() and not folder.exists():
+        raise OsmAgFileError(f"is a symbolic link to {os.readlink(folder)}, which does not exist", path=folder,
+                             hint="create that folder first, or give another")
     texts = shipped() if texts is None else texts
     targets = [folder / name for name in texts]
     if folder.is_dir():
