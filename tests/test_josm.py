@@ -115,4 +115,8 @@ def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp
         new = results[after].new_errors_over(results[before])
         assert not new, f"{after.name}: JOSM errors not in the input: {dict(new)}"
         uncommon = results[after].findings["Warnings: key with uncommon character"]
-        assert uncommon == results[before].findings["Warnings: key with uncommon character"]
+        if after.name.startswith("normalized-"):
+            # The dotted keys JOSM warns of are the deprecated band flags, which normalize removes.
+            assert uncommon == 0, after.name
+        else:
+            assert uncommon == results[before].findings["Warnings: key with uncommon character"]

@@ -3,8 +3,9 @@
 What is rewritten, all through the key table (:mod:`osmag_wifi_spec.spec.keys`):
 
 * keys in an alias spelling (``osmAG:WIFI:*``, dotted band names such as
-  ``5.8G``, ``osmAG:areatype``) get their canonical key, and deprecated keys
-  with a replacement get the replacement;
+  ``5.8G``, ``osmAG:areatype``) get their canonical key, deprecated keys
+  with a replacement get the replacement, and deprecated keys without one
+  are removed (the spec says they carry nothing);
 * values of BSSID keys that are MAC addresses are lower-cased (other values
   of BSSID keys are left alone and counted);
 * exact duplicates are dropped: a tag whose canonical key and value another
@@ -21,8 +22,8 @@ When two spellings of one key disagree (``osmAG:WiFi:Yaw=1`` and
 canonically (else the first) takes the canonical key, the other stays as it
 was, under its own key, and the conflict is reported for a person to settle.
 
-Nothing else changes: deleted objects, keys without a canonical replacement
-and values other than BSSIDs are left as they are.  Each tag keeps its
+Nothing else changes: deleted objects, keys the table does not know and
+values other than BSSIDs are left as they are.  Each tag keeps its
 place; an object whose tags were sorted by key (as JOSM writes them) stays
 sorted.  Only changed objects go through :meth:`OsmElement.replace_tags`,
 so the rest of the document writes back byte for byte.
@@ -57,13 +58,13 @@ class Change(StrEnum):
     REPLACED = "deprecated_replaced"
     LOWERCASED = "bssids_lowercased"
     DROPPED = "duplicates_dropped"
+    REMOVED = "deprecated_removed"
     CONFLICT = "conflicts_kept"
-    DEPRECATED_KEPT = "deprecated_kept"
     NOT_MAC = "bssids_not_mac"
 
 
 #: Kinds that change the file; the others are reported but leave the tag as it was.
-CHANGING = (Change.RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED)
+CHANGING = (Change.RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED, Change.REMOVED)
 
 
 @dataclass(frozen=True)
@@ -187,8 +188,8 @@ class _KeyFacts:
 
     #: The key to write: the canonical key, the replacement, or the key itself.
     ck: str
-    #: RENAMED or REPLACED when ``ck`` differs from the key; DEPRECATED_KEPT
-    #: for a deprecated key without replacement; else None.
+    #: RENAMED or REPLACED when ``ck`` differs from the key; REMOVED for a
+    #: deprecated key without replacement; else None.
     kind: Change | None
     bssid: bool
     #: For keys of a BSSID list (``...:<band>:<k>``): the list, without its index.
@@ -207,7 +208,7 @@ def _key_facts(key: str) -> _KeyFacts:
         if r.canonical is not None:
             ck, kind = r.canonical, Change.REPLACED
         else:
-            kind = Change.DEPRECATED_KEPT
+            kind = Change.REMOVED
     canonical = table.resolve(ck)
     bssid = _is_bssid(canonical.spec)
     bssid_list = None
@@ -271,21 +272,24 @@ def normalize_tags(tags: Sequence[tuple[str, str]]) -> TagsResult:
     # Who takes each canonical key: the tag already spelled so, else the first.
     owner: dict[str, _Tag] = {}
     for t in kept:
+        if t.facts.kind is Change.REMOVED:
+            continue  # every spelling of it goes
         held = owner.get(t.ck)
         if held is None or (t.key == t.ck and held.key != held.ck):
             owner[t.ck] = t
 
     out: list[tuple[str, str]] = []
     for t in kept:
+        kind = t.facts.kind
+        if kind is Change.REMOVED:
+            events.append(TagEvent(kind, t.key, t.value))
+            continue
         holder = owner[t.ck]
         if holder is not t:
             events.append(TagEvent(Change.CONFLICT, t.key, t.value, (holder.ck, holder.cv)))
             out.append((t.key, t.value))
             continue
-        kind = t.facts.kind
-        if kind is Change.DEPRECATED_KEPT:
-            events.append(TagEvent(kind, t.key, t.value))
-        elif kind is not None:
+        if kind is not None:
             events.append(TagEvent(kind, t.key, t.value, (t.ck, t.cv)))
         if t.facts.bssid and not t.mac:
             events.append(TagEvent(Change.NOT_MAC, t.key, t.value))

@@ -28,18 +28,19 @@ def normalize(
     """Rewrite MAP's tags in the canonical spelling of the WiFi tag specification.
 
     Keys in an alias spelling (osmAG:WIFI:*, dotted bands such as 5.8G,
-    osmAG:areatype) get their canonical key, and deprecated keys with a
-    replacement get it. BSSIDs that are MAC addresses are lower-cased. Exact
-    duplicates are dropped (the first stays): the same tag twice after that,
-    or the same BSSID twice in one band list of an AP; the other list indices
-    are kept as they are. Two spellings of one key with different values are
+    osmAG:areatype) get their canonical key, deprecated keys with a
+    replacement get it, and deprecated keys without one
+    (osmAG:WIFI:Frequency:*, which the spec says carry nothing) are removed.
+    BSSIDs that are MAC addresses are lower-cased. Exact duplicates are
+    dropped (the first stays): the same tag twice after that, or the same
+    BSSID twice in one band list of an AP; the other list indices are kept as
+    they are. Two spellings of one key with different values are
     both kept and reported as a conflict, for you to settle.
 
     Nothing else is touched: unchanged objects are written back byte for byte,
     changed ones get action='modify' for JOSM, each tag keeps its place, and
-    deprecated keys without a replacement (osmAG:WIFI:Frequency:*), non-MAC
-    BSSID values and deleted objects are left as they are (the first two are
-    counted).
+    non-MAC BSSID values and deleted objects are left as they are (the first
+    are counted).
 
     Reports the changes per kind, with the first objects of each. Exit code 0
     when the output is written (also when nothing changed; with --in-place an
@@ -99,7 +100,7 @@ _LABELS = {
     "bssids_lowercased": "BSSIDs lower-cased",
     "duplicates_dropped": "duplicate tags dropped",
     "conflicts_kept": "conflicts (two spellings, two values; both kept)",
-    "deprecated_kept": "deprecated keys with no replacement (remove by hand)",
+    "deprecated_removed": "deprecated keys with no replacement removed",
     "bssids_not_mac": "BSSID values that are not MAC addresses",
 }
 

@@ -14,7 +14,7 @@ from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.model import normalize as normalize_module
 from osmag_wifi_spec.model.normalize import Change, normalize_document, normalize_tags
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.spec.keys import KeyTable, key_table, raw_spec
+from osmag_wifi_spec.spec.keys import KeyStatus, KeyTable, key_table, raw_spec
 
 MAC = "A0:44:5C:9B:EC:70"
 mac = MAC.lower()
@@ -113,11 +113,12 @@ def test_conflicting_spellings_keep_both_values_and_are_reported(osm_file: Calla
     assert report.counts[Change.CONFLICT] == 2 and report.counts[Change.RENAMED] == 1
 
 
-def test_deprecated_keys_without_replacement_stay_and_are_counted() -> None:
+def test_deprecated_keys_without_replacement_are_removed_and_counted() -> None:
     tags = [("osmAG:WIFI:Frequency:5.8G", "5.8G"), ("osmAG:WiFi:BSSID:5G:0", mac)]
     r = normalize_tags(tags)
-    assert r.tags == tags and not r.changed
-    assert kinds(tags) == {"deprecated_kept": 1}
+    assert r.tags == [("osmAG:WiFi:BSSID:5G:0", mac)] and r.changed
+    assert kinds(tags) == {"deprecated_removed": 1}
+    assert normalize_tags(r.tags).changed is False
 
 
 @pytest.fixture
@@ -253,18 +254,20 @@ def test_normalizing_is_idempotent_and_loses_no_value(tags: list[tuple[str, str]
     once = normalize_tags(tags)
     twice = normalize_tags(once.tags)
     assert twice.tags == once.tags and not twice.changed
-    # Every (key, value) meaning survives, except a BSSID repeated in its band list under another index...
+    # Every (key, value) meaning survives, except a BSSID repeated in its band list under another index
+    # and a deprecated key the spec says carries nothing...
     lost = _meaning(tags) - _meaning(once.tags)
-    assert all(_band_list(ck) for ck, _ in lost), lost
+    assert all(_band_list(ck) or key_table().resolve(ck).status is KeyStatus.DEPRECATED for ck, _ in lost), lost
     # ... and even then the band still lists it.
     assert _band_macs(once.tags) == _band_macs(tags)
     # A key stays in alias spelling only beside a canonical one with another value.
     table = key_table()
     for k, v in once.tags:
         ck = table.canonical_key(k)
-        if ck != k and not k.startswith("osmAG:WIFI:Frequency:"):
+        assert not k.startswith("osmAG:WIFI:Frequency:"), "deprecated keys are removed"
+        if ck != k:
             assert any(k2 == ck and v2 != v for k2, v2 in once.tags), (k, once.tags)
-    dropped = sum(ev.kind is Change.DROPPED for ev in once.events)
+    dropped = sum(ev.kind in (Change.DROPPED, Change.REMOVED) for ev in once.events)
     assert len(once.tags) == len(tags) - dropped
     keys = [k for k, _ in tags]
     if keys == sorted(keys):

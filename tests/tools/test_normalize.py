@@ -51,7 +51,7 @@ def test_json_report(osm_file: Callable[..., Path], runner: CliRunner, tmp_path:
     assert data["input"] == str(src) and data["output"] == str(out) and data["written"] is True
     assert data["changed"] is True and data["objects"] == 3 and data["objects_changed"] == 1
     assert data["counts"] == {"keys_renamed": 2, "deprecated_replaced": 0, "bssids_lowercased": 2,
-                              "duplicates_dropped": 1, "conflicts_kept": 0, "deprecated_kept": 0, "bssids_not_mac": 0}
+                              "duplicates_dropped": 1, "conflicts_kept": 0, "deprecated_removed": 0, "bssids_not_mac": 0}
     assert data["examples"]["bssids_lowercased"] == ["node/1"] and data["examples"]["conflicts_kept"] == []
     assert data["changed_examples"] == ["node/1"] and data["conflicts"] == []
 
@@ -166,10 +166,10 @@ def test_real_files_normalize_to_fewer_findings(real_data: Path, runner: CliRunn
     assert data["objects_changed"] == 48
     assert data["counts"]["bssids_lowercased"] + data["counts"]["duplicates_dropped"] == 240
     assert data["counts"]["duplicates_dropped"] == 57 and data["counts"]["keys_renamed"] == 0
-    assert data["counts"]["deprecated_kept"] == 144  # osmAG:WIFI:Frequency:*, no replacement: left
-    assert before["BSSID_CASE"] == before["BSSID_REPEATED"] == 48
-    assert after["BSSID_CASE"] == after["BSSID_REPEATED"] == 0
-    assert after == before - Counter({"BSSID_CASE": 48, "BSSID_REPEATED": 48})
+    assert data["counts"]["deprecated_removed"] == 144  # osmAG:WIFI:Frequency:*, three per AP
+    assert before["BSSID_CASE"] == before["BSSID_REPEATED"] == 48 and before["KEY_DEPRECATED"] == 144
+    assert after["BSSID_CASE"] == after["BSSID_REPEATED"] == after["KEY_DEPRECATED"] == 0
+    assert after == before - Counter({"BSSID_CASE": 48, "BSSID_REPEATED": 48, "KEY_DEPRECATED": 144})
     assert sum(after.values()) < sum(before.values())
     again = runner.invoke(app, ["normalize", str(out), "--in-place", "-f", "json"])
     assert json.loads(again.stdout)["changed"] is False
