@@ -31,18 +31,28 @@ class JosmResult:
         return self.errors - before.errors
 
 
+def java(args: list[str], home: Path, timeout: int = 600) -> subprocess.CompletedProcess[str]:
+    """Run headless Java with JOSM's folders in ``home``.
+
+    Java takes its home folder from the system user, not ``$HOME``: without
+    ``-Djosm.home`` and ``-Duser.home`` JOSM would write into the real user's
+    preferences and caches.
+    """
+    home.mkdir(parents=True, exist_ok=True)
+    return subprocess.run(["java", "-Djava.awt.headless=true", f"-Djosm.home={home}", f"-Duser.home={home}", *args],
+                          env={**os.environ, "HOME": str(home)}, capture_output=True, text=True, timeout=timeout,
+                          check=False)
+
+
 def validate(paths: list[Path], workdir: Path) -> dict[Path, JosmResult]:
     """JOSM's verdict on each file (``java -jar josm.jar validate``)."""
-    args = ["java", "-Djava.awt.headless=true", "-jar", str(JOSM_JAR), "validate"]
+    args = ["-jar", str(JOSM_JAR), "validate"]
     outputs = []
     for i, p in enumerate(paths):
         out = workdir / f"josm-{i}.geojson"
         outputs.append(out)
         args += ["-i", str(p.resolve()), "-o", str(out)]
-    home = workdir / "josm-home"
-    home.mkdir(exist_ok=True)
-    proc = subprocess.run(args, env={**os.environ, "HOME": str(home)}, capture_output=True, text=True,
-                          timeout=900, check=False)
+    proc = java(args, workdir / "josm-home", timeout=900)
     results = {}
     for p, out in zip(paths, outputs, strict=True):
         if not out.exists():

@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import doctest
 import json
-import os
 import re
 import struct
 import subprocess
@@ -336,9 +335,7 @@ public class TagCheck {
 
 
 def _java(args: list[str], home: Path, timeout: int = 600) -> subprocess.CompletedProcess[str]:
-    home.mkdir(exist_ok=True)
-    return subprocess.run(["java", "-Djava.awt.headless=true", *args], env={**os.environ, "HOME": str(home)},
-                          capture_output=True, text=True, timeout=timeout, check=False)
+    return josm.java(args, home, timeout)
 
 
 @dataclasses.dataclass
@@ -388,7 +385,7 @@ def test_a_broken_rule_fails_in_josm(josm_cli: CliRun) -> None:
     assert josm_cli.returncode == 1
     assert "broken.validator.mapcss had 1 error" in josm_cli.log
     # The one example of 12.5 dBm failed; the other, -120.5 dBm, still matches.
-    assert re.search(r"Expecting test '\{1\.key\}=\{1\.value\} dBm is outside \[-120, 0\].* to match node "
+    assert re.search(r"Expecting test '\{1\.key\}=\{1\.value\}: a received WiFi signal .* to match node "
                      r"[^\n]*osmAG:WiFi:RSSI:1=12\.5 ", josm_cli.log), josm_cli.log[-3000:]
 
 
@@ -540,3 +537,46 @@ def test_export_into_something_that_is_not_a_folder(runner: CliRunner, tmp_path:
     result = runner.invoke(app, ["josm", "export", str(tmp_path / "d"), "--overwrite"])
     assert result.exit_code == 2 and "is a folder" in result.output
     assert sorted(p.name for p in (tmp_path / "d").iterdir()) == ["osmag-wifi.mapcss"]  # nothing half-written
+
+
+@pytest.mark.josm
+def test_josm_counts_each_rule_as_often_as_validate(josm_checked: Checked) -> None:
+    # The README promises the same findings: the count under each JOSM group is validate's count.
+    covered = set(rules.covered_codes())
+    samples = [INVALID / name for name in EXPECTED if INVALID / name not in josm_checked.unreadable]
+    files = [*samples, SAMPLES / "building.osm", *(p for p in (REAL_DATA / f for f in REAL_FILES) if p.is_file())]
+    assert len(samples) > 20
+    for path in files:
+        python = Counter(f.code for f in validate_path(path).findings if f.code in covered)
+        assert josm_checked.counts[path] == python, (path.name, josm_checked.counts[path], python)
+
+
+def test_each_example_matches_exactly_one_selector_of_its_rule() -> None:
+    # Two selectors of one rule matching one reading would make JOSM report it twice (and, with a fix,
+    # repeat the fix); the matcher reads every condition but functions, comparisons and :closed.
+    checked = 0
+    for check in rules.checks():
+        for example in check.matches:
+            try:
+                found = rules.matching_selectors(check, example)
+            except ValueError:
+                continue
+            assert len(found) == 1, (check.code, example.assertion(), [check.selectors[n] for n in found])
+            checked += 1
+    assert checked > 50
+
+
+def test_a_rule_with_a_fix_is_one_block_per_selector() -> None:
+    (check,) = [c for c in rules.checks() if c.code == "KEY_DEPRECATED"]
+    blocks = check.blocks()
+    assert len(blocks) == len(check.selectors) > 1 and all(len(sel) == 1 for sel, _, _ in blocks)
+    text = check.render()
+    assert text.count('fixRemove: "{1.key}"') == len(check.selectors)
+    # Each example is asserted on the block that matches it.
+    for example in check.matches:
+        (owner,) = [sel for sel, hits, _ in blocks if example in hits]
+        assert rules.matching_selectors(dataclasses.replace(check, selectors=owner), example) == [0]
+    # A rule whose two selectors match one example cannot be rendered.
+    doubled = dataclasses.replace(check, selectors=(check.selectors[0], check.selectors[0]))
+    with pytest.raises(ValueError, match="matches 2 selectors"):
+        doubled.render()

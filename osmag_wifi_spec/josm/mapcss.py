@@ -120,3 +120,88 @@ def _char_class(chars: list[str]) -> str:
 
 def _in_class(c: str) -> str:
     return "\\" + c if c in "]\\^-[" else c
+
+
+#: One condition of a selector: ``[...]`` with quoted strings and regex literals inside.
+_CONDITION = re.compile(r'\[(?:[^\]"/]|"(?:[^"\\]|\\.)*"|/(?:[^/\\]|\\.)*/)*\]')
+_STR = r'"((?:[^"\\]|\\.)*)"'
+_RE = r"/((?:[^/\\]|\\.)*)/"
+
+
+def _unquote(text: str) -> str:
+    return re.sub(r"\\(.)", r"\1", text)
+
+
+def conditions(selector: str) -> tuple[str, list[str]]:
+    """A simple selector's head (``node``, ``way``, ``node.cls``) and its ``[...]`` conditions, in order.
+
+    Examples
+    --------
+    >>> conditions('node.fp["a"][!/^b$/]')
+    ('node.fp', ['["a"]', '[!/^b$/]'])
+    """
+    head = selector.split("[", 1)[0]
+    found = _CONDITION.findall(selector[len(head):])
+    if "".join(found) != selector[len(head):]:
+        raise ValueError(f"cannot split {selector!r} into conditions")
+    return head, found
+
+
+def matches(selector: str, osm_type: str, tags: dict[str, str], classes: dict[str, str] | None = None) -> bool:
+    """Whether an object matches a selector, for the conditions the generated files use.
+
+    It reads type, key presence and absence, ``=``, ``=~``, ``!~`` and key
+    regexes; ``classes`` maps a class to the selector text that sets it. It
+    raises ``ValueError`` on anything else (pseudo-classes, comparisons,
+    functions), so a test cannot pass by ignoring a condition.
+
+    Examples
+    --------
+    >>> matches('node["a"][!"b"]', "node", {"a": "1"})
+    True
+    >>> matches('node["a"=~/^1$/][!/^b/]', "node", {"a": "1", "bc": "2"})
+    False
+    """
+    head, conds = conditions(selector)
+    kind, _, cls = head.partition(".")
+    if kind != osm_type:
+        return False
+    if cls:
+        if classes is None or cls not in classes:
+            raise ValueError(f"unknown class .{cls} in {selector!r}")
+        if not matches(classes[cls], osm_type, tags, classes):
+            return False
+    return all(_holds(c, tags) for c in conds)
+
+
+def _holds(condition: str, tags: dict[str, str]) -> bool:
+    body = condition[1:-1]
+    if m := re.fullmatch(_STR, body):
+        return _unquote(m.group(1)) in tags
+    if m := re.fullmatch("!" + _STR, body):
+        return _unquote(m.group(1)) not in tags
+    if m := re.fullmatch(_STR + r'=(?:' + _STR + r'|([^"/\[\]=~!<>]+))', body):
+        value = _unquote(m.group(2)) if m.group(2) is not None else m.group(3)
+        return tags.get(_unquote(m.group(1))) == value
+    if m := re.fullmatch(_STR + r"([=!])~" + _RE, body):
+        value = tags.get(_unquote(m.group(1)))
+        if value is None:
+            return m.group(2) == "!"
+        found = re.search(_python_regex(m.group(3)), value) is not None
+        return found != (m.group(2) == "!")
+    if m := re.fullmatch(r"(!?)" + _RE, body):
+        found = any(re.search(_python_regex(m.group(2)), k) for k in tags)
+        return found != (m.group(1) == "!")
+    if m := re.fullmatch(_STR + r" (<=?|>=?) (-?[0-9.]+)", body):
+        try:
+            value = float(tags.get(_unquote(m.group(1)), ""))
+        except ValueError:
+            return False
+        return bool({"<": value < float(m.group(3)), "<=": value <= float(m.group(3)),
+                     ">": value > float(m.group(3)), ">=": value >= float(m.group(3))}[m.group(2)])
+    raise ValueError(f"condition {condition} is not one this matcher reads")
+
+
+def _python_regex(pattern: str) -> str:
+    # Java's (?U) (Unicode classes) is Python's default for text, and Python refuses it past the start.
+    return pattern.replace("(?U)", "")

@@ -24,6 +24,7 @@ import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 from functools import cache
+from itertools import combinations
 from typing import Any, Literal
 
 from osmag_wifi_spec.josm.keys import (
@@ -36,7 +37,7 @@ from osmag_wifi_spec.josm.keys import (
     keys_pattern,
     spellings,
 )
-from osmag_wifi_spec.josm.mapcss import alternation, regex, string
+from osmag_wifi_spec.josm.mapcss import alternation, matches, regex, string
 from osmag_wifi_spec.spec.bands import channel_table
 from osmag_wifi_spec.spec.keys import key_table, spec_version
 from osmag_wifi_spec.spec.schemas import load_schema
@@ -110,12 +111,15 @@ class Check:
 
     code: str
     selectors: tuple[str, ...]
-    #: The finding's text; JOSM fills ``{1.key}``, ``{1.value}`` from the selector's conditions.
+    #: What is at fault, short (``{1.key}={1.value}``), or empty when the group title says it all;
+    #: JOSM fills ``{1.key}``, ``{1.value}`` from the selector's conditions.
     message: str
     matches: tuple[Example, ...]
     misses: tuple[Example, ...]
     #: Fix instructions, rendered (``fixChangeKey: "a => b"``).
     fixes: tuple[str, ...] = ()
+    #: What to do, when not the Python rule's hint (a rule with a fix says what the fix does).
+    hint: str = ""
     #: Objects the rule leaves alone on purpose although the Python validator reports them
     #: (``assertNoMatch`` too): it reads the first of two spellings, which MapCSS cannot tell.
     gaps: tuple[Example, ...] = ()
@@ -130,20 +134,59 @@ class Check:
         """The heading JOSM groups the findings under: the Python rule's code and title."""
         return f"osmAG {self.code}: {RULES[self.code].title}"
 
+    def blocks(self) -> list[tuple[tuple[str, ...], tuple[Example, ...], tuple[Example, ...]]]:
+        """The rule blocks of the file: selectors, and the examples each asserts to match and to miss.
+
+        A rule with a fix gets one block per selector: JOSM 18646 builds every
+        finding's fix from the first selector of its block that matches, so
+        two findings of one block on one object would repeat one fix (a
+        repeated rename removes the key). Each example is asserted on the
+        block that matches it, which must be exactly one.
+        """
+        if not self.fixes:
+            return [(self.selectors, self.matches, (*self.misses, *self.gaps))]
+        owners = [_owners(self, e) for e in self.matches]
+        blocks: list[tuple[tuple[str, ...], tuple[Example, ...], tuple[Example, ...]]] = []
+        for n, selector in enumerate(self.selectors):
+            mine = tuple(e for e, owner in zip(self.matches, owners, strict=True) if owner == n)
+            blocks.append(((selector,), mine, (*self.misses, *self.gaps) if n == 0 else ()))
+        return blocks
+
     def render(self) -> str:
         """The rule as MapCSS text."""
         rule = RULES[self.code]
-        # Rules with a fix say what the fix does; the others how to fix it by hand.
-        text = self.message if self.fixes else f"{self.message}; {rule.hint}"
-        lines = [f"/* {self.note} */"] if self.note else []
-        lines.append(",\n".join(self.selectors) + " {")
-        lines.append(f"  group: {string(self.group)};")
-        lines.append(f"  {_SEVERITY[rule.severity]}: {string(text)};")
-        lines += [f"  {fix};" for fix in self.fixes]
-        lines += [f"  assertMatch: {string(e.assertion())};" for e in self.matches]
-        lines += [f"  assertNoMatch: {string(e.assertion())};" for e in (*self.misses, *self.gaps)]
-        lines.append("}")
-        return "\n".join(lines)
+        # JOSM's panel shows the group (code and title), then this: what is at fault, and what to do.
+        text = ": ".join(t for t in (self.message, self.hint or rule.hint) if t)
+        out = [f"/* {self.note} */"] if self.note else []
+        for selectors, hits, misses in self.blocks():
+            lines = [",\n".join(selectors) + " {"]
+            lines.append(f"  group: {string(self.group)};")
+            lines.append(f"  {_SEVERITY[rule.severity]}: {string(text)};")
+            lines += [f"  {fix};" for fix in self.fixes]
+            lines += [f"  assertMatch: {string(e.assertion())};" for e in hits]
+            lines += [f"  assertNoMatch: {string(e.assertion())};" for e in misses]
+            lines.append("}")
+            out.append("\n".join(lines))
+        return "\n".join(out)
+
+
+def class_conditions() -> dict[str, str]:
+    """Each kind's class and the selector that sets it, for :func:`mapcss.matches`."""
+    return {kind.css_class: kind.osm_type + kind.condition for kind in kinds().values()}
+
+
+def matching_selectors(check: Check, example: Example) -> list[int]:
+    """Indices of the check's selectors that match the example (by :func:`mapcss.matches`)."""
+    tags = dict(example.tags)
+    classes = class_conditions()
+    return [n for n, s in enumerate(check.selectors) if matches(s, example.osm_type, tags, classes)]
+
+
+def _owners(check: Check, example: Example) -> int:
+    found = matching_selectors(check, example)
+    if len(found) != 1:
+        raise ValueError(f"{check.code}: example {example.assertion()!r} matches {len(found)} selectors, not one")
+    return found[0]
 
 
 # -- the objects the Python validator knows -----------------------------------------------
@@ -268,35 +311,35 @@ def _structure() -> Iterator[Check]:
     k = kinds()
     area, passage = k["area"], k["passage"]
     type_spec = key_table().spec_for("osmAG:type")
-    yield Check("WAY_UNTYPED", ('way[!"osmAG:type"]',), "way has no osmAG:type tag",
+    yield Check("WAY_UNTYPED", ('way[!"osmAG:type"]',), "",
                 (Example("way", (("name", "wall"),)),), (area.example(), passage.example()))
     yield Check("TYPE_UNKNOWN", (f'way["osmAG:type"]["osmAG:type"!~{regex(keys_pattern(type_spec.values))}]',),
-                "{0.key}={0.value} is neither area nor passage",
+                "{0.key}={0.value}",
                 (Example("way", (("osmAG:type", "room"),)),), (area.example(), passage.example()))
-    yield Check("AREA_NOT_CLOSED", (area.select("!:closed"),), "area is not closed: its first and last nodes differ",
+    yield Check("AREA_NOT_CLOSED", (area.select("!:closed"),), "",
                 (area.example(),), (passage.example(),),
                 note="JOSM's assertion objects are open ways: no closed example can be given")
     at = key_table().spec_for("osmAG:areaType")
     at_keys = (at.key, *at.aliases)
-    yield Check("AREA_TYPE_MISSING", (area.select(_not(*at_keys)),), "area has no osmAG:areaType",
+    yield Check("AREA_TYPE_MISSING", (area.select(_not(*at_keys)),), "",
                 (area.example({at.key: None}),), (area.example(), area.example({at.key: None, at.aliases[0]: "room"})))
     known = keys_pattern([*at.values, *at.value_aliases])
     yield Check("AREA_TYPE_UNKNOWN", tuple(
         area.select(f"[{string(s)}]", f"[{string(s)}!~{regex(known)}]", _not(*(o for o in at_keys if o != s)))
         for s in at_keys),
-        f"{{1.key}}={{1.value}} is not one of {', '.join(at.values)}",
+        "{1.key}={1.value}",
         (area.example({at.key: "office"}), area.example({at.key: None, at.aliases[0]: "office"})),
         (area.example(), area.example({at.key: "stair"})))
-    yield Check("LEVEL_MISSING", (area.select(_not("level")), passage.select(_not("level"))), "has no level tag",
+    yield Check("LEVEL_MISSING", (area.select(_not("level")), passage.select(_not("level"))), "",
                 (area.example({"level": None}), passage.example({"level": None})), (area.example(),))
     # parse_level: ASCII digits within -999..999, Unicode white space around them.
     level = regex(r"^(?U)\s*-?0*[0-9]{1,3}\s*$")
     yield Check("LEVEL_NOT_INTEGER", tuple(kind.select('["level"]', f'["level"!~{level}]') for kind in (area, passage)),
-                "{1.key}={1.value} is not an integer from -999 to 999",
+                "{1.key}={1.value}",
                 (area.example({"level": "1;2"}), passage.example({"level": "1.5"}), area.example({"level": "1000"})),
                 (area.example({"level": "-1"}), passage.example()))
     for side in ("osmAG:from", "osmAG:to"):
-        yield Check("PASSAGE_REF_MISSING", (passage.select(_not(side)),), f"passage has no {side} tag",
+        yield Check("PASSAGE_REF_MISSING", (passage.select(_not(side)),), f"no {side}",
                     (passage.example({side: None}),), (passage.example(),))
 
 
@@ -319,8 +362,9 @@ def _spelling() -> Iterator[Check]:
         kind = objects[0]
         matches = tuple(kind.example({pairs[n][1]: None, pairs[n][2][0]: value}) for n in ends)
         _, canonical, aliases = pairs[ends[0]]
-        yield Check("KEY_ALIAS", renames, "{1.key} is spelled {2.key} canonically", matches,
+        yield Check("KEY_ALIAS", renames, "{1.key}", matches,
                     (kind.example({canonical: value}),), fixes=('fixChangeKey: "{1.key} => {2.key}"',),
+                    hint="Fix renames it to {2.key}",
                     gaps=(kind.example({canonical: value, aliases[0]: value}),), note=f"aliases of {spec.key}")
     for dep in t.deprecations:
         objects = [k[o] for o in dep.objects if o in ("fingerprint", "AP", "area", "passage")]
@@ -328,9 +372,10 @@ def _spelling() -> Iterator[Check]:
             fill(template, {"band": band}) for template in (dep.key, *dep.also)
             for names in band_spellings().values() for band in names))
         selectors = tuple(kind.select(f"[{string(key)}]", fix=True) for kind in objects for key in keys)
-        yield Check("KEY_DEPRECATED", selectors, f"{{1.key}} is deprecated: {dep.why}",
+        yield Check("KEY_DEPRECATED", selectors, "{1.key}",
                     (objects[0].example({keys[0]: "2.4G"}), objects[0].example({keys[-1]: "6E"})),
-                    (objects[0].example(),), fixes=('fixRemove: "{1.key}"',), note=f"deprecated: {dep.key}")
+                    (objects[0].example(),), fixes=('fixRemove: "{1.key}"',), note=f"deprecated: {dep.key}",
+                    hint=f"{dep.why.split(';')[0]}; Fix removes it")
     for spec in t.specs:
         objects = [k[o] for o in spec.objects if o in ("fingerprint", "AP", "area", "passage")]
         is_type = spec.key == "osmAG:node:type"
@@ -343,10 +388,11 @@ def _spelling() -> Iterator[Check]:
                 for kind in targets for key in (spec.key, *spec.aliases))
             slot = 0 if is_type else 1
             kind = targets[0]
-            message = f"{{{slot}.key}}={alias_value} is spelled {canonical_value} canonically"
+            message = f"{{{slot}.key}}={alias_value}"
             fix = f'fixAdd: "{{{slot}.key}}={canonical_value}"'
             yield Check("VALUE_ALIAS", selectors, message, (kind.example({spec.key: alias_value}),),
-                        (kind.example({spec.key: canonical_value}),), fixes=(fix,))
+                        (kind.example({spec.key: canonical_value}),), fixes=(fix,),
+                        hint=f"Fix writes {canonical_value}")
 
 
 def _sample_values() -> dict[str, str]:
@@ -368,7 +414,7 @@ def _wifi_nodes() -> Iterator[Check]:
     every_type = [*type_spec.values, *type_spec.value_aliases]
     yield Check("WIFI_TYPE_UNKNOWN",
                 (f'node["osmAG:node:type"]["osmAG:node:type"!~{regex(keys_pattern(every_type))}]',),
-                "{0.key}={0.value} is not fingerprint, AP or fix",
+                "{0.key}={0.value}",
                 (Example("node", (("osmAG:node:type", "router"),)),),
                 tuple(kind.example() for kind in (k["fingerprint"], k["AP"], k["fix"])))
     for name, schema_name in _SCHEMAS.items():
@@ -378,14 +424,14 @@ def _wifi_nodes() -> Iterator[Check]:
         others = [a for a, c in type_spec.value_aliases.items() if c == const]
         if others:
             yield Check("WIFI_SCHEMA", tuple(f'node["osmAG:node:type"={string(o)}]' for o in others),
-                        f"{{0.key}}={{0.value}} must be {const}",
-                        (kind.example({"osmAG:node:type": others[0]}),), (kind.example(),))
+                        "{0.key}={0.value}", (kind.example({"osmAG:node:type": others[0]}),),
+                        (kind.example(),), hint=f"must be {const}")
         for key in schema["required"]:
             if key == "osmAG:node:type":
                 continue
             canonical, aliases = spellings(t.spec_for(key))
-            yield Check("WIFI_SCHEMA", (kind.select(_not(canonical, *aliases)),), f"missing required tag {key}",
-                        (kind.example({key: None}),), (kind.example(),))
+            yield Check("WIFI_SCHEMA", (kind.select(_not(canonical, *aliases)),), f"no {key}",
+                        (kind.example({key: None}),), (kind.example(),), hint="the tag is required")
         for key in schema["properties"]:
             if key == "osmAG:node:type":
                 continue
@@ -402,8 +448,8 @@ def _wifi_nodes() -> Iterator[Check]:
             _, aliases = spellings(t.spec_for(key))
             yield Check("WIFI_SCHEMA", (kind.select(f"[{string(key)}]", f"[{string(key)}!~{regex(pattern)}]",
                                                     _none_of(aliases)),),
-                        f"{{1.key}}={{1.value}} is not {what}",
-                        (kind.example({key: "x1"}),), (kind.example({key: good}), kind.example()))
+                        "{1.key}={1.value}", (kind.example({key: "x1"}),),
+                        (kind.example({key: good}), kind.example()), hint=f"must be {what}")
 
 
 def _reading_spellings() -> dict[str, tuple[tuple[str, tuple[str, ...]], ...]]:
@@ -425,24 +471,30 @@ def _readings() -> Iterator[Check]:
         return fp.example({f"osmAG:WiFi:{p}:{i}": v for p, v in values.items()})
 
     full = {"BSSID": MAC, "RSSI": "-57.5", "Freq": "5180"}
-    # READING_INCOMPLETE: the canonical key of one part, no spelling of another.
-    for missing in parts:
-        present = [p for p in parts if p != missing]
+    # READING_INCOMPLETE: one finding per reading, as osmag-tool validate reports it. A block per set of
+    # missing parts, a selector per index: exactly one selector matches an incomplete reading. The first
+    # present part is tested in its canonical spelling (condition 1, named in the message).
+    names = list(parts)
+    for missing in (m for r in (2, 1) for m in combinations(names, r)):
+        present = [p for p in names if p not in missing]
         yield Check("READING_INCOMPLETE", tuple(
-            fp.select(f"[{string(parts[p][i][0])}]", _none_of([parts[missing][i][0], *parts[missing][i][1]]))
-            for i in indices for p in present),
-            f"{{1.key}} has no {missing} of the same index",
-            (at(1, **{missing: None}), at(MAX_READING_INDEX, **{**full, missing: None})),
+            fp.select(f"[{string(parts[present[0]][i][0])}]", *(_any_of([parts[p][i][0], *parts[p][i][1]])
+                                                                 for p in present[1:]),
+                      *(_none_of([parts[m][i][0], *parts[m][i][1]]) for m in missing))
+            for i in indices),
+            "{1.key}",
+            (at(1, **dict.fromkeys(missing)), at(MAX_READING_INDEX, **{**full, **dict.fromkeys(missing)})),
             # The missing part in an alias spelling completes the reading.
             (fp.example(), fp.example({f"osmAG:WiFi:{p}:2": full[p] for p in present}
-                                      | {parts[missing][2][1][0]: full[missing]})))
+                                      | {parts[m][2][1][0]: full[m] for m in missing})),
+            hint=f"no {' or '.join(missing)} of the same index")
     schema = "fingerprint-node"
     for part, code in (("BSSID", "BSSID_INVALID"), ("RSSI", "RSSI_INVALID"), ("Freq", "FREQ_INVALID")):
-        pattern, what = _pattern(schema, f"osmAG:WiFi:{part}:0")
+        pattern, _ = _pattern(schema, f"osmAG:WiFi:{part}:0")
         yield Check(code, tuple(
             fp.select(f"[{string(key)}]", f"[{string(key)}!~{regex(pattern)}]", _none_of(aliases))
             for key, aliases in parts[part]),
-            f"{{1.key}}={{1.value}} is not {what}",
+            "{1.key}={1.value}",
             (at(1, **{part: "x1"}), at(MAX_READING_INDEX, **{**full, part: "x1"})),
             (fp.example(), at(MAX_READING_INDEX, **full)))
     number, _ = _pattern(schema, "osmAG:WiFi:RSSI:0")
@@ -457,11 +509,11 @@ def _readings() -> Iterator[Check]:
         return tuple(out)
 
     yield Check("RSSI_OUT_OF_RANGE", rssi(f"[KEY < {RSSI_MIN_DBM:g}]") + rssi(f"[KEY > {RSSI_MAX_DBM:g}]"),
-                f"{{1.key}}={{1.value}} dBm is outside [{RSSI_MIN_DBM:g}, {RSSI_MAX_DBM:g}]",
+                "{1.key}={1.value}",
                 (at(1, RSSI="12.5"), at(MAX_READING_INDEX, **{**full, "RSSI": "-120.5"})),
                 (fp.example(), at(1, RSSI="0"), at(1, RSSI="-120"), fp.example({"osmAG:WiFi:RSSI:7": "12.5"})))
     yield Check("RSSI_SUSPICIOUS", rssi(f"[KEY > {RSSI_WARN_DBM:g}]", f"[KEY <= {RSSI_MAX_DBM:g}]"),
-                f"{{1.key}}={{1.value}} dBm is above {RSSI_WARN_DBM:g} dBm",
+                "{1.key}={1.value}",
                 (at(1, RSSI="-19.5"), at(MAX_READING_INDEX, **{**full, "RSSI": "0"})),
                 (fp.example(), at(1, RSSI="-20"), at(1, RSSI="7")))
     channels = sorted({str(f) for table in channel_table().values() for f in table.values()})
@@ -472,7 +524,7 @@ def _readings() -> Iterator[Check]:
                                    f"[{string(key)}!~{regex('^0*' + alternation(channels) + '$')}]",
                                    _none_of(aliases), _any_of([b[0], *b[1]]), _any_of([r[0], *r[1]])))
     yield Check("FREQ_NOT_CHANNEL", tuple(selectors),
-                "{1.key}={1.value} MHz is not a WiFi channel centre frequency",
+                "{1.key}={1.value}",
                 (at(1, Freq="5190"), at(MAX_READING_INDEX, **{**full, "Freq": "2400"})),
                 (fp.example(), at(1, Freq="02412"), fp.example({"osmAG:WiFi:Freq:9": "5190"})))
 
@@ -481,21 +533,21 @@ def _access_points() -> Iterator[Check]:
     ap = kinds()["AP"]
     spec = key_table().spec_for("osmAG:WiFi:BSSID:<band>:<k>")
     every_bssid = any_index_pattern(spec)
-    yield Check("AP_NO_BSSID", (ap.select(f"[!{regex(every_bssid)}]"),), "AP node lists no BSSID",
+    yield Check("AP_NO_BSSID", (ap.select(f"[!{regex(every_bssid)}]"),), "",
                 (ap.example({"osmAG:WiFi:BSSID:5G:0": None}),),
                 (ap.example(), ap.example({"osmAG:WiFi:BSSID:5G:0": None, "osmAG:WIFI:BSSID:5.8G:0": MAC})))
     listed = f"tag_regex({string(every_bssid)})"
     yield Check("BSSID_REPEATED", (ap.select(f"[count(uniq_list({listed})) < count({listed})]"),),
-                "a BSSID is listed twice",
+                "",
                 (ap.example({"osmAG:WiFi:BSSID:5G:4": MAC}),),
                 (ap.example({"osmAG:WiFi:BSSID:5G:4": "5c:c0:a0:c0:15:13"}),),
                 note="exact-case repeats; the Python validator also finds repeats that differ in case")
-    pattern, what = _pattern("ap-node", "osmAG:WiFi:BSSID:5G:0")
+    pattern, _ = _pattern("ap-node", "osmAG:WiFi:BSSID:5G:0")
     selectors = []
     for params in covered_params(spec):
         key, aliases = spellings(spec, **params)
         selectors.append(ap.select(f"[{string(key)}]", f"[{string(key)}!~{regex(pattern)}]", _none_of(aliases)))
-    yield Check("BSSID_INVALID", tuple(selectors), f"{{1.key}}={{1.value}} is not {what}",
+    yield Check("BSSID_INVALID", tuple(selectors), "{1.key}={1.value}",
                 (ap.example({"osmAG:WiFi:BSSID:5G:0": "5c:c0:a0:c0:15"}),
                  ap.example({f"osmAG:WiFi:BSSID:6G:{MAX_LIST_INDEX}": "x1"})),
                 (ap.example(), ap.example({"osmAG:WiFi:BSSID:2G4:1": MAC.upper()})))
@@ -512,12 +564,12 @@ def _whole_nodes() -> Iterator[Check]:
     yield Check("BSSID_CASE", (fp.select(case.format(string(any_index_pattern(t.spec_for("osmAG:WiFi:BSSID:<i>")))),
                                          f"[!{alias_bssid}]"),
                                ap.select(case.format(string("BSSID")), f"[!{alias_bssid}]")),
-                "BSSIDs in upper case",
+                "",
                 (fp.example({"osmAG:WiFi:BSSID:1": MAC.upper()}), ap.example({"osmAG:WiFi:BSSID:5G:0": MAC.upper()})),
                 (fp.example(), ap.example(), fp.example({"name": "ABC"})))
     reading_specs = [t.spec_for(f"osmAG:WiFi:{p}:<i>") for p in ("BSSID", "RSSI", "Freq")]
     any_reading = "^(?:" + "|".join(any_index_pattern(s)[1:-1] for s in reading_specs) + ")$"
-    yield Check("FINGERPRINT_EMPTY", (fp.select(f"[!{regex(any_reading)}]"),), "fingerprint has no readings",
+    yield Check("FINGERPRINT_EMPTY", (fp.select(f"[!{regex(any_reading)}]"),), "",
                 (fp.example({f"osmAG:WiFi:{p}:1": None for p in ("BSSID", "RSSI", "Freq")}),),
                 (fp.example(), fp.example({"osmAG:WiFi:BSSID:1": None, "osmAG:WiFi:Freq:1": None})))
 

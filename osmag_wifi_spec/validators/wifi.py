@@ -113,14 +113,12 @@ def spelling_findings(node: WifiNode) -> list[Finding]:
     el = node.element
     aliases = [r for r in node.aliased if r.status is KeyStatus.ALIAS]
     deprecated = [r for r in node.aliased if r.status is KeyStatus.DEPRECATED]
-    if aliases:
-        pairs = ", ".join(f"{r.key} -> {r.canonical}" for r in aliases[:4])
-        more = f" and {len(aliases) - 4} more" if len(aliases) > 4 else ""
-        out.append(Finding.of("KEY_ALIAS", f"{len(aliases)} key(s) in alias spelling: {pairs}{more}", el))
-    if deprecated:
-        keys = ", ".join(r.key for r in deprecated[:4])
-        out.append(Finding.of("KEY_DEPRECATED", f"deprecated key(s): {keys}", el,
-                              hint=deprecated[0].deprecation.why if deprecated[0].deprecation else None))
+    # One finding per key, as JOSM's tag checker reports and fixes them.
+    for r in aliases:
+        out.append(Finding.of("KEY_ALIAS", f"key {r.key!r} is spelled {r.canonical!r} canonically", el))
+    for r in deprecated:
+        out.append(Finding.of("KEY_DEPRECATED", f"key {r.key!r} is deprecated", el,
+                              hint=r.deprecation.why if r.deprecation else None))
     conflicts = [(k, kept, dropped) for k, kept, dropped in node.repeated if kept != dropped]
     for k, kept, dropped in conflicts[:4]:
         out.append(Finding.of("KEY_CONFLICT", f"{k} is given twice (in two spellings) with different values: "

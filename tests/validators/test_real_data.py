@@ -43,7 +43,7 @@ def test_fingerprint_quirks(real_data: Path) -> None:
 
 def test_ap_map_quirks(real_data: Path) -> None:
     c = _codes(real_data / "AP_MAP.osm")
-    assert c["KEY_DEPRECATED"] == 48  # osmAG:WIFI:Frequency:2.4G and friends on every AP
+    assert c["KEY_DEPRECATED"] == 3 * 48  # osmAG:WIFI:Frequency:2.4G and two more on every AP, one finding per key
     assert c["BSSID_REPEATED"] == 48  # list entry 4 repeats entry 0
     assert c["BSSID_CASE"] == 48
     assert "BSSID_ON_SEVERAL_APS" not in c and "WIFI_LEVEL_UNKNOWN" not in c
