@@ -118,17 +118,38 @@ def progress(label: str, total: int | None, *, quiet: bool = False) -> Iterator[
 
 
 def open_in_josm(path: Path, doc: OsmDocument) -> None:
-    """Send a written file to a running JOSM and zoom to its data; one line either way, never an error."""
-    from osmag_wifi_spec.io.josm_remote import JosmNotRunning, send_file
+    """Send a written file to a running JOSM and zoom to its data; a line or two on stderr, never an error."""
+    from osmag_wifi_spec.io.josm_remote import (
+        CONFIRM_TIMEOUT_S,
+        JosmNoAnswer,
+        JosmRefused,
+        JosmRemoteError,
+        send_file,
+    )
+
+    def waiting(request: str) -> None:
+        typer.echo(f"josm: waiting for you to confirm in JOSM… ({request}, up to {CONFIRM_TIMEOUT_S:.0f} s)",
+                   err=True)
 
     try:
-        sent = send_file(path, _bounds(doc), layer_name=path.name)
-    except JosmNotRunning as exc:
-        what = ("check Preferences > Remote Control allows loading data" if exc.refused
-                else "start JOSM and enable Preferences > Remote Control")
-        typer.echo(f"josm: {exc}; {what}, then open {path} (it is written)", err=True)
+        sent = send_file(path, _bounds(doc), layer_name=path.name, on_wait=waiting)
+    except JosmRemoteError as exc:
+        if isinstance(exc, JosmRefused) and exc.by_user:
+            then = f"you said no in JOSM: {path} is written, not opened"
+        elif isinstance(exc, JosmRefused):
+            then = f"check Preferences > Remote Control allows loading data, then open {path} (it is written)"
+        elif isinstance(exc, JosmNoAnswer):
+            then = f"or open {path} yourself (it is written)"
+        else:
+            then = f"start JOSM and enable Preferences > Remote Control, then open {path} (it is written)"
+        typer.echo(f"josm: {exc}; {then}", err=True)
         return
-    typer.echo(f"josm: opened {path} as a new layer ({sent.method}) and zoomed to it", err=True)
+    zoom = f"; no zoom: {sent.zoom_error}" if sent.zoom_error else " and zoomed to it"
+    typer.echo(f"josm: opened {path} as a new layer ({sent.method}){zoom}", err=True)
+    if sent.fallback:
+        allow = ("; allow Preferences > Remote Control > Open local files to open the file itself"
+                 if sent.open_file_refused else "")
+        typer.echo(f"josm: the layer is a copy, not linked to the file ({sent.fallback}){allow}", err=True)
 
 
 def _bounds(doc: OsmDocument) -> tuple[float, float, float, float] | None:
