@@ -52,6 +52,13 @@ def josm_installed() -> None:
 
 
 @pytest.fixture(scope="session")
+def josm_gui_installed(josm_installed: None) -> None:
+    from tests import josm_gui
+
+    _require("Xvfb and xdotool (JOSM's GUI)", josm_gui.gui_available(), "OSMAG_REQUIRE_JOSM")
+
+
+@pytest.fixture(scope="session")
 def samples() -> Path:
     return SAMPLES
 

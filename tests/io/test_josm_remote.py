@@ -1,21 +1,27 @@
-"""Sending written files to JOSM's remote control, against a recording server on loopback."""
+"""Sending written files to JOSM's remote control: against a recording server on loopback, and real JOSM."""
 
 from __future__ import annotations
 
 import http.server
+import re
 import threading
+import time
+import urllib.error
 import urllib.parse
 import urllib.request
 from collections.abc import Callable, Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import pytest
+from lxml import etree
 from typer.testing import CliRunner, Result
 
 from osmag_wifi_spec.io import josm_remote
 from osmag_wifi_spec.io.josm_remote import LOAD_DATA_MAX_BYTES, JosmNoAnswer, JosmRefused, send_file
 from osmag_wifi_spec.tools.main import app
+from tests.josm_gui import GuiJosm, xvfb
 
 FORBIDDEN = "<!DOCTYPE html><html><body><h1>HTTP Error 403: Forbidden</h1><p>RemoteControl: '{}' forbidden by {}</p></body></html>"
 
@@ -323,3 +329,134 @@ def test_normalize_sends_its_output(fake_josm: Callable[..., FakeJosm], samples:
     assert josm.commands()[1:3] == ["/open_file", "/import"]
     assert josm.fetched == [out.read_bytes()]  # 99 kB: fetched by URL
 
+
+# -- against real JOSM, its GUI under Xvfb ---------------------------------------------------------
+
+
+@dataclass
+class RealJosms:
+    confirm: GuiJosm  # opens local files, and asks before each request
+    closed: GuiJosm  # may not open local files (JOSM's default), asks nothing
+
+
+@pytest.fixture(scope="module")
+def real_josm(josm_gui_installed: None, tmp_path_factory: pytest.TempPathFactory) -> Iterator[RealJosms]:
+    with xvfb() as display:
+        started: list[GuiJosm] = []
+        try:
+            for name, options in (("confirm", {"confirm": True}), ("closed", {"open_files": False})):
+                started.append(GuiJosm(tmp_path_factory.mktemp(f"josm-{name}"), display, **options))
+            for josm in started:  # they start side by side
+                josm.wait_ready()
+            yield RealJosms(*started)
+        finally:
+            for josm in started:
+                josm.stop()
+
+
+def _josm_like_map(samples: Path, tmp_path: Path) -> Path:
+    """The sample with ids as a JOSM session hands them out (-9000001, -9000002, ...).
+
+    JOSM keeps a file's negative id only below every id it has handed out of that type, and its
+    start-up alone hands out over 100,000: the sample's -1, -2 ... would be renumbered in any case.
+    """
+    text = (samples / "building.osm").read_text(encoding="utf-8")
+    text = re.sub(r"\b(id|ref)='-(\d+)'", lambda m: f"{m[1]}='-{9_000_000 + int(m[2])}'", text)
+    path = tmp_path / "josm-like.osm"
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _ids(path: Path) -> tuple[set[tuple[str, str]], str | None]:
+    root = etree.parse(str(path)).getroot()
+    return {(e.tag, e.get("id")) for e in root if e.tag in ("node", "way", "relation")}, root.get("upload")
+
+
+def _layer_as_josm_holds_it(josm: GuiJosm, layer: str) -> Path:
+    """The layer's data as JOSM writes it: add a node far off, then read JOSM's autosave of the layer."""
+    deadline = time.monotonic() + 60
+    while True:  # JOSM answers 400 until the file has loaded and is the edit layer
+        try:
+            with urllib.request.urlopen(josm.url + "/add_node?lat=31.3&lon=121.8", timeout=60) as r:
+                r.read()
+            break
+        except urllib.error.HTTPError:
+            if time.monotonic() > deadline:
+                raise
+            time.sleep(0.2)
+    while not josm.autosaved(layer):
+        assert time.monotonic() < deadline, f"JOSM did not autosave {layer}"
+        time.sleep(0.2)
+    time.sleep(0.5)  # the file may still be being written
+    return josm.autosaved(layer)[-1]
+
+
+@pytest.mark.josm
+def test_real_josm_waits_for_confirmation_and_opens_the_file_with_its_ids(
+        real_josm: RealJosms, samples: Path, runner: CliRunner, tmp_path: Path,
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    josm = real_josm.confirm
+    monkeypatch.setenv("OSMAG_JOSM_URL", josm.url)
+    monkeypatch.setattr(josm_remote, "NOTICE_AFTER_S", 0.5)  # each dialog stays open longer than that
+    out = tmp_path / "normalized.osm"
+    with josm.answering([], after_s=1.0) as pressed:
+        result = runner.invoke(app, ["normalize", str(_josm_like_map(samples, tmp_path)), "-o", str(out), "--josm"])
+        assert result.exit_code == 0, result.output
+        assert _josm_lines(result) == [
+            *(f"josm: waiting for you to confirm in JOSM… ({r}, up to 120 s)" for r in ("/version", "/open_file",
+                                                                                       "/zoom")),
+            f"josm: opened {out} as a new layer (open_file) and zoomed to it"]
+        assert pressed == ["Return"] * 3
+        assert f"Open file: {out.resolve()} " in josm.log()
+        held, held_upload = _ids(_layer_as_josm_holds_it(josm, out.name))
+    ids, upload = _ids(out)
+    assert ids <= held and len(held - ids) == 1  # every id as in the file, plus the added node
+    assert (upload, held_upload) == ("never", "never")  # JOSM took the file's upload policy
+
+
+@pytest.mark.josm
+def test_real_josm_a_persons_no_is_final(real_josm: RealJosms, samples: Path, runner: CliRunner, tmp_path: Path,
+                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    josm = real_josm.confirm
+    monkeypatch.setenv("OSMAG_JOSM_URL", josm.url)
+    before = len(josm.received())
+    fix = tmp_path / "refused.osm"
+    with josm.answering(["Return", "Escape"]) as pressed:  # yes to /version, no to /open_file
+        result = _localize(runner, samples, fix)
+    assert result.exit_code == 0, result.output
+    (line,) = [line for line in _josm_lines(result) if "waiting" not in line]
+    assert line.startswith("josm: JOSM refused /open_file: HTTP 403 RemoteControl: 'open_file' forbidden by user's")
+    assert "you said no in JOSM" in line
+    assert pressed == ["Return", "Escape"]
+    assert [r.split("?")[0] for r in josm.received()[before:]] == ["/version", "/open_file"]  # no copy, no zoom
+
+
+@pytest.mark.josm
+def test_real_josm_without_open_files_gets_a_copy(real_josm: RealJosms, samples: Path, runner: CliRunner,
+                                                  tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    josm = real_josm.closed
+    monkeypatch.setenv("OSMAG_JOSM_URL", josm.url)
+    out = tmp_path / "normalized.osm"
+    result = runner.invoke(app, ["normalize", str(_josm_like_map(samples, tmp_path)), "-o", str(out), "--josm"])
+    assert result.exit_code == 0, result.output
+    opened, note = _josm_lines(result)
+    assert opened == f"josm: opened {out} as a new layer (import) and zoomed to it"
+    assert "'open_file' forbidden by preferences" in note and "Open local files" in note
+    assert [r.split("?")[0] for r in josm.received()] == ["/version", "/open_file", "/import", "/zoom"]
+    held, held_upload = _ids(_layer_as_josm_holds_it(josm, out.name))
+    assert _ids(out)[0] <= held  # a copy keeps the ids as the file does: JOSM reads both alike
+    assert held_upload == "never"  # and is no more uploadable than the file
+
+
+@pytest.mark.josm
+def test_real_josm_renumbers_small_ids_whichever_way(real_josm: RealJosms, samples: Path, runner: CliRunner,
+                                                     tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # What the README says of ids: JOSM's start-up has handed out -1, -2 ... already.
+    josm = real_josm.closed
+    monkeypatch.setenv("OSMAG_JOSM_URL", josm.url)
+    fix = tmp_path / "fix.osm"
+    result = _localize(runner, samples, fix)
+    assert result.exit_code == 0, result.output
+    ids, _ = _ids(fix)
+    held, _ = _ids(_layer_as_josm_holds_it(josm, fix.name))
+    assert ids == {("node", "-1"), ("node", "-2")} and not ids & held
