@@ -69,6 +69,7 @@ PYTHON_ONLY: dict[str, str] = {
     "KEY_CONFLICT": "compares every spelling of every key with each other",
     "BSSID_ON_SEVERAL_APS": "compares AP nodes",
     "WIFI_LEVEL_UNKNOWN": "needs the levels of the whole map",
+    "WIFI_LEVEL_MISMATCH": "compares two tags as integers, the osmAG level key in any of its spellings",
     "FINGERPRINT_OUTSIDE": "geometry of a fingerprint and the areas of its level",
     "AP_OUTSIDE": "geometry of an AP and the whole map",
     "MODEL_INVALID": "applies to the map's root node, the first of the nodes tagged name=root",

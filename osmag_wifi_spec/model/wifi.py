@@ -23,6 +23,11 @@ from osmag_wifi_spec.spec.keys import KeyStatus, ResolvedKey, key_table
 NODE_TYPE_KEY = "osmAG:node:type"
 FINGERPRINT_LEVEL_KEY = "osmAG:WiFi:Fingerprint:Floor"
 AP_LEVEL_KEY = "osmAG:WiFi:AP:level"
+FIX_LEVEL_KEY = "osmAG:WiFi:Fix:level"
+#: The OSM indoor key that JOSM's level filter reads; on WiFi nodes it mirrors the osmAG level key.
+OSM_LEVEL_KEY = "level"
+#: The osmAG level key of each WiFi node type (canonical spelling), which ``level`` mirrors.
+LEVEL_KEY_BY_TYPE = {"fingerprint": FINGERPRINT_LEVEL_KEY, "AP": AP_LEVEL_KEY, "fix": FIX_LEVEL_KEY}
 #: APs farther than this (m) outside the box of the map's areas are misplaced (a flipped sign, a wrong frame).
 AP_OUTSIDE_LIMIT_M = 500.0
 
@@ -141,6 +146,70 @@ def parse_level(text: str | None) -> int | None:
 def is_integer_text(text: str) -> bool:
     """Whether ``text`` is an integer as :func:`parse_level` reads one, whatever its size."""
     return _LEVEL.fullmatch(text) is not None
+
+
+@dataclass(frozen=True)
+class LevelMirror:
+    """A WiFi node's osmAG level key and the OSM ``level`` tag that mirrors it."""
+
+    #: The osmAG level key (canonical spelling) of the node's type.
+    key: str
+    #: That key's value as written (its first spelling), or None when absent.
+    value: str | None
+    #: The ``level`` tag's value (the first), or None when absent.
+    written: str | None
+
+    @property
+    def level(self) -> int | None:
+        """The osmAG level as an integer, or None when absent or not one."""
+        return parse_level(self.value)
+
+    @property
+    def mismatch(self) -> bool:
+        """Whether ``level`` and the osmAG key are both integers, and differ."""
+        mirrored = parse_level(self.written)
+        return mirrored is not None and self.level is not None and mirrored != self.level
+
+    def missing_tag(self) -> tuple[str, str] | None:
+        """The ``level`` tag to add: when the node has none and its osmAG level is an integer."""
+        level = self.level
+        return (OSM_LEVEL_KEY, str(level)) if self.written is None and level is not None else None
+
+
+def level_mirror(tags: Sequence[tuple[str, str]]) -> LevelMirror | None:
+    """The level keys of a fingerprint, AP or fix node, read in any spelling; None for other tags.
+
+    Examples
+    --------
+    >>> m = level_mirror([("osmAG:node:type", "ap"), ("osmAG:WIFI:AP:level", "02")])
+    >>> m.key, m.level, m.written, m.missing_tag()
+    ('osmAG:WiFi:AP:level', 2, None, ('level', '2'))
+    >>> level_mirror([("osmAG:node:type", "fix"), ("osmAG:WiFi:Fix:level", "1"), ("level", "2")]).mismatch
+    True
+    """
+    table = key_table()
+    kind = next((table.canonical_value(NODE_TYPE_KEY, v) for k, v in tags if k == NODE_TYPE_KEY), None)
+    key = LEVEL_KEY_BY_TYPE.get(kind) if kind is not None else None
+    if key is None:
+        return None
+    value = next((v for k, v in tags if (_KEY_INFO.get(k) or _key_info(k))[0] == key), None)
+    written = next((v for k, v in tags if k == OSM_LEVEL_KEY), None)
+    return LevelMirror(key, value, written)
+
+
+def with_level_mirror(tags: Sequence[tuple[str, str]]) -> list[tuple[str, str]]:
+    """``tags`` plus the ``level`` tag a WiFi node lacks (see :meth:`LevelMirror.missing_tag`).
+
+    The new tag goes at the end, or in key order when the tags were sorted by key (as JOSM writes them).
+    """
+    mirror = level_mirror(tags)
+    extra = mirror.missing_tag() if mirror is not None else None
+    out = list(tags)
+    if extra is None:
+        return out
+    keys = [k for k, _ in out]
+    out.append(extra)
+    return sorted(out, key=lambda kv: kv[0]) if keys == sorted(keys) else out
 
 
 # Per raw key: (canonical key, resolution if not canonical, reading slot, index).

@@ -138,6 +138,9 @@ RULES: dict[str, Rule] = {
          "list its BSSIDs as osmAG:WiFi:BSSID:<band>:<k>"),
         ("WIFI_LEVEL_UNKNOWN", E, "level of a WiFi node does not exist in the map",
          "use the level of an area of the map"),
+        ("WIFI_LEVEL_MISMATCH", W, "a WiFi node's level tag differs from its osmAG level key",
+         "set level=<the osmAG level>, or correct the osmAG key; osmag-tool normalize adds a missing level "
+         "but never overwrites one"),
         ("FINGERPRINT_OUTSIDE", W, "fingerprint outside every mapped area of its level",
          "move it into the area it was taken in, or check its level"),
         ("AP_OUTSIDE", W, "AP node far outside the map's areas",

@@ -14,7 +14,15 @@ import shapely
 
 from osmag_wifi_spec.io.osm_xml import OsmElement
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.wifi import AP_OUTSIDE_LIMIT_M, AccessPoint, Fingerprint, WifiNode
+from osmag_wifi_spec.model.wifi import (
+    AP_OUTSIDE_LIMIT_M,
+    OSM_LEVEL_KEY,
+    AccessPoint,
+    Fingerprint,
+    WifiNode,
+    level_mirror,
+    parse_level,
+)
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import model_value_problem
@@ -48,6 +56,7 @@ def check_wifi(m: OsmAgMap) -> list[Finding]:
     out += _check_readings(m.fingerprints)
     out += _check_access_points(m.access_points)
     out += _check_levels(m)
+    out += _check_level_mirrors(m)
     out += _check_inside(m)
     out += _check_far_aps(m)
     out += _check_root_model(m)
@@ -209,6 +218,29 @@ def _check_levels(m: OsmAgMap) -> list[Finding]:
         if node.level is not None and node.level not in m.levels:
             out.append(Finding.of("WIFI_LEVEL_UNKNOWN", f"level {node.level} is not a level of the map ({known})",
                                   node.element))
+    return out
+
+
+def _check_level_mirrors(m: OsmAgMap) -> list[Finding]:
+    """WIFI_LEVEL_MISMATCH: a ``level`` tag that says another level than the osmAG key.
+
+    A missing ``level`` is no finding: it only mirrors the osmAG key, for JOSM's
+    level filter, and the published data has none (normalize adds it).
+    """
+    out: list[Finding] = []
+    nodes: list[WifiNode] = [*m.fingerprints, *m.access_points]
+    # Most nodes have no level tag: look at the others only.
+    elements = [n.element for n in nodes if OSM_LEVEL_KEY in n.tags]
+    elements += [el for el in m.fixes if el.get(OSM_LEVEL_KEY) is not None]
+    for el in elements:
+        mirror = level_mirror(el.tags)
+        if mirror is None or not mirror.mismatch:
+            continue
+        out.append(Finding.of(
+            "WIFI_LEVEL_MISMATCH", f"level={mirror.written} but {mirror.key}={mirror.value}: JOSM's level filter "
+            f"shows the node on level {parse_level(mirror.written)}, osmag-tool puts it on level {mirror.level}", el,
+            hint=f"set level={mirror.level}, or {mirror.key}={parse_level(mirror.written)} if the node is on that "
+            "level"))
     return out
 
 

@@ -146,3 +146,35 @@ def test_level_must_be_plain_digits(tmp_path: Path) -> None:
     kit = two_rooms()
     next(w for w in kit.doc.elements("way") if w.get("name") == "A1").set_tag("level", "1_0")
     assert "LEVEL_NOT_INTEGER" in codes(kit, tmp_path)
+
+
+@pytest.mark.parametrize(
+    ("level", "found"),
+    [(None, []), ("1", []), ("01", []), ("2", ["WIFI_LEVEL_MISMATCH"]), ("1;2", ["WIFI_SCHEMA"])],
+)
+def test_a_wifi_nodes_level_tag_must_say_its_osmag_level(level: str | None, found: list[str],
+                                                         tmp_path: Path) -> None:
+    # JOSM's level filter reads level; the tools read the osmAG key. A missing level is no finding:
+    # the published data has none.
+    kit = two_rooms()
+    two_rooms(kit, level=2)
+    extra = [("level", level)] if level is not None else []
+    kit.ap((3, 3), 1, {"5G": [MAC]}, extra=extra)
+    kit.fingerprint((2, 2), 1, [(MAC, "-60", "5180")], extra=extra)
+    kit.node((4, 4), [("osmAG:node:type", "fix"), ("osmAG:WiFi:Fix:level", "1"), *extra], shared=False)
+    report = validate_path(kit.write(tmp_path / "m.osm"))
+    assert sorted(f.code for f in report.findings) == sorted(found * 3)
+    for f in report.findings:
+        if f.code == "WIFI_LEVEL_MISMATCH":
+            assert f.severity.value == "warning"
+            assert "level=2 but osmAG:WiFi:" in f.message and f.hint is not None and "set level=1" in f.hint
+
+
+def test_a_level_mismatch_is_read_through_the_alias_spelling(tmp_path: Path) -> None:
+    kit = two_rooms()
+    two_rooms(kit, level=2)
+    kit.node((3, 3), [("osmAG:node:type", "AP"), ("osmAG:WIFI:AP:level", "2"), ("level", "1"),
+                      ("osmAG:WiFi:BSSID:5G:0", MAC)], shared=False)
+    findings = [f for f in validate_path(kit.write(tmp_path / "m.osm")).findings if f.code == "WIFI_LEVEL_MISMATCH"]
+    assert [f.message.split(":")[0] for f in findings] == ["level=1 but osmAG"]
+    assert "osmAG:WiFi:AP:level=2" in findings[0].message

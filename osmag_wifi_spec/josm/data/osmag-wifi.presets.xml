@@ -29,6 +29,7 @@
       <text key="osmAG:WiFi:AP:evidence" text="Readings the position comes from"/>
       <combo key="osmAG:WiFi:AP:source" text="Position source" values="surveyed,estimated" values_searchable="true"/>
       <check key="osmAG:WiFi:AP:learn" text="Known position, used to fit the model" disable_off="true"/>
+      <text key="level" text="Level (an integer)" auto_increment="-1,+1"/>
       <text key="osmAG:WiFi:BSSID:2G4:0" text="First 2.4 GHz BSSID"/>
       <text key="osmAG:WiFi:BSSID:5G:0" text="First 5 GHz BSSID"/>
       <text key="osmAG:WiFi:BSSID:6G:0" text="First 6 GHz BSSID"/>
@@ -43,6 +44,7 @@
       <text key="time_start_ns" text="Scan start, Unix time (ns)"/>
       <text key="time_end_ns" text="Scan end, Unix time (ns)"/>
       <text key="osmAG:WiFi:Samples" text="Scans averaged"/>
+      <text key="level" text="Level (an integer)" auto_increment="-1,+1"/>
       <text key="osmAG:WiFi:BSSID:1" text="BSSID of reading 1"/>
       <text key="osmAG:WiFi:RSSI:1" text="RSSI of reading 1 (dBm)"/>
       <text key="osmAG:WiFi:Freq:1" text="Frequency of reading 1 (MHz)"/>
