@@ -187,9 +187,9 @@ def level_mirror(tags: Sequence[tuple[str, str]]) -> LevelMirror | None:
     >>> level_mirror([("osmAG:node:type", "fix"), ("osmAG:WiFi:Fix:level", "1"), ("level", "2")]).mismatch
     True
     """
-    table = key_table()
-    kind = next((table.canonical_value(NODE_TYPE_KEY, v) for k, v in tags if k == NODE_TYPE_KEY), None)
-    key = LEVEL_KEY_BY_TYPE.get(kind) if kind is not None else None
+    # The node's type as the map model reads it: the last value, as JOSM keeps it.
+    kind = next((v for k, v in reversed(tags) if k == NODE_TYPE_KEY), None)
+    key = LEVEL_KEY_BY_TYPE.get(key_table().canonical_value(NODE_TYPE_KEY, kind)) if kind is not None else None
     if key is None:
         return None
     value = next((v for k, v in tags if (_KEY_INFO.get(k) or _key_info(k))[0] == key), None)

@@ -13,15 +13,16 @@ from dataclasses import dataclass, replace
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
 from osmag_wifi_spec.model.frame import LocalFrame
-from osmag_wifi_spec.model.wifi import AccessPoint
+from osmag_wifi_spec.model.wifi import OSM_LEVEL_KEY, AccessPoint, with_level_mirror
 from osmag_wifi_spec.spec.keys import spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
 
 def fingerprint_tags(level: int, readings: Iterable[tuple[str, float, float | None]],
                      extra: Iterable[tuple[str, str]] = ()) -> list[tuple[str, str]]:
-    """Tags of a fingerprint node, sorted by key as JOSM writes them."""
-    tags = [("osmAG:WiFi:Fingerprint:Floor", str(level)), ("osmAG:node:type", "fingerprint"), *extra]
+    """Tags of a fingerprint node, sorted by key as JOSM writes them; ``level`` mirrors the osmAG level."""
+    tags = [("level", str(level)), ("osmAG:WiFi:Fingerprint:Floor", str(level)), ("osmAG:node:type", "fingerprint"),
+            *extra]
     for i, (bssid, rssi, freq) in enumerate(readings, 1):
         tags += [(f"osmAG:WiFi:BSSID:{i}", bssid.lower()), (f"osmAG:WiFi:RSSI:{i}", _rssi_text(rssi))]
         if freq is not None:
@@ -70,8 +71,8 @@ class APRecord:
 
 
 def ap_tags(rec: APRecord) -> list[tuple[str, str]]:
-    """Canonical tags of an AP node."""
-    tags = [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", str(rec.level)),
+    """Canonical tags of an AP node; ``level`` mirrors the osmAG level for JOSM's level filter."""
+    tags = [("level", str(rec.level)), ("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", str(rec.level)),
             ("osmAG:WiFi:AP:source", rec.source)]
     if rec.height_m is not None:
         tags.append(("osmAG:WiFi:AP:height", f"{rec.height_m:.1f}"))
@@ -85,17 +86,23 @@ def ap_tags(rec: APRecord) -> list[tuple[str, str]]:
 
 
 def set_bssids(node: OsmElement, band: str, bssids: Sequence[str]) -> None:
-    """Set the BSSIDs an AP node lists on ``band`` (canonical keys), leaving its other tags as they are."""
+    """Set the BSSIDs an AP node lists on ``band`` (canonical keys), leaving its other tags as they are.
+
+    A node without ``level`` gets the one its osmAG level key says.
+    """
     prefix = f"osmAG:WiFi:BSSID:{band}:"
     kept = [(k, v) for k, v in node.tags if not k.startswith(prefix)]
     new = [(f"{prefix}{i}", b.lower()) for i, b in enumerate(dict.fromkeys(bssids))]
-    tags = [*kept, *new]
+    tags = with_level_mirror([*kept, *new])
     node.replace_tags(sorted(tags) if _sorted(node.tags) else tags)
 
 
 def copy_node(doc: OsmDocument, node: OsmElement) -> OsmElement:
-    """Add a copy of a node from another file (same position and tags, a new id)."""
-    return doc.add("node", list(node.tags), lat=node.attrs["lat"], lon=node.attrs["lon"])
+    """Add a copy of a node from another file (same position and tags, a new id).
+
+    A WiFi node without ``level`` gets the one its osmAG level key says.
+    """
+    return doc.add("node", with_level_mirror(node.tags), lat=node.attrs["lat"], lon=node.attrs["lon"])
 
 
 def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[APRecord],
@@ -105,7 +112,8 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
     An AP sharing a BSSID with a node in the document updates that node, so
     APs are never duplicated: the node moves, keeps every tag outside the
     WiFi namespace and the BSSIDs it listed (the estimate's are added), and
-    keeps a height a mapper tagged.  Returns (added, updated).
+    keeps a height a mapper tagged; its ``level`` becomes the estimate's, as its
+    osmAG level does.  Returns (added, updated).
     """
     added = updated = 0
     for rec in records:
@@ -121,7 +129,7 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
         rec = replace(rec, bssids=merged, height_m=height if height is not None else rec.height_m)
         node = ap.element
         keep = [(k, v) for k, v in node.tags if not (k.startswith("osmAG:WiFi:") or k.startswith("osmAG:WIFI:")
-                                                     or k == "osmAG:node:type")]
+                                                     or k in ("osmAG:node:type", OSM_LEVEL_KEY))]
         node.replace_tags(sorted([*keep, *ap_tags(rec)]))
         node.set_position(float(lat), float(lon))
         updated += 1

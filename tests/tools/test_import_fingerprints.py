@@ -75,6 +75,7 @@ def test_import_writes_averaged_fingerprints_and_says_what_it_dropped(
     assert first.bssids == [A, B] and first.rssi.tolist() == [-52.0, -71.0] and first.freq.tolist() == [5180, 2412]
     assert second.bssids == [B] and second.rssi.tolist() == [-47.0]
     assert first.level == 1 and first.tags["osmAG:WiFi:Samples"] == "3"
+    assert [fp.tags["level"] for fp in new] == ["1", "1"]  # for JOSM's level filter
     assert (first.tags["time_start_ns"], first.tags["time_end_ns"]) == (str(T0 + S), str(T0 + 3 * S))
     assert all(fp.element.attrs.get("action") == "modify" for fp in new)
     report = validate_path(survey["out"])
@@ -366,6 +367,7 @@ def test_real_fingerprints_survive_export_and_import(real_data: Path, runner: Cl
         assert len(new.bssids) == heard.sum() >= len(fp.bssids) - 1
         assert (new.level, new.bssids, new.freq.tolist()) == \
             (fp.level, [b for b, ok in zip(fp.bssids, heard, strict=True) if ok], fp.freq[heard].tolist())
+        assert new.tags["level"] == str(fp.level)
         # RSSI tags are written to 0.01 dB: the data's rare finer means (-30.333...)
         # round, every other value is kept exactly.
         assert np.abs(new.rssi - fp.rssi[heard]).max() <= 0.005 + 1e-9

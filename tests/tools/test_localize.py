@@ -35,6 +35,7 @@ def test_localize_scan_writes_a_fix_node_for_josm(samples: Path, runner: CliRunn
     root, node = list(doc.elements("node"))
     assert root.get("name") == "root"
     assert node.id < 0 and node.get("osmAG:node:type") == "fix" and node.get("osmAG:WiFi:Fix:level") == "1"
+    assert node.get("level") == "1"  # for JOSM's level filter
     again = runner.invoke(app, args)
     assert again.exit_code == 2 and again.stderr == f"Error: {out}: output file exists (pass --overwrite to replace it)\n"
     assert runner.invoke(app, [*args, "--overwrite"]).exit_code == 0

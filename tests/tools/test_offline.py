@@ -40,6 +40,7 @@ def offline(samples: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str
 def test_simulate_writes_a_survey_without_the_truth(offline: dict[str, Path], samples: Path) -> None:
     survey = OsmAgMap.from_document(read_osm(offline["survey"]))
     assert survey.access_points == [] and len(survey.fingerprints) > 500
+    assert all(fp.tags["level"] == str(fp.level) for fp in survey.fingerprints)
     new = [fp for fp in survey.fingerprints if fp.element.attrs.get("action") == "modify"]
     assert len(new) >= 500 and all(fp.id < 0 for fp in new)
     truth = OsmAgMap.from_document(read_osm(offline["truth"]))
@@ -74,6 +75,8 @@ def test_localize_aps_writes_ap_nodes_and_keeps_everything_else(offline: dict[st
     tags = aps[0].tags
     assert {"osmAG:WiFi:AP:level", "osmAG:WiFi:AP:sigma_m", "osmAG:WiFi:AP:evidence", "osmAG:WiFi:AP:height",
             "osmAG:WiFi:AP:source"} <= set(tags) and set(aps[0].bssids) == {"2G4", "5G"}
+    # JOSM's level filter reads level: each AP carries its own.
+    assert [ap.tags["level"] for ap in aps] == [str(ap.level) for ap in aps] and {ap.level for ap in aps} == {1, 2}
     assert not [f for f in validate_path(offline["apmap"]).findings if f.severity == "error"]
 
 
@@ -127,7 +130,8 @@ def test_known_aps_are_kept_as_they_are(offline: dict[str, Path], samples: Path,
     known = {ap.element.attrs["lat"]: ap.tags for ap in OsmAgMap.from_document(read_osm(samples / "building.osm"))
              .access_points}
     written = {ap.element.attrs["lat"]: ap.tags for ap in OsmAgMap.from_document(read_osm(out)).access_points}
-    assert written == known
+    # As they are, and with the level tag JOSM's level filter reads.
+    assert written == {lat: {**tags, "level": tags["osmAG:WiFi:AP:level"]} for lat, tags in known.items()}
 
 
 def test_localize_aps_truth_comparison(offline: dict[str, Path], runner: CliRunner) -> None:
