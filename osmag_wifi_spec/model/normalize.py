@@ -10,7 +10,11 @@ What is rewritten, all through the key table (:mod:`osmag_wifi_spec.spec.keys`):
 * exact duplicates are dropped: a tag whose canonical key and value another
   tag of the object already has, and a BSSID listed a second time in one
   band list of an access point (``osmAG:WiFi:BSSID:5G:0=aa:..`` and
-  ``osmAG:WiFi:BSSID:5G:3=aa:..``): the first stays.
+  ``osmAG:WiFi:BSSID:5G:3=aa:..``): the first stays;
+* a fingerprint, AP or fix node without ``level`` gets the one its osmAG
+  level key says (``osmAG:WiFi:AP:level=2`` adds ``level=2``), for JOSM's
+  level filter, when that key is an integer.  A ``level`` that says another
+  level is never overwritten: it is reported, for a person to settle.
 
 The remaining list indices of a band are not renumbered: the spec asks only
 that they be unique per band, and keys that stay put keep JOSM's history and
@@ -39,6 +43,7 @@ from functools import cache
 from typing import Any
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument
+from osmag_wifi_spec.model.wifi import OSM_LEVEL_KEY, level_mirror, parse_level
 from osmag_wifi_spec.spec.keys import KeySpec, KeyStatus, key_table
 from osmag_wifi_spec.spec.schemas import load_schema
 
@@ -57,13 +62,15 @@ class Change(StrEnum):
     REPLACED = "deprecated_replaced"
     LOWERCASED = "bssids_lowercased"
     DROPPED = "duplicates_dropped"
+    LEVEL_ADDED = "levels_added"
     CONFLICT = "conflicts_kept"
     DEPRECATED_KEPT = "deprecated_kept"
     NOT_MAC = "bssids_not_mac"
+    LEVEL_CONFLICT = "level_conflicts_kept"
 
 
 #: Kinds that change the file; the others are reported but leave the tag as it was.
-CHANGING = (Change.RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED)
+CHANGING = (Change.RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED, Change.LEVEL_ADDED)
 
 
 @dataclass(frozen=True)
@@ -75,11 +82,12 @@ class TagEvent:
     kind
         What happened.
     key, value
-        The tag as found.
+        The tag as found; for an added ``level``, the tag added.
     other
         Renamed or lower-cased: the tag written in its place.  Dropped: the
         tag it duplicates, as written.  Conflict: the tag that holds the
-        canonical key.  Left alone: None.
+        canonical key.  Level added or in conflict: the osmAG level tag
+        (canonical key, value as written).  Left alone: None.
     """
 
     kind: Change
@@ -130,6 +138,8 @@ class NormalizeReport:
     renamed_to: Counter[str] = field(default_factory=Counter)
     #: Every conflict, in file order.
     conflicts: list[Conflict] = field(default_factory=list)
+    #: Every ``level`` that says another level than the node's osmAG level key, in file order.
+    level_conflicts: list[Conflict] = field(default_factory=list)
 
     @property
     def changed(self) -> bool:
@@ -154,6 +164,8 @@ class NormalizeReport:
                 self.renamed_to[spec.key if spec is not None else ev.other[0]] += 1
             elif ev.kind is Change.CONFLICT and ev.other is not None:
                 self.conflicts.append(Conflict(ref, *ev.other, ev.key, ev.value))
+            elif ev.kind is Change.LEVEL_CONFLICT and ev.other is not None:
+                self.level_conflicts.append(Conflict(ref, *ev.other, ev.key, ev.value))
 
     def to_json(self) -> dict[str, Any]:
         """The report as the JSON object ``osmag-tool normalize --format json`` prints."""
@@ -166,6 +178,7 @@ class NormalizeReport:
             "examples": {c.value: list(refs) for c, refs in self.examples.items()},
             "renamed_to": dict(self.renamed_to.most_common()),
             "conflicts": [c.to_json() for c in self.conflicts],
+            "level_conflicts": [c.to_json() for c in self.level_conflicts],
         }
 
 
@@ -237,8 +250,10 @@ def _tag(key: str, value: str) -> _Tag:
     return _Tag(key, value, facts, value.lower() if mac else value, mac)
 
 
-def normalize_tags(tags: Sequence[tuple[str, str]]) -> TagsResult:
+def normalize_tags(tags: Sequence[tuple[str, str]], *, node: bool = True) -> TagsResult:
     """Normalize one object's tags (see the module docstring for the rules).
+
+    ``level`` is added to WiFi nodes only: pass ``node=False`` for ways and relations.
 
     Examples
     --------
@@ -292,11 +307,30 @@ def normalize_tags(tags: Sequence[tuple[str, str]]) -> TagsResult:
         elif t.value != t.cv:
             events.append(TagEvent(Change.LOWERCASED, t.key, t.value, (t.ck, t.cv)))
         out.append((t.ck, t.cv))
+    if node:
+        _mirror_level(out, events)
 
     keys = [k for k, _ in tags]
     if keys == sorted(keys):
         out.sort(key=lambda kv: kv[0])  # stable: a key given twice keeps its order
     return TagsResult(out, events, out != list(tags))
+
+
+def _mirror_level(out: list[tuple[str, str]], events: list[TagEvent]) -> None:
+    """Add the ``level`` a WiFi node lacks, or report the one that says another level."""
+    mirror = level_mirror(out)
+    if mirror is None or mirror.level is None or mirror.value is None:
+        return
+    if mirror.written is not None:
+        if parse_level(mirror.written) != mirror.level:
+            events.append(TagEvent(Change.LEVEL_CONFLICT, OSM_LEVEL_KEY, mirror.written, (mirror.key, mirror.value)))
+        return
+    if any(ev.kind is Change.CONFLICT and ev.other is not None and ev.other[0] == mirror.key for ev in events):
+        return  # two spellings of the level key disagree: no copy of either
+    tag = mirror.missing_tag()
+    if tag is not None:
+        out.append(tag)
+        events.append(TagEvent(Change.LEVEL_ADDED, *tag, (mirror.key, mirror.value)))
 
 
 def normalize_document(doc: OsmDocument) -> NormalizeReport:
@@ -310,7 +344,7 @@ def normalize_document(doc: OsmDocument) -> NormalizeReport:
     for el in doc.elements():
         if el.is_deleted:
             continue
-        result = normalize_tags(el.tags)
+        result = normalize_tags(el.tags, node=el.kind == "node")
         report.add(el.ref, result)
         if result.changed:
             el.replace_tags(result.tags)

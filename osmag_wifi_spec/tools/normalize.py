@@ -33,7 +33,11 @@ def normalize(
     duplicates are dropped (the first stays): the same tag twice after that,
     or the same BSSID twice in one band list of an AP; the other list indices
     are kept as they are. Two spellings of one key with different values are
-    both kept and reported as a conflict, for you to settle.
+    both kept and reported as a conflict, for you to settle. Fingerprint, AP
+    and fix nodes without a level tag get the one their osmAG level key says
+    (osmAG:WiFi:AP:level=2 adds level=2), so that JOSM's level filter shows
+    them on their level; a level tag that says another level is kept and
+    reported.
 
     Nothing else is touched: unchanged objects are written back byte for byte,
     changed ones get action='modify' for JOSM, each tag keeps its place, and
@@ -98,9 +102,11 @@ _LABELS = {
     "deprecated_replaced": "deprecated keys replaced",
     "bssids_lowercased": "BSSIDs lower-cased",
     "duplicates_dropped": "duplicate tags dropped",
+    "levels_added": "level tags added to WiFi nodes",
     "conflicts_kept": "conflicts (two spellings, two values; both kept)",
     "deprecated_kept": "deprecated keys with no replacement (remove by hand)",
     "bssids_not_mac": "BSSID values that are not MAC addresses",
+    "level_conflicts_kept": "level tags that say another level (kept)",
 }
 
 
@@ -131,4 +137,9 @@ def _render(map_file: Path, target: Path, written: Path | None, report: Normaliz
         lines.append(f"  conflict on {c.element}: {c.key}={c.value!r} and {c.other_key}={c.other_value!r}")
     if len(report.conflicts) > 5:
         lines.append(f"  ... and {len(report.conflicts) - 5:,} more conflicts (--format json lists them all)")
+    for c in report.level_conflicts[:5]:
+        lines.append(f"  level on {c.element}: {c.other_key}={c.other_value!r} but {c.key}={c.value!r}")
+    if len(report.level_conflicts) > 5:
+        more = len(report.level_conflicts) - 5
+        lines.append(f"  ... and {more:,} more level conflicts (--format json lists them all)")
     return "\n".join(lines)

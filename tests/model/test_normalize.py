@@ -11,6 +11,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from osmag_wifi_spec.io.osm_reader import read_osm
+from osmag_wifi_spec.io.osm_xml import OsmDocument
 from osmag_wifi_spec.model import normalize as normalize_module
 from osmag_wifi_spec.model.normalize import Change, normalize_document, normalize_tags
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -36,8 +37,9 @@ def test_alias_keys_get_the_canonical_key_in_place() -> None:
             ("osmAG:WIFI:BSSID:1", mac), ("osmAG:WIFI:RSSI:1", "-50"), ("osmAG:WiFi:Frequency:1", "5180")]
     r = normalize_tags(tags)
     assert r.tags == [("osmAG:node:type", "fingerprint"), ("osmAG:WiFi:Fingerprint:Floor", "1"),
-                      ("osmAG:WiFi:BSSID:1", mac), ("osmAG:WiFi:RSSI:1", "-50"), ("osmAG:WiFi:Freq:1", "5180")]
-    assert r.changed and kinds(tags) == {"keys_renamed": 4}
+                      ("osmAG:WiFi:BSSID:1", mac), ("osmAG:WiFi:RSSI:1", "-50"), ("osmAG:WiFi:Freq:1", "5180"),
+                      ("level", "1")]
+    assert r.changed and kinds(tags) == {"keys_renamed": 4, "levels_added": 1}
 
 
 def test_dotted_band_names_get_the_canonical_band_token() -> None:
@@ -136,18 +138,19 @@ def table_with_replacement(monkeypatch: pytest.MonkeyPatch) -> Iterator[None]:
 def test_deprecated_keys_with_a_replacement_get_it() -> None:
     tags = [("osmAG:WiFi:AP:level", "1"), ("osmAG:WiFi:height", "2.5"), ("osmAG:node:type", "AP")]
     r = normalize_tags(tags)
-    assert r.tags == [("osmAG:WiFi:AP:height", "2.5"), ("osmAG:WiFi:AP:level", "1"), ("osmAG:node:type", "AP")]
-    assert kinds(tags) == {"deprecated_replaced": 1}
+    assert r.tags == [("level", "1"), ("osmAG:WiFi:AP:height", "2.5"), ("osmAG:WiFi:AP:level", "1"),
+                      ("osmAG:node:type", "AP")]
+    assert kinds(tags) == {"deprecated_replaced": 1, "levels_added": 1}
 
 
 def test_sorted_tags_stay_sorted_and_unsorted_keep_their_places() -> None:
     # JOSM sorts by key; osmAG:WIFI sorts before osmAG:WiFi, so a renamed key moves.
     sorted_tags = [("osmAG:WIFI:AP:level", "1"), ("osmAG:WiFi:BSSID:5G:0", mac), ("osmAG:node:type", "AP")]
-    assert normalize_tags(sorted_tags).tags == [("osmAG:WiFi:AP:level", "1"), ("osmAG:WiFi:BSSID:5G:0", mac),
-                                                ("osmAG:node:type", "AP")]
+    assert normalize_tags(sorted_tags).tags == [("level", "1"), ("osmAG:WiFi:AP:level", "1"),
+                                                ("osmAG:WiFi:BSSID:5G:0", mac), ("osmAG:node:type", "AP")]
     unsorted = [("osmAG:node:type", "AP"), ("osmAG:WiFi:BSSID:5G:0", mac), ("osmAG:WIFI:AP:level", "1")]
     assert normalize_tags(unsorted).tags == [("osmAG:node:type", "AP"), ("osmAG:WiFi:BSSID:5G:0", mac),
-                                             ("osmAG:WiFi:AP:level", "1")]
+                                             ("osmAG:WiFi:AP:level", "1"), ("level", "1")]
 
 
 BODY = (
@@ -156,7 +159,7 @@ BODY = (
     "    <tag k='osmAG:WiFi:BSSID:5G:1' v='a0:44:5c:9b:ec:70' />\n  </node>\n"
     "  <node id='2' version='1' lat=\"31.0002\"   lon='121.0002'>\n    <tag k='osmAG:node:type' v='AP' />\n"
     "    <tag k='osmAG:WiFi:AP:level' v='1' />\n    <tag k='osmAG:WiFi:BSSID:5G:0' v='02:00:00:00:00:01' />\n"
-    "  </node>\n"
+    "    <tag k='level' v='1' />\n  </node>\n"
     "  <node id='3' action='delete' version='2' lat='31.0003' lon='121.0003'>\n"
     "    <tag k='osmAG:WIFI:AP:level' v='1' />\n  </node>\n"
     "  <way id='10' version='4'>\n    <nd ref='1' />\n    <nd ref='2' />\n"
@@ -181,7 +184,7 @@ def test_only_changed_objects_are_rewritten_and_marked(osm_file: Callable[..., P
         assert b.action == ("modify" if a.ref in changed else a.action)
         assert b.attrs.get("version") == a.attrs.get("version")
     assert after.nodes[1].tags == [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", "1"),
-                                   ("osmAG:WiFi:BSSID:5G:0", "a0:44:5c:9b:ec:70")]
+                                   ("osmAG:WiFi:BSSID:5G:0", "a0:44:5c:9b:ec:70"), ("level", "1")]
     assert after.nodes[3].tags == [("osmAG:WIFI:AP:level", "1")]
     # Byte for byte outside the changed objects: the odd quoting of node 2 and the comment included.
     text = out.read_text(encoding="utf-8")
@@ -215,16 +218,58 @@ def test_the_model_reads_the_same_wifi_data_after_normalizing(osm_file: Callable
     assert fp_after.aliased == [] and fp_before.aliased
 
 
+def test_wifi_nodes_get_the_level_their_osmag_key_says() -> None:
+    fp = [("osmAG:WiFi:Fingerprint:Floor", "02"), ("osmAG:node:type", "Fingerprint")]
+    assert normalize_tags(fp).tags == [("level", "2"), *fp]
+    fix = [("osmAG:node:type", "fix"), ("osmAG:WiFi:Fix:level", "-1")]
+    assert normalize_tags(fix).tags == [*fix, ("level", "-1")]
+    assert kinds(fix) == {"levels_added": 1}
+    # Not an integer, or not a WiFi node, or not a node: nothing to mirror.
+    for tags in ([("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", "1;2")],
+                 [("osmAG:WiFi:AP:level", "1"), ("name", "x")]):
+        assert normalize_tags(tags).tags == tags
+    way = [("osmAG:WiFi:AP:level", "1"), ("osmAG:node:type", "AP")]
+    assert normalize_tags(way, node=False).tags == way
+
+
+def test_a_level_that_says_another_level_is_kept_and_reported(osm_file: Callable[..., Path]) -> None:
+    path = osm_file("  <node id='7' lat='31.0001' lon='121.0001'>\n    <tag k='level' v='2' />\n"
+                    "    <tag k='osmAG:WiFi:AP:level' v='1' />\n    <tag k='osmAG:node:type' v='AP' />\n  </node>\n")
+    doc = read_osm(path)
+    report = normalize_document(doc)
+    assert not report.changed and doc.nodes[7].get("level") == "2"
+    assert report.counts[Change.LEVEL_CONFLICT] == 1 and report.examples[Change.LEVEL_CONFLICT] == ["node/7"]
+    assert report.to_json()["level_conflicts"] == [{"element": "node/7", "key": "osmAG:WiFi:AP:level", "value": "1",
+                                                    "other_key": "level", "other_value": "2"}]
+    # The same level in another spelling is no conflict.
+    assert kinds([("level", "01"), ("osmAG:WiFi:AP:level", "1"), ("osmAG:node:type", "AP")]) == {}
+
+
+def test_two_spellings_of_the_level_key_that_disagree_give_no_level() -> None:
+    tags = [("osmAG:WiFi:AP:level", "1"), ("osmAG:WIFI:AP:level", "2"), ("osmAG:node:type", "AP")]
+    r = normalize_tags(tags)
+    assert r.tags == tags and kinds(tags) == {"conflicts_kept": 1}
+
+
 # -- properties ---------------------------------------------------------------
 
 _KEYS = st.sampled_from([
     "osmAG:WiFi:BSSID:5G:0", "osmAG:WiFi:BSSID:5G:1", "osmAG:WIFI:BSSID:5.8G:0", "osmAG:WiFi:BSSID:5.8G:1",
     "osmAG:WiFi:BSSID:2G4:0", "osmAG:WIFI:BSSID:2.4G:0", "osmAG:WiFi:BSSID:1", "osmAG:WIFI:BSSID:1",
     "osmAG:WiFi:Yaw", "osmAG:WIFI:Yaw", "osmAG:areatype", "osmAG:areaType", "osmAG:area_type",
-    "osmAG:WIFI:Frequency:5.8G", "note", "name",
+    "osmAG:WIFI:Frequency:5.8G", "note", "name", "osmAG:node:type", "osmAG:WiFi:AP:level", "osmAG:WIFI:AP:level",
+    "level",
 ])
-_VALUES = st.sampled_from(["A0:44:5C:9B:EC:70", "a0:44:5c:9b:ec:70", "02:00:00:00:00:01", "AP-X", "room", "1"])
+_VALUES = st.sampled_from(["A0:44:5C:9B:EC:70", "a0:44:5c:9b:ec:70", "02:00:00:00:00:01", "AP-X", "room", "1",
+                           "AP", "02", "-1"])
 _TAGS = st.lists(st.tuples(_KEYS, _VALUES), max_size=10)
+
+
+def _doc_with_node(tags: list[tuple[str, str]]) -> OsmDocument:
+    doc = OsmDocument.new()
+    doc.add("node", [("name", "root")], lat=31.0, lon=121.0)
+    doc.add("node", tags, lat=31.0001, lon=121.0001)
+    return doc
 
 
 def _meaning(tags: list[tuple[str, str]]) -> set[tuple[str, str]]:
@@ -265,7 +310,15 @@ def test_normalizing_is_idempotent_and_loses_no_value(tags: list[tuple[str, str]
         if ck != k and not k.startswith("osmAG:WIFI:Frequency:"):
             assert any(k2 == ck and v2 != v for k2, v2 in once.tags), (k, once.tags)
     dropped = sum(ev.kind is Change.DROPPED for ev in once.events)
-    assert len(once.tags) == len(tags) - dropped
+    added = [ev for ev in once.events if ev.kind is Change.LEVEL_ADDED]
+    assert len(once.tags) == len(tags) - dropped + len(added)
+    # An added level says what the model reads from the osmAG key; one already there is never changed.
+    node = OsmAgMap.from_document(_doc_with_node(once.tags))
+    for ev in added:
+        assert [int(ev.value)] == [ap.level for ap in node.access_points]
+    levels = {v for k, v in tags if k == "level"}
+    if levels:
+        assert not added and {v for k, v in once.tags if k == "level"} == levels
     keys = [k for k, _ in tags]
     if keys == sorted(keys):
         assert [k for k, _ in once.tags] == sorted(k for k, _ in once.tags)

@@ -19,8 +19,8 @@ AP = ("  <node id='1' lat='31.0001' lon='121.0001'>\n    <tag k='osmAG:node:type
       "    <tag k='osmAG:WIFI:AP:level' v='1' />\n    <tag k='osmAG:WiFi:BSSID:5.8G:0' v='A0:44:5C:9B:EC:70' />\n"
       "    <tag k='osmAG:WiFi:BSSID:5G:1' v='A0:44:5C:9B:EC:71' />\n"
       "    <tag k='osmAG:WiFi:BSSID:5G:2' v='a0:44:5c:9b:ec:70' />\n  </node>\n")
-CLEAN = ("  <node id='2' lat='31.0002' lon='121.0002'>\n    <tag k='osmAG:WiFi:AP:level' v='1' />\n"
-         "    <tag k='osmAG:node:type' v='AP' />\n  </node>\n")
+CLEAN = ("  <node id='2' lat='31.0002' lon='121.0002'>\n    <tag k='level' v='1' />\n"
+         "    <tag k='osmAG:WiFi:AP:level' v='1' />\n    <tag k='osmAG:node:type' v='AP' />\n  </node>\n")
 
 
 def test_writes_the_normalized_map_and_reports_each_kind(osm_file: Callable[..., Path], runner: CliRunner,
@@ -34,12 +34,13 @@ def test_writes_the_normalized_map_and_reports_each_kind(osm_file: Callable[...,
     assert any("keys renamed to the canonical spelling" in line and " 2  e.g. node/1" in line for line in lines)
     assert any("BSSIDs lower-cased" in line and " 2  e.g. node/1" in line for line in lines)
     assert any("duplicate tags dropped" in line and " 1  e.g. node/1" in line for line in lines)
+    assert any("level tags added to WiFi nodes" in line and " 1  e.g. node/1" in line for line in lines)
     assert "renamed to: osmAG:WiFi:AP:level (1), osmAG:WiFi:BSSID:<band>:<k> (1)" in result.stdout
     assert src.read_bytes() == before  # the input is never touched without --in-place
     doc = read_osm(out)
     assert doc.nodes[1].tags == [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", "1"),
                                  ("osmAG:WiFi:BSSID:5G:0", "a0:44:5c:9b:ec:70"),
-                                 ("osmAG:WiFi:BSSID:5G:1", "a0:44:5c:9b:ec:71")]
+                                 ("osmAG:WiFi:BSSID:5G:1", "a0:44:5c:9b:ec:71"), ("level", "1")]
     assert doc.nodes[1].action == "modify" and doc.nodes[2].action is None
 
 
@@ -51,9 +52,23 @@ def test_json_report(osm_file: Callable[..., Path], runner: CliRunner, tmp_path:
     assert data["input"] == str(src) and data["output"] == str(out) and data["written"] is True
     assert data["changed"] is True and data["objects"] == 3 and data["objects_changed"] == 1
     assert data["counts"] == {"keys_renamed": 2, "deprecated_replaced": 0, "bssids_lowercased": 2,
-                              "duplicates_dropped": 1, "conflicts_kept": 0, "deprecated_kept": 0, "bssids_not_mac": 0}
+                              "duplicates_dropped": 1, "levels_added": 1, "conflicts_kept": 0, "deprecated_kept": 0,
+                              "bssids_not_mac": 0, "level_conflicts_kept": 0}
     assert data["examples"]["bssids_lowercased"] == ["node/1"] and data["examples"]["conflicts_kept"] == []
-    assert data["changed_examples"] == ["node/1"] and data["conflicts"] == []
+    assert data["changed_examples"] == ["node/1"] and data["conflicts"] == [] and data["level_conflicts"] == []
+
+
+def test_a_level_that_says_another_level_is_listed_and_kept(osm_file: Callable[..., Path], runner: CliRunner,
+                                                            tmp_path: Path) -> None:
+    src = osm_file(CLEAN.replace("k='level' v='1'", "k='level' v='2'"))
+    out = tmp_path / "out.osm"
+    result = runner.invoke(app, ["normalize", str(src), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "already normalized, nothing to change" in result.stdout
+    assert any("level tags that say another level (kept)" in line and " 1  e.g. node/2" in line
+               for line in result.stdout.splitlines())
+    assert "level on node/2: level='2' but osmAG:WiFi:AP:level='1'" in result.stdout
+    assert read_osm(out).nodes[2].get("level") == "2"
 
 
 def test_conflicts_are_listed_and_stay_in_the_file(osm_file: Callable[..., Path], runner: CliRunner,
@@ -159,14 +174,23 @@ def test_real_files_normalize_to_fewer_findings(real_data: Path, runner: CliRunn
     data = json.loads(result.stdout)
     before, after = _finding_counts(src), _finding_counts(out)
     if name != "AP_MAP.osm":
-        # The building and the test scans are spelled canonically already.
-        assert data["changed"] is False and out.read_bytes() == src.read_bytes() and after == before
+        if name == "base_map.osm":  # spelled canonically already, and no WiFi node
+            assert data["changed"] is False and out.read_bytes() == src.read_bytes() and after == before
+            return
+        # The test scans are spelled canonically; each gets the level its Fingerprint:Floor says.
+        assert data["objects_changed"] == data["counts"]["levels_added"] == 66 and after == before
+        assert sum(data["counts"].values()) == 66
+        doc = read_osm(out)
+        fps = [n for n in doc.elements("node") if n.get("osmAG:node:type") == "fingerprint"]
+        assert {n.get("level") for n in fps} == {"1", "2"}
+        assert all(n.get("level") == n.get("osmAG:WiFi:Fingerprint:Floor") for n in fps)
         return
     # The AP map: 48 APs with upper-case BSSIDs, each listing one of them twice (one lists two twice).
     assert data["objects_changed"] == 48
     assert data["counts"]["bssids_lowercased"] + data["counts"]["duplicates_dropped"] == 240
     assert data["counts"]["duplicates_dropped"] == 57 and data["counts"]["keys_renamed"] == 0
     assert data["counts"]["deprecated_kept"] == 144  # osmAG:WIFI:Frequency:*, no replacement: left
+    assert data["counts"]["levels_added"] == 48
     assert before["BSSID_CASE"] == before["BSSID_REPEATED"] == 48
     assert after["BSSID_CASE"] == after["BSSID_REPEATED"] == 0
     assert after == before - Counter({"BSSID_CASE": 48, "BSSID_REPEATED": 48})
