@@ -387,6 +387,7 @@ DEFECTS: dict[str, tuple[str, Callable[[OsmDocument], None]]] = {
     "incomplete_reading.osm": ("READING_INCOMPLETE", _incomplete),
     "bssid_on_two_aps.osm": ("BSSID_ON_SEVERAL_APS", _bssid_on_two_aps),
     "ap_unknown_level.osm": ("WIFI_LEVEL_UNKNOWN", lambda d: _set(d, _wifi("AP"), "osmAG:WiFi:AP:level", "7")),
+    "wifi_level_mismatch.osm": ("WIFI_LEVEL_MISMATCH", lambda d: _set(d, _wifi("AP"), "level", "2")),
     "fingerprint_outside.osm": ("FINGERPRINT_OUTSIDE", _outside),
     "bad_model.osm": ("MODEL_INVALID",
                       lambda d: _set(d, lambda e: e.get("name") == "root", "osmAG:WiFi:model:n", "-2")),
