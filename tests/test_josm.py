@@ -89,6 +89,18 @@ def _normalized_real(tmp_path: Path) -> list[tuple[Path, Path]]:
     return pairs
 
 
+def _real_ap_map(tmp_path: Path) -> tuple[Path, Path]:
+    """(input, output) of localize-aps on the published survey, where 3 APs are estimated on a wall's corner."""
+    from typer.testing import CliRunner
+
+    from osmag_wifi_spec.tools.main import app
+
+    survey, out = REAL_DATA / "FingerprintedAreas.osm", tmp_path / "real-apmap.osm"
+    result = CliRunner().invoke(app, ["localize-aps", str(survey), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    return survey, out
+
+
 def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp_path: Path) -> None:
     files = {"building": SAMPLES / "building.osm"}
     pairs = []
@@ -96,6 +108,7 @@ def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp
         for name in REAL_FILES:
             pairs.append((REAL_DATA / name, _edited_copy(REAL_DATA / name, tmp_path / name)))
         pairs += _normalized_real(tmp_path)
+        pairs.append(_real_ap_map(tmp_path))
     edited_sample = _edited_copy(SAMPLES / "building.osm", tmp_path / "building-edited.osm")
     pairs.append((SAMPLES / "building.osm", edited_sample))
     pairs += _offline_outputs(tmp_path)
@@ -116,3 +129,6 @@ def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp
         assert not new, f"{after.name}: JOSM errors not in the input: {dict(new)}"
         uncommon = results[after].findings["Warnings: key with uncommon character"]
         assert uncommon == results[before].findings["Warnings: key with uncommon character"]
+        # No node we write shares a position with another: a mapper could merge them.
+        same = "Warnings: Nodes at same position"
+        assert results[after].findings[same] <= results[before].findings[same], (after.name, same)

@@ -30,6 +30,7 @@ import shapely
 
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.model.osmag import Area, OsmAgMap
+from osmag_wifi_spec.model.placement import NodePlacer
 from osmag_wifi_spec.model.walls import WallMap, build_walls
 from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
 from osmag_wifi_spec.model.wifi_edit import add_fingerprint
@@ -279,8 +280,9 @@ def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> tuple[int, int]:
     aps = [ap.element for ap in (*m.access_points, *m.unplaced_access_points)]
     fingerprints = [fp.element for fp in (*m.fingerprints, *m.unplaced_fingerprints)]
     doc.remove_all(aps + fingerprints)
+    placer = NodePlacer.for_map(m)  # off the positions other nodes hold (a door's node)
     for fp in survey.fingerprints:
-        add_fingerprint(doc, frame, fp.x, fp.y, fp.level, fp.readings)
+        add_fingerprint(doc, frame, fp.x, fp.y, fp.level, fp.readings, placer=placer)
     return len(aps), len(fingerprints)
 
 

@@ -13,7 +13,8 @@ from dataclasses import dataclass, replace
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
 from osmag_wifi_spec.model.frame import LocalFrame
-from osmag_wifi_spec.model.wifi import OSM_LEVEL_KEY, AccessPoint, with_level_mirror
+from osmag_wifi_spec.model.placement import NodePlacer
+from osmag_wifi_spec.model.wifi import OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
 from osmag_wifi_spec.spec.keys import spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
@@ -38,10 +39,13 @@ def _rssi_text(rssi: float) -> str:
 
 def add_fingerprint(doc: OsmDocument, frame: LocalFrame, x: float, y: float, level: int,
                     readings: Sequence[tuple[str, float, float | None]],
-                    extra: Iterable[tuple[str, str]] = ()) -> OsmElement:
-    """Add a fingerprint node at local (x, y)."""
-    lat, lon = frame.to_latlon(x, y)
-    return doc.add("node", fingerprint_tags(level, readings, extra), lat=float(lat), lon=float(lon))
+                    extra: Iterable[tuple[str, str]] = (), placer: NodePlacer | None = None) -> OsmElement:
+    """Add a fingerprint node at local (x, y); with a ``placer``, off any position a node holds."""
+    if placer is not None:
+        lat, lon = placer.place(x, y, level)
+    else:
+        lat, lon = (float(v) for v in frame.to_latlon(x, y))
+    return doc.add("node", fingerprint_tags(level, readings, extra), lat=lat, lon=lon)
 
 
 def set_model(doc: OsmDocument, root: OsmElement, tags: Sequence[tuple[str, str]]) -> None:
@@ -97,30 +101,59 @@ def set_bssids(node: OsmElement, band: str, bssids: Sequence[str]) -> None:
     node.replace_tags(sorted(tags) if _sorted(node.tags) else tags)
 
 
-def copy_node(doc: OsmDocument, node: OsmElement) -> OsmElement:
+def copy_node(doc: OsmDocument, node: OsmElement, placer: NodePlacer | None = None) -> OsmElement:
     """Add a copy of a node from another file (same position and tags, a new id).
 
-    A WiFi node without ``level`` gets the one its osmAG level key says.
+    A WiFi node without ``level`` gets the one its osmAG level key says. With a
+    ``placer``, a position a node of ``doc`` holds is nudged off (see
+    :mod:`~osmag_wifi_spec.model.placement`).
     """
-    return doc.add("node", with_level_mirror(node.tags), lat=node.attrs["lat"], lon=node.attrs["lon"])
+    tags = with_level_mirror(node.tags)
+    lat: str | float
+    lon: str | float
+    lat, lon = node.attrs["lat"], node.attrs["lon"]
+    if placer is not None:
+        lat, lon = placer.keep(lat, lon, _level(tags))
+    return doc.add("node", tags, lat=lat, lon=lon)
+
+
+def move_node(node: OsmElement, to: OsmElement, placer: NodePlacer | None = None) -> None:
+    """Put ``node`` where ``to`` (a node of another file) is, as :func:`copy_node` would place a copy."""
+    node.replace_tags(with_level_mirror(node.tags))
+    lat: str | float
+    lon: str | float
+    lat, lon = to.attrs["lat"], to.attrs["lon"]
+    if placer is not None:
+        placer.release(node)
+        lat, lon = placer.keep(lat, lon, _level(node.tags))
+    node.set_position(lat, lon)
+
+
+def _level(tags: Sequence[tuple[str, str]]) -> int | None:
+    mirror = level_mirror(tags)
+    return mirror.level if mirror is not None else None
 
 
 def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[APRecord],
-                        existing: Mapping[str, AccessPoint]) -> tuple[int, int]:
+                        existing: Mapping[str, AccessPoint], placer: NodePlacer | None = None) -> tuple[int, int]:
     """Add or update AP nodes; ``existing`` maps BSSIDs to AP nodes already in ``doc``.
 
     An AP sharing a BSSID with a node in the document updates that node, so
     APs are never duplicated: the node moves, keeps every tag outside the
     WiFi namespace and the BSSIDs it listed (the estimate's are added), and
     keeps a height a mapper tagged; its ``level`` becomes the estimate's, as its
-    osmAG level does.  Returns (added, updated).
+    osmAG level does.  No AP node (new or moved) lands on a position another
+    node holds: it is nudged 5 cm off (see :mod:`~osmag_wifi_spec.model.placement`;
+    give a ``placer`` that knows the map's areas to keep it inside them).
+    Returns (added, updated).
     """
+    placer = placer or NodePlacer(doc, frame)
     added = updated = 0
     for rec in records:
-        lat, lon = frame.to_latlon(rec.x, rec.y)
         ap = next((existing[b] for macs in rec.bssids.values() for b in macs if b in existing), None)
         if ap is None:
-            doc.add("node", ap_tags(rec), lat=float(lat), lon=float(lon))
+            lat, lon = placer.place(rec.x, rec.y, rec.level)
+            doc.add("node", ap_tags(rec), lat=lat, lon=lon)
             added += 1
             continue
         bands = sorted({*ap.bssids, *rec.bssids})
@@ -131,7 +164,8 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
         keep = [(k, v) for k, v in node.tags if not (k.startswith("osmAG:WiFi:") or k.startswith("osmAG:WIFI:")
                                                      or k in ("osmAG:node:type", OSM_LEVEL_KEY))]
         node.replace_tags(sorted([*keep, *ap_tags(rec)]))
-        node.set_position(float(lat), float(lon))
+        placer.release(node)
+        node.set_position(*placer.place(rec.x, rec.y, rec.level))
         updated += 1
     return added, updated
 

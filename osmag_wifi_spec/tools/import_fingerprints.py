@@ -15,7 +15,7 @@ from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat,
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.osm_xml import OsmDocument
     from osmag_wifi_spec.io.scan_formats import BadRow
-    from osmag_wifi_spec.model.frame import LocalFrame
+    from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.survey_join import SurveyFingerprints
 
 #: Bad rows listed one by one on stderr, per file; the rest are counted.
@@ -73,8 +73,9 @@ def import_fingerprints(
     whose floor is at or below z + 0.5 m.
 
     Fingerprints get the spec's tags (readings, level, yaw, time_start_ns,
-    time_end_ns, osmAG:WiFi:Samples) as new JOSM objects; the rest of MAP is
-    written back unchanged. Formats are detected by content; nmcli output is
+    time_end_ns, osmAG:WiFi:Samples) as new JOSM objects; one that would share
+    its position with another node is put 5 cm off it, inside the areas. The
+    rest of MAP is written back unchanged. Formats are detected by content; nmcli output is
     refused, as its SIGNAL is not dBm. An iw file is timed by a line
     '# timestamp_ns: N' (or '# t: SECONDS') before each dump, or by
     --scan-time for a single dump.
@@ -91,6 +92,7 @@ def import_fingerprints(
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.poses import read_poses
     from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans, seconds_to_ns
+    from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
     from osmag_wifi_spec.tools.main import is_quiet
@@ -140,8 +142,10 @@ def import_fingerprints(
         raise OsmAgModelError(f"level {unknown[0]} is not a level of the map ({_join(sorted(m.levels))})",
                               path=poses, line=line, hint="fix the level column, or pass --level N")
 
+    # No fingerprint lands on a position another node holds (a door's node): JOSM would flag both.
+    placer = NodePlacer.for_map(m)
     with progress("adding fingerprints", len(fps), quiet=is_quiet()) as advance:
-        _add_fingerprints(m.document, frame, fps, advance)
+        _add_fingerprints(m.document, placer, fps, advance)
     m.document.write(output, overwrite=overwrite)
     if josm:
         open_in_josm(output, m.document)
@@ -157,7 +161,7 @@ def import_fingerprints(
         "bad_rows": {"scans": len(log.bad_rows) - bad_readings, "poses": len(trajectory.bad_rows)},
         "bad_readings": bad_readings,
         "bad_row_examples": [str(r) for r in (*log.bad_rows, *trajectory.bad_rows)][:20],
-        "stale_readings": log.stale, "seconds": round(seconds, 3),
+        "stale_readings": log.stale, "nudged": placer.nudged, "seconds": round(seconds, 3),
     }
     if format is OutputFormat.json:
         typer.echo(json.dumps(report, indent=2))
@@ -165,11 +169,11 @@ def import_fingerprints(
     typer.echo(_summary(output, fps, window, (*log.bad_rows, *trajectory.bad_rows), log.stale))
 
 
-def _add_fingerprints(doc: OsmDocument, frame: LocalFrame, fps: SurveyFingerprints, advance: Any) -> None:
+def _add_fingerprints(doc: OsmDocument, placer: NodePlacer, fps: SurveyFingerprints, advance: Any) -> None:
     from osmag_wifi_spec.model.wifi_edit import fingerprint_tags
 
     # One projection for all nodes; add_fingerprint would project them one by one.
-    lat, lon = frame.to_latlon(fps.x, fps.y)
+    lat, lon = placer.place_all(fps.x, fps.y, fps.level)
     for i in range(len(fps)):
         extra = [("time_start_ns", str(int(fps.time_start_ns[i]))), ("time_end_ns", str(int(fps.time_end_ns[i]))),
                  ("osmAG:WiFi:Samples", str(int(fps.samples[i])))]

@@ -15,6 +15,7 @@ if TYPE_CHECKING:
     from osmag_wifi_spec.localization.aps import APResult
     from osmag_wifi_spec.localization.evaluate import Evaluation
     from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.wifi import AccessPoint
 
 
@@ -42,8 +43,9 @@ def localize_aps(
     readings agree). Each AP gets a position inside the mapped areas, a level, a
     1-sigma uncertainty and the evidence behind it, using the propagation model
     on SURVEY's root node (run fit-model first). Existing AP nodes with the same
-    BSSIDs are updated, never duplicated; everything else is written back
-    unchanged. APs heard in fewer than 5 fingerprints are skipped and listed.
+    BSSIDs are updated, never duplicated; an AP node that would share its
+    position with another node (a wall's corner) is put 5 cm off it, inside
+    the areas; everything else is written back unchanged. APs heard in fewer than 5 fingerprints are skipped and listed.
     Exit code 2 when a file cannot be read, the output exists, or SURVEY has no
     fingerprints.
     """
@@ -56,6 +58,7 @@ def localize_aps(
     from osmag_wifi_spec.localization.aps import localize_aps as run
     from osmag_wifi_spec.localization.aps import progress_steps
     from osmag_wifi_spec.localization.propagation import PropagationModel
+    from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.walls import build_walls
     from osmag_wifi_spec.model.wifi_edit import copy_node, write_access_points
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress, warn_about
@@ -91,16 +94,18 @@ def localize_aps(
     seconds = time.perf_counter() - start
 
     doc = m.document
+    # No AP node lands on a position another node holds (a wall's corner): JOSM would flag both.
+    placer = NodePlacer.for_map(m)
     kept = [ap for ap in m.access_points if set(ap.all_bssids()) & set(known_bssids)]
     # An AP node at no position on Earth is still the node of its BSSIDs: moved, never duplicated.
     unplaced = {b: ap for ap in m.unplaced_access_points for b in ap.all_bssids()}
-    moved = [_move(unplaced, ap) for ap in known_aps]
+    moved = [_move(unplaced, ap, placer) for ap in known_aps]
     listed = {b for ap in m.access_points for b in ap.all_bssids()} | unplaced.keys()
-    copied = [copy_node(doc, ap.element) for ap in known_aps if not set(ap.all_bssids()) & listed]
+    copied = [copy_node(doc, ap.element, placer) for ap in known_aps if not set(ap.all_bssids()) & listed]
     kept += [ap for ap in moved if ap is not None]
     existing = {b: ap for ap in [*m.access_points, *m.unplaced_access_points] if ap not in kept
                 for b in ap.all_bssids()}
-    added, updated = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing)
+    added, updated = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing, placer)
     doc.write(output, overwrite=overwrite)
     if josm:
         open_in_josm(output, doc)
@@ -121,7 +126,7 @@ def localize_aps(
         typer.echo(json.dumps({
             "survey": str(survey), "output": str(output), "method": method.value, "seconds": round(seconds, 3),
             "placed": len(result.estimates), "added": added, "updated": updated,
-            "known_kept": len(kept) + len(copied),
+            "known_kept": len(kept) + len(copied), "nudged": placer.nudged,
             "skipped": [{"bssids": g.all, "fingerprints": n} for g, n in result.skipped],
             "aps": [_ap_json(e, frame) for e in result.estimates],
             "size": size,
@@ -135,11 +140,13 @@ def localize_aps(
         _print_truth(comparisons, method, len(truth_aps), missing)
 
 
-def _move(unplaced: dict[str, AccessPoint], known: AccessPoint) -> AccessPoint | None:
+def _move(unplaced: dict[str, AccessPoint], known: AccessPoint, placer: NodePlacer) -> AccessPoint | None:
     """Put the unplaced AP node sharing a BSSID with ``known`` at its position; that node, if any."""
+    from osmag_wifi_spec.model.wifi_edit import move_node
+
     ap = next((unplaced[b] for b in known.all_bssids() if b in unplaced), None)
     if ap is not None:
-        ap.element.set_position(known.element.attrs["lat"], known.element.attrs["lon"])
+        move_node(ap.element, known.element, placer)
     return ap
 
 

@@ -35,6 +35,7 @@ def localize_scan(
     from osmag_wifi_spec.io.osm_xml import OsmDocument
     from osmag_wifi_spec.io.scan_json import read_scan_file
     from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
+    from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.tools.common import load_map, open_in_josm
 
     if osm is not None:
@@ -54,11 +55,13 @@ def localize_scan(
         root = ap_map.root
         assert root is not None
         doc.add("node", [("name", "root")], lat=root.attrs["lat"], lon=root.attrs["lon"])
+        # Opened over the map, the fix must not sit on one of its nodes (merged by accident).
+        lat, lon = NodePlacer.for_map(ap_map).place(fix.x, fix.y, fix.level)
         doc.add("node", [
             ("level", str(fix.level)), ("osmAG:WiFi:Fix:aps", str(len(fix.aps_used))),
             ("osmAG:WiFi:Fix:level", str(fix.level)), ("osmAG:WiFi:Fix:sigma_m", f"{fix.sigma_m:.2f}"),
             ("osmAG:node:type", "fix"),
-        ], lat=fix.lat, lon=fix.lon)
+        ], lat=lat, lon=lon)
         doc.write(osm, overwrite=overwrite)
         if josm:
             open_in_josm(osm, doc)

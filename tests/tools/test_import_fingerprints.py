@@ -377,3 +377,25 @@ def test_real_fingerprints_survive_export_and_import(real_data: Path, runner: Cl
     # The import adds no finding: the validator says of it what it says of the original, less the two readings.
     assert Counter(f.code for f in validate_path(out).findings) == \
         Counter(f.code for f in validate_path(source).findings) - Counter({"RSSI_OUT_OF_RANGE": 2})
+
+
+def test_a_scan_taken_on_a_door_node_is_put_5_cm_off_it(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    # JOSM flags two nodes at one position, and merging them would make the fingerprint part of the door.
+    from osmag_wifi_spec.model.placement import NUDGE_M, osm_cell
+
+    building = OsmAgMap.from_document(read_osm(samples / "building.osm"))
+    door = next(p for p in building.passages if p.level == 1 and p.from_area and p.to_area
+                and p.from_area.level == p.to_area.level == 1)
+    x, y = (float(v) for v in door.xy[0])
+    poses, scans, out = tmp_path / "poses.csv", tmp_path / "scans.jsonl", tmp_path / "out.osm"
+    poses.write_text("t,x,y,level\n" + "".join(f"{T0 / S + t:.1f},{x!r},{y!r},1\n" for t in (0, 10)))
+    scans.write_text(_jsonl([(1, [(A, -50, 5180)]), (2, [(A, -52, 5180)])]))
+    result = runner.invoke(app, ["import-fingerprints", str(samples / "building.osm"), "--scans", str(scans),
+                                 "--poses", str(poses), "-o", str(out), "-f", "json"])
+    assert result.exit_code == 0, result.output
+    assert json.loads(result.stdout)["nudged"] == 1
+    (fp,) = _new_fingerprints(out, samples / "building.osm")
+    node = read_osm(samples / "building.osm").nodes[door.node_ids[0]]
+    assert osm_cell(fp.element.attrs["lat"], fp.element.attrs["lon"]) != osm_cell(node.attrs["lat"], node.attrs["lon"])
+    assert math.hypot(fp.x - x, fp.y - y) == pytest.approx(NUDGE_M, abs=1e-6)
+    assert "FINGERPRINT_OUTSIDE" not in {f.code for f in validate_path(out).findings}
