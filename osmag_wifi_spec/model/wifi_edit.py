@@ -14,7 +14,7 @@ from dataclasses import dataclass, replace
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.placement import NodePlacer
-from osmag_wifi_spec.model.wifi import OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
+from osmag_wifi_spec.model.wifi import NODE_TYPE_KEY, OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
 from osmag_wifi_spec.spec.keys import spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
@@ -176,6 +176,32 @@ def _number(text: str | None) -> float | None:
     except ValueError:
         return None
     return value if math.isfinite(value) else None
+
+def holds_wifi_data(doc: OsmDocument) -> bool:
+    """Whether an object of ``doc`` carries a WiFi tag: ``osmAG:node:type`` or an ``osmAG:WiFi:*`` key (any case).
+
+    Deleted objects count: their tags are still in the file.
+    """
+    for el in doc.elements():
+        for k, _ in el.tags:
+            if k == NODE_TYPE_KEY or k[:11].lower() == "osmag:wifi:":
+                return True
+    return False
+
+
+def keep_off_openstreetmap(doc: OsmDocument) -> bool:
+    """Mark ``doc`` ``upload='never'`` when it holds WiFi data; returns whether its header changed.
+
+    WiFi data (BSSIDs, signal readings, scan times, where a survey went) is
+    private data about a network and about whoever carried the receiver, not
+    map data: with ``upload='never'`` on ``<osm>`` JOSM refuses to upload the
+    file to OpenStreetMap.  A map without WiFi tags keeps its header.
+    """
+    if doc.upload == "never" or not holds_wifi_data(doc):
+        return False
+    doc.set_upload("never")
+    return True
+
 
 def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) -> tuple[int, list[OsmElement]]:
     """Take fingerprint nodes out of the document, for a compact AP map.

@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from osmag_wifi_spec.localization.calibrate import MAX_SCANS
-from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite
 
 
 def calibrate(
@@ -22,6 +22,7 @@ def calibrate(
     max_scans: Annotated[int, typer.Option(
         "--max-scans", min=5, help="Use at most this many scans (a fixed random sample of more).")] = MAX_SCANS,
     overwrite: Overwrite = False,
+    allow_upload: AllowUpload = False,
 ) -> None:
     """Choose the localizer's rx_offset, sigma_slope and fix_sigma_scale by locating scans of known position.
 
@@ -30,7 +31,8 @@ def calibrate(
     win (a coordinate search on grids), and the uncertainty factor is set so
     that 63% of the fixes fall within sigma_m. Writes AP_MAP with the three
     as osmAG:WiFi:model:* tags on its root node (with the model they were
-    tuned for); nothing else changes. Exit code 2 when a file cannot be read,
+    tuned for); nothing else changes, but for upload='never' on <osm> (see
+    --allow-upload). Exit code 2 when a file cannot be read,
     the output exists, or fewer than 5 scans can be located.
     """
     import json
@@ -40,7 +42,7 @@ def calibrate(
     from osmag_wifi_spec.localization.calibrate import calibrate as run
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
-    from osmag_wifi_spec.model.wifi_edit import set_model
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model
     from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
     from osmag_wifi_spec.tools.common import load_map, progress, warn_about
     from osmag_wifi_spec.tools.main import is_quiet
@@ -63,6 +65,8 @@ def calibrate(
     assert m.root is not None
     method = dict(m.root.tags).get(MODEL_PREFIX + "method", localizer.model.source)
     set_model(m.document, m.root, [*cal.apply(localizer.model).to_tags(), (MODEL_PREFIX + "method", method)])
+    if not allow_upload:
+        keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if format is OutputFormat.json:
         typer.echo(json.dumps({"map": str(ap_map), "scans": str(scans), "output": str(output),

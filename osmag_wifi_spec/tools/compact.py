@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import typer
 
-from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite
 
 
 def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
-            format: Format = OutputFormat.text) -> None:
+            format: Format = OutputFormat.text, allow_upload: AllowUpload = False) -> None:
     """Write MAP without its fingerprint nodes: the building, the AP nodes and the model tags stay.
 
-    Every other element is written back byte for byte. Reports the sizes
+    Every other element is written back byte for byte; an output holding WiFi
+    tags gets upload='never' on <osm> (see --allow-upload). Reports the sizes
     before and after. Fingerprints a way or relation uses, or that JOSM marked
     deleted, are kept and counted. Exit code 2 when MAP cannot be read or the
     output exists.
@@ -19,7 +20,7 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
     import json
 
     from osmag_wifi_spec.io.atomic import check_writable
-    from osmag_wifi_spec.model.wifi_edit import remove_fingerprints
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, remove_fingerprints
     from osmag_wifi_spec.tools.common import input_size, load_map
 
     check_writable(output, overwrite=overwrite, inputs=[map_file])
@@ -32,6 +33,8 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
     fp_bytes = sum(doc.size_of(el) for el in fingerprints)
     ap_bytes = sum(doc.size_of(el) for el in aps)
     removed, kept = remove_fingerprints(doc, fingerprints)
+    if not allow_upload:
+        keep_off_openstreetmap(doc)
     doc.write(output, overwrite=overwrite)
     after = output.stat().st_size
     report = {"input": str(map_file), "output": str(output), "removed_fingerprints": removed,

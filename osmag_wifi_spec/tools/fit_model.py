@@ -9,7 +9,7 @@ import typer
 
 from osmag_wifi_spec.localization.fitting import FitMethod
 from osmag_wifi_spec.localization.propagation import PAPER_N, PAPER_RSSI0_DBM, PAPER_WALL_DB
-from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite
+from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.localization.fitting import BandFit, FitResult
@@ -25,13 +25,15 @@ def fit_model(
         "--method", help="Fit stored on the root node: censored (links not heard count too), robust "
         "(soft-L1 least squares) or two-stage (the paper's).")] = FitMethod.censored,
     overwrite: Overwrite = False,
+    allow_upload: AllowUpload = False,
 ) -> None:
     """Fit RSSI0, n, wall loss and floor loss to a survey, given APs of known position.
 
     Prints the paper's two-stage fit and the joint fits (per band, with standard
     errors and the residual sigma), and writes SURVEY with the chosen fit as
     osmAG:WiFi:model:* tags on its root node, which every later step
-    (localize-aps, localize-scan) reads. Nothing else in SURVEY changes. Exit code
+    (localize-aps, localize-scan) reads. Nothing else in SURVEY changes, but for
+    upload='never' on <osm> (see --allow-upload). Exit code
     2 when a file cannot be read, the output exists, or there are too few links to fit.
     """
     import json
@@ -39,7 +41,7 @@ def fit_model(
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.localization.fitting import fit_model as run
-    from osmag_wifi_spec.model.wifi_edit import set_model
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
     check_writable(output, overwrite=overwrite, inputs=[survey, aps])
@@ -65,6 +67,8 @@ def fit_model(
         raise OsmAgModelError(f"the {stored} fit gives no usable model: {exc}", path=survey,
                               hint="try another --method, or check the survey's positions and --aps") from None
     set_model(m.document, m.root, [*model.to_tags(), ("osmAG:WiFi:model:method", stored)])
+    if not allow_upload:
+        keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if format is OutputFormat.json:
         typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,

@@ -10,7 +10,7 @@ import typer
 from osmag_wifi_spec.io.scan_formats import ScanFormat
 from osmag_wifi_spec.model.survey_join import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S
 from osmag_wifi_spec.tools.common import number_in
-from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
+from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.osm_xml import OsmDocument
@@ -59,6 +59,7 @@ def import_fingerprints(
     format: Format = OutputFormat.text,
     overwrite: Overwrite = False,
     josm: SendToJosm = False,
+    allow_upload: AllowUpload = False,
 ) -> None:
     """Join a survey's WiFi scans with the robot's trajectory; write MAP plus fingerprint nodes.
 
@@ -75,7 +76,8 @@ def import_fingerprints(
     Fingerprints get the spec's tags (readings, level, yaw, time_start_ns,
     time_end_ns, osmAG:WiFi:Samples) as new JOSM objects; one that would share
     its position with another node is put 5 cm off it, inside the areas. The
-    rest of MAP is written back unchanged. Formats are detected by content; nmcli output is
+    rest of MAP is written back unchanged, but for upload='never' on <osm>
+    (see --allow-upload). Formats are detected by content; nmcli output is
     refused, as its SIGNAL is not dBm. An iw file is timed by a line
     '# timestamp_ns: N' (or '# t: SECONDS') before each dump, or by
     --scan-time for a single dump.
@@ -94,6 +96,7 @@ def import_fingerprints(
     from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans, seconds_to_ns
     from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
     from osmag_wifi_spec.tools.main import is_quiet
 
@@ -146,6 +149,8 @@ def import_fingerprints(
     placer = NodePlacer.for_map(m)
     with progress("adding fingerprints", len(fps), quiet=is_quiet()) as advance:
         _add_fingerprints(m.document, placer, fps, advance)
+    if not allow_upload:
+        keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if josm:
         open_in_josm(output, m.document)

@@ -9,7 +9,7 @@ import typer
 
 from osmag_wifi_spec.localization.aps import Method
 from osmag_wifi_spec.tools.common import plural
-from osmag_wifi_spec.tools.options import Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
+from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.localization.aps import APResult
@@ -35,6 +35,7 @@ def localize_aps(
     format: Format = OutputFormat.text,
     overwrite: Overwrite = False,
     josm: SendToJosm = False,
+    allow_upload: AllowUpload = False,
 ) -> None:
     """Place every access point the survey's fingerprints hear, and write them as AP nodes.
 
@@ -45,7 +46,8 @@ def localize_aps(
     on SURVEY's root node (run fit-model first). Existing AP nodes with the same
     BSSIDs are updated, never duplicated; an AP node that would share its
     position with another node (a wall's corner) is put 5 cm off it, inside
-    the areas; everything else is written back unchanged. APs heard in fewer than 5 fingerprints are skipped and listed.
+    the areas; everything else is written back unchanged, but for upload='never'
+    on <osm> (see --allow-upload). APs heard in fewer than 5 fingerprints are skipped and listed.
     Exit code 2 when a file cannot be read, the output exists, or SURVEY has no
     fingerprints.
     """
@@ -60,7 +62,7 @@ def localize_aps(
     from osmag_wifi_spec.localization.propagation import PropagationModel
     from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.walls import build_walls
-    from osmag_wifi_spec.model.wifi_edit import copy_node, write_access_points
+    from osmag_wifi_spec.model.wifi_edit import copy_node, keep_off_openstreetmap, write_access_points
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress, warn_about
     from osmag_wifi_spec.tools.main import is_quiet
 
@@ -106,6 +108,8 @@ def localize_aps(
     existing = {b: ap for ap in [*m.access_points, *m.unplaced_access_points] if ap not in kept
                 for b in ap.all_bssids()}
     added, updated = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing, placer)
+    if not allow_upload:
+        keep_off_openstreetmap(doc)
     doc.write(output, overwrite=overwrite)
     if josm:
         open_in_josm(output, doc)

@@ -28,6 +28,10 @@ def localize_scan(
     of several samples taken at one spot, which are averaged. Exit code 1 when no
     reading belongs to an AP of the map, 2 when a file cannot be read or the
     --osm output exists.
+
+    The --osm file is new, so it carries upload='never' (a robot's position is
+    not map data), and its fix node is put 5 cm off any node of the map it
+    would sit on.
     """
     import json
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from osmag_wifi_spec.tools.options import Format, MapFile, OutputFormat, Overwrite, SendToJosm
+from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.osm_xml import OsmDocument
@@ -24,6 +24,7 @@ def normalize(
     overwrite: Overwrite = False,
     format: Format = OutputFormat.text,
     josm: SendToJosm = False,
+    allow_upload: AllowUpload = False,
 ) -> None:
     """Rewrite MAP's tags in the canonical spelling of the WiFi tag specification.
 
@@ -43,7 +44,8 @@ def normalize(
     changed ones get action='modify' for JOSM, each tag keeps its place, and
     deprecated keys without a replacement (osmAG:WIFI:Frequency:*), non-MAC
     BSSID values and deleted objects are left as they are (the first two are
-    counted).
+    counted). An output holding WiFi tags gets upload='never' (see
+    --allow-upload).
 
     Reports the changes per kind, with the first objects of each. Exit code 0
     when the output is written (also when nothing changed; with --in-place an
@@ -57,6 +59,7 @@ def normalize(
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.model.normalize import normalize_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
 
     target = _target(map_file, output, in_place)
     if not in_place:  # --in-place is the one way to rewrite MAP itself
@@ -67,6 +70,7 @@ def normalize(
     m.require_unique_ids()  # JOSM would refuse the output as it refuses MAP
     m.log_warnings()
     report = normalize_document(doc)
+    sealed = not allow_upload and keep_off_openstreetmap(doc)
     written = _write_output(doc, target, rewrite=report.changed or not in_place, overwrite=overwrite or in_place)
     if josm:
         from osmag_wifi_spec.tools.common import open_in_josm
@@ -76,7 +80,7 @@ def normalize(
         data = {"input": str(map_file), "output": str(target), "written": written is not None, **report.to_json()}
         typer.echo(json.dumps(data, indent=2))
         return
-    typer.echo(_render(map_file, target, written, report))
+    typer.echo(_render(map_file, target, written, report, sealed=sealed))
 
 
 def _target(map_file: Path, output: Path | None, in_place: bool) -> Path:
@@ -110,11 +114,12 @@ _LABELS = {
 }
 
 
-def _render(map_file: Path, target: Path, written: Path | None, report: NormalizeReport) -> str:
+def _render(map_file: Path, target: Path, written: Path | None, report: NormalizeReport, *, sealed: bool) -> str:
     from osmag_wifi_spec.model.normalize import CHANGING, Change
 
     if not report.changed:
-        where = f"wrote {written} unchanged" if written is not None else "file not rewritten"
+        where = "file not rewritten" if written is None else (
+            f"wrote {written}, unchanged but for upload='never'" if sealed else f"wrote {written} unchanged")
         lines = [f"{map_file}: already normalized, nothing to change ({report.objects:,} objects); {where}"]
     else:
         lines = [f"{map_file} -> {target}: changed {report.objects_changed:,} of {report.objects:,} objects"]

@@ -49,3 +49,10 @@ SendToJosm = Annotated[
     typer.Option("--josm", help="Also open the written file as a new layer in a running JOSM (remote control on "
                  "127.0.0.1:8111; set OSMAG_JOSM_URL for another address). Without JOSM the file is still written."),
 ]
+AllowUpload = Annotated[
+    bool,
+    typer.Option("--allow-upload", help="Keep the input's upload policy on the output. Without it, an output that "
+                 "holds WiFi tags gets upload='never' on <osm>, so that JOSM refuses to upload it to OpenStreetMap: "
+                 "BSSIDs, signal readings and survey times describe a private network and where its surveyor "
+                 "went, not the map."),
+]

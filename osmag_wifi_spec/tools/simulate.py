@@ -8,7 +8,7 @@ from typing import Annotated
 import typer
 
 from osmag_wifi_spec.tools.common import number_in
-from osmag_wifi_spec.tools.options import MapFile, Output, Overwrite
+from osmag_wifi_spec.tools.options import AllowUpload, MapFile, Output, Overwrite
 
 #: Indoor shadowing is 2-12 dB; the bound leaves room for stress tests and stops nonsense such as
 #: 1e300, whose readings would not fit in a tag.
@@ -31,6 +31,7 @@ def simulate(
         "--truth-out", help="Also write the APs as simulated: --aps with every BSSID the simulation gave them, "
         "on both bands (to compare an AP map with).", dir_okay=False, show_default=False)] = None,
     overwrite: Overwrite = False,
+    allow_upload: AllowUpload = False,
 ) -> None:
     """Simulate a WiFi survey of MAP as a robot would record it, hearing the APs of --aps.
 
@@ -38,7 +39,8 @@ def simulate(
     doors, about 1 m apart, on every level). Readings come from the multi-wall
     model with a random loss per wall, spatially correlated shadowing, a -90 dBm
     cut-off, and several BSSIDs per radio on 5 and 2.4 GHz. The output is MAP
-    plus fingerprint nodes; it holds no AP, so the truth stays in --aps.
+    plus fingerprint nodes; it holds no AP, so the truth stays in --aps. Both
+    outputs get upload='never' on <osm> (see --allow-upload).
     """
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import (
@@ -47,7 +49,7 @@ def simulate(
         write_files_atomic,
     )
     from osmag_wifi_spec.localization.simulate import MIN_SPACING_M, apply_survey, simulate_survey
-    from osmag_wifi_spec.model.wifi_edit import set_bssids
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_bssids
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
     for path in (output, truth_out):
@@ -78,12 +80,16 @@ def simulate(
         raise OsmAgModelError(str(exc), path=map_file, hint="check --levels against the map's levels"
                               if wanted else "the map needs areas to drive through") from None
     removed_aps, removed_fps = apply_survey(m, survey)  # the survey carries no AP truth
+    if not allow_upload:
+        keep_off_openstreetmap(m.document)
     outputs = {output: m.document.to_bytes()}
     if truth_out is not None:
         for radio in survey.radios:
             node = truth[radio.ap].element
             if not any(k.lower().startswith(f"osmag:wifi:bssid:{radio.band.lower()}:") for k, _ in node.tags):
                 set_bssids(node, radio.band, radio.bssids)
+        if not allow_upload:
+            keep_off_openstreetmap(truth_map.document)
         outputs[truth_out] = truth_map.document.to_bytes()
     write_files_atomic(outputs, overwrite=overwrite)  # both renamed only once both are staged
     prints = survey.fingerprints

@@ -93,7 +93,10 @@ def test_info_and_compact_on_real_data(real_data: Path, runner: CliRunner, tmp_p
                                  "-f", "json"])
     report = json.loads(result.stdout)
     assert report["access_points"] == 48 and report["removed_fingerprints"] == 0
-    assert (tmp_path / "c.osm").read_bytes() == (real_data / "AP_MAP.osm").read_bytes()  # nothing to strip
+    # Nothing to strip; the AP map holds WiFi data, so JOSM must not upload it.
+    head = b'<osm version="0.6" generator="wifi_loc_ap_positioning">'
+    assert (tmp_path / "c.osm").read_bytes() == (real_data / "AP_MAP.osm").read_bytes().replace(
+        head, head[:-1] + b' upload="never">', 1)
 
 
 def test_info_refuses_a_file_without_osmag(runner: CliRunner, osm_file) -> None:  # type: ignore[no-untyped-def]

@@ -76,7 +76,7 @@ def test_conflicts_are_listed_and_stay_in_the_file(osm_file: Callable[..., Path]
     src = osm_file("  <node id='5' lat='31.0' lon='121.0'>\n    <tag k='osmAG:WIFI:Yaw' v='2.0' />\n"
                    "    <tag k='osmAG:WiFi:Yaw' v='1.0' />\n  </node>\n")
     out = tmp_path / "out.osm"
-    result = runner.invoke(app, ["normalize", str(src), "-o", str(out)])
+    result = runner.invoke(app, ["normalize", str(src), "-o", str(out), "--allow-upload"])
     assert result.exit_code == 0, result.output
     assert "already normalized, nothing to change" in result.stdout
     assert "conflict on node/5: osmAG:WiFi:Yaw='1.0' and osmAG:WIFI:Yaw='2.0'" in result.stdout
@@ -86,7 +86,7 @@ def test_conflicts_are_listed_and_stay_in_the_file(osm_file: Callable[..., Path]
 def test_nothing_to_change_still_writes_the_output(osm_file: Callable[..., Path], runner: CliRunner,
                                                     tmp_path: Path) -> None:
     src, out = osm_file(CLEAN), tmp_path / "out.osm"
-    result = runner.invoke(app, ["normalize", str(src), "-o", str(out)])
+    result = runner.invoke(app, ["normalize", str(src), "-o", str(out), "--allow-upload"])
     assert result.exit_code == 0, result.output
     assert result.stdout == (f"{src}: already normalized, nothing to change (2 objects); wrote {out} unchanged\n")
     assert out.read_bytes() == src.read_bytes()
@@ -181,6 +181,7 @@ def test_real_files_normalize_to_fewer_findings(real_data: Path, runner: CliRunn
         assert data["objects_changed"] == data["counts"]["levels_added"] == 66 and after == before
         assert sum(data["counts"].values()) == 66
         doc = read_osm(out)
+        assert doc.upload == "never"  # WiFi data: JOSM must not upload it to OpenStreetMap
         fps = [n for n in doc.elements("node") if n.get("osmAG:node:type") == "fingerprint"]
         assert {n.get("level") for n in fps} == {"1", "2"}
         assert all(n.get("level") == n.get("osmAG:WiFi:Fingerprint:Floor") for n in fps)
@@ -190,7 +191,7 @@ def test_real_files_normalize_to_fewer_findings(real_data: Path, runner: CliRunn
     assert data["counts"]["bssids_lowercased"] + data["counts"]["duplicates_dropped"] == 240
     assert data["counts"]["duplicates_dropped"] == 57 and data["counts"]["keys_renamed"] == 0
     assert data["counts"]["deprecated_kept"] == 144  # osmAG:WIFI:Frequency:*, no replacement: left
-    assert data["counts"]["levels_added"] == 48
+    assert data["counts"]["levels_added"] == 48 and read_osm(out).upload == "never"
     assert before["BSSID_CASE"] == before["BSSID_REPEATED"] == 48
     assert after["BSSID_CASE"] == after["BSSID_REPEATED"] == 0
     assert after == before - Counter({"BSSID_CASE": 48, "BSSID_REPEATED": 48})
