@@ -177,6 +177,7 @@ def _number(text: str | None) -> float | None:
         return None
     return value if math.isfinite(value) else None
 
+
 def holds_wifi_data(doc: OsmDocument) -> bool:
     """Whether an object of ``doc`` carries a WiFi tag: ``osmAG:node:type`` or an ``osmAG:WiFi:*`` key (any case).
 

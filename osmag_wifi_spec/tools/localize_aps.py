@@ -46,9 +46,9 @@ def localize_aps(
     on SURVEY's root node (run fit-model first). Existing AP nodes with the same
     BSSIDs are updated, never duplicated; an AP node that would share its
     position with another node (a wall's corner) is put 5 cm off it, inside
-    the areas; everything else is written back unchanged, but for upload='never'
-    on <osm> (see --allow-upload). APs heard in fewer than 5 fingerprints are skipped and listed.
-    Exit code 2 when a file cannot be read, the output exists, or SURVEY has no
+    the areas; everything else is written back unchanged, but for
+    upload='never' on <osm> (see --allow-upload). APs heard in fewer than 5
+    fingerprints are skipped and listed. Exit code 2 when a file cannot be read, the output exists, or SURVEY has no
     fingerprints.
     """
     import json
