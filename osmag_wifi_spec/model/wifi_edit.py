@@ -13,15 +13,17 @@ from dataclasses import dataclass, replace
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
 from osmag_wifi_spec.model.frame import LocalFrame
-from osmag_wifi_spec.model.wifi import AccessPoint
+from osmag_wifi_spec.model.placement import NodePlacer
+from osmag_wifi_spec.model.wifi import NODE_TYPE_KEY, OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
 from osmag_wifi_spec.spec.keys import spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
 
 def fingerprint_tags(level: int, readings: Iterable[tuple[str, float, float | None]],
                      extra: Iterable[tuple[str, str]] = ()) -> list[tuple[str, str]]:
-    """Tags of a fingerprint node, sorted by key as JOSM writes them."""
-    tags = [("osmAG:WiFi:Fingerprint:Floor", str(level)), ("osmAG:node:type", "fingerprint"), *extra]
+    """Tags of a fingerprint node, sorted by key as JOSM writes them; ``level`` mirrors the osmAG level."""
+    tags = [("level", str(level)), ("osmAG:WiFi:Fingerprint:Floor", str(level)), ("osmAG:node:type", "fingerprint"),
+            *extra]
     for i, (bssid, rssi, freq) in enumerate(readings, 1):
         tags += [(f"osmAG:WiFi:BSSID:{i}", bssid.lower()), (f"osmAG:WiFi:RSSI:{i}", _rssi_text(rssi))]
         if freq is not None:
@@ -37,10 +39,13 @@ def _rssi_text(rssi: float) -> str:
 
 def add_fingerprint(doc: OsmDocument, frame: LocalFrame, x: float, y: float, level: int,
                     readings: Sequence[tuple[str, float, float | None]],
-                    extra: Iterable[tuple[str, str]] = ()) -> OsmElement:
-    """Add a fingerprint node at local (x, y)."""
-    lat, lon = frame.to_latlon(x, y)
-    return doc.add("node", fingerprint_tags(level, readings, extra), lat=float(lat), lon=float(lon))
+                    extra: Iterable[tuple[str, str]] = (), placer: NodePlacer | None = None) -> OsmElement:
+    """Add a fingerprint node at local (x, y); with a ``placer``, off any position a node holds."""
+    if placer is not None:
+        lat, lon = placer.place(x, y, level)
+    else:
+        lat, lon = (float(v) for v in frame.to_latlon(x, y))
+    return doc.add("node", fingerprint_tags(level, readings, extra), lat=lat, lon=lon)
 
 
 def set_model(doc: OsmDocument, root: OsmElement, tags: Sequence[tuple[str, str]]) -> None:
@@ -70,8 +75,8 @@ class APRecord:
 
 
 def ap_tags(rec: APRecord) -> list[tuple[str, str]]:
-    """Canonical tags of an AP node."""
-    tags = [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", str(rec.level)),
+    """Canonical tags of an AP node; ``level`` mirrors the osmAG level for JOSM's level filter."""
+    tags = [("level", str(rec.level)), ("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", str(rec.level)),
             ("osmAG:WiFi:AP:source", rec.source)]
     if rec.height_m is not None:
         tags.append(("osmAG:WiFi:AP:height", f"{rec.height_m:.1f}"))
@@ -85,34 +90,70 @@ def ap_tags(rec: APRecord) -> list[tuple[str, str]]:
 
 
 def set_bssids(node: OsmElement, band: str, bssids: Sequence[str]) -> None:
-    """Set the BSSIDs an AP node lists on ``band`` (canonical keys), leaving its other tags as they are."""
+    """Set the BSSIDs an AP node lists on ``band`` (canonical keys), leaving its other tags as they are.
+
+    A node without ``level`` gets the one its osmAG level key says.
+    """
     prefix = f"osmAG:WiFi:BSSID:{band}:"
     kept = [(k, v) for k, v in node.tags if not k.startswith(prefix)]
     new = [(f"{prefix}{i}", b.lower()) for i, b in enumerate(dict.fromkeys(bssids))]
-    tags = [*kept, *new]
+    tags = with_level_mirror([*kept, *new])
     node.replace_tags(sorted(tags) if _sorted(node.tags) else tags)
 
 
-def copy_node(doc: OsmDocument, node: OsmElement) -> OsmElement:
-    """Add a copy of a node from another file (same position and tags, a new id)."""
-    return doc.add("node", list(node.tags), lat=node.attrs["lat"], lon=node.attrs["lon"])
+def copy_node(doc: OsmDocument, node: OsmElement, placer: NodePlacer | None = None) -> OsmElement:
+    """Add a copy of a node from another file (same position and tags, a new id).
+
+    A WiFi node without ``level`` gets the one its osmAG level key says. With a
+    ``placer``, a position a node of ``doc`` holds is nudged off (see
+    :mod:`~osmag_wifi_spec.model.placement`).
+    """
+    tags = with_level_mirror(node.tags)
+    lat: str | float
+    lon: str | float
+    lat, lon = node.attrs["lat"], node.attrs["lon"]
+    if placer is not None:
+        lat, lon = placer.keep(lat, lon, _level(tags))
+    return doc.add("node", tags, lat=lat, lon=lon)
+
+
+def move_node(node: OsmElement, to: OsmElement, placer: NodePlacer | None = None) -> None:
+    """Put ``node`` where ``to`` (a node of another file) is, as :func:`copy_node` would place a copy."""
+    node.replace_tags(with_level_mirror(node.tags))
+    lat: str | float
+    lon: str | float
+    lat, lon = to.attrs["lat"], to.attrs["lon"]
+    if placer is not None:
+        placer.release(node)
+        lat, lon = placer.keep(lat, lon, _level(node.tags))
+    node.set_position(lat, lon)
+
+
+def _level(tags: Sequence[tuple[str, str]]) -> int | None:
+    mirror = level_mirror(tags)
+    return mirror.level if mirror is not None else None
 
 
 def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[APRecord],
-                        existing: Mapping[str, AccessPoint]) -> tuple[int, int]:
+                        existing: Mapping[str, AccessPoint], placer: NodePlacer | None = None) -> tuple[int, int]:
     """Add or update AP nodes; ``existing`` maps BSSIDs to AP nodes already in ``doc``.
 
     An AP sharing a BSSID with a node in the document updates that node, so
     APs are never duplicated: the node moves, keeps every tag outside the
     WiFi namespace and the BSSIDs it listed (the estimate's are added), and
-    keeps a height a mapper tagged.  Returns (added, updated).
+    keeps a height a mapper tagged; its ``level`` becomes the estimate's, as its
+    osmAG level does.  No AP node (new or moved) lands on a position another
+    node holds: it is nudged 5 cm off (see :mod:`~osmag_wifi_spec.model.placement`;
+    give a ``placer`` that knows the map's areas to keep it inside them).
+    Returns (added, updated).
     """
+    placer = placer or NodePlacer(doc, frame)
     added = updated = 0
     for rec in records:
-        lat, lon = frame.to_latlon(rec.x, rec.y)
         ap = next((existing[b] for macs in rec.bssids.values() for b in macs if b in existing), None)
         if ap is None:
-            doc.add("node", ap_tags(rec), lat=float(lat), lon=float(lon))
+            lat, lon = placer.place(rec.x, rec.y, rec.level)
+            doc.add("node", ap_tags(rec), lat=lat, lon=lon)
             added += 1
             continue
         bands = sorted({*ap.bssids, *rec.bssids})
@@ -121,9 +162,10 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
         rec = replace(rec, bssids=merged, height_m=height if height is not None else rec.height_m)
         node = ap.element
         keep = [(k, v) for k, v in node.tags if not (k.startswith("osmAG:WiFi:") or k.startswith("osmAG:WIFI:")
-                                                     or k == "osmAG:node:type")]
+                                                     or k in ("osmAG:node:type", OSM_LEVEL_KEY))]
         node.replace_tags(sorted([*keep, *ap_tags(rec)]))
-        node.set_position(float(lat), float(lon))
+        placer.release(node)
+        node.set_position(*placer.place(rec.x, rec.y, rec.level))
         updated += 1
     return added, updated
 
@@ -134,6 +176,33 @@ def _number(text: str | None) -> float | None:
     except ValueError:
         return None
     return value if math.isfinite(value) else None
+
+
+def holds_wifi_data(doc: OsmDocument) -> bool:
+    """Whether an object of ``doc`` carries a WiFi tag: ``osmAG:node:type`` or an ``osmAG:WiFi:*`` key (any case).
+
+    Deleted objects count: their tags are still in the file.
+    """
+    for el in doc.elements():
+        for k, _ in el.tags:
+            if k == NODE_TYPE_KEY or k[:11].lower() == "osmag:wifi:":
+                return True
+    return False
+
+
+def keep_off_openstreetmap(doc: OsmDocument) -> bool:
+    """Mark ``doc`` ``upload='never'`` when it holds WiFi data; returns whether its header changed.
+
+    WiFi data (BSSIDs, signal readings, scan times, where a survey went) is
+    private data about a network and about whoever carried the receiver, not
+    map data: with ``upload='never'`` on ``<osm>`` JOSM refuses to upload the
+    file to OpenStreetMap.  A map without WiFi tags keeps its header.
+    """
+    if doc.upload == "never" or not holds_wifi_data(doc):
+        return False
+    doc.set_upload("never")
+    return True
+
 
 def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) -> tuple[int, list[OsmElement]]:
     """Take fingerprint nodes out of the document, for a compact AP map.

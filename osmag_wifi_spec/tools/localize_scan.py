@@ -28,6 +28,10 @@ def localize_scan(
     of several samples taken at one spot, which are averaged. Exit code 1 when no
     reading belongs to an AP of the map, 2 when a file cannot be read or the
     --osm output exists.
+
+    The --osm file is new, so it carries upload='never' (a robot's position is
+    not map data), and its fix node is put 5 cm off any node of the map it
+    would sit on.
     """
     import json
 
@@ -35,6 +39,7 @@ def localize_scan(
     from osmag_wifi_spec.io.osm_xml import OsmDocument
     from osmag_wifi_spec.io.scan_json import read_scan_file
     from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
+    from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.tools.common import load_map, open_in_josm
 
     if osm is not None:
@@ -54,11 +59,13 @@ def localize_scan(
         root = ap_map.root
         assert root is not None
         doc.add("node", [("name", "root")], lat=root.attrs["lat"], lon=root.attrs["lon"])
+        # Opened over the map, the fix must not sit on one of its nodes (merged by accident).
+        lat, lon = NodePlacer.for_map(ap_map).place(fix.x, fix.y, fix.level)
         doc.add("node", [
             ("level", str(fix.level)), ("osmAG:WiFi:Fix:aps", str(len(fix.aps_used))),
             ("osmAG:WiFi:Fix:level", str(fix.level)), ("osmAG:WiFi:Fix:sigma_m", f"{fix.sigma_m:.2f}"),
             ("osmAG:node:type", "fix"),
-        ], lat=fix.lat, lon=fix.lon)
+        ], lat=lat, lon=lon)
         doc.write(osm, overwrite=overwrite)
         if josm:
             open_in_josm(osm, doc)

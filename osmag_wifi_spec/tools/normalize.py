@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from osmag_wifi_spec.tools.options import Format, MapFile, OutputFormat, Overwrite, SendToJosm
+from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.osm_xml import OsmDocument
@@ -24,6 +24,7 @@ def normalize(
     overwrite: Overwrite = False,
     format: Format = OutputFormat.text,
     josm: SendToJosm = False,
+    allow_upload: AllowUpload = False,
 ) -> None:
     """Rewrite MAP's tags in the canonical spelling of the WiFi tag specification.
 
@@ -34,13 +35,18 @@ def normalize(
     BSSIDs that are MAC addresses are lower-cased. Exact duplicates are
     dropped (the first stays): the same tag twice after that, or the same
     BSSID twice in one band list of an AP; the other list indices are kept as
-    they are. Two spellings of one key with different values are
-    both kept and reported as a conflict, for you to settle.
+    they are. Two spellings of one key with different values are both kept
+    and reported as a conflict, for you to settle. Fingerprint, AP and fix
+    nodes without a level tag get the one their osmAG level key says
+    (osmAG:WiFi:AP:level=2 adds level=2), so that JOSM's level filter shows
+    them on their level; a level tag that says another level is kept and
+    reported.
 
     Nothing else is touched: unchanged objects are written back byte for byte,
     changed ones get action='modify' for JOSM, each tag keeps its place, and
     non-MAC BSSID values and deleted objects are left as they are (the first
-    are counted).
+    are counted). An output holding WiFi tags gets upload='never' (see
+    --allow-upload).
 
     Reports the changes per kind, with the first objects of each. Exit code 0
     when the output is written (also when nothing changed; with --in-place an
@@ -54,6 +60,7 @@ def normalize(
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.model.normalize import normalize_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
 
     target = _target(map_file, output, in_place)
     if not in_place:  # --in-place is the one way to rewrite MAP itself
@@ -64,6 +71,7 @@ def normalize(
     m.require_unique_ids()  # JOSM would refuse the output as it refuses MAP
     m.log_warnings()
     report = normalize_document(doc)
+    sealed = not allow_upload and keep_off_openstreetmap(doc)
     written = _write_output(doc, target, rewrite=report.changed or not in_place, overwrite=overwrite or in_place)
     if josm:
         from osmag_wifi_spec.tools.common import open_in_josm
@@ -73,7 +81,7 @@ def normalize(
         data = {"input": str(map_file), "output": str(target), "written": written is not None, **report.to_json()}
         typer.echo(json.dumps(data, indent=2))
         return
-    typer.echo(_render(map_file, target, written, report))
+    typer.echo(_render(map_file, target, written, report, sealed=sealed))
 
 
 def _target(map_file: Path, output: Path | None, in_place: bool) -> Path:
@@ -99,17 +107,20 @@ _LABELS = {
     "deprecated_replaced": "deprecated keys replaced",
     "bssids_lowercased": "BSSIDs lower-cased",
     "duplicates_dropped": "duplicate tags dropped",
+    "levels_added": "level tags added to WiFi nodes",
     "conflicts_kept": "conflicts (two spellings, two values; both kept)",
     "deprecated_removed": "deprecated keys with no replacement removed",
     "bssids_not_mac": "BSSID values that are not MAC addresses",
+    "level_conflicts_kept": "level tags that say another level (kept)",
 }
 
 
-def _render(map_file: Path, target: Path, written: Path | None, report: NormalizeReport) -> str:
+def _render(map_file: Path, target: Path, written: Path | None, report: NormalizeReport, *, sealed: bool) -> str:
     from osmag_wifi_spec.model.normalize import CHANGING, Change
 
     if not report.changed:
-        where = f"wrote {written} unchanged" if written is not None else "file not rewritten"
+        where = "file not rewritten" if written is None else (
+            f"wrote {written}, unchanged but for upload='never'" if sealed else f"wrote {written} unchanged")
         lines = [f"{map_file}: already normalized, nothing to change ({report.objects:,} objects); {where}"]
     else:
         lines = [f"{map_file} -> {target}: changed {report.objects_changed:,} of {report.objects:,} objects"]
@@ -132,4 +143,9 @@ def _render(map_file: Path, target: Path, written: Path | None, report: Normaliz
         lines.append(f"  conflict on {c.element}: {c.key}={c.value!r} and {c.other_key}={c.other_value!r}")
     if len(report.conflicts) > 5:
         lines.append(f"  ... and {len(report.conflicts) - 5:,} more conflicts (--format json lists them all)")
+    for c in report.level_conflicts[:5]:
+        lines.append(f"  level on {c.element}: {c.other_key}={c.other_value!r} but {c.key}={c.value!r}")
+    if len(report.level_conflicts) > 5:
+        more = len(report.level_conflicts) - 5
+        lines.append(f"  ... and {more:,} more level conflicts (--format json lists them all)")
     return "\n".join(lines)
