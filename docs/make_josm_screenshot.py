@@ -67,7 +67,9 @@ def main() -> None:
         data = d / "level.osm"
         data.write_text(one_level(args.level, [DATA / "AP_MAP.osm", DATA / "FingerprintedAreas.osm"]),
                         encoding="utf-8")
-        subprocess.run(["java", "-Djava.awt.headless=true", "-jar", JOSM_JAR, "render", "-i", str(data),
+        # Java ignores $HOME: JOSM's folders go to the temporary one through these two properties.
+        subprocess.run(["java", "-Djava.awt.headless=true", f"-Djosm.home={d}", f"-Duser.home={d}",
+                        "-jar", JOSM_JAR, "render", "-i", str(data),
                         "-s", str(d / "osmag-wifi.mapcss"), "-o", str(args.output), "--zoom", "20",
                         "--bounds", BOUNDS], check=True, capture_output=True, env={"HOME": tmp, "PATH": "/usr/bin"})
     print(f"wrote {args.output}")

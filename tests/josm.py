@@ -31,16 +31,25 @@ class JosmResult:
         return self.errors - before.errors
 
 
+def home_options(home: Path) -> list[str]:
+    """Java options that keep JOSM's preferences and caches in ``home``.
+
+    Java takes the user's home from the system, not from $HOME, so without
+    these JOSM would read and write the real ~/.josm (or ~/.config/JOSM).
+    """
+    return [f"-Djosm.home={home}", f"-Duser.home={home}"]
+
+
 def validate(paths: list[Path], workdir: Path) -> dict[Path, JosmResult]:
     """JOSM's verdict on each file (``java -jar josm.jar validate``)."""
-    args = ["java", "-Djava.awt.headless=true", "-jar", str(JOSM_JAR), "validate"]
+    home = workdir / "josm-home"
+    home.mkdir(exist_ok=True)
+    args = ["java", "-Djava.awt.headless=true", *home_options(home), "-jar", str(JOSM_JAR), "validate"]
     outputs = []
     for i, p in enumerate(paths):
         out = workdir / f"josm-{i}.geojson"
         outputs.append(out)
         args += ["-i", str(p.resolve()), "-o", str(out)]
-    home = workdir / "josm-home"
-    home.mkdir(exist_ok=True)
     proc = subprocess.run(args, env={**os.environ, "HOME": str(home)}, capture_output=True, text=True,
                           timeout=900, check=False)
     results = {}

@@ -337,8 +337,9 @@ public class TagCheck {
 
 def _java(args: list[str], home: Path, timeout: int = 600) -> subprocess.CompletedProcess[str]:
     home.mkdir(exist_ok=True)
-    return subprocess.run(["java", "-Djava.awt.headless=true", *args], env={**os.environ, "HOME": str(home)},
-                          capture_output=True, text=True, timeout=timeout, check=False)
+    return subprocess.run(["java", "-Djava.awt.headless=true", *josm.home_options(home), *args],
+                          env={**os.environ, "HOME": str(home)}, capture_output=True, text=True, timeout=timeout,
+                          check=False)
 
 
 @dataclasses.dataclass
