@@ -32,7 +32,7 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.io.osm_xml import OsmDocument
-from osmag_wifi_spec.josm import export, generated, rules, shipped
+from osmag_wifi_spec.josm import export, generated, rules, shipped, style
 from osmag_wifi_spec.josm.keys import MAX_LIST_INDEX, MAX_READING_INDEX, band_spellings, fill
 from osmag_wifi_spec.josm.mapcss import alternation
 from osmag_wifi_spec.josm.presets import NAMESPACE
@@ -524,6 +524,30 @@ def test_the_style_draws_doors_access_points_and_fingerprints(josm_installed: No
     # Doors, access points, and the sample's fingerprints, which hear 11 to 15 BSSIDs.
     for colour in ("#ff7f00", "#2166ac", "#fc8d59"):
         assert tuple(int(colour[i:i + 2], 16) for i in (1, 3, 5)) in pixels, colour
+
+
+def _rgb(colour: str) -> tuple[int, int, int]:
+    r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    return r, g, b
+
+
+@pytest.mark.josm
+def test_the_root_and_fix_labels_are_drawn_and_readable(josm_installed: None, tmp_path: Path) -> None:
+    export(tmp_path)
+    data = tmp_path / "labels.osm"
+    data.write_text("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' upload='never'>\n"
+                    "  <node id='-1' lat='31.175' lon='121.595'><tag k='name' v='root' /></node>\n"
+                    "  <node id='-2' lat='31.175' lon='121.5952'><tag k='osmAG:node:type' v='fix' />"
+                    "<tag k='osmAG:WiFi:Fix:level' v='1' /></node>\n</osm>\n", encoding="utf-8")
+    out = tmp_path / "labels.png"
+    proc = _java(["-jar", str(josm.JOSM_JAR), "render", "-i", str(data), "-s", str(tmp_path / "osmag-wifi.mapcss"),
+                  "-o", str(out), "--zoom", "20", "--bounds", "121.5949,31.17495,121.5953,31.17505"],
+                 tmp_path / "home")
+    assert proc.returncode == 0 and out.is_file(), proc.stderr[-2000:]
+    pixels = _png_pixels(out)
+    # The labels' own colours: "root" (JOSM reads a bare string as a tag key) and "fix L1" (white by default).
+    assert _rgb(style.ROOT_LABEL) in pixels
+    assert _rgb(style.FIX_LABEL) in pixels
 
 
 def test_reading_rules_cover_the_published_indices() -> None:

@@ -20,6 +20,9 @@ AREA_COLOURS = {
     "stairs": "#c9a3e0",
     "elevator": "#f4a582",
 }
+#: Label colours of the root and of fixes (JOSM's default label colour is white, unreadable on the white canvas).
+ROOT_LABEL = "#252525"
+FIX_LABEL = "#7a0177"
 #: Fingerprint colour by number of BSSIDs heard (at least, colour), from few (red) to many (green).
 FINGERPRINT_COLOURS = ((0, "#d73027"), (10, "#fc8d59"), (30, "#91cf60"), (60, "#1a9850"))
 
@@ -114,17 +117,21 @@ way["osmAG:type"=passage] {{
   casing-color: #7f3f00;
 }}
 
-/* The root node: the map's origin */
+/* The root node: the map's origin. A bare string after text: names a tag key in JOSM, so eval() */
 node[name=root] {{
   symbol-shape: square;
   symbol-size: 10;
   symbol-stroke-color: #000000;
   symbol-stroke-width: 2;
   symbol-fill-opacity: 0;
-  text: "root";
+  text: eval("root");
   text-anchor-horizontal: center;
   text-anchor-vertical: below;
+  font-size: 11;
   font-weight: bold;
+  text-color: {ROOT_LABEL};
+  text-halo-radius: 1.5;
+  text-halo-color: #ffffff;
 }}
 
 /* Access points: level and number of BSSIDs in the label */
@@ -181,5 +188,9 @@ node[name=root] {{
   text-anchor-horizontal: center;
   text-anchor-vertical: below;
   font-size: 11;
+  font-weight: bold;
+  text-color: {FIX_LABEL};
+  text-halo-radius: 2;
+  text-halo-color: #ffffff;
 }}""")
     return "\n\n".join(parts) + "\n"
