@@ -159,7 +159,8 @@ def _preset_items() -> dict[str, etree._Element]:
 
 def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     items = _preset_items()
-    assert set(items) == {"Area", "Passage (door)", "WiFi access point", "WiFi fingerprint", "Map origin (root)"}
+    assert set(items) == {"Area", "Passage (door)", "WiFi access point", "WiFi fingerprint", "WiFi fix",
+                          "Map origin (root)"}
     t = key_table()
     for name, item in items.items():
         for field in item:
@@ -184,6 +185,14 @@ def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     fp = items["WiFi fingerprint"]
     assert {f.get("key") for f in fp} >= {"osmAG:WiFi:Fingerprint:Floor", "osmAG:WiFi:RSSI:1", "osmAG:WiFi:Freq:1"}
     assert fp.find("p:check", ns).get("key") == "osmAG:WiFi:Learn"
+    fix = items["WiFi fix"]
+    assert fix.get("type") == "node"
+    assert fix.find("p:key", ns).attrib == {"key": "osmAG:node:type", "value": "fix"}
+    assert [f.get("key") for f in fix.iterfind("p:text", ns)][:3] == [
+        "osmAG:WiFi:Fix:level", "osmAG:WiFi:Fix:sigma_m", "osmAG:WiFi:Fix:aps"]
+    # The OSM level that JOSM's level buttons read, once on each WiFi form.
+    for item in (ap, fp, fix):
+        assert [f.get("key") for f in item].count("level") == 1, item.get("name")
 
 
 # -- the command --------------------------------------------------------------------------------
@@ -405,6 +414,172 @@ def test_the_presets_validate_against_josms_schema(josm_installed: None) -> None
     # A preset missing its name is what the schema is for.
     del doc[0][0].attrib["name"]
     assert not xsd.validate(doc)
+
+
+PRESETS_HARNESS = r"""
+import java.io.InputStream;
+import java.io.PrintWriter;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Files;
+import java.nio.file.Paths;
+import java.util.ArrayList;
+import java.util.HashMap;
+import java.util.List;
+import java.util.Map;
+
+import org.openstreetmap.josm.data.osm.DataSet;
+import org.openstreetmap.josm.data.osm.DefaultNameFormatter;
+import org.openstreetmap.josm.data.osm.Node;
+import org.openstreetmap.josm.data.osm.OsmPrimitive;
+import org.openstreetmap.josm.data.osm.PrimitiveId;
+import org.openstreetmap.josm.data.preferences.JosmBaseDirectories;
+import org.openstreetmap.josm.data.preferences.JosmUrls;
+import org.openstreetmap.josm.data.preferences.sources.PresetPrefHelper;
+import org.openstreetmap.josm.data.preferences.sources.SourceEntry;
+import org.openstreetmap.josm.data.preferences.sources.SourceType;
+import org.openstreetmap.josm.data.projection.ProjectionRegistry;
+import org.openstreetmap.josm.data.projection.Projections;
+import org.openstreetmap.josm.data.validation.TestError;
+import org.openstreetmap.josm.data.validation.tests.TagChecker;
+import org.openstreetmap.josm.gui.progress.NullProgressMonitor;
+import org.openstreetmap.josm.gui.tagging.presets.TaggingPresets;
+import org.openstreetmap.josm.io.OsmReader;
+import org.openstreetmap.josm.spi.preferences.Config;
+import org.openstreetmap.josm.spi.preferences.MemoryPreferences;
+
+/**
+ * JOSM's own tag checker and name formatter with JOSM's default presets plus ours ("-": none):
+ * FINDING file severity element message description, and NAME file element name for tagged nodes.
+ */
+public class PresetCheck {
+    static final class Reader extends OsmReader {
+        DataSet read(String path) throws Exception {
+            try (InputStream in = Files.newInputStream(Paths.get(path))) {
+                return doParseDataSet(in, NullProgressMonitor.INSTANCE);
+            }
+        }
+        Map<OsmPrimitive, PrimitiveId> fileIds() {
+            Map<OsmPrimitive, PrimitiveId> out = new HashMap<>();
+            externalIdMap.forEach((id, p) -> out.put(p, id));
+            return out;
+        }
+    }
+
+    static String clean(String s) {
+        return s == null ? "" : s.replace('\t', ' ').replace('\n', ' ');
+    }
+
+    static String ref(Map<OsmPrimitive, PrimitiveId> ids, OsmPrimitive p) {
+        PrimitiveId id = ids.get(p);
+        return id.getType().getAPIName() + "/" + id.getUniqueId();
+    }
+
+    public static void main(String[] args) throws Exception {
+        Config.setBaseDirectoriesProvider(JosmBaseDirectories.getInstance());
+        Config.setPreferencesInstance(new MemoryPreferences());
+        Config.setUrlsProvider(JosmUrls.getInstance());
+        ProjectionRegistry.setProjection(Projections.getProjectionByCode("EPSG:3857"));
+        // Preferences > Tagging Presets: JOSM's internal preset, then ours, as after pressing + there.
+        List<SourceEntry> entries = new ArrayList<>(PresetPrefHelper.INSTANCE.getDefault());
+        if (!args[0].equals("-"))
+            entries.add(new SourceEntry(SourceType.TAGGING_PRESET, args[0], null, "osmAG WiFi", true));
+        PresetPrefHelper.INSTANCE.put(entries);
+        // Preferences > Data Validator > Show informational level.
+        Config.getPref().putBoolean("validator.other", true);
+        TaggingPresets.readFromPreferences();
+        TagChecker checker = new TagChecker();
+        checker.initialize();
+        try (PrintWriter out = new PrintWriter(Files.newBufferedWriter(Paths.get(args[1]), StandardCharsets.UTF_8))) {
+            for (int f = 2; f < args.length; f++) {
+                Reader reader = new Reader();
+                DataSet ds = reader.read(args[f]);
+                Map<OsmPrimitive, PrimitiveId> ids = reader.fileIds();
+                checker.startTest(NullProgressMonitor.INSTANCE);
+                checker.visit(ds.allPrimitives());
+                checker.endTest();
+                for (TestError e : checker.getErrors())
+                    for (OsmPrimitive p : e.getPrimitives())
+                        out.println(String.join("\t", "FINDING", args[f], e.getSeverity().name(), ref(ids, p),
+                                                clean(e.getMessage()), clean(e.getDescription())));
+                checker.clear();
+                for (Node n : ds.getNodes())
+                    if (n.isTagged())
+                        out.println(String.join("\t", "NAME", args[f], ref(ids, n),
+                                                clean(DefaultNameFormatter.getInstance().format(n))));
+            }
+        }
+        System.exit(0);  // JOSM leaves a non-daemon thread running
+    }
+}
+"""
+
+
+@dataclasses.dataclass
+class PresetRun:
+    #: file -> (severity, message) -> count, of JOSM's own tag checker
+    findings: dict[Path, Counter[tuple[str, str]]]
+    #: file -> descriptions of the informational "not in presets" findings, by key
+    unknown_keys: dict[Path, Counter[str]]
+    #: file -> element -> the name JOSM shows in its lists
+    names: dict[Path, dict[str, str]]
+
+
+def _preset_check(presets: Path | None, files: list[Path], work: Path) -> PresetRun:
+    harness = work / "PresetCheck.java"
+    harness.write_text(PRESETS_HARNESS, encoding="utf-8")
+    out = work / f"presets-{'ours' if presets else 'none'}.tsv"
+    proc = _java(["-cp", str(josm.JOSM_JAR), str(harness), str(presets or "-"), str(out), *map(str, files)],
+                 work / "home")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = PresetRun(defaultdict(Counter), defaultdict(Counter), defaultdict(dict))
+    for line in out.read_text(encoding="utf-8").splitlines():
+        kind, path, *rest = line.split("\t")
+        if kind == "NAME":
+            element, name = rest
+            run.names[Path(path)][element] = name
+            continue
+        severity, _element, message, description = rest
+        run.findings[Path(path)][(severity, message)] += 1
+        if message == "Presets do not contain property key":
+            key = re.fullmatch(r"Key '(.*)' not in presets\.", description)
+            assert key, description
+            run.unknown_keys[Path(path)][key.group(1)] += 1
+    return run
+
+
+def _real_files() -> list[Path]:
+    return [REAL_DATA / f for f in REAL_FILES if (REAL_DATA / f).is_file()]
+
+
+@pytest.fixture(scope="module")
+def josm_presets(josm_installed: None, tmp_path_factory: pytest.TempPathFactory) -> PresetRun:
+    """JOSM's tag checker and name formatter with our presets loaded, on the samples and the real data."""
+    work = tmp_path_factory.mktemp("josm-presets")
+    export(work)
+    return _preset_check(work / "osmag-wifi.presets.xml", [SAMPLES / "building.osm", *_real_files()], work)
+
+
+@pytest.mark.josm
+def test_josm_names_wifi_nodes_by_kind_and_level(josm_presets: PresetRun, tmp_path: Path) -> None:
+    names = josm_presets.names[SAMPLES / "building.osm"]
+    doc = read_osm(SAMPLES / "building.osm")
+    for node in doc.elements("node"):
+        kind = node.get("osmAG:node:type")
+        if kind == "AP":
+            assert names[node.ref] == (f"AP L{node.get('osmAG:WiFi:AP:level')} · 5G "
+                                       f"{node.get('osmAG:WiFi:BSSID:5G:0')}"), node.ref
+        elif kind == "fingerprint":
+            assert names[node.ref] == f"Fingerprint L{node.get('osmAG:WiFi:Fingerprint:Floor')}", node.ref
+    assert names["node/-1"] == "root"  # the root keeps its name
+    # A fix, as localize-scan --osm writes it.
+    fix = tmp_path / "fix.osm"
+    fix.write_text("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+                   "  <node id='-1' lat='31.175' lon='121.595'><tag k='osmAG:node:type' v='fix' />"
+                   "<tag k='osmAG:WiFi:Fix:level' v='2' /><tag k='osmAG:WiFi:Fix:sigma_m' v='0.9' />"
+                   "<tag k='osmAG:WiFi:Fix:aps' v='3' /></node>\n</osm>\n", encoding="utf-8")
+    export(tmp_path / "josm")
+    run = _preset_check(tmp_path / "josm" / "osmag-wifi.presets.xml", [fix], tmp_path)
+    assert run.names[fix] == {"node/-1": "Fix L2 · 0.9 m · 3 APs"}
 
 
 Findings = dict[Path, set[tuple[str, str]]]

@@ -1,7 +1,7 @@
 """Files for the JOSM editor, generated from the tag specification so they cannot drift from it.
 
 * tagging presets (``osmag-wifi.presets.xml``): forms for areas, passages,
-  access points, fingerprints and the root node;
+  access points, fingerprints, fixes and the root node;
 * a paint style (``osmag-wifi.mapcss``): areas by type, doors, APs and fingerprints;
 * validator rules (``osmag-wifi.validator.mapcss``): the per-object rules of
   ``osmag-tool validate``, each finding carrying the Python rule's code.

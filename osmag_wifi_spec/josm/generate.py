@@ -24,7 +24,7 @@ RULES = "osmag-wifi.validator.mapcss"
 
 
 def presets_xml() -> str:
-    """The tagging presets (JOSM's tagging-preset XML): area, passage, AP, fingerprint, root."""
+    """The tagging presets (JOSM's tagging-preset XML): area, passage, AP, fingerprint, fix, root."""
     return presets.render()
 
 

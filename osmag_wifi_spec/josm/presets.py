@@ -5,6 +5,8 @@ Each preset sets the key that makes the object what it is (``osmAG:type=area``,
 table gives that object: a combo where the spec lists the values, a check for
 the keys that only need to be present, text otherwise. Templated keys get a
 field for their first instance (``osmAG:WiFi:BSSID:5G:0``, ``osmAG:WiFi:RSSI:1``).
+WiFi nodes get a ``name_template``, so that JOSM's lists name them
+("AP L1 · 5G aa:bb:cc:dd:ee:01") instead of calling each one "node".
 """
 
 from __future__ import annotations
@@ -31,6 +33,9 @@ LABELS = {
     "osmAG:WiFi:AP:evidence": "Readings the position comes from",
     "osmAG:WiFi:AP:source": "Position source",
     "osmAG:WiFi:AP:learn": "Known position, used to fit the model",
+    "osmAG:WiFi:Fix:level": "Level (an integer)",
+    "osmAG:WiFi:Fix:sigma_m": "Position uncertainty, 1 sigma",
+    "osmAG:WiFi:Fix:aps": "Access points the position comes from",
     "osmAG:WiFi:BSSID:<band>:<k>": "First {band} BSSID",
     "osmAG:WiFi:Fingerprint:Floor": "Level (an integer)",
     "osmAG:WiFi:Yaw": "Heading, counter-clockwise from east",
@@ -45,6 +50,8 @@ LABELS = {
     "osmAG:WiFi:model:method": "How the model was fitted",
     "osmAG:WiFi:model:<param>": "Model: {param}",
 }
+#: The OSM indoor ``level`` on WiFi nodes: optional, beside the osmAG key that carries the level.
+WIFI_LEVEL_LABEL = "OSM level (JOSM's level buttons filter by it)"
 
 #: What the propagation-model parameters are, for their labels.
 MODEL_PARAMETERS = {
@@ -63,7 +70,20 @@ MODEL_PARAMETERS = {
 # Keys whose value only says "yes, this one": a check box.
 _FLAGS = ("osmAG:WiFi:Learn", "osmAG:WiFi:AP:learn")
 # Level fields step up and down with buttons.
-_LEVELS = ("level", "osmAG:WiFi:AP:level", "osmAG:WiFi:Fingerprint:Floor")
+_LEVELS = ("level", "osmAG:WiFi:AP:level", "osmAG:WiFi:Fingerprint:Floor", "osmAG:WiFi:Fix:level")
+
+#: How JOSM names WiFi nodes in its lists (JOSM's name-template syntax: the first
+#: alternative whose keys are all present wins). Canonical keys first, then ``level``.
+NAME_TEMPLATES = {
+    "AP": "?{ 'AP L{osmAG:WiFi:AP:level} · 5G {osmAG:WiFi:BSSID:5G:0}' "
+          "| 'AP L{osmAG:WiFi:AP:level} · 2G4 {osmAG:WiFi:BSSID:2G4:0}' "
+          "| 'AP L{osmAG:WiFi:AP:level} · 6G {osmAG:WiFi:BSSID:6G:0}' "
+          "| 'AP L{osmAG:WiFi:AP:level}' | 'AP L{level}' | 'AP' }",
+    "fingerprint": "?{ 'Fingerprint L{osmAG:WiFi:Fingerprint:Floor} · {osmAG:WiFi:Samples} scans' "
+                   "| 'Fingerprint L{osmAG:WiFi:Fingerprint:Floor}' | 'Fingerprint L{level}' | 'Fingerprint' }",
+    "fix": "?{ 'Fix L{osmAG:WiFi:Fix:level} · {osmAG:WiFi:Fix:sigma_m} m · {osmAG:WiFi:Fix:aps} APs' "
+           "| 'Fix L{osmAG:WiFi:Fix:level}' | 'Fix L{level}' | 'Fix' }",
+}
 
 
 def _e(parent: etree._Element, tag: str, **attrs: str) -> etree._Element:
@@ -80,8 +100,23 @@ def _label(spec: KeySpec, **params: str) -> str:
     return f"{text} ({spec.unit})" if spec.unit else text
 
 
-def _fields(item: etree._Element, kind: str, skip: tuple[str, ...]) -> None:
-    """A field for every key of ``kind`` in the key table, templated keys last."""
+def _field(item: etree._Element, spec: KeySpec, key: str, label: str) -> None:
+    if spec.values:
+        _e(item, "combo", key=key, text=label, values=",".join(spec.values), values_searchable="true")
+    elif spec.key in _FLAGS:
+        # Two states only: JOSM's third would write "no", which still counts as present.
+        _e(item, "check", key=key, text=label, disable_off="true")
+    elif spec.key in _LEVELS:
+        _e(item, "text", key=key, text=label, auto_increment="-1,+1")
+    else:
+        _e(item, "text", key=key, text=label)
+
+
+def _fields(item: etree._Element, kind: str, skip: tuple[str, ...], *, wifi_level: bool = False) -> None:
+    """A field for every key of ``kind`` in the key table, templated keys last.
+
+    ``wifi_level`` adds the optional OSM ``level`` field, unless the key table already lists it for ``kind``.
+    """
     specs = [s for s in key_table().specs if kind in s.objects]
     for spec in sorted(specs, key=lambda s: "<" in s.key):
         if spec.key in skip:
@@ -96,17 +131,18 @@ def _fields(item: etree._Element, kind: str, skip: tuple[str, ...]) -> None:
         elif "<param>" in spec.key:
             instances = [{"param": p} for p in raw_spec()["placeholders"]["param"]["pattern"].split("|")]
         for params in instances:
-            key = fill(spec.key, params)
-            label = _label(spec, **params)
-            if spec.values:
-                _e(item, "combo", key=key, text=label, values=",".join(spec.values), values_searchable="true")
-            elif spec.key in _FLAGS:
-                # Two states only: JOSM's third would write "no", which still counts as present.
-                _e(item, "check", key=key, text=label, disable_off="true")
-            elif spec.key in _LEVELS:
-                _e(item, "text", key=key, text=label, auto_increment="-1,+1")
-            else:
-                _e(item, "text", key=key, text=label)
+            _field(item, spec, fill(spec.key, params), _label(spec, **params))
+    if wifi_level and not any(s.key == "level" for s in specs):
+        _e(item, "text", key="level", text=WIFI_LEVEL_LABEL, auto_increment="-1,+1")
+
+
+#: Icons from JOSM's own image set.
+ICONS = {
+    "AP": "presets/tower/antenna.svg",
+    "fingerprint": "presets/telecom/connection_point.svg",
+    "fix": "presets/landmark/survey_point.svg",
+    "root": "presets/landmark/boundary_marker.svg",
+}
 
 
 def _sentence(text: str) -> str:
@@ -118,7 +154,7 @@ def render() -> str:
     version = spec_version()
     root = etree.Element(f"{{{NAMESPACE}}}presets", nsmap={None: NAMESPACE}, attrib={
         "author": "osmag-wifi", "version": version, "shortdescription": "osmAG WiFi",
-        "description": "osmAG areas and passages, WiFi access points and fingerprints "
+        "description": "osmAG areas and passages, WiFi access points, fingerprints and fixes "
                        f"(osmag-wifi tag specification {version})",
     })
     root.addprevious(etree.Comment(
@@ -143,23 +179,29 @@ def render() -> str:
 
     _e(group, "separator")
     ap = _e(group, "item", name="WiFi access point", type="node", preset_name_label="true",
-            icon="presets/tower/antenna.svg")
+            icon=ICONS["AP"], name_template=NAME_TEMPLATES["AP"])
     _e(ap, "label", text=_sentence(objects["AP"]))
     _e(ap, "key", key="osmAG:node:type", value="AP")
-    _fields(ap, "AP", skip=("osmAG:node:type",))
+    _fields(ap, "AP", skip=("osmAG:node:type",), wifi_level=True)
     _e(ap, "label", text="More BSSIDs: osmAG:WiFi:BSSID:<band>:1, :2, ... (2G4, 5G, 6G)")
 
     fp = _e(group, "item", name="WiFi fingerprint", type="node", preset_name_label="true",
-            icon="presets/telecom/connection_point.svg")
+            icon=ICONS["fingerprint"], name_template=NAME_TEMPLATES["fingerprint"])
     _e(fp, "label", text=_sentence(objects["fingerprint"]))
     _e(fp, "key", key="osmAG:node:type", value="fingerprint")
-    _fields(fp, "fingerprint", skip=("osmAG:node:type",))
+    _fields(fp, "fingerprint", skip=("osmAG:node:type",), wifi_level=True)
     _e(fp, "label", text="More readings: osmAG:WiFi:BSSID:i, RSSI:i and Freq:i for i = 2, 3, ... "
                          "(osmag-tool import-fingerprints writes them)")
 
+    fix = _e(group, "item", name="WiFi fix", type="node", preset_name_label="true",
+             icon=ICONS["fix"], name_template=NAME_TEMPLATES["fix"])
+    _e(fix, "label", text=_sentence(objects["fix"]))
+    _e(fix, "key", key="osmAG:node:type", value="fix")
+    _fields(fix, "fix", skip=("osmAG:node:type",), wifi_level=True)
+
     _e(group, "separator")
     origin = _e(group, "item", name="Map origin (root)", type="node", preset_name_label="true",
-                icon="presets/landmark/boundary_marker.svg")
+                icon=ICONS["root"])
     _e(origin, "label", text=_sentence(objects["root"]))
     _e(origin, "key", key="name", value="root")
     _fields(origin, "root", skip=())

@@ -1,6 +1,6 @@
 <?xml version='1.0' encoding='UTF-8'?>
 <!-- osmAG WiFi: JOSM tagging presets, generated from the osmag-wifi tag specification 1.0. Do not edit: regenerate with `osmag-tool josm export DIR`. -->
-<presets xmlns="http://josm.openstreetmap.de/tagging-preset-1.0" author="osmag-wifi" version="1.0" shortdescription="osmAG WiFi" description="osmAG areas and passages, WiFi access points and fingerprints (osmag-wifi tag specification 1.0)">
+<presets xmlns="http://josm.openstreetmap.de/tagging-preset-1.0" author="osmag-wifi" version="1.0" shortdescription="osmAG WiFi" description="osmAG areas and passages, WiFi access points, fingerprints and fixes (osmag-wifi tag specification 1.0)">
   <group name="osmAG">
     <item name="Area" type="closedway" preset_name_label="true" icon="presets/landmark/building.svg">
       <label text="Closed way tagged osmAG:type=area."/>
@@ -20,7 +20,7 @@
       <text key="level" text="Level (an integer)" auto_increment="-1,+1"/>
     </item>
     <separator/>
-    <item name="WiFi access point" type="node" preset_name_label="true" icon="presets/tower/antenna.svg">
+    <item name="WiFi access point" type="node" preset_name_label="true" icon="presets/tower/antenna.svg" name_template="?{ 'AP L{osmAG:WiFi:AP:level} · 5G {osmAG:WiFi:BSSID:5G:0}' | 'AP L{osmAG:WiFi:AP:level} · 2G4 {osmAG:WiFi:BSSID:2G4:0}' | 'AP L{osmAG:WiFi:AP:level} · 6G {osmAG:WiFi:BSSID:6G:0}' | 'AP L{osmAG:WiFi:AP:level}' | 'AP L{level}' | 'AP' }">
       <label text="Node tagged osmAG:node:type=AP: one physical access point, with every BSSID it sends."/>
       <key key="osmAG:node:type" value="AP"/>
       <text key="osmAG:WiFi:AP:level" text="Level (an integer)" auto_increment="-1,+1"/>
@@ -32,9 +32,10 @@
       <text key="osmAG:WiFi:BSSID:2G4:0" text="First 2.4 GHz BSSID"/>
       <text key="osmAG:WiFi:BSSID:5G:0" text="First 5 GHz BSSID"/>
       <text key="osmAG:WiFi:BSSID:6G:0" text="First 6 GHz BSSID"/>
+      <text key="level" text="OSM level (JOSM's level buttons filter by it)" auto_increment="-1,+1"/>
       <label text="More BSSIDs: osmAG:WiFi:BSSID:&lt;band&gt;:1, :2, ... (2G4, 5G, 6G)"/>
     </item>
-    <item name="WiFi fingerprint" type="node" preset_name_label="true" icon="presets/telecom/connection_point.svg">
+    <item name="WiFi fingerprint" type="node" preset_name_label="true" icon="presets/telecom/connection_point.svg" name_template="?{ 'Fingerprint L{osmAG:WiFi:Fingerprint:Floor} · {osmAG:WiFi:Samples} scans' | 'Fingerprint L{osmAG:WiFi:Fingerprint:Floor}' | 'Fingerprint L{level}' | 'Fingerprint' }">
       <label text="Node tagged osmAG:node:type=fingerprint: one WiFi scan (or the mean of a few scans) taken at the node's position."/>
       <key key="osmAG:node:type" value="fingerprint"/>
       <text key="osmAG:WiFi:Fingerprint:Floor" text="Level (an integer)" auto_increment="-1,+1"/>
@@ -46,7 +47,16 @@
       <text key="osmAG:WiFi:BSSID:1" text="BSSID of reading 1"/>
       <text key="osmAG:WiFi:RSSI:1" text="RSSI of reading 1 (dBm)"/>
       <text key="osmAG:WiFi:Freq:1" text="Frequency of reading 1 (MHz)"/>
+      <text key="level" text="OSM level (JOSM's level buttons filter by it)" auto_increment="-1,+1"/>
       <label text="More readings: osmAG:WiFi:BSSID:i, RSSI:i and Freq:i for i = 2, 3, ... (osmag-tool import-fingerprints writes them)"/>
+    </item>
+    <item name="WiFi fix" type="node" preset_name_label="true" icon="presets/landmark/survey_point.svg" name_template="?{ 'Fix L{osmAG:WiFi:Fix:level} · {osmAG:WiFi:Fix:sigma_m} m · {osmAG:WiFi:Fix:aps} APs' | 'Fix L{osmAG:WiFi:Fix:level}' | 'Fix L{level}' | 'Fix' }">
+      <label text="Node tagged osmAG:node:type=fix: a position computed from one WiFi scan (written by localize-scan --osm)."/>
+      <key key="osmAG:node:type" value="fix"/>
+      <text key="osmAG:WiFi:Fix:level" text="Level (an integer)" auto_increment="-1,+1"/>
+      <text key="osmAG:WiFi:Fix:sigma_m" text="Position uncertainty, 1 sigma (m)"/>
+      <text key="osmAG:WiFi:Fix:aps" text="Access points the position comes from"/>
+      <text key="level" text="OSM level (JOSM's level buttons filter by it)" auto_increment="-1,+1"/>
     </item>
     <separator/>
     <item name="Map origin (root)" type="node" preset_name_label="true" icon="presets/landmark/boundary_marker.svg">
