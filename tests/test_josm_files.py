@@ -159,8 +159,10 @@ def _preset_items() -> dict[str, etree._Element]:
 
 def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     items = _preset_items()
+    every_index = {"WiFi access point: BSSIDs 0-15 per band", "WiFi fingerprint: readings 0-127",
+                   "Map origin (root): per-band model"}
     assert set(items) == {"Area", "Passage (door)", "WiFi access point", "WiFi fingerprint", "WiFi fix",
-                          "Map origin (root)"}
+                          "Map origin (root)", *every_index}
     t = key_table()
     for name, item in items.items():
         for field in item:
@@ -193,6 +195,17 @@ def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     # The OSM level that JOSM's level buttons read, once on each WiFi form.
     for item in (ap, fp, fix):
         assert [f.get("key") for f in item].count("level") == 1, item.get("name")
+    # Every index of the templated keys, in forms of their own (a group) so that the main ones stay short.
+    every = {name: [f.get("key") for f in items[name].iterfind("p:text", ns)] for name in every_index}
+    assert every["WiFi fingerprint: readings 0-127"] == [
+        f"osmAG:WiFi:{k}:{i}" for i in range(MAX_READING_INDEX + 1) for k in ("BSSID", "RSSI", "Freq")]
+    assert every["WiFi access point: BSSIDs 0-15 per band"] == [
+        f"osmAG:WiFi:BSSID:{band}:{k}" for band in ("2G4", "5G", "6G") for k in range(MAX_LIST_INDEX + 1)]
+    assert len(every["Map origin (root): per-band model"]) == 3 * 10
+    for name in every_index:
+        # Free text without a default: JOSM checks no values of these keys against the presets.
+        assert all(set(f.attrib) == {"key", "text"} for f in items[name].iterfind("p:text", ns)), name
+        assert items[name].getparent().get("name") == "Every index"
 
 
 # -- the command --------------------------------------------------------------------------------
@@ -556,7 +569,15 @@ def josm_presets(josm_installed: None, tmp_path_factory: pytest.TempPathFactory)
     """JOSM's tag checker and name formatter with our presets loaded, on the samples and the real data."""
     work = tmp_path_factory.mktemp("josm-presets")
     export(work)
-    return _preset_check(work / "osmag-wifi.presets.xml", [SAMPLES / "building.osm", *_real_files()], work)
+    # One reading past the indices the presets (and the rules) spell out.
+    beyond = MAX_READING_INDEX + 1
+    (work / "beyond.osm").write_text(
+        "<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n  <node id='-1' lat='31.175' lon='121.595'>"
+        "<tag k='osmAG:node:type' v='fingerprint' /><tag k='osmAG:WiFi:Fingerprint:Floor' v='1' />"
+        f"<tag k='osmAG:WiFi:BSSID:{beyond}' v='aa:bb:cc:dd:ee:01' /><tag k='osmAG:WiFi:RSSI:{beyond}' v='-60' />"
+        f"<tag k='osmAG:WiFi:Freq:{beyond}' v='2412' /></node>\n</osm>\n", encoding="utf-8")
+    return _preset_check(work / "osmag-wifi.presets.xml",
+                         [SAMPLES / "building.osm", work / "beyond.osm", *_real_files()], work)
 
 
 @pytest.mark.josm
@@ -580,6 +601,33 @@ def test_josm_names_wifi_nodes_by_kind_and_level(josm_presets: PresetRun, tmp_pa
     export(tmp_path / "josm")
     run = _preset_check(tmp_path / "josm" / "osmag-wifi.presets.xml", [fix], tmp_path)
     assert run.names[fix] == {"node/-1": "Fix L2 · 0.9 m · 3 APs"}
+
+
+@pytest.mark.josm
+def test_josm_knows_every_reading_and_bssid_key_from_our_presets(josm_presets: PresetRun) -> None:
+    # Preferences > Data Validator > Show informational level: JOSM's tag checker reports each key
+    # no preset has. Every index the rules cover is in our presets...
+    assert josm_presets.unknown_keys[SAMPLES / "building.osm"] == {}
+    # ...and the check still runs: a reading past them is reported, key by key.
+    beyond = next(p for p in josm_presets.findings if p.name == "beyond.osm")
+    assert sorted(josm_presets.unknown_keys[beyond]) == [f"osmAG:WiFi:{k}:{MAX_READING_INDEX + 1}"
+                                                         for k in ("BSSID", "Freq", "RSSI")]
+
+
+@pytest.mark.josm
+@pytest.mark.realdata
+def test_on_the_real_data_only_deprecated_keys_are_unknown_to_josm(josm_presets: PresetRun, real_data: Path) -> None:
+    unknown = josm_presets.unknown_keys
+    # Without our presets' every-index forms: 336 on AP_MAP.osm, 9,567 on FingerprintedAreas.osm.
+    assert unknown[real_data / "FingerprintedAreas.osm"] == {}
+    assert unknown[real_data / "base_map.osm"] == {}
+    # Left: the band flags osmag-tool validate reports as KEY_DEPRECATED, three on each of the 48 APs.
+    aps = unknown[real_data / "AP_MAP.osm"]
+    assert set(aps) == {"osmAG:WIFI:Frequency:2.4G", "osmAG:WIFI:Frequency:5.8G", "osmAG:WIFI:Frequency:5G"}
+    assert set(aps.values()) == {48}
+    # Knowing the keys adds no warning or error of JOSM's tag checker.
+    for name in REAL_FILES:
+        assert {s for s, _ in josm_presets.findings[real_data / name]} <= {"OTHER"}, name
 
 
 Findings = dict[Path, set[tuple[str, str]]]

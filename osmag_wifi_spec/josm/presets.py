@@ -7,13 +7,21 @@ the keys that only need to be present, text otherwise. Templated keys get a
 field for their first instance (``osmAG:WiFi:BSSID:5G:0``, ``osmAG:WiFi:RSSI:1``).
 WiFi nodes get a ``name_template``, so that JOSM's lists name them
 ("AP L1 · 5G aa:bb:cc:dd:ee:01") instead of calling each one "node".
+
+JOSM's tag checker counts a key as known only when some preset has a field
+for exactly that key, so every other reading and list index would be an
+informational "Presets do not contain property key" finding. The *Every
+index* group holds one form per templated object with a field for each
+index the validator rules cover (:data:`~osmag_wifi_spec.josm.keys.MAX_READING_INDEX`,
+:data:`~osmag_wifi_spec.josm.keys.MAX_LIST_INDEX`), which keeps the main
+forms short.
 """
 
 from __future__ import annotations
 
 from lxml import etree
 
-from osmag_wifi_spec.josm.keys import band_spellings, fill
+from osmag_wifi_spec.josm.keys import MAX_LIST_INDEX, MAX_READING_INDEX, band_spellings, covered_params, fill
 from osmag_wifi_spec.spec.keys import KeySpec, key_table, raw_spec, spec_version
 
 NAMESPACE = "http://josm.openstreetmap.de/tagging-preset-1.0"
@@ -43,12 +51,17 @@ LABELS = {
     "time_start_ns": "Scan start, Unix time",
     "time_end_ns": "Scan end, Unix time",
     "osmAG:WiFi:Samples": "Scans averaged",
-    "osmAG:WiFi:BSSID:<i>": "BSSID of reading 1",
-    "osmAG:WiFi:RSSI:<i>": "RSSI of reading 1",
-    "osmAG:WiFi:Freq:<i>": "Frequency of reading 1",
+    "osmAG:WiFi:BSSID:<i>": "BSSID of reading {i}",
+    "osmAG:WiFi:RSSI:<i>": "RSSI of reading {i}",
+    "osmAG:WiFi:Freq:<i>": "Frequency of reading {i}",
     "osmAG:WiFi:spec_version": "WiFi spec version",
     "osmAG:WiFi:model:method": "How the model was fitted",
     "osmAG:WiFi:model:<param>": "Model: {param}",
+    "osmAG:WiFi:model:<band>:<param>": "{band} model: {param}",
+}
+#: Labels of the templated keys in the every-index forms, where the first-instance label does not fit.
+EVERY_LABELS = {
+    "osmAG:WiFi:BSSID:<band>:<k>": "{band} BSSID {k}",
 }
 #: The OSM indoor ``level`` on WiFi nodes: optional, beside the osmAG key that carries the level.
 WIFI_LEVEL_LABEL = "OSM level (JOSM's level buttons filter by it)"
@@ -90,8 +103,9 @@ def _e(parent: etree._Element, tag: str, **attrs: str) -> etree._Element:
     return etree.SubElement(parent, f"{{{NAMESPACE}}}{tag}", attrs)
 
 
-def _label(spec: KeySpec, **params: str) -> str:
-    text = LABELS.get(spec.key, spec.description[:1].upper() + spec.description[1:])
+def _label(spec: KeySpec, params: dict[str, str], labels: dict[str, str] = LABELS) -> str:
+    """The field label of ``spec`` filled with ``params``; ``labels`` first, then :data:`LABELS`."""
+    text = labels.get(spec.key) or LABELS.get(spec.key, spec.description[:1].upper() + spec.description[1:])
     if "band" in params:
         params = {**params, "band": raw_spec()["bands"][params["band"]]["label"].split(" (")[0]}
     if "param" in params:
@@ -122,7 +136,7 @@ def _fields(item: etree._Element, kind: str, skip: tuple[str, ...], *, wifi_leve
         if spec.key in skip:
             continue
         if "<band>" in spec.key and "<param>" in spec.key:
-            continue  # per-band model overrides: fit-model writes them
+            continue  # per-band model overrides: fit-model writes them (the every-index form has them)
         instances: list[dict[str, str]] = [{}]
         if "<i>" in spec.key:
             instances = [{"i": "1"}]
@@ -131,9 +145,20 @@ def _fields(item: etree._Element, kind: str, skip: tuple[str, ...], *, wifi_leve
         elif "<param>" in spec.key:
             instances = [{"param": p} for p in raw_spec()["placeholders"]["param"]["pattern"].split("|")]
         for params in instances:
-            _field(item, spec, fill(spec.key, params), _label(spec, **params))
+            _field(item, spec, fill(spec.key, params), _label(spec, params))
     if wifi_level and not any(s.key == "level" for s in specs):
         _e(item, "text", key="level", text=WIFI_LEVEL_LABEL, auto_increment="-1,+1")
+
+
+def _every_index(item: etree._Element, kind: str) -> None:
+    """A field for every index the validator rules cover, of every templated key of ``kind``."""
+    specs = [s for s in key_table().specs
+             if kind in s.objects and ("<i>" in s.key or "<k>" in s.key or "<band>:<param>" in s.key)]
+    # Reading by reading (BSSID, RSSI, Freq of reading 0, then of 1...); AP lists band by band.
+    rows = [(params, spec) for spec in specs for params in covered_params(spec)]
+    rows.sort(key=lambda row: (row[0].get("band", ""), int(row[0].get("i") or row[0].get("k") or 0)))
+    for params, spec in rows:
+        _field(item, spec, fill(spec.key, params), _label(spec, params, EVERY_LABELS))
 
 
 #: Icons from JOSM's own image set.
@@ -143,6 +168,10 @@ ICONS = {
     "fix": "presets/landmark/survey_point.svg",
     "root": "presets/landmark/boundary_marker.svg",
 }
+EVERY_GROUP = "Every index"
+EVERY_AP = f"WiFi access point: BSSIDs 0-{MAX_LIST_INDEX} per band"
+EVERY_FINGERPRINT = f"WiFi fingerprint: readings 0-{MAX_READING_INDEX}"
+EVERY_ROOT = "Map origin (root): per-band model"
 
 
 def _sentence(text: str) -> str:
@@ -183,15 +212,17 @@ def render() -> str:
     _e(ap, "label", text=_sentence(objects["AP"]))
     _e(ap, "key", key="osmAG:node:type", value="AP")
     _fields(ap, "AP", skip=("osmAG:node:type",), wifi_level=True)
-    _e(ap, "label", text="More BSSIDs: osmAG:WiFi:BSSID:<band>:1, :2, ... (2G4, 5G, 6G)")
+    _e(ap, "label", text="More BSSIDs, osmAG:WiFi:BSSID:<band>:1, :2, ... (2G4, 5G, 6G): "
+                         f"Presets > osmAG > {EVERY_GROUP} > {EVERY_AP}")
 
     fp = _e(group, "item", name="WiFi fingerprint", type="node", preset_name_label="true",
             icon=ICONS["fingerprint"], name_template=NAME_TEMPLATES["fingerprint"])
     _e(fp, "label", text=_sentence(objects["fingerprint"]))
     _e(fp, "key", key="osmAG:node:type", value="fingerprint")
     _fields(fp, "fingerprint", skip=("osmAG:node:type",), wifi_level=True)
-    _e(fp, "label", text="More readings: osmAG:WiFi:BSSID:i, RSSI:i and Freq:i for i = 2, 3, ... "
-                         "(osmag-tool import-fingerprints writes them)")
+    _e(fp, "label", text="More readings, osmAG:WiFi:BSSID:i, RSSI:i and Freq:i for i = 2, 3, ... "
+                         "(osmag-tool import-fingerprints writes them): "
+                         f"Presets > osmAG > {EVERY_GROUP} > {EVERY_FINGERPRINT}")
 
     fix = _e(group, "item", name="WiFi fix", type="node", preset_name_label="true",
              icon=ICONS["fix"], name_template=NAME_TEMPLATES["fix"])
@@ -205,6 +236,19 @@ def render() -> str:
     _e(origin, "label", text=_sentence(objects["root"]))
     _e(origin, "key", key="name", value="root")
     _fields(origin, "root", skip=())
+    _e(origin, "label", text="Per-band model parameters, osmAG:WiFi:model:<band>:<param> (fit-model writes them): "
+                             f"Presets > osmAG > {EVERY_GROUP} > {EVERY_ROOT}")
+
+    _e(group, "separator")
+    every = _e(group, "group", name=EVERY_GROUP)
+    for name, kind, match in ((EVERY_AP, "AP", ("osmAG:node:type", "AP")),
+                              (EVERY_FINGERPRINT, "fingerprint", ("osmAG:node:type", "fingerprint")),
+                              (EVERY_ROOT, "root", ("name", "root"))):
+        item = _e(every, "item", name=name, type="node", preset_name_label="true", icon=ICONS[kind])
+        _e(item, "label", text="One field for each index the osmAG validator rules check: JOSM's tag checker "
+                               "knows a key only from a preset field.")
+        _e(item, "key", key=match[0], value=match[1])
+        _every_index(item, kind)
     text: str = etree.tostring(root.getroottree(), pretty_print=True, xml_declaration=True,
                                encoding="UTF-8").decode("utf-8")
     return text
