@@ -219,7 +219,13 @@ def test_export_writes_the_three_files_and_keeps_existing_ones(runner: CliRunner
     for name, text in shipped().items():
         assert (folder / name).read_text("utf-8") == text
         assert str(folder / name) in result.stdout
-    assert "Preferences > Data Validator > Tag checker rules" in result.stdout
+    # The tabs of JOSM 18646's Preferences: it has no "Map Settings" page.
+    for line, where in zip(result.stdout.splitlines()[1:], ("tagging presets: Preferences > Tagging Presets",
+                                                            "paint style: Preferences > Map Paint Styles",
+                                                            "validator rules: Preferences > Data validator > "
+                                                            "Tag checker rules"), strict=True):
+        assert line.endswith(where), line
+    assert "Map Settings" not in result.stdout
     (folder / "osmag-wifi.mapcss").write_text("edited", encoding="utf-8")
     again = runner.invoke(app, ["josm", "export", str(folder)])
     assert again.exit_code == 2, again.output
@@ -238,6 +244,7 @@ def test_export_into_a_file_is_a_usage_error(runner: CliRunner, tmp_path: Path) 
     assert "is a file, not a folder" in result.stderr and "Traceback" not in result.output
     help_text = runner.invoke(app, ["josm", "export", "--help"])
     assert help_text.exit_code == 0 and "Tag checker rules" in help_text.stdout and "Exit codes" in help_text.stdout
+    assert "Map Settings" not in help_text.stdout
 
 
 def test_export_into_a_link_to_a_missing_folder_says_so(runner: CliRunner, tmp_path: Path) -> None:

@@ -14,11 +14,11 @@ app = typer.Typer(
     no_args_is_help=True,
 )
 
-#: What each file is, and where it goes in JOSM's preferences.
+#: What each file is, and where it goes in JOSM's preferences (the tabs of JOSM 18646's Preferences, F12).
 WHERE = {
-    "osmag-wifi.presets.xml": "tagging presets: Preferences > Map Settings > Tagging Presets",
-    "osmag-wifi.mapcss": "paint style: Preferences > Map Settings > Map Paint Styles",
-    "osmag-wifi.validator.mapcss": "validator rules: Preferences > Data Validator > Tag checker rules",
+    "osmag-wifi.presets.xml": "tagging presets: Preferences > Tagging Presets",
+    "osmag-wifi.mapcss": "paint style: Preferences > Map Paint Styles",
+    "osmag-wifi.validator.mapcss": "validator rules: Preferences > Data validator > Tag checker rules",
 }
 
 
@@ -35,14 +35,14 @@ def export(
 
     The files are generated from the tag specification this osmag-tool
     implements: osmag-wifi.presets.xml (forms for areas, passages, access
-    points, fingerprints and the root node), osmag-wifi.mapcss (a paint style:
+    points, fingerprints, fixes and the root node), osmag-wifi.mapcss (a paint style:
     areas by type, doors, APs, fingerprints) and osmag-wifi.validator.mapcss
     (the per-object rules of osmag-tool validate; JOSM groups each finding as
     "osmAG CODE: ...", CODE being the osmag-tool validate rule).
 
-    Add them in JOSM with the + buttons of Preferences > Map Settings > Tagging
-    Presets, Preferences > Map Settings > Map Paint Styles and Preferences >
-    Data Validator > Tag checker rules.
+    Add them in JOSM (Edit > Preferences, F12) with the + button beside the
+    active list of Tagging Presets, of Map Paint Styles, and of Data
+    validator > Tag checker rules.
 
     Exit codes: 0 written; 2 a file exists (nothing is written without
     --overwrite), or DIR is a file.
