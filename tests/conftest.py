@@ -52,6 +52,14 @@ def josm_installed() -> None:
 
 
 @pytest.fixture(scope="session")
+def josm_gui_installed(josm_installed: None) -> None:
+    from tests import josm as josm_module
+
+    _require(f"a virtual X display for JOSM's window ({', '.join(josm_module.GUI_TOOLS)})",
+             josm_module.gui_available(), "OSMAG_REQUIRE_JOSM")
+
+
+@pytest.fixture(scope="session")
 def samples() -> Path:
     return SAMPLES
 
