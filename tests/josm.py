@@ -108,8 +108,10 @@ def preferences_xml(files: Path) -> str:
     ours = {"active": "true", "title": "osmAG WiFi"}
     return ("<?xml version='1.0' encoding='UTF-8'?>\n"
             "<preferences xmlns='http://josm.openstreetmap.de/preferences-1.0' version='18646'>\n"
-            # No message of the day, no plugin update questions.
+            # No message of the day, no plugin update questions, and no "JOSM crashed last time,
+            # restore the data?" after JOSM is stopped with a layer open.
             "  <tag key='help.displaymotd' value='false'/>\n"
+            "  <tag key='autosave.enabled' value='false'/>\n"
             "  <tag key='pluginmanager.version-based-update.policy' value='never'/>\n"
             "  <tag key='pluginmanager.time-based-update.policy' value='never'/>\n"
             + entries("taggingpreset.entries", [{"title": "osmAG WiFi", "url": str(files / "osmag-wifi.presets.xml")}])
