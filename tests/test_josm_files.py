@@ -8,6 +8,9 @@ entry of the preference behind Preferences > Data Validator > Tag checker
 rules, lets JOSM's MapCSSTagChecker load it from there, reads each file with
 JOSM's OsmReader and runs the checker on every object. The rules' own
 assertions run through the real ``java -jar josm.jar validate -i FILE``.
+Our presets load the same way (:data:`PRESETS_HARNESS`): as the entry after
+JOSM's internal preset in ``taggingpreset.entries``, for JOSM's own tag
+checker (which keys it knows) and name formatter (how its lists name nodes).
 """
 
 from __future__ import annotations
