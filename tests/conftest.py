@@ -53,9 +53,10 @@ def josm_installed() -> None:
 
 @pytest.fixture(scope="session")
 def josm_gui_installed(josm_installed: None) -> None:
-    from tests import josm_gui
+    from tests import josm as josm_module
 
-    _require("Xvfb and xdotool (JOSM's GUI)", josm_gui.gui_available(), "OSMAG_REQUIRE_JOSM")
+    _require(f"a virtual X display for JOSM's window ({', '.join(josm_module.GUI_TOOLS)})",
+             josm_module.gui_available(), "OSMAG_REQUIRE_JOSM")
 
 
 @pytest.fixture(scope="session")

@@ -42,4 +42,7 @@ def test_quick_start_is_two_commands_and_ci_runs_the_second() -> None:
     assert "pytest" in second
     ci = (ROOT / ".ci" / "run").read_text(encoding="utf-8")
     assert second in ci.splitlines(), "the CI must run the README's test command"
-    assert "apt-get install -y -qq josm" in ci
+    # CI installs JOSM, the JDK its tests compile against, and the virtual display of the GUI tests.
+    assert '[ -f /usr/share/josm/josm.jar ] || need+=(josm)' in ci and 'apt-get install -y -qq "${need[@]}"' in ci
+    for package in ("default-jdk-headless", "xvfb", "xdotool", "imagemagick"):
+        assert f"need+=({package})" in ci, package

@@ -8,6 +8,9 @@ entry of the preference behind Preferences > Data Validator > Tag checker
 rules, lets JOSM's MapCSSTagChecker load it from there, reads each file with
 JOSM's OsmReader and runs the checker on every object. The rules' own
 assertions run through the real ``java -jar josm.jar validate -i FILE``.
+Our presets load the same way (:data:`PRESETS_HARNESS`): as the entry after
+JOSM's internal preset in ``taggingpreset.entries``, for JOSM's own tag
+checker (which keys it knows) and name formatter (how its lists name nodes).
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.io.osm_xml import OsmDocument
-from osmag_wifi_spec.josm import export, generated, rules, shipped
+from osmag_wifi_spec.josm import export, generated, rules, shipped, style
 from osmag_wifi_spec.josm.keys import MAX_LIST_INDEX, MAX_READING_INDEX, band_spellings, fill
 from osmag_wifi_spec.josm.mapcss import alternation
 from osmag_wifi_spec.josm.presets import NAMESPACE
@@ -158,7 +161,10 @@ def _preset_items() -> dict[str, etree._Element]:
 
 def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     items = _preset_items()
-    assert set(items) == {"Area", "Passage (door)", "WiFi access point", "WiFi fingerprint", "Map origin (root)"}
+    every_index = {"WiFi access point: BSSIDs 0-15 per band", "WiFi fingerprint: readings 0-127",
+                   "Map origin (root): per-band model"}
+    assert set(items) == {"Area", "Passage (door)", "WiFi access point", "WiFi fingerprint", "WiFi fix",
+                          "Map origin (root)", *every_index}
     t = key_table()
     for name, item in items.items():
         for field in item:
@@ -183,6 +189,25 @@ def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     fp = items["WiFi fingerprint"]
     assert {f.get("key") for f in fp} >= {"osmAG:WiFi:Fingerprint:Floor", "osmAG:WiFi:RSSI:1", "osmAG:WiFi:Freq:1"}
     assert fp.find("p:check", ns).get("key") == "osmAG:WiFi:Learn"
+    fix = items["WiFi fix"]
+    assert fix.get("type") == "node"
+    assert fix.find("p:key", ns).attrib == {"key": "osmAG:node:type", "value": "fix"}
+    assert [f.get("key") for f in fix.iterfind("p:text", ns)][:3] == [
+        "osmAG:WiFi:Fix:level", "osmAG:WiFi:Fix:sigma_m", "osmAG:WiFi:Fix:aps"]
+    # The OSM level that JOSM's level buttons read, once on each WiFi form.
+    for item in (ap, fp, fix):
+        assert [f.get("key") for f in item].count("level") == 1, item.get("name")
+    # Every index of the templated keys, in forms of their own (a group) so that the main ones stay short.
+    every = {name: [f.get("key") for f in items[name].iterfind("p:text", ns)] for name in every_index}
+    assert every["WiFi fingerprint: readings 0-127"] == [
+        f"osmAG:WiFi:{k}:{i}" for i in range(MAX_READING_INDEX + 1) for k in ("BSSID", "RSSI", "Freq")]
+    assert every["WiFi access point: BSSIDs 0-15 per band"] == [
+        f"osmAG:WiFi:BSSID:{band}:{k}" for band in ("2G4", "5G", "6G") for k in range(MAX_LIST_INDEX + 1)]
+    assert len(every["Map origin (root): per-band model"]) == 3 * 10
+    for name in every_index:
+        # Free text without a default: JOSM checks no values of these keys against the presets.
+        assert all(set(f.attrib) == {"key", "text"} for f in items[name].iterfind("p:text", ns)), name
+        assert items[name].getparent().get("name") == "Every index"
 
 
 # -- the command --------------------------------------------------------------------------------
@@ -196,7 +221,13 @@ def test_export_writes_the_three_files_and_keeps_existing_ones(runner: CliRunner
     for name, text in shipped().items():
         assert (folder / name).read_text("utf-8") == text
         assert str(folder / name) in result.stdout
-    assert "Preferences > Data Validator > Tag checker rules" in result.stdout
+    # The tabs of JOSM 18646's Preferences: it has no "Map Settings" page.
+    for line, where in zip(result.stdout.splitlines()[1:], ("tagging presets: Preferences > Tagging Presets",
+                                                            "paint style: Preferences > Map Paint Styles",
+                                                            "validator rules: Preferences > Data validator > "
+                                                            "Tag checker rules"), strict=True):
+        assert line.endswith(where), line
+    assert "Map Settings" not in result.stdout
     (folder / "osmag-wifi.mapcss").write_text("edited", encoding="utf-8")
     again = runner.invoke(app, ["josm", "export", str(folder)])
     assert again.exit_code == 2, again.output
@@ -215,6 +246,7 @@ def test_export_into_a_file_is_a_usage_error(runner: CliRunner, tmp_path: Path) 
     assert "is a file, not a folder" in result.stderr and "Traceback" not in result.output
     help_text = runner.invoke(app, ["josm", "export", "--help"])
     assert help_text.exit_code == 0 and "Tag checker rules" in help_text.stdout and "Exit codes" in help_text.stdout
+    assert "Map Settings" not in help_text.stdout
 
 
 def test_export_into_a_link_to_a_missing_folder_says_so(runner: CliRunner, tmp_path: Path) -> None:
@@ -403,6 +435,207 @@ def test_the_presets_validate_against_josms_schema(josm_installed: None) -> None
     assert not xsd.validate(doc)
 
 
+PRESETS_HARNESS = r"""
+import java.io.InputStream;
+import java.io.PrintWriter;
+import java.nio.charset.StandardCharsets;
+import java.nio.file.Files;
+import java.nio.file.Paths;
+import java.util.ArrayList;
+import java.util.HashMap;
+import java.util.List;
+import java.util.Map;
+
+import org.openstreetmap.josm.data.osm.DataSet;
+import org.openstreetmap.josm.data.osm.DefaultNameFormatter;
+import org.openstreetmap.josm.data.osm.Node;
+import org.openstreetmap.josm.data.osm.OsmPrimitive;
+import org.openstreetmap.josm.data.osm.PrimitiveId;
+import org.openstreetmap.josm.data.preferences.JosmBaseDirectories;
+import org.openstreetmap.josm.data.preferences.JosmUrls;
+import org.openstreetmap.josm.data.preferences.sources.PresetPrefHelper;
+import org.openstreetmap.josm.data.preferences.sources.SourceEntry;
+import org.openstreetmap.josm.data.preferences.sources.SourceType;
+import org.openstreetmap.josm.data.projection.ProjectionRegistry;
+import org.openstreetmap.josm.data.projection.Projections;
+import org.openstreetmap.josm.data.validation.TestError;
+import org.openstreetmap.josm.data.validation.tests.TagChecker;
+import org.openstreetmap.josm.gui.progress.NullProgressMonitor;
+import org.openstreetmap.josm.gui.tagging.presets.TaggingPresets;
+import org.openstreetmap.josm.io.OsmReader;
+import org.openstreetmap.josm.spi.preferences.Config;
+import org.openstreetmap.josm.spi.preferences.MemoryPreferences;
+
+/**
+ * JOSM's own tag checker and name formatter with JOSM's default presets plus ours ("-": none):
+ * FINDING file severity element message description, and NAME file element name for tagged nodes.
+ */
+public class PresetCheck {
+    static final class Reader extends OsmReader {
+        DataSet read(String path) throws Exception {
+            try (InputStream in = Files.newInputStream(Paths.get(path))) {
+                return doParseDataSet(in, NullProgressMonitor.INSTANCE);
+            }
+        }
+        Map<OsmPrimitive, PrimitiveId> fileIds() {
+            Map<OsmPrimitive, PrimitiveId> out = new HashMap<>();
+            externalIdMap.forEach((id, p) -> out.put(p, id));
+            return out;
+        }
+    }
+
+    static String clean(String s) {
+        return s == null ? "" : s.replace('\t', ' ').replace('\n', ' ');
+    }
+
+    static String ref(Map<OsmPrimitive, PrimitiveId> ids, OsmPrimitive p) {
+        PrimitiveId id = ids.get(p);
+        return id.getType().getAPIName() + "/" + id.getUniqueId();
+    }
+
+    public static void main(String[] args) throws Exception {
+        Config.setBaseDirectoriesProvider(JosmBaseDirectories.getInstance());
+        Config.setPreferencesInstance(new MemoryPreferences());
+        Config.setUrlsProvider(JosmUrls.getInstance());
+        ProjectionRegistry.setProjection(Projections.getProjectionByCode("EPSG:3857"));
+        // Preferences > Tagging Presets: JOSM's internal preset, then ours, as after pressing + there.
+        List<SourceEntry> entries = new ArrayList<>(PresetPrefHelper.INSTANCE.getDefault());
+        if (!args[0].equals("-"))
+            entries.add(new SourceEntry(SourceType.TAGGING_PRESET, args[0], null, "osmAG WiFi", true));
+        PresetPrefHelper.INSTANCE.put(entries);
+        // Preferences > Data Validator > Show informational level.
+        Config.getPref().putBoolean("validator.other", true);
+        TaggingPresets.readFromPreferences();
+        TagChecker checker = new TagChecker();
+        checker.initialize();
+        try (PrintWriter out = new PrintWriter(Files.newBufferedWriter(Paths.get(args[1]), StandardCharsets.UTF_8))) {
+            for (int f = 2; f < args.length; f++) {
+                Reader reader = new Reader();
+                DataSet ds = reader.read(args[f]);
+                Map<OsmPrimitive, PrimitiveId> ids = reader.fileIds();
+                checker.startTest(NullProgressMonitor.INSTANCE);
+                checker.visit(ds.allPrimitives());
+                checker.endTest();
+                for (TestError e : checker.getErrors())
+                    for (OsmPrimitive p : e.getPrimitives())
+                        out.println(String.join("\t", "FINDING", args[f], e.getSeverity().name(), ref(ids, p),
+                                                clean(e.getMessage()), clean(e.getDescription())));
+                checker.clear();
+                for (Node n : ds.getNodes())
+                    if (n.isTagged())
+                        out.println(String.join("\t", "NAME", args[f], ref(ids, n),
+                                                clean(DefaultNameFormatter.getInstance().format(n))));
+            }
+        }
+        System.exit(0);  // JOSM leaves a non-daemon thread running
+    }
+}
+"""
+
+
+@dataclasses.dataclass
+class PresetRun:
+    #: file -> (severity, message) -> count, of JOSM's own tag checker
+    findings: dict[Path, Counter[tuple[str, str]]]
+    #: file -> descriptions of the informational "not in presets" findings, by key
+    unknown_keys: dict[Path, Counter[str]]
+    #: file -> element -> the name JOSM shows in its lists
+    names: dict[Path, dict[str, str]]
+
+
+def _preset_check(presets: Path | None, files: list[Path], work: Path) -> PresetRun:
+    harness = work / "PresetCheck.java"
+    harness.write_text(PRESETS_HARNESS, encoding="utf-8")
+    out = work / f"presets-{'ours' if presets else 'none'}.tsv"
+    proc = _java(["-cp", str(josm.JOSM_JAR), str(harness), str(presets or "-"), str(out), *map(str, files)],
+                 work / "home")
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    run = PresetRun(defaultdict(Counter), defaultdict(Counter), defaultdict(dict))
+    for line in out.read_text(encoding="utf-8").splitlines():
+        kind, path, *rest = line.split("\t")
+        if kind == "NAME":
+            element, name = rest
+            run.names[Path(path)][element] = name
+            continue
+        severity, _element, message, description = rest
+        run.findings[Path(path)][(severity, message)] += 1
+        if message == "Presets do not contain property key":
+            key = re.fullmatch(r"Key '(.*)' not in presets\.", description)
+            assert key, description
+            run.unknown_keys[Path(path)][key.group(1)] += 1
+    return run
+
+
+def _real_files() -> list[Path]:
+    return [REAL_DATA / f for f in REAL_FILES if (REAL_DATA / f).is_file()]
+
+
+@pytest.fixture(scope="module")
+def josm_presets(josm_installed: None, tmp_path_factory: pytest.TempPathFactory) -> PresetRun:
+    """JOSM's tag checker and name formatter with our presets loaded, on the samples and the real data."""
+    work = tmp_path_factory.mktemp("josm-presets")
+    export(work)
+    # One reading past the indices the presets (and the rules) spell out.
+    beyond = MAX_READING_INDEX + 1
+    (work / "beyond.osm").write_text(
+        "<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n  <node id='-1' lat='31.175' lon='121.595'>"
+        "<tag k='osmAG:node:type' v='fingerprint' /><tag k='osmAG:WiFi:Fingerprint:Floor' v='1' />"
+        f"<tag k='osmAG:WiFi:BSSID:{beyond}' v='aa:bb:cc:dd:ee:01' /><tag k='osmAG:WiFi:RSSI:{beyond}' v='-60' />"
+        f"<tag k='osmAG:WiFi:Freq:{beyond}' v='2412' /></node>\n</osm>\n", encoding="utf-8")
+    return _preset_check(work / "osmag-wifi.presets.xml",
+                         [SAMPLES / "building.osm", work / "beyond.osm", *_real_files()], work)
+
+
+@pytest.mark.josm
+def test_josm_names_wifi_nodes_by_kind_and_level(josm_presets: PresetRun, tmp_path: Path) -> None:
+    names = josm_presets.names[SAMPLES / "building.osm"]
+    doc = read_osm(SAMPLES / "building.osm")
+    for node in doc.elements("node"):
+        kind = node.get("osmAG:node:type")
+        if kind == "AP":
+            assert names[node.ref] == (f"AP L{node.get('osmAG:WiFi:AP:level')} · 5G "
+                                       f"{node.get('osmAG:WiFi:BSSID:5G:0')}"), node.ref
+        elif kind == "fingerprint":
+            assert names[node.ref] == f"Fingerprint L{node.get('osmAG:WiFi:Fingerprint:Floor')}", node.ref
+    assert names["node/-1"] == "root"  # the root keeps its name
+    # A fix, as localize-scan --osm writes it.
+    fix = tmp_path / "fix.osm"
+    fix.write_text("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+                   "  <node id='-1' lat='31.175' lon='121.595'><tag k='osmAG:node:type' v='fix' />"
+                   "<tag k='osmAG:WiFi:Fix:level' v='2' /><tag k='osmAG:WiFi:Fix:sigma_m' v='0.9' />"
+                   "<tag k='osmAG:WiFi:Fix:aps' v='3' /></node>\n</osm>\n", encoding="utf-8")
+    export(tmp_path / "josm")
+    run = _preset_check(tmp_path / "josm" / "osmag-wifi.presets.xml", [fix], tmp_path)
+    assert run.names[fix] == {"node/-1": "Fix L2 · 0.9 m · 3 APs"}
+
+
+@pytest.mark.josm
+def test_josm_knows_every_reading_and_bssid_key_from_our_presets(josm_presets: PresetRun) -> None:
+    # Preferences > Data Validator > Show informational level: JOSM's tag checker reports each key
+    # no preset has. Every index the rules cover is in our presets...
+    assert josm_presets.unknown_keys[SAMPLES / "building.osm"] == {}
+    # ...and the check still runs: a reading past them is reported, key by key.
+    beyond = next(p for p in josm_presets.findings if p.name == "beyond.osm")
+    assert sorted(josm_presets.unknown_keys[beyond]) == [f"osmAG:WiFi:{k}:{MAX_READING_INDEX + 1}"
+                                                         for k in ("BSSID", "Freq", "RSSI")]
+
+
+@pytest.mark.josm
+@pytest.mark.realdata
+def test_on_the_real_data_only_deprecated_keys_are_unknown_to_josm(josm_presets: PresetRun, real_data: Path) -> None:
+    unknown = josm_presets.unknown_keys
+    # Without our presets' every-index forms: 336 on AP_MAP.osm, 9,567 on FingerprintedAreas.osm.
+    assert unknown[real_data / "FingerprintedAreas.osm"] == {}
+    assert unknown[real_data / "base_map.osm"] == {}
+    # Left: the band flags osmag-tool validate reports as KEY_DEPRECATED, three on each of the 48 APs.
+    aps = unknown[real_data / "AP_MAP.osm"]
+    assert set(aps) == {"osmAG:WIFI:Frequency:2.4G", "osmAG:WIFI:Frequency:5.8G", "osmAG:WIFI:Frequency:5G"}
+    assert set(aps.values()) == {48}
+    # Knowing the keys adds no warning or error of JOSM's tag checker.
+    for name in REAL_FILES:
+        assert {s for s, _ in josm_presets.findings[real_data / name]} <= {"OTHER"}, name
+
+
 Findings = dict[Path, set[tuple[str, str]]]
 
 
@@ -520,6 +753,30 @@ def test_the_style_draws_doors_access_points_and_fingerprints(josm_installed: No
     # Doors, access points, and the sample's fingerprints, which hear 11 to 15 BSSIDs.
     for colour in ("#ff7f00", "#2166ac", "#fc8d59"):
         assert tuple(int(colour[i:i + 2], 16) for i in (1, 3, 5)) in pixels, colour
+
+
+def _rgb(colour: str) -> tuple[int, int, int]:
+    r, g, b = (int(colour[i:i + 2], 16) for i in (1, 3, 5))
+    return r, g, b
+
+
+@pytest.mark.josm
+def test_the_root_and_fix_labels_are_drawn_and_readable(josm_installed: None, tmp_path: Path) -> None:
+    export(tmp_path)
+    data = tmp_path / "labels.osm"
+    data.write_text("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6' upload='never'>\n"
+                    "  <node id='-1' lat='31.175' lon='121.595'><tag k='name' v='root' /></node>\n"
+                    "  <node id='-2' lat='31.175' lon='121.5952'><tag k='osmAG:node:type' v='fix' />"
+                    "<tag k='osmAG:WiFi:Fix:level' v='1' /></node>\n</osm>\n", encoding="utf-8")
+    out = tmp_path / "labels.png"
+    proc = _java(["-jar", str(josm.JOSM_JAR), "render", "-i", str(data), "-s", str(tmp_path / "osmag-wifi.mapcss"),
+                  "-o", str(out), "--zoom", "20", "--bounds", "121.5949,31.17495,121.5953,31.17505"],
+                 tmp_path / "home")
+    assert proc.returncode == 0 and out.is_file(), proc.stderr[-2000:]
+    pixels = _png_pixels(out)
+    # The labels' own colours: "root" (JOSM reads a bare string as a tag key) and "fix L1" (white by default).
+    assert _rgb(style.ROOT_LABEL) in pixels
+    assert _rgb(style.FIX_LABEL) in pixels
 
 
 def test_reading_rules_cover_the_published_indices() -> None:
