@@ -724,6 +724,9 @@ def test_on_the_real_data_josm_finds_what_python_finds(josm_checked: Checked, re
     # The published data's known quirks (README), seen in JOSM: per reading on the test scans...
     scans = josm_checked.counts[real_data / "FingerprintedAreas.osm"]
     assert (scans["RSSI_OUT_OF_RANGE"], scans["RSSI_SUSPICIOUS"]) == (2, 5)
+    # JOSM's panel shows the value as the tag writes it, as validate does.
+    assert "osmAG:WiFi:RSSI:1=7.0: a received WiFi signal lies between -120 and 0 dBm; fix or drop the reading" \
+        in josm_checked.texts
     # ...and on every one of the 48 APs, the three deprecated band flags once each.
     aps = josm_checked.counts[real_data / "AP_MAP.osm"]
     assert (aps["KEY_DEPRECATED"], aps["BSSID_CASE"], aps["BSSID_REPEATED"]) == (3 * 48, 48, 48)

@@ -174,14 +174,15 @@ def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
     for j in np.flatnonzero(bad_range | suspicious | bad_freq).tolist():
         fp, i = fps[owner[j]], slot[j]
         el = fp.element
+        # The value as the tag writes it (7.0 stays 7.0), as JOSM shows it.
         if bad_range[j]:
-            out.append(Finding.of("RSSI_OUT_OF_RANGE", f"osmAG:WiFi:RSSI:{i}={rssi[j]:g} dBm is outside "
+            out.append(Finding.of("RSSI_OUT_OF_RANGE", f"osmAG:WiFi:RSSI:{i}={fp.raw_readings[1][i]} dBm is outside "
                                   f"[{RSSI_MIN_DBM:g}, {RSSI_MAX_DBM:g}]", el))
         elif suspicious[j]:
-            out.append(Finding.of("RSSI_SUSPICIOUS", f"osmAG:WiFi:RSSI:{i}={rssi[j]:g} dBm is above "
+            out.append(Finding.of("RSSI_SUSPICIOUS", f"osmAG:WiFi:RSSI:{i}={fp.raw_readings[1][i]} dBm is above "
                                   f"{RSSI_WARN_DBM:g} dBm", el))
         if bad_freq[j]:
-            out.append(Finding.of("FREQ_NOT_CHANNEL", f"osmAG:WiFi:Freq:{i}={freq[j]:g} MHz is not a "
+            out.append(Finding.of("FREQ_NOT_CHANNEL", f"osmAG:WiFi:Freq:{i}={fp.raw_readings[2][i]} MHz is not a "
                                   "WiFi channel centre frequency", el))
     return out
 

@@ -35,7 +35,9 @@ def test_fingerprint_quirks(real_data: Path) -> None:
     c = Counter(f.code for f in report.findings)
     assert report.counts["fingerprints"] == 66 and report.counts["readings"] == 3255
     out_of_range = sorted(f.message for f in report.findings if f.code == "RSSI_OUT_OF_RANGE")
-    assert len(out_of_range) == 2 and "=17 dBm" in " ".join(out_of_range)
+    # The values as the file writes them (17.0), as JOSM's panel shows them too.
+    assert out_of_range == ["osmAG:WiFi:RSSI:1=17.0 dBm is outside [-120, 0]",
+                            "osmAG:WiFi:RSSI:1=7.0 dBm is outside [-120, 0]"]
     assert c["RSSI_SUSPICIOUS"] == 5
     assert "FINGERPRINT_OUTSIDE" not in c, "every real test scan lies in a mapped area"
     assert "FREQ_NOT_CHANNEL" not in c and "READING_INCOMPLETE" not in c
