@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import os
+import secrets
 import stat
-import tempfile
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -73,6 +74,64 @@ def _resolved(path: Path) -> Path:
                              hint="remove the link, or give the path of a file to write") from None
 
 
+#: A temporary file is named ``.NAME.osmag-PID-RANDOM.tmp`` beside the output NAME, RANDOM
+#: being 8 hex digits: a later run writing NAME knows it by its name, and by the pid whether
+#: its writer is gone.
+TEMPORARY_PATTERN = ".{name}.osmag-{pid}-{random}.tmp"
+#: The bytes of that name besides NAME, with the longest pid (10 digits).
+_TEMPORARY_EXTRA = len(TEMPORARY_PATTERN.format(name="", pid=9_999_999_999, random="0" * 8))
+_DIGEST = 8  # hex digits of the hash that stands for the cut end of a long name
+
+
+def temporary_stem(name: str, name_max: int = 255) -> str:
+    """The NAME part of the temporary files of an output called ``name``.
+
+    Where ``name`` leaves too little room in a folder whose names have at most
+    ``name_max`` bytes, it is cut (never inside a UTF-8 character) and a short
+    hash of the whole name stands for the rest.
+
+    Examples
+    --------
+    >>> temporary_stem("map.osm")
+    'map.osm'
+    >>> stem = temporary_stem("a" * 250 + ".osm")
+    >>> len(stem), stem[-9:]
+    (224, '~402520b8')
+    """
+    raw = os.fsencode(name)
+    room = name_max - _TEMPORARY_EXTRA
+    if len(raw) <= room:
+        return name
+    cut = max(room - 1 - _DIGEST, 0)
+    while cut > 0 and raw[cut] & 0xC0 == 0x80:  # a continuation byte: back to the character's start
+        cut -= 1
+    return os.fsdecode(raw[:cut]) + "~" + hashlib.sha256(raw).hexdigest()[:_DIGEST]
+
+
+def _name_max(folder: Path) -> int:
+    try:
+        return os.pathconf(folder, "PC_NAME_MAX")
+    except (OSError, ValueError, AttributeError):  # no pathconf (Windows), or no such setting
+        return 255
+
+
+def _temporary_path(target: Path) -> Path:
+    stem = temporary_stem(target.name, _name_max(target.parent))
+    return target.parent / TEMPORARY_PATTERN.format(name=stem, pid=os.getpid(), random=secrets.token_hex(4))
+
+
+def _create_temporary(target: Path) -> tuple[int, str]:
+    """Create a new temporary file beside ``target`` (mode 0600, as mkstemp): its descriptor and name."""
+    flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
+    for _ in range(100):
+        name = str(_temporary_path(target))
+        try:
+            return os.open(name, flags, 0o600), name
+        except FileExistsError:
+            continue  # the same random part by chance: draw another
+    raise FileExistsError(f"no free temporary name beside {target}")
+
+
 @dataclass(frozen=True)
 class _Staged:
     """A temporary file beside an output, written in full and synced, waiting to be renamed."""
@@ -100,7 +159,7 @@ def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _
     check_writable(given, overwrite=overwrite)
     target = output_target(given)
     try:
-        fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        fd, tmp_name = _create_temporary(target)
     except OSError as exc:  # a read-only folder, a full disk: one line, not an internal error
         raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
     staged = _Staged(given, target, tmp_name)

@@ -106,3 +106,26 @@ def test_an_output_link_that_loops_is_one_line(tmp_path: Path) -> None:
     with pytest.raises(OsmAgFileError, match="loops"):
         check_distinct_outputs([tmp_path / "a.osm", loop])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["loop.osm"]
+
+
+@pytest.mark.parametrize("length", [241, 242, 250, 255])
+def test_an_output_name_up_to_the_longest_the_folder_allows_is_written(tmp_path: Path, length: int) -> None:
+    # The temporary file's name is shortened where the output's own name leaves it no room.
+    out = tmp_path / ("a" * (length - 4) + ".osm")
+    write_bytes_atomic(out, b"data")
+    assert out.read_bytes() == b"data" and os.listdir(tmp_path) == [out.name]
+
+
+def test_a_long_name_of_several_byte_characters_is_written(tmp_path: Path) -> None:
+    out = tmp_path / ("地图" * 41 + ".osm")  # 250 bytes in UTF-8: shortening must not split a character
+    assert len(os.fsencode(out.name)) == 250
+    write_bytes_atomic(out, b"data")
+    assert out.read_bytes() == b"data" and os.listdir(tmp_path) == [out.name]
+
+
+def test_the_module_examples_run() -> None:
+    import doctest
+
+    from osmag_wifi_spec.io import atomic
+
+    assert doctest.testmod(atomic).failed == 0
