@@ -5,17 +5,22 @@ Exit codes (the same for every command):
 * 0: success (validate: no errors);
 * 1: the command ran and found errors (validate: errors, or warnings with --strict);
 * 2: unreadable input or a usage error (missing file, malformed XML, bad option);
-* 3: an internal error, a bug in osmag-wifi (rerun with --debug for a traceback).
+* 3: an internal error, a bug in osmag-wifi (rerun with --debug for a traceback);
+* 130: interrupted (Ctrl-C, SIGINT); 143: terminated (SIGTERM). Either way the
+  output being written is not, and its temporary file is removed.
 """
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import logging
 import os
+import signal
 import sys
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from types import FrameType
 from typing import Annotated, Any, TypeVar
 
 import typer
@@ -24,6 +29,8 @@ from osmag_wifi_spec import __version__
 from osmag_wifi_spec.errors import OsmAgError
 
 EXIT_OK, EXIT_FINDINGS, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+#: 128 + the signal's number, as a shell reports a process the signal ended.
+EXIT_INTERRUPTED, EXIT_TERMINATED = 128 + signal.SIGINT, 128 + signal.SIGTERM
 
 app = typer.Typer(
     name="osmag-tool",
@@ -31,7 +38,7 @@ app = typer.Typer(
         "Validate osmAG indoor maps against the WiFi tag specification, and localize "
         "access points and robots from WiFi scans.\n\n"
         "Exit codes: 0 success; 1 errors found; 2 unreadable input or usage error; "
-        "3 internal error (rerun with --debug)."
+        "3 internal error (rerun with --debug); 130 interrupted (Ctrl-C); 143 terminated (SIGTERM)."
     ),
     no_args_is_help=True,
     pretty_exceptions_enable=False,
@@ -44,13 +51,40 @@ _state = {"debug": False}
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised where the command is, as Python raises KeyboardInterrupt for SIGINT.
+
+    A BaseException, so that no ``except Exception`` stops it, while every
+    ``finally`` on the way (the removal of a temporary file) runs.
+    """
+
+
+def _raise_terminated(signum: int, frame: FrameType | None) -> None:
+    raise Terminated
+
+
+@contextlib.contextmanager
+def _sigterm_raises() -> Iterator[None]:
+    """While a command runs, SIGTERM unwinds it instead of ending the process on the spot."""
+    try:
+        previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    except ValueError:  # not the main thread (an embedding program's worker): leave its signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
+
+
 def error_boundary(func: F) -> F:
     """Turn expected errors into one ``Error:`` line and an exit code, never a traceback."""
 
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
-            return func(*args, **kwargs)
+            with _sigterm_raises():
+                return func(*args, **kwargs)
         except (typer.Exit, typer.Abort, typer.TyperException):
             raise  # exits and usage errors (exit 2) are Typer's to render
         except OsmAgError as exc:
@@ -58,7 +92,9 @@ def error_boundary(func: F) -> F:
                 traceback.print_exc()  # and still the documented exit code
             fail(str(exc), exc.exit_code)
         except KeyboardInterrupt:
-            fail("interrupted", 130)
+            fail("interrupted", EXIT_INTERRUPTED)
+        except Terminated:
+            fail("terminated", EXIT_TERMINATED)
         except BrokenPipeError:
             # The reader went away (``| head``): stop quietly, as Unix tools do.
             devnull = os.open(os.devnull, os.O_WRONLY)
