@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import logging
 import os
+import re
 import secrets
 import stat
 from collections.abc import Iterable, Iterator, Mapping, Sequence
@@ -120,6 +122,45 @@ def _temporary_path(target: Path) -> Path:
     return target.parent / TEMPORARY_PATTERN.format(name=stem, pid=os.getpid(), random=secrets.token_hex(4))
 
 
+def remove_stale_temporaries(target: Path) -> list[Path]:
+    """Remove the temporary files that writers of ``target`` left when they were killed (SIGKILL, a crash).
+
+    Only files named by :data:`TEMPORARY_PATTERN` for this very output are
+    candidates, and only those whose pid is no process here: a writer still
+    at work keeps its file. Returns the files removed.
+    """
+    folder = target.parent
+    stem = temporary_stem(target.name, _name_max(folder))
+    own = re.compile(re.escape(f".{stem}.osmag-") + r"([0-9]{1,10})-[0-9a-f]{8}\.tmp")
+    try:
+        names = os.listdir(folder)
+    except OSError:
+        return []  # the checks that follow word what is wrong with the folder
+    removed = []
+    for name in names:
+        m = own.fullmatch(name)
+        if m is None or _pid_alive(int(m.group(1))):
+            continue
+        with contextlib.suppress(OSError):
+            os.unlink(folder / name)
+            removed.append(folder / name)
+            logging.getLogger(__name__).info("removed %s, left by a writer that was killed", folder / name)
+    return removed
+
+
+def _pid_alive(pid: int) -> bool:
+    if pid == os.getpid() or pid <= 0 or os.name != "posix":
+        # Our own pid: perhaps another thread's write. Elsewhere than POSIX, os.kill(pid, 0) would end the process.
+        return True
+    try:
+        os.kill(pid, 0)
+    except (ProcessLookupError, OverflowError):
+        return False
+    except OSError:
+        return True  # PermissionError: another user's process
+    return True
+
+
 def _create_temporary(target: Path) -> tuple[int, str]:
     """Create a new temporary file beside ``target`` (mode 0600, as mkstemp): its descriptor and name."""
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
@@ -158,6 +199,7 @@ def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _
     given = Path(path)
     check_writable(given, overwrite=overwrite)
     target = output_target(given)
+    remove_stale_temporaries(target)
     try:
         fd, tmp_name = _create_temporary(target)
     except OSError as exc:  # a read-only folder, a full disk: one line, not an internal error

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import os
 import stat
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -129,3 +131,22 @@ def test_the_module_examples_run() -> None:
     from osmag_wifi_spec.io import atomic
 
     assert doctest.testmod(atomic).failed == 0
+
+
+def _dead_pid() -> int:
+    child = subprocess.Popen([sys.executable, "-c", ""])
+    child.wait()
+    return child.pid
+
+
+def test_temporary_files_of_killed_writers_are_removed_by_the_next_write(tmp_path: Path) -> None:
+    out = tmp_path / "out.osm"
+    dead, alive = _dead_pid(), os.getppid()
+    stale = tmp_path / f".out.osm.osmag-{dead}-0123abcd.tmp"
+    kept = [tmp_path / f".out.osm.osmag-{alive}-0123abcd.tmp",  # its writer may still be at work
+            tmp_path / f".other.osm.osmag-{dead}-0123abcd.tmp",  # another output's
+            tmp_path / ".out.osm.k3j4x9q2.tmp"]  # not this pattern: not ours to remove
+    for p in [stale, *kept]:
+        p.write_bytes(b"partial")
+    write_bytes_atomic(out, b"data")
+    assert sorted(os.listdir(tmp_path)) == sorted(["out.osm", *(p.name for p in kept)])
