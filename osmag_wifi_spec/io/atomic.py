@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import contextlib
+import errno
+import functools
 import hashlib
 import logging
 import os
 import re
 import secrets
 import stat
-from collections.abc import Iterable, Iterator, Mapping, Sequence
+import sys
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
@@ -180,17 +183,92 @@ class _Staged:
     given: Path
     target: Path
     tmp: str
+    overwrite: bool
 
     def rename(self, written: Sequence[Path] = ()) -> None:
         """Rename it onto the output (on failure, remove it and say which outputs were already written)."""
         try:
-            os.replace(self.tmp, self.target)
+            if self.overwrite:
+                os.replace(self.tmp, self.target)
+            else:
+                rename_new(self.tmp, self.target)
         except BaseException as exc:
             _remove([self.tmp])
             if not isinstance(exc, OSError):
                 raise
             before = f"; already written: {', '.join(map(str, written))}" if written else ""
+            if isinstance(exc, FileExistsError):
+                raise OsmAgFileError(f"output file exists: another program wrote it while this one worked{before}",
+                                     path=self.given, hint="pass --overwrite to replace it") from None
             raise OsmAgFileError(f"cannot write: {exc.strerror or exc}{before}", path=self.given) from None
+
+
+def rename_new(src: str | Path, dst: str | Path) -> None:
+    """Rename ``src`` to ``dst`` unless ``dst`` exists, in one step that no other program can come between.
+
+    Linux's renameat2(RENAME_NOREPLACE) does it where the file system allows;
+    elsewhere a hard link to ``dst`` (which fails if ``dst`` exists), then
+    the removal of ``src``. On a file system without hard links (FAT, exFAT,
+    some network and FUSE mounts) the check and the rename are two steps: a
+    file another program creates between them is replaced.
+
+    Raises
+    ------
+    FileExistsError
+        If ``dst`` exists (``src`` is left as it is).
+    """
+    if _rename_noreplace_syscall(src, dst):
+        return
+    try:
+        os.link(src, dst)
+    except FileExistsError:
+        raise
+    except OSError as exc:
+        if exc.errno not in _NO_HARD_LINKS:
+            raise
+        if os.path.lexists(dst):
+            raise FileExistsError(errno.EEXIST, os.strerror(errno.EEXIST), str(dst)) from None
+        os.replace(src, dst)
+        return
+    with contextlib.suppress(OSError):  # dst is written; a name left behind is removed by the next write
+        os.unlink(src)
+
+
+#: errno of os.link where the file system has no hard links.
+_NO_HARD_LINKS = frozenset({errno.EPERM, errno.EOPNOTSUPP, errno.ENOTSUP, errno.ENOSYS, errno.EMLINK})
+#: errno of renameat2 where the kernel or the file system lacks RENAME_NOREPLACE.
+_NO_NOREPLACE = frozenset({errno.EINVAL, errno.ENOSYS, errno.EOPNOTSUPP, errno.ENOTSUP})
+_AT_FDCWD, _RENAME_NOREPLACE = -100, 1  # <fcntl.h>, <linux/fs.h>
+
+
+def _rename_noreplace_syscall(src: str | Path, dst: str | Path) -> bool:
+    """renameat2(RENAME_NOREPLACE): True when done, False where not available; raises FileExistsError."""
+    call = _renameat2()
+    if call is None:
+        return False
+    import ctypes
+
+    if call(_AT_FDCWD, os.fsencode(src), _AT_FDCWD, os.fsencode(dst), _RENAME_NOREPLACE) == 0:
+        return True
+    err = ctypes.get_errno()
+    if err in _NO_NOREPLACE:
+        return False
+    raise OSError(err, os.strerror(err), str(dst))  # FileExistsError for EEXIST
+
+
+@functools.cache
+def _renameat2() -> Callable[[int, bytes, int, bytes, int], int] | None:
+    if sys.platform != "linux":
+        return None
+    import ctypes
+
+    try:
+        call = ctypes.CDLL(None, use_errno=True).renameat2  # glibc 2.28 and later
+    except (OSError, AttributeError):
+        return None
+    call.argtypes = [ctypes.c_int, ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_uint]
+    call.restype = ctypes.c_int
+    return call
 
 
 @contextlib.contextmanager
@@ -204,7 +282,7 @@ def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _
         fd, tmp_name = _create_temporary(target)
     except OSError as exc:  # a read-only folder, a full disk: one line, not an internal error
         raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
-    staged = _Staged(given, target, tmp_name)
+    staged = _Staged(given, target, tmp_name, overwrite)
     try:
         with os.fdopen(fd, "wb") as fh:
             yield fh, staged

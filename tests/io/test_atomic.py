@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 import subprocess
@@ -11,6 +12,7 @@ from pathlib import Path
 import pytest
 
 from osmag_wifi_spec.errors import OsmAgFileError
+from osmag_wifi_spec.io import atomic
 from osmag_wifi_spec.io.atomic import check_distinct_outputs, check_writable, write_bytes_atomic, write_files_atomic
 
 
@@ -150,3 +152,47 @@ def test_temporary_files_of_killed_writers_are_removed_by_the_next_write(tmp_pat
         p.write_bytes(b"partial")
     write_bytes_atomic(out, b"data")
     assert sorted(os.listdir(tmp_path)) == sorted(["out.osm", *(p.name for p in kept)])
+
+
+def _no_renameat2(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(atomic, "_rename_noreplace_syscall", lambda src, dst: False)
+
+
+def _no_hard_links(monkeypatch: pytest.MonkeyPatch) -> None:
+    def link(src: object, dst: object, **kwargs: object) -> None:
+        raise PermissionError(errno.EPERM, "Operation not permitted")  # vfat, exFAT
+
+    monkeypatch.setattr(os, "link", link)
+
+
+@pytest.mark.parametrize("how", ["renameat2", "hard link", "neither"])
+def test_a_file_written_by_another_program_meanwhile_is_never_replaced(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, how: str) -> None:
+    # The output did not exist when the write began, and does when it ends: the check
+    # at the start has passed, the rename must not replace what the other program wrote.
+    if how != "renameat2":
+        _no_renameat2(monkeypatch)
+    if how == "neither":
+        _no_hard_links(monkeypatch)
+    out = tmp_path / "out.osm"
+    with pytest.raises(OsmAgFileError) as info, atomic.atomic_output(out) as fh:
+        fh.write(b"ours")
+        out.write_bytes(b"theirs")
+    assert str(info.value) == (f"{out}: output file exists: another program wrote it while this one worked "
+                               "(pass --overwrite to replace it)")
+    assert out.read_bytes() == b"theirs" and os.listdir(tmp_path) == ["out.osm"]
+
+
+@pytest.mark.parametrize("how", ["renameat2", "hard link", "neither"])
+def test_a_new_output_is_written_whichever_way_the_system_allows(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, how: str) -> None:
+    if how != "renameat2":
+        _no_renameat2(monkeypatch)
+    if how == "neither":
+        _no_hard_links(monkeypatch)
+    out = tmp_path / "out.osm"
+    write_bytes_atomic(out, b"ours")
+    assert out.read_bytes() == b"ours" and os.listdir(tmp_path) == ["out.osm"]
+    assert out.stat().st_nlink == 1, "the temporary name is gone, not a second link"
+    write_bytes_atomic(out, b"again", overwrite=True)
+    assert out.read_bytes() == b"again" and os.listdir(tmp_path) == ["out.osm"]

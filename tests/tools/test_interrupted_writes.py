@@ -54,3 +54,39 @@ def test_after_sigkill_the_next_run_removes_the_temporary_file(samples: Path, tm
     assert again.exit_code == 0, again.output
     assert os.listdir(tmp_path) == ["out.osm"]
     assert out.read_bytes() == (samples / "building.osm").read_bytes()
+
+
+# Imports first, says so, then waits for the start signal (a file), so that all writers race for real.
+_AT_THE_SIGNAL = """
+import os, sys, time
+from osmag_wifi_spec.tools.main import app
+import osmag_wifi_spec.tools.normalize, osmag_wifi_spec.model.normalize, osmag_wifi_spec.model.osmag
+print("ready", flush=True)
+while not os.path.exists(sys.argv[1]):
+    time.sleep(0.001)
+app(sys.argv[2:], prog_name="osmag-tool")
+"""
+
+
+def test_of_eight_writers_to_one_new_output_exactly_one_writes_it(samples: Path, tmp_path: Path) -> None:
+    out, go = tmp_path / "race.osm", tmp_path / "go"
+    text = (samples / "building.osm").read_text(encoding="utf-8")
+    inputs = []
+    for i in range(8):  # each writer's copy is byte-identical to its input, which differs by a comment
+        inputs.append(tmp_path / f"in{i}.osm")
+        inputs[-1].write_text(text.replace("</osm>", f"  <!-- writer {i} -->\n</osm>"), encoding="utf-8")
+    writers = [subprocess.Popen([sys.executable, "-c", _AT_THE_SIGNAL, str(go), "normalize", str(p), "-o", str(out)],
+                                cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+               for p in inputs]
+    for w in writers:
+        assert w.stdout is not None and w.stdout.readline() == "ready\n"
+    go.touch()
+    done = [(w.wait(timeout=120), *w.communicate()) for w in writers]
+    won = [i for i, (code, _, _) in enumerate(done) if code == 0]
+    assert len(won) == 1, done
+    for i, (code, stdout, stderr) in enumerate(done):
+        if i != won[0]:
+            assert code == 2 and stdout == "", (code, stdout, stderr)
+            assert stderr.startswith(f"Error: {out}: output file exists") and stderr.count("\n") == 1, stderr
+    assert out.read_bytes() == inputs[won[0]].read_bytes()
+    assert sorted(os.listdir(tmp_path)) == sorted(["go", "race.osm", *(p.name for p in inputs)])
