@@ -154,10 +154,18 @@ def _parser(huge: bool) -> etree.XMLParser:
 
 
 def _parse_xml(data: bytes, path: Path | None, *, quiet: bool = False) -> etree._Element | None:
-    """Parse with lxml; on failure raise a worded error (or, ``quiet``, return None)."""
+    """Parse with lxml; on failure raise a worded error (or, ``quiet``, return None).
+
+    ``quiet`` parses are of skeletons, which never hold a DOCTYPE; the others
+    are checked by :func:`_check_doctype`.
+    """
     for huge in (False, True):
+        parser = _parser(huge)
         try:
-            return etree.fromstring(data, _parser(huge))
+            root = etree.fromstring(data, parser)
+            if not quiet:
+                _check_doctype(root, data, path, parser.error_log)
+            return root
         except etree.XMLSyntaxError as exc:
             if not huge and "huge" in str(exc).lower():
                 continue
@@ -170,6 +178,47 @@ def _parse_xml(data: bytes, path: Path | None, *, quiet: bool = False) -> etree.
                 hint="fix the XML, or reopen and save the file in JOSM",
             ) from None
     raise AssertionError("unreachable")
+
+
+_ENTITY_HINT = "write the text out (&amp; for &), or save the file from JOSM, which refuses entities"
+_UNDECLARED = re.compile(r"Entity '([^']*)'")
+_COMMENT = re.compile(rb"<!--.*?-->", re.S)
+
+
+def _check_doctype(root: etree._Element, data: bytes, path: Path | None, log: etree._ListErrorLog) -> None:
+    """Refuse what a DOCTYPE makes libxml2 read otherwise than JOSM, which ignores DTDs.
+
+    libxml2 substitutes entities declared in the internal subset (so that an
+    unchanged object would be written back with the text, not the reference),
+    reads undeclared ones as nothing, and normalises the spaces of attributes
+    declared other than CDATA. A DOCTYPE without such declarations is kept and
+    written back as it is.
+    """
+    dtd = root.getroottree().docinfo.internalDTD
+    if dtd is None:
+        return
+    if next(iter(dtd.iterentities()), None) is not None:
+        raise OsmAgParseError("entity declarations are not supported; JOSM never writes them", path=path,
+                              line=_declaration_line(data, root, b"<!ENTITY"), hint=_ENTITY_HINT)
+    for err in log:
+        if err.type == etree.ErrorTypes.WAR_UNDECLARED_ENTITY:  # an external DTD's, which is never read
+            m = _UNDECLARED.search(err.message)
+            name = f" &{m.group(1)};" if m else ""
+            raise OsmAgParseError(f"entity{name} is not declared, nor supported; JOSM never writes entities",
+                                  path=path, line=err.line, hint=_ENTITY_HINT)
+    line = _declaration_line(data, root, b"<!ATTLIST")
+    if line is not None:
+        raise OsmAgParseError("attribute declarations (<!ATTLIST>) are not supported; JOSM never writes them",
+                              path=path, line=line, hint="remove them from the DOCTYPE: JOSM does not read them")
+
+
+def _declaration_line(data: bytes, root: etree._Element, marker: bytes) -> int | None:
+    """The line of the first ``marker`` before the root element, outside comments."""
+    head, _ = _root_bounds(data, root)
+    prolog = data[: head.start()] if head is not None else data
+    blanked = _COMMENT.sub(lambda m: b"-" * len(m.group()), prolog)  # same offsets, no marker inside
+    at = blanked.find(marker)
+    return None if at < 0 else data.count(b"\n", 0, at) + 1
 
 
 # -- the fast path: tags cut out by regex, the skeleton parsed by lxml ----------------

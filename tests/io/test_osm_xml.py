@@ -418,3 +418,51 @@ def test_a_failed_write_is_a_file_error_and_leaves_nothing(tmp_path: Path) -> No
     with pytest.raises(OsmAgFileError, match="is a folder"):
         OsmDocument.new().write(target, overwrite=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["taken"]  # no temporary file left
+
+
+_ENTITY_FILE = (b"<?xml version='1.0' encoding='UTF-8'?>\n<!DOCTYPE osm [\n  <!ENTITY e 'x'>\n"
+                b"  <!ENTITY nd \"<nd ref='2' />\">\n]>\n<osm version='0.6'>\n"
+                b"  <node id='1' lat='1' lon='2'>\n    <tag k='note' v='&e;' />\n  </node>\n"
+                b"  <node id='2' lat='1' lon='2.001' />\n"
+                b"  <way id='3'>\n    <nd ref='1' />\n    &nd;\n    <tag k='a' v='b' />\n  </way>\n</osm>\n")
+
+
+@pytest.mark.parametrize(
+    ("text", "line", "what"),
+    [
+        # Read, &e; was 'x' and the way's &nd; moved after its tags when written back.
+        (_ENTITY_FILE, 3, "entity declarations are not supported; JOSM never writes them"),
+        (H.replace(b"\n<osm", b"\n<!DOCTYPE osm [<!ENTITY % p 'x'>]>\n<osm") + b"</osm>\n", 2,
+         "entity declarations are not supported; JOSM never writes them"),
+        # An external DTD is never read, so its entities are unknown: lxml read v='&e;' as ''.
+        (H.replace(b"\n<osm", b"\n<!DOCTYPE osm SYSTEM 'osm.dtd'>\n<osm")
+         + b"  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='&e;' />\n  </node>\n</osm>\n", 5,
+         "entity &e; is not declared, nor supported; JOSM never writes entities"),
+        # lxml would collapse the value's spaces (v is declared NMTOKENS); JOSM ignores the declaration.
+        (H.replace(b"\n<osm", b"\n<!DOCTYPE osm [\n<!ATTLIST tag v NMTOKENS #IMPLIED>\n]>\n<osm")
+         + b"  <node id='1' lat='1' lon='2'>\n    <tag k='a' v=' b  c ' />\n  </node>\n</osm>\n", 3,
+         "attribute declarations (<!ATTLIST>) are not supported; JOSM never writes them"),
+    ],
+    ids=["entities", "a parameter entity", "an external DTD's entity", "an attribute declaration"],
+)
+def test_a_doctype_that_changes_the_reading_is_refused_naming_its_line(text: bytes, line: int, what: str) -> None:
+    with pytest.raises(OsmAgParseError) as info:
+        parse_osm_bytes(text, path=Path("x.osm"))
+    assert str(info.value).startswith(f"x.osm:{line}: {what} (")
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("doctype", [b"<!DOCTYPE osm>", b"<!DOCTYPE osm SYSTEM 'osm.dtd'>",
+                                     b"<!DOCTYPE osm [\n  <!-- <!ENTITY e 'x'> is a comment -->\n]>",
+                                     b"<!DOCTYPE osm [\n  <!ELEMENT osm (node*)>\n  <!ELEMENT node (tag*)>\n]>"],
+                         ids=["name only", "an external DTD", "a comment", "element declarations"])
+def test_a_plain_doctype_is_read_and_written_back_byte_for_byte(doctype: bytes) -> None:
+    text = H.replace(b"\n<osm", b"\n" + doctype + b"\n<osm") + (
+        b"  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='x &amp; y' />\n  </node>\n"
+        b"  <node id='2' lat='1' lon='3'>\n    <tag k='b' v='c' />\n  </node>\n</osm>\n")
+    doc = parse_osm_bytes(text)
+    assert doc.to_bytes() == text and doc.nodes[1].tags == [("a", "x & y")]
+    doc.nodes[2].set_tag("b", "d")
+    edited = doc.to_bytes()
+    assert edited.startswith(H.replace(b"\n<osm", b"\n" + doctype + b"\n<osm"))
+    assert parse_osm_bytes(edited).nodes[2].tags == [("b", "d")]

@@ -173,3 +173,19 @@ def test_real_files_normalize_to_fewer_findings(real_data: Path, runner: CliRunn
     assert sum(after.values()) < sum(before.values())
     again = runner.invoke(app, ["normalize", str(out), "--in-place", "-f", "json"])
     assert json.loads(again.stdout)["changed"] is False
+
+
+def test_a_doctype_with_entities_is_refused_and_a_plain_one_copied_byte_for_byte(
+        osm_file: Callable[..., Path], runner: CliRunner, tmp_path: Path) -> None:
+    # Read with its entities substituted, the "unchanged" copy was not the input (v='&e;' became v='x').
+    header = "<?xml version='1.0' encoding='UTF-8'?>\n<!DOCTYPE osm [\n  <!ENTITY e 'x'>\n]>\n<osm version='0.6'>\n"
+    src, out = osm_file(CLEAN.replace("v='1'", "v='&e;'"), header=header), tmp_path / "out.osm"
+    result = runner.invoke(app, ["normalize", str(src), "-o", str(out)])
+    assert result.exit_code == 2, result.output
+    assert result.stderr.startswith(f"Error: {src}:3: entity declarations are not supported; JOSM never writes "
+                                    "them (") and result.stderr.count("\n") == 1, result.stderr
+    assert not out.exists()
+    plain = osm_file(CLEAN, header=header.replace("<!DOCTYPE osm [\n  <!ENTITY e 'x'>\n]>", "<!DOCTYPE osm>"))
+    result = runner.invoke(app, ["normalize", str(plain), "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert "already normalized" in result.stdout and out.read_bytes() == plain.read_bytes()
