@@ -22,41 +22,59 @@ from osmag_wifi_spec.io.files import kind_of
 
 
 def check_writable(path: Path, *, overwrite: bool, inputs: Iterable[str | Path | None] = ()) -> None:
-    """Refuse to replace an existing file unless ``overwrite`` is set, and never one of the command's ``inputs``.
+    """Refuse an output that cannot be written, before the work that makes it.
 
-    Only a regular file is ever replaced: a device, a pipe or a folder at
-    ``path`` is refused even with ``overwrite``. A symbolic link is followed
-    (see :func:`output_target`). ``inputs`` are checked first, by
-    :func:`check_not_an_input`.
+    Refused: one of the command's ``inputs`` (see :func:`check_not_an_input`),
+    an existing file unless ``overwrite`` is set, anything but a regular file
+    even with ``overwrite`` (a device, a pipe, a folder), a name longer than
+    the folder allows, and a folder that is missing or takes no new file. The
+    last is tried: a file is created beside the output and removed at once,
+    since permissions tell nothing to root, nor of a read-only mount. A
+    symbolic link is followed (see :func:`output_target`). Temporary files
+    that killed writers of this output left are removed
+    (:func:`remove_stale_temporaries`).
 
     Raises
     ------
     OsmAgFileError
-        If ``path`` is an input, exists and ``overwrite`` is false, is not a
-        regular file, or its folder is missing.
+        Saying which of these it is.
     """
     check_not_an_input(path, inputs)
     target = output_target(path)
+    remove_stale_temporaries(target)
+    _check_target(Path(path), target, overwrite=overwrite)
+    try:
+        fd, name = _create_temporary(target)
+    except OSError as exc:
+        raise OsmAgFileError(f"cannot write in {target.parent}: {exc.strerror or exc}", path=path,
+                             hint="give an output in a folder you can write to") from None
+    os.close(fd)
+    _remove([name])
+
+
+def _check_target(given: Path, target: Path, *, overwrite: bool) -> None:
+    """What :func:`check_writable` can tell without writing."""
+    _check_name_length(target, given)
     try:
         st: os.stat_result | None = target.stat()
     except (FileNotFoundError, NotADirectoryError):
         st = None  # a missing folder, or a file where one should be: worded below
     except OSError as exc:
-        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=path) from None
+        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=given) from None
     if st is not None and stat.S_ISDIR(st.st_mode):
-        raise OsmAgFileError("is a folder", path=path, hint="give the path of a file to write")
+        raise OsmAgFileError("is a folder", path=given, hint="give the path of a file to write")
     if st is not None and not stat.S_ISREG(st.st_mode):
-        raise OsmAgFileError(f"is {kind_of(st.st_mode)}, not a regular file; it is never replaced", path=path,
+        raise OsmAgFileError(f"is {kind_of(st.st_mode)}, not a regular file; it is never replaced", path=given,
                              hint="give the path of a file to write")
     if st is not None and not overwrite:
         raise OsmAgFileError(
-            "output file exists", path=path, hint="pass --overwrite to replace it"
+            "output file exists", path=given, hint="pass --overwrite to replace it"
         )
     folder = target.parent
     if not folder.is_dir():
         if folder.exists():
-            raise OsmAgFileError(f"{folder} is not a folder", path=path, hint="give a path inside a folder")
-        raise OsmAgFileError(f"folder {folder} does not exist", path=path, hint="create it first")
+            raise OsmAgFileError(f"{folder} is not a folder", path=given, hint="give a path inside a folder")
+        raise OsmAgFileError(f"folder {folder} does not exist", path=given, hint="create it first")
 
 
 def output_target(path: str | Path) -> Path:
@@ -65,10 +83,19 @@ def output_target(path: str | Path) -> Path:
     Raises
     ------
     OsmAgFileError
-        If ``path`` is a symbolic link that leads back to itself.
+        If ``path`` is a symbolic link that leads back to itself, or its name
+        is longer than its folder allows.
     """
     p = Path(path)
+    _check_name_length(p, p)
     return _resolved(p) if p.is_symlink() else p
+
+
+def _check_name_length(path: Path, given: Path) -> None:
+    size, most = len(os.fsencode(path.name)), _name_max(path.parent)
+    if size > most:
+        raise OsmAgFileError(f"the file name has {size} bytes, and its folder takes at most {most}", path=given,
+                             hint="give a shorter name")
 
 
 def _resolved(path: Path) -> Path:
@@ -275,8 +302,8 @@ def _renameat2() -> Callable[[int, bytes, int, bytes, int], int] | None:
 def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _Staged]]:
     """Open a temporary file beside ``path``'s target; when the block succeeds it is synced and kept, else removed."""
     given = Path(path)
-    check_writable(given, overwrite=overwrite)
     target = output_target(given)
+    _check_target(given, target, overwrite=overwrite)
     remove_stale_temporaries(target)
     try:
         fd, tmp_name = _create_temporary(target)

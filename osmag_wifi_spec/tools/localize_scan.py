@@ -31,17 +31,15 @@ def localize_scan(
     """
     import json
 
-    from osmag_wifi_spec.io.atomic import check_not_an_input, check_writable
+    from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.osm_xml import OsmDocument
     from osmag_wifi_spec.io.scan_json import read_scan_file
     from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
     from osmag_wifi_spec.tools.common import load_map, open_in_josm
 
     if osm is not None:
-        check_not_an_input(osm, [scan, map_file])
+        check_writable(osm, overwrite=overwrite, inputs=[scan, map_file])
     samples = read_scan_file(scan)
-    if osm is not None:
-        check_writable(osm, overwrite=overwrite)
     ap_map = load_map(map_file, needs="AP")
     localizer = Localizer(ap_map)
     try:

@@ -56,8 +56,8 @@ def normalize(
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
     target = _target(map_file, output, in_place)
-    if not in_place:  # --in-place is the one way to rewrite MAP itself
-        check_writable(target, overwrite=overwrite, inputs=[map_file])  # fail before reading a large map
+    # Before reading a large map. --in-place is the one way to rewrite MAP itself.
+    check_writable(target, overwrite=overwrite or in_place, inputs=[] if in_place else [map_file])
     doc = read_map_document(map_file)
     m = OsmAgMap.from_document(doc, warn=False)
     m.require_osmag_content()

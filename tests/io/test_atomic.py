@@ -196,3 +196,12 @@ def test_a_new_output_is_written_whichever_way_the_system_allows(
     assert out.stat().st_nlink == 1, "the temporary name is gone, not a second link"
     write_bytes_atomic(out, b"again", overwrite=True)
     assert out.read_bytes() == b"again" and os.listdir(tmp_path) == ["out.osm"]
+
+
+def test_the_check_tries_the_folder_and_leaves_nothing_there(tmp_path: Path) -> None:
+    check_writable(tmp_path / "out.osm", overwrite=False)
+    assert os.listdir(tmp_path) == []
+    with pytest.raises(OsmAgFileError) as info:
+        check_writable(tmp_path / ("a" * 252 + ".osm"), overwrite=False)
+    assert str(info.value) == (f"{tmp_path / ('a' * 252 + '.osm')}: the file name has 256 bytes, and its folder "
+                               "takes at most 255 (give a shorter name)")
