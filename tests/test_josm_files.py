@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import dataclasses
 import doctest
+import errno
 import json
+import os
 import re
 import struct
 import subprocess
@@ -206,6 +208,24 @@ def test_export_writes_the_three_files_and_keeps_existing_ones(runner: CliRunner
     assert forced.exit_code == 0, forced.output
     assert (folder / "osmag-wifi.mapcss").read_text("utf-8") == shipped()["osmag-wifi.mapcss"]
     assert sorted(p.name for p in folder.iterdir()) == sorted(shipped())  # no temporary files left
+
+
+def test_export_writes_the_three_files_or_none(runner: CliRunner, tmp_path: Path,
+                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    synced: list[int] = []
+    real_fsync = os.fsync
+
+    def fsync(fd: int) -> None:  # the disk fills up at the third file
+        synced.append(fd)
+        if len(synced) == 3:
+            raise OSError(errno.ENOSPC, "No space left on device")
+        real_fsync(fd)
+
+    monkeypatch.setattr(os, "fsync", fsync)
+    result = runner.invoke(app, ["josm", "export", str(tmp_path)])
+    assert result.exit_code == 2, result.output
+    assert result.stderr == f"Error: {tmp_path / 'osmag-wifi.validator.mapcss'}: cannot write: No space left on device\n"
+    assert os.listdir(tmp_path) == [], "none of the three, and no temporary file"
 
 
 def test_export_into_a_file_is_a_usage_error(runner: CliRunner, tmp_path: Path) -> None:

@@ -15,7 +15,7 @@ from importlib import resources
 from pathlib import Path
 
 from osmag_wifi_spec.errors import OsmAgFileError
-from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic
+from osmag_wifi_spec.io.atomic import check_writable, write_files_atomic
 from osmag_wifi_spec.josm import presets, rules, style
 
 PRESETS = "osmag-wifi.presets.xml"
@@ -60,7 +60,8 @@ def export(directory: str | Path, *, overwrite: bool = False, texts: dict[str, s
     spec generates); ``texts`` writes others, such as freshly generated ones.
 
     Nothing is written when one of the files exists and ``overwrite`` is
-    false; each file is written to a temporary file and renamed into place.
+    false, or when one cannot be written in full: each file is written to a
+    temporary file, and all are renamed into place once all are.
 
     Raises
     ------
@@ -84,8 +85,8 @@ def export(directory: str | Path, *, overwrite: bool = False, texts: dict[str, s
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise OsmAgFileError(f"cannot create the folder: {exc.strerror or exc}", path=folder) from None
-    for target, text in zip(targets, texts.values(), strict=True):
-        write_bytes_atomic(target, text.encode("utf-8"), overwrite=overwrite)
+    write_files_atomic({target: text.encode("utf-8") for target, text in zip(targets, texts.values(), strict=True)},
+                       overwrite=overwrite)
     return targets
 
 
