@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import errno
 import functools
@@ -191,15 +192,30 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
+#: This process's temporary files not yet renamed or removed, by name (the value: the pid that made
+#: it). A signal can land between two steps that no ``finally`` covers, such as a file's creation
+#: and the ``try`` that removes it on failure: what is left then is removed at exit.
+_IN_FLIGHT: dict[str, int] = {}
+
+
+@atexit.register
+def _remove_in_flight() -> None:
+    _remove([name for name, pid in list(_IN_FLIGHT.items()) if pid == os.getpid()])  # not a forked parent's
+
+
 def _create_temporary(target: Path) -> tuple[int, str]:
     """Create a new temporary file beside ``target`` (mode 0600, as mkstemp): its descriptor and name."""
     flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0) | getattr(os, "O_BINARY", 0)
     for _ in range(100):
         name = str(_temporary_path(target))
+        _IN_FLIGHT[name] = os.getpid()  # before it exists, so that no moment is left uncovered
         try:
             return os.open(name, flags, 0o600), name
         except FileExistsError:
-            continue  # the same random part by chance: draw another
+            del _IN_FLIGHT[name]  # the same random part by chance: not ours; draw another
+        except BaseException:
+            del _IN_FLIGHT[name]
+            raise
     raise FileExistsError(f"no free temporary name beside {target}")
 
 
@@ -219,6 +235,7 @@ class _Staged:
                 os.replace(self.tmp, self.target)
             else:
                 rename_new(self.tmp, self.target)
+            _IN_FLIGHT.pop(self.tmp, None)
         except BaseException as exc:
             _remove([self.tmp])
             if not isinstance(exc, OSError):
@@ -449,6 +466,7 @@ def _remove(names: Iterable[str]) -> None:
     for name in names:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(name)
+        _IN_FLIGHT.pop(name, None)
 
 
 def _copy_mode(target: Path, tmp: Path) -> None:

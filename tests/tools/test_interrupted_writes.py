@@ -43,6 +43,26 @@ def test_a_signal_while_writing_removes_the_temporary_file(samples: Path, tmp_pa
     assert os.listdir(tmp_path) == [], "no output and no temporary file"
 
 
+# SIGTERM's exception, raised just after the temporary file is made and before the code that
+# removes it on failure begins: the one moment no ``finally`` covers.
+_SIGNAL_AFTER_CREATION = """
+import sys
+from osmag_wifi_spec.io import atomic
+from osmag_wifi_spec.tools.main import Terminated, app
+def staged(*args):
+    raise Terminated
+atomic._Staged = staged
+app(sys.argv[1:], prog_name="osmag-tool")
+"""
+
+
+def test_a_signal_just_after_the_temporary_file_is_made_leaves_none(samples: Path, tmp_path: Path) -> None:
+    out = tmp_path / "out.osm"
+    result = subprocess.run([sys.executable, "-c", _SIGNAL_AFTER_CREATION, "normalize", str(samples / "building.osm"),
+                             "-o", str(out)], cwd=ROOT, capture_output=True, text=True, timeout=120, check=False)
+    assert result.returncode == 143 and result.stderr == "Error: terminated\n", result.stderr
+    assert os.listdir(tmp_path) == []
+
 def test_after_sigkill_the_next_run_removes_the_temporary_file(samples: Path, tmp_path: Path,
                                                                 runner: CliRunner) -> None:
     out = tmp_path / "out.osm"
