@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+import random
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
 from typer.testing import CliRunner
 
+from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.tools.main import app
 from tests.conftest import ROOT
 
@@ -110,3 +114,86 @@ def test_of_eight_writers_to_one_new_output_exactly_one_writes_it(samples: Path,
             assert stderr.startswith(f"Error: {out}: output file exists") and stderr.count("\n") == 1, stderr
     assert out.read_bytes() == inputs[won[0]].read_bytes()
     assert sorted(os.listdir(tmp_path)) == sorted(["go", "race.osm", *(p.name for p in inputs)])
+
+
+# -- signals at random moments ----------------------------------------------------------------------
+
+COMMANDS = {
+    "normalize": ["normalize", "{big}", "-o", "{out}"],
+    "compact": ["compact", "{big}", "-o", "{out}"],
+    "localize-aps": ["localize-aps", "{small}", "-o", "{out}"],
+}
+#: Exit codes a run may end with, as the signal comes before, during or after the command's own
+#: handling (before: Python's default action; SIGINT during start-up: Typer's "Aborted!", 1).
+ENDINGS = {signal.SIGTERM: {0, 143, -signal.SIGTERM}, signal.SIGINT: {0, 130, 1, -signal.SIGINT},
+           signal.SIGKILL: {0, -signal.SIGKILL}}
+
+
+@pytest.fixture(scope="module")
+def big_map(tmp_path_factory: pytest.TempPathFactory, samples: Path) -> Path:
+    """The sample building with 1,000 more fingerprints (2.5 MB), so that writing takes a while."""
+    text = (samples / "building.osm").read_text(encoding="utf-8")
+    start = text.rindex("  <node", 0, text.index("v='fingerprint'"))
+    node = text[start:text.index("</node>\n", start) + len("</node>\n")]
+    head = node[:node.index(" action=")]
+    copies = "".join(node.replace(head, f"  <node id='{-100000 - k}'", 1) for k in range(1000))
+    path = tmp_path_factory.mktemp("big") / "big.osm"
+    path.write_text(text.replace(node, node + copies, 1), encoding="utf-8")
+    return path
+
+
+def _start(args: list[str]) -> subprocess.Popen[bytes]:
+    return subprocess.Popen([sys.executable, "-m", "osmag_wifi_spec", *args], cwd=ROOT,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+
+def _hidden(folder: Path) -> list[str]:
+    return [n for n in os.listdir(folder) if n.startswith(".")]
+
+
+def _being_written(folder: Path) -> bool:
+    """Whether a temporary file with data in it is there (not the empty one the early check makes)."""
+    for name in _hidden(folder):
+        with contextlib.suppress(FileNotFoundError):  # renamed or removed meanwhile
+            if (folder / name).stat().st_size:
+                return True
+    return False
+
+
+@pytest.mark.parametrize("command", COMMANDS)
+def test_a_write_killed_at_any_moment_leaves_the_old_state_or_the_whole_output(
+        command: str, samples: Path, big_map: Path, tmp_path: Path, runner: CliRunner) -> None:
+    rng = random.Random(command)
+    files = {"big": big_map, "small": samples / "building.osm"}
+    inputs = {p: p.read_bytes() for p in files.values()}
+    (tmp_path / "whole").mkdir()
+    done = runner.invoke(app, [a.format(**files, out=tmp_path / "whole" / "out.osm") for a in COMMANDS[command]])
+    assert done.exit_code == 0, done.output
+    whole = (tmp_path / "whole" / "out.osm").read_bytes()
+    read_osm(tmp_path / "whole" / "out.osm")  # a valid map
+    trials = [(sig, how) for sig in ENDINGS for how in ("at random", "while written")]
+    for k, (sig, how) in enumerate(trials):
+        folder = tmp_path / f"trial{k}"
+        folder.mkdir()
+        out = folder / "out.osm"
+        args = [a.format(**files, out=out) for a in COMMANDS[command]]
+        run = _start(args)
+        if how == "at random":
+            with contextlib.suppress(subprocess.TimeoutExpired):
+                run.wait(timeout=rng.uniform(0.0, 1.5))  # a run takes about a second
+        else:
+            while run.poll() is None and not _being_written(folder):
+                time.sleep(0.0002)
+            time.sleep(rng.uniform(0.0, 0.003))
+        if run.poll() is None:
+            run.send_signal(sig)
+        code = run.wait(timeout=120)
+        trial = f"{sig.name} {how}: exit code {code}, left {os.listdir(folder)}"
+        assert code in ENDINGS[sig], trial
+        assert {p: p.read_bytes() for p in inputs} == inputs, trial
+        assert not out.exists() or out.read_bytes() == whole, trial
+        if sig is signal.SIGKILL:  # it cannot be caught: the next run removes what it left
+            again = runner.invoke(app, [*args, "--overwrite"])
+            assert again.exit_code == 0, again.output
+            assert out.read_bytes() == whole, trial
+        assert _hidden(folder) == [], trial
