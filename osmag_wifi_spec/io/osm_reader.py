@@ -180,7 +180,8 @@ def _parse_xml(data: bytes, path: Path | None, *, quiet: bool = False) -> etree.
     raise AssertionError("unreachable")
 
 
-_ENTITY_HINT = "write the text out (&amp; for &), or save the file from JOSM, which refuses entities"
+_ENTITY_HINT = ("replace each reference by its text (&amp; for a literal &) and remove the declarations; "
+                "JOSM refuses the file as it is")
 _UNDECLARED = re.compile(r"Entity '([^']*)'")
 _COMMENT = re.compile(rb"<!--.*?-->", re.S)
 
