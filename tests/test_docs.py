@@ -29,11 +29,12 @@ def test_every_rule_is_in_the_readme_with_its_severity() -> None:
 
 
 def test_exit_codes_are_documented() -> None:
-    for code in ("| 0 |", "| 1 |", "| 2 |", "| 3 |"):
+    for code in ("| 0 |", "| 1 |", "| 2 |", "| 3 |", "| 130 |", "| 143 |"):
         assert code in README
     assert "Exit codes: 0 success; 1 errors found; 2 unreadable input or usage error; 3 internal error" in (
         app.info.help or ""
     )
+    assert "130 interrupted (Ctrl-C); 143 terminated (SIGTERM)" in (app.info.help or "")
 
 
 def test_quick_start_is_two_commands_and_ci_runs_the_second() -> None:
