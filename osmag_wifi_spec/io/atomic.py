@@ -1,4 +1,10 @@
-"""Atomic file output: write to a temporary file beside the target, then rename."""
+"""Atomic file output: write to a temporary file beside the target, then rename.
+
+Without ``overwrite`` the rename never replaces a file, not even one another
+program wrote while the work went on (:func:`rename_new`). Temporary files are
+named by :data:`TEMPORARY_PATTERN`, so that what a killed writer left is known
+and removed by the next write of the same output.
+"""
 
 from __future__ import annotations
 
@@ -345,7 +351,9 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Bina
     """Open a temporary file that replaces ``path`` only when the block succeeds.
 
     A crash or exception inside the block leaves no partial output: the
-    temporary file is removed and ``path`` is untouched.
+    temporary file is removed and ``path`` is untouched. Without
+    ``overwrite``, a file at ``path`` is never replaced, also one that
+    appeared while the block ran (an :class:`OsmAgFileError` then).
 
     Examples
     --------
@@ -470,7 +478,7 @@ def _remove(names: Iterable[str]) -> None:
 
 
 def _copy_mode(target: Path, tmp: Path) -> None:
-    # mkstemp creates 0600; give the file the mode a plain open() would have,
+    # The temporary file is made 0600; give it the mode a plain open() would,
     # or keep the mode of the file being replaced.
     if target.exists():
         mode = target.stat().st_mode & 0o777
