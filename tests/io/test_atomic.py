@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
 
 from osmag_wifi_spec.errors import OsmAgFileError
+from osmag_wifi_spec.io import atomic
 from osmag_wifi_spec.io.atomic import check_distinct_outputs, check_writable, write_bytes_atomic, write_files_atomic
 
 
@@ -106,3 +110,98 @@ def test_an_output_link_that_loops_is_one_line(tmp_path: Path) -> None:
     with pytest.raises(OsmAgFileError, match="loops"):
         check_distinct_outputs([tmp_path / "a.osm", loop])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["loop.osm"]
+
+
+@pytest.mark.parametrize("length", [241, 242, 250, 255])
+def test_an_output_name_up_to_the_longest_the_folder_allows_is_written(tmp_path: Path, length: int) -> None:
+    # The temporary file's name is shortened where the output's own name leaves it no room.
+    out = tmp_path / ("a" * (length - 4) + ".osm")
+    write_bytes_atomic(out, b"data")
+    assert out.read_bytes() == b"data" and os.listdir(tmp_path) == [out.name]
+
+
+def test_a_long_name_of_several_byte_characters_is_written(tmp_path: Path) -> None:
+    out = tmp_path / ("地图" * 41 + ".osm")  # 250 bytes in UTF-8: shortening must not split a character
+    assert len(os.fsencode(out.name)) == 250
+    write_bytes_atomic(out, b"data")
+    assert out.read_bytes() == b"data" and os.listdir(tmp_path) == [out.name]
+
+
+def test_the_module_examples_run() -> None:
+    import doctest
+
+    from osmag_wifi_spec.io import atomic
+
+    assert doctest.testmod(atomic).failed == 0
+
+
+def _dead_pid() -> int:
+    child = subprocess.Popen([sys.executable, "-c", ""])
+    child.wait()
+    return child.pid
+
+
+def test_temporary_files_of_killed_writers_are_removed_by_the_next_write(tmp_path: Path) -> None:
+    out = tmp_path / "out.osm"
+    dead, alive = _dead_pid(), os.getppid()
+    stale = tmp_path / f".out.osm.osmag-{dead}-0123abcd.tmp"
+    kept = [tmp_path / f".out.osm.osmag-{alive}-0123abcd.tmp",  # its writer may still be at work
+            tmp_path / f".other.osm.osmag-{dead}-0123abcd.tmp",  # another output's
+            tmp_path / ".out.osm.k3j4x9q2.tmp"]  # not this pattern: not ours to remove
+    for p in [stale, *kept]:
+        p.write_bytes(b"partial")
+    write_bytes_atomic(out, b"data")
+    assert sorted(os.listdir(tmp_path)) == sorted(["out.osm", *(p.name for p in kept)])
+
+
+def _no_renameat2(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(atomic, "_rename_noreplace_syscall", lambda src, dst: False)
+
+
+def _no_hard_links(monkeypatch: pytest.MonkeyPatch) -> None:
+    def link(src: object, dst: object, **kwargs: object) -> None:
+        raise PermissionError(errno.EPERM, "Operation not permitted")  # vfat, exFAT
+
+    monkeypatch.setattr(os, "link", link)
+
+
+@pytest.mark.parametrize("how", ["renameat2", "hard link", "neither"])
+def test_a_file_written_by_another_program_meanwhile_is_never_replaced(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, how: str) -> None:
+    # The output did not exist when the write began, and does when it ends: the check
+    # at the start has passed, the rename must not replace what the other program wrote.
+    if how != "renameat2":
+        _no_renameat2(monkeypatch)
+    if how == "neither":
+        _no_hard_links(monkeypatch)
+    out = tmp_path / "out.osm"
+    with pytest.raises(OsmAgFileError) as info, atomic.atomic_output(out) as fh:
+        fh.write(b"ours")
+        out.write_bytes(b"theirs")
+    assert str(info.value) == (f"{out}: output file exists: another program wrote it while this one worked "
+                               "(pass --overwrite to replace it)")
+    assert out.read_bytes() == b"theirs" and os.listdir(tmp_path) == ["out.osm"]
+
+
+@pytest.mark.parametrize("how", ["renameat2", "hard link", "neither"])
+def test_a_new_output_is_written_whichever_way_the_system_allows(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, how: str) -> None:
+    if how != "renameat2":
+        _no_renameat2(monkeypatch)
+    if how == "neither":
+        _no_hard_links(monkeypatch)
+    out = tmp_path / "out.osm"
+    write_bytes_atomic(out, b"ours")
+    assert out.read_bytes() == b"ours" and os.listdir(tmp_path) == ["out.osm"]
+    assert out.stat().st_nlink == 1, "the temporary name is gone, not a second link"
+    write_bytes_atomic(out, b"again", overwrite=True)
+    assert out.read_bytes() == b"again" and os.listdir(tmp_path) == ["out.osm"]
+
+
+def test_the_check_tries_the_folder_and_leaves_nothing_there(tmp_path: Path) -> None:
+    check_writable(tmp_path / "out.osm", overwrite=False)
+    assert os.listdir(tmp_path) == []
+    with pytest.raises(OsmAgFileError) as info:
+        check_writable(tmp_path / ("a" * 252 + ".osm"), overwrite=False)
+    assert str(info.value) == (f"{tmp_path / ('a' * 252 + '.osm')}: the file name has 256 bytes, and its folder "
+                               "takes at most 255 (give a shorter name)")
