@@ -82,3 +82,21 @@ class SpecError(OsmAgError, ValueError):
 
 class ReadOnlyDocumentError(OsmAgError, TypeError):
     """A document read with pyosmium (.pbf) was asked to change or be written."""
+
+
+def clip(text: str, limit: int = 40, *, quote: bool = False) -> str:
+    """``text`` for a one-line message (``quote``: as a Python literal), cut to ``limit`` characters when longer.
+
+    A hostile file can hold a value of megabytes; a message shows enough of it to find it.
+
+    >>> clip("-4242"), clip("x y", quote=True)
+    ('-4242', "'x y'")
+    >>> clip("9" * 5000, 20)
+    '99999999999999999999… (5,000 characters)'
+    >>> clip("9" * 5000, 20, quote=True)
+    "'99999999999999999999'… (5,000 characters)"
+    """
+    if len(text) <= limit:
+        return repr(text) if quote else text
+    head = repr(text[:limit]) if quote else text[:limit]
+    return f"{head}… ({len(text):,} characters)"

@@ -16,7 +16,6 @@ Rows come back in file order as arrays (:class:`Poses`); unreadable rows become
 from __future__ import annotations
 
 import csv
-import io
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -26,8 +25,18 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgParseError
-from osmag_wifi_spec.io.scan_formats import BadRow, NoRowsError, Ticker, read_text_file, seconds_to_ns, time_ns_of
+from osmag_wifi_spec.errors import OsmAgParseError, clip
+from osmag_wifi_spec.io.scan_formats import (
+    BadRow,
+    NoRowsError,
+    Ticker,
+    csv_header,
+    csv_problem,
+    csv_rows,
+    read_text_file,
+    seconds_to_ns,
+    time_ns_of,
+)
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -169,12 +178,12 @@ def _read_tum(path: Path, lines: list[str], strict: bool, tick: Ticker) -> Poses
         t = seconds_to_ns(parts[0])
         nums = [_number(x) for x in parts[1:]]
         if t is None:
-            rows.bad_row(no, f"timestamp {parts[0]!r} is not a time in seconds (0 or more)")
+            rows.bad_row(no, f"timestamp {clip(parts[0], quote=True)} is not a time in seconds (0 or more)")
             continue
         bad = next((i for i, v in enumerate(nums) if v is None), None)
         if bad is not None:
             name = ("tx", "ty", "tz", "qx", "qy", "qz", "qw")[bad]
-            rows.bad_row(no, f"{name} {parts[bad + 1]!r} is not a finite number")
+            rows.bad_row(no, f"{name} {clip(parts[bad + 1], quote=True)} is not a finite number")
             continue
         clean = [float(v) for v in nums if v is not None]
         if not any(clean[3:]):
@@ -195,7 +204,7 @@ _TIME_COLUMNS = ("timestamp_ns", "t")
 
 def _read_csv(path: Path, lines: list[str], header_no: int, strict: bool, tick: Ticker) -> Poses:
     rows = _Rows(path, strict)
-    header = [h.strip().lower() for h in next(csv.reader([lines[header_no - 1]]))]
+    header = csv_header(lines[header_no - 1], path=path, line=header_no)
     col = {name: i for i, name in reversed(list(enumerate(header)))}
     time_col = next((c for c in _TIME_COLUMNS if c in col), None)
     if all(_number(h) is not None for h in header if h):
@@ -215,9 +224,10 @@ def _read_csv(path: Path, lines: list[str], header_no: int, strict: bool, tick: 
     nos: list[int] = []
     values: list[list[float]] = []
     levels: list[int] = []
-    reader = csv.reader(io.StringIO("\n".join(lines[header_no:])))
-    for row in reader:
-        no = header_no + reader.line_num
+    for no, row in csv_rows("\n".join(lines[header_no:]), header_no):
+        if isinstance(row, csv.Error):  # a field over csv's limit: a bad row, as in a WiGLE file
+            rows.bad_row(no, csv_problem(row))
+            continue
         tick(sum(map(len, row)) + len(row))
         if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
             continue
@@ -229,13 +239,13 @@ def _read_csv(path: Path, lines: list[str], header_no: int, strict: bool, tick: 
         if t is None:
             what = "a time in nanoseconds" if time_col == "timestamp_ns" else "a time in seconds"
             what += " (0 or more)"
-            rows.bad_row(no, f"{time_col} {text!r} is not {what}")
+            rows.bad_row(no, f"{time_col} {clip(text, quote=True)} is not {what}")
             continue
         nums: list[float] = []
         for c in (*pos, *(c for c in optional if c != "level")):
             value = _number(row[col[c]])
             if value is None:
-                rows.bad_row(no, f"{c} {row[col[c]].strip()!r} is not a finite number")
+                rows.bad_row(no, f"{c} {clip(row[col[c]].strip(), quote=True)} is not a finite number")
                 break
             nums.append(value)
         else:
@@ -245,7 +255,8 @@ def _read_csv(path: Path, lines: list[str], header_no: int, strict: bool, tick: 
             if "level" in optional:
                 lv = _int(row[col["level"]])
                 if lv is None:
-                    rows.bad_row(no, f"level {row[col['level']].strip()!r} is not an integer level number")
+                    text = clip(row[col["level"]].strip(), quote=True)
+                    rows.bad_row(no, f"level {text} is not an integer level number")
                     continue
                 levels.append(lv)
             times.append(t)

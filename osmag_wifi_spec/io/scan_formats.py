@@ -27,7 +27,7 @@ import io
 import json
 import math
 import re
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from decimal import ROUND_HALF_EVEN, Decimal, InvalidOperation
 from enum import StrEnum
@@ -38,7 +38,7 @@ from typing import Any, TypeGuard
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.errors import OsmAgParseError, clip
 from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, channel_centres_mhz, channel_table
@@ -228,6 +228,47 @@ class _Builder:
         )
 
 
+def csv_header(text: str, *, path: Path, line: int) -> list[str]:
+    """The column names of a CSV header line, stripped and lower-cased.
+
+    Raises
+    ------
+    OsmAgParseError
+        If csv cannot read the line (a field over its limit of 131,072 characters, say).
+    """
+    try:
+        names = next(csv.reader([text]), [])
+    except csv.Error as exc:
+        raise OsmAgParseError(f"cannot read the header line: {csv_problem(exc)}", path=path, line=line,
+                              hint="start the file with a header line of column names") from None
+    return [h.strip().lower() for h in names]
+
+
+def csv_rows(text: str, lines_before: int) -> Iterator[tuple[int, list[str] | csv.Error]]:
+    """The rows of CSV ``text``, each with the file line it ends on (``text`` starts after ``lines_before``).
+
+    A row csv cannot read comes as its :class:`csv.Error` and reading goes on
+    with the next line, so that one bad row is skipped like any other.
+    """
+    reader = csv.reader(io.StringIO(text))
+    while True:
+        try:
+            row = next(reader)
+        except StopIteration:
+            return
+        except csv.Error as exc:
+            yield lines_before + reader.line_num, exc
+            continue
+        yield lines_before + reader.line_num, row
+
+
+def csv_problem(exc: csv.Error) -> str:
+    """What a csv error means, in the words of a bad-row message."""
+    if "field limit" in str(exc):
+        return f"a field of over {csv.field_size_limit():,} characters"
+    return f"malformed CSV: {exc}"
+
+
 def read_text_file(path: str | Path, what: str) -> str:
     """The text of a UTF-8 file (a BOM is dropped), with one-line errors for missing or binary files."""
     p = Path(path)
@@ -382,7 +423,7 @@ def _check_scan(doc: Any) -> tuple[str, int, list[Reading], list[str]]:
     if t is None:
         return "the scan has no timestamp_ns (Unix time in nanoseconds)", 0, [], []
     if not isinstance(t, int) or isinstance(t, bool) or not 0 <= t < MAX_TIME_NS:
-        return f"timestamp_ns {t!r} is not a Unix time in nanoseconds (a whole number, 0 or more)", 0, [], []
+        return f"timestamp_ns {clip(repr(t))} is not a Unix time in nanoseconds (a whole number, 0 or more)", 0, [], []
     rs = doc.get("readings")
     if not isinstance(rs, list):
         return "the scan has no readings list", 0, [], []
@@ -397,11 +438,11 @@ def _check_scan(doc: Any) -> tuple[str, int, list[Reading], list[str]]:
             return f"readings[{i}] is not an object with bssid and rssi", 0, [], []
         bssid, rssi, freq = r.get("bssid"), r.get("rssi"), r.get("freq")
         if not isinstance(bssid, str) or not BSSID_RE.fullmatch(bssid):
-            return f"readings[{i}].bssid {bssid!r} is not a BSSID such as 5c:c0:a0:c0:15:12", 0, [], []
+            return f"readings[{i}].bssid {clip(repr(bssid))} is not a BSSID such as 5c:c0:a0:c0:15:12", 0, [], []
         if not _is_number(rssi) or not math.isfinite(rssi):
-            return f"readings[{i}].rssi {rssi!r} is not a finite number of dBm", 0, [], []
+            return f"readings[{i}].rssi {clip(repr(rssi))} is not a finite number of dBm", 0, [], []
         if freq is not None and not _is_whole(freq):
-            return f"readings[{i}].freq {freq!r} is not a whole number of MHz", 0, [], []
+            return f"readings[{i}].freq {clip(repr(freq))} is not a whole number of MHz", 0, [], []
         # The range and channel tests inline: this runs a million times in a large survey.
         if not lo <= rssi <= hi:
             dropped.append(f"readings[{i}].rssi {rssi_problem(rssi)}")
@@ -494,7 +535,7 @@ def _parse_wigle(text: str, out: _Builder, _scan_time: int | None) -> None:
         raise OsmAgParseError("the WiGLE file has no header line (MAC,SSID,AuthMode,FirstSeen,...)", path=out.path,
                               line=start + 1)
     header_no = start + 1
-    header = [h.strip().lower() for h in next(csv.reader([lines[start]]))]
+    header = csv_header(lines[start], path=out.path, line=header_no)
     col = {name: i for i, name in reversed(list(enumerate(header)))}
     for need, name in (("mac", "MAC"), ("firstseen", "FirstSeen"), ("rssi", "RSSI")):
         if need not in col:
@@ -504,16 +545,10 @@ def _parse_wigle(text: str, out: _Builder, _scan_time: int | None) -> None:
     i_freq, i_chan, i_type = col.get("frequency"), col.get("channel"), col.get("type")
     width = max(v for v in (i_mac, i_time, i_rssi, i_freq, i_chan, i_type) if v is not None) + 1
     scans: dict[int, tuple[int, list[Reading]]] = {}
-    reader = csv.reader(io.StringIO("".join(lines[start + 1:])))
-    while True:
-        try:
-            row = next(reader)
-        except StopIteration:
-            break
-        except csv.Error as exc:
-            out.bad_row(header_no + reader.line_num, f"malformed CSV: {exc}")
+    for no, row in csv_rows("".join(lines[start + 1:]), header_no):
+        if isinstance(row, csv.Error):
+            out.bad_row(no, csv_problem(row))
             continue
-        no = header_no + reader.line_num
         out.tick(sum(map(len, row)) + len(row))
         if not row or not "".join(row).strip():
             continue
@@ -524,18 +559,19 @@ def _parse_wigle(text: str, out: _Builder, _scan_time: int | None) -> None:
             continue  # Bluetooth and cell rows share the file
         mac, rssi_text = row[i_mac].strip(), row[i_rssi].strip()
         if not BSSID_RE.fullmatch(mac):
-            out.bad_row(no, f"MAC {mac!r} is not a BSSID such as 5c:c0:a0:c0:15:12")
+            out.bad_row(no, f"MAC {clip(mac, quote=True)} is not a BSSID such as 5c:c0:a0:c0:15:12")
             continue
         rssi = _float(rssi_text)
         if rssi is None:
-            out.bad_row(no, f"RSSI {rssi_text!r} is not a finite number of dBm")
+            out.bad_row(no, f"RSSI {clip(rssi_text, quote=True)} is not a finite number of dBm")
             continue
         if problem := rssi_problem(rssi):
             out.bad_row(no, f"RSSI {problem}")
             continue
         t = wigle_time_ns(row[i_time])
         if t is None:
-            out.bad_row(no, f"FirstSeen {row[i_time].strip()!r} is not a time such as 2025-07-31 05:48:27")
+            seen = clip(row[i_time].strip(), quote=True)
+            out.bad_row(no, f"FirstSeen {seen} is not a time such as 2025-07-31 05:48:27")
             continue
         freq = _float(row[i_freq]) if i_freq is not None else None
         if freq is not None and not freq:
@@ -597,7 +633,7 @@ class _IwBss:
             value, unit = _float(m.group(1)), m.group(2)
             if value is None or unit != "dBm":
                 what = "in dBm" if unit != "dBm" else "a finite number of dBm"
-                out.bad_row(no, f"signal {(m.group(1) + ' ' + unit).strip()!r} is not {what}")
+                out.bad_row(no, f"signal {clip((m.group(1) + ' ' + unit).strip(), quote=True)} is not {what}")
                 self.bad = True
             elif problem := rssi_problem(value):
                 out.bad_row(no, f"signal {problem}")
@@ -605,7 +641,8 @@ class _IwBss:
             self.signal = value
         elif (m := _IW_FREQ.match(line)) is not None:
             freq = _float(m.group(1))
-            problem = _freq_problem(freq) if freq is not None else f"{m.group(1)!r} is not a number of MHz"
+            problem = (_freq_problem(freq) if freq is not None
+                       else f"{clip(m.group(1), quote=True)} is not a number of MHz")
             if problem:
                 out.bad_row(no, f"freq {problem}")
                 self.bad = True
@@ -631,7 +668,7 @@ class _IwState:
         self.end_scan()
         t = _marker_time(kind, value)
         if t is None:
-            self.out.bad_row(no, f"{kind} {value!r} is not a Unix time")
+            self.out.bad_row(no, f"{kind} {clip(value, quote=True)} is not a Unix time")
         self.time, self.line, self.from_marker, self.skip, self.readings = t, no, True, t is None, []
 
     def end_bss(self) -> None:
