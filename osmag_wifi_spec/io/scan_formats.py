@@ -377,8 +377,8 @@ def _refuse_nmcli(lines: list[tuple[int, str]], path: Path | None) -> None:
 
 def _is_one_json_object(text: str) -> bool:
     try:
-        doc = json.loads(text)
-    except ValueError:
+        doc = json_text.loads(text)
+    except ValueError:  # not one JSON document (JSON lines, or broken): not the single-scan form
         return False
     return isinstance(doc, dict) and ("scans" in doc or "timestamp_ns" not in doc)
 
@@ -393,11 +393,11 @@ def _parse_jsonl(text: str, out: _Builder, _scan_time: int | None) -> None:
             continue
         try:
             doc = json_text.loads(line)
-        except json_text.JsonNumberError as exc:
-            out.bad_row(no, str(exc))
+        except json_text.JsonTextError as exc:
+            out.bad_row(no, exc.what)
             continue
-        except (ValueError, RecursionError) as exc:
-            out.bad_row(no, f"malformed JSON: {getattr(exc, 'msg', exc)}")
+        except json.JSONDecodeError as exc:
+            out.bad_row(no, f"malformed JSON: {exc.msg}")
             continue
         problem, time_ns, readings, dropped = _check_scan(doc)
         if problem:

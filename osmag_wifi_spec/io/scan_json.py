@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import jsonschema
 
-from osmag_wifi_spec.errors import OsmAgParseError
+from osmag_wifi_spec.errors import OsmAgParseError, clip
 from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.files import input_stat, read_input_bytes
 from osmag_wifi_spec.spec.schemas import load_schema
@@ -41,28 +40,19 @@ def read_scan_file(path: str | Path) -> list[ScanSample]:
             f"{size / 1e6:.0f} MB is too large for a scan file (at most {MAX_SCAN_BYTES // 10**6} MB)",
             path=p, hint="a scan file holds the scans of one spot; import surveys with import-fingerprints",
         )
-    try:
-        text = read_input_bytes(p).decode("utf-8")
-    except UnicodeDecodeError:
-        raise OsmAgParseError("not UTF-8 text", path=p, hint="save the scan as UTF-8 JSON") from None
-    try:
-        doc = json_text.loads(text)
-    except json.JSONDecodeError as exc:
-        raise OsmAgParseError(
-            f"malformed JSON: {exc.msg}", path=p, line=exc.lineno, column=exc.colno,
-            hint="a scan file is one JSON object with a readings list",
-        ) from None
-    except json_text.JsonNumberError as exc:
-        raise OsmAgParseError(str(exc), path=p,
-                              hint="write each RSSI as a finite number of dBm") from None
-    except RecursionError:
-        raise OsmAgParseError("JSON nested too deeply", path=p,
-                              hint="a scan file is one JSON object with a readings list") from None
+    doc = json_text.load_json(read_input_bytes(p), path=p, hint="a scan file is one JSON object with a readings list",
+                              number_hints=SCAN_NUMBER_HINTS)
     return parse_scan(doc, path=p)
 
 
 #: Scan files beyond this size are refused: one spot's scans take kilobytes.
 MAX_SCAN_BYTES = 8 * 10**6
+#: What a number under each key of a scan should be, for the hint of one JSON refuses.
+SCAN_NUMBER_HINTS = {
+    "rssi": "write each rssi as a finite number of dBm",
+    "freq": "write each freq as a whole number of MHz",
+    "timestamp_ns": "write timestamp_ns as a whole number of nanoseconds",
+}
 
 
 def parse_scan(doc: Any, *, path: Path | None = None) -> list[ScanSample]:
@@ -101,4 +91,4 @@ def _explain(doc: Any, errors: list[jsonschema.ValidationError]) -> str:
         return "the scan has neither a readings list nor scans"
     if "readings" in doc and "scans" in doc:
         return "the scan has both a readings list and scans: put the readings inside the scans"
-    return f"{where or 'scan'}: {best.message}"
+    return f"{where or 'scan'}: {clip(best.message, 200)}"

@@ -49,12 +49,10 @@ def plot(
     that is not evaluate's JSON, an existing output without --overwrite, or
     matplotlib not installed.
     """
-    import json
-
-    from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
-    from osmag_wifi_spec.io import json_text
+    from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic
     from osmag_wifi_spec.io.files import read_input_bytes
+    from osmag_wifi_spec.io.json_text import load_json
     from osmag_wifi_spec.plotting import error_points, render
     from osmag_wifi_spec.tools.common import load_map
 
@@ -64,19 +62,8 @@ def plot(
     check_writable(output, overwrite=overwrite)
     points = None
     if errors is not None:
-        try:
-            text = read_input_bytes(errors).decode("utf-8")  # a regular file: not a device, not a FIFO
-        except UnicodeDecodeError:
-            raise OsmAgParseError("not UTF-8 text", path=errors,
-                                  hint="give the output of osmag-tool evaluate --format json") from None
-        try:
-            data = json_text.loads(text)
-        except json.JSONDecodeError as exc:
-            raise OsmAgParseError(f"malformed JSON: {exc.msg}", path=errors, line=exc.lineno, column=exc.colno,
-                                  hint="give the output of osmag-tool evaluate --format json") from None
-        except json_text.JsonNumberError as exc:
-            raise OsmAgParseError(str(exc), path=errors,
-                                  hint="give the output of osmag-tool evaluate --format json") from None
+        data = load_json(read_input_bytes(errors), path=errors,  # a regular file: not a device, not a FIFO
+                         hint="give the output of osmag-tool evaluate --format json")
         points = error_points(data, path=errors)
     m = load_map(map_file)
     extra = load_map(fingerprints).fingerprints if fingerprints is not None else []

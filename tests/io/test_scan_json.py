@@ -38,7 +38,7 @@ def test_one_scan_and_several(tmp_path: Path) -> None:
         ([1, 2], "JSON object"),
         ({"scans": "x"}, "scans: 'x' is not of type"),
         ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": NaN}]}', "NaN is not a number JSON allows"),
-        ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -1e400}]}', "-1e400 is not a number"),
+        ('{"readings": [{"bssid": "aa:bb:cc:dd:ee:ff", "rssi": -1e400}]}', "-1e400 is not a finite number"),
         ("[" * 100_000, "nested too deeply"),
     ],
 )

@@ -133,6 +133,88 @@ def test_a_poses_field_over_the_csv_limit_is_a_skipped_row_as_in_a_wigle_file(fi
     assert "skipped 1 bad row" in result.stdout
 
 
+# -- JSON: scans for localize-scan, evaluate's output for plot --errors --------------------------------
+
+READING = '{"bssid": "02:5a:00:00:00:01", "rssi": -50, "freq": 5180}'
+
+
+def at(text: str, token: str) -> str:
+    """``line:column`` (1-based) of the first ``token`` in ``text``."""
+    pos = text.index(token)
+    return f"{text.count(chr(10), 0, pos) + 1}:{pos - text.rfind(chr(10), 0, pos)}"
+
+
+@case
+def plot_errors_nested_3000_deep(f: Files) -> tuple[list[str | Path], str]:
+    nested = f.write("eval.json", "[" * 3000 + "]" * 3000)
+    return ["plot", f.map, "-o", f.out / "x.png", "--errors", nested], \
+        "eval.json:1:101: JSON nested too deeply (over 100 levels) (give the output of osmag-tool evaluate"
+
+
+@case
+def scan_nested_3000_deep(f: Files) -> tuple[list[str | Path], str]:
+    text = '{"readings": ' + "[" * 3000 + "]" * 3000 + "}"
+    scan = f.write("deep.json", text)
+    return ["localize-scan", scan, "--map", f.map, "--osm", f.out / "fix.osm"], \
+        f"deep.json:1:{text.index('[') + 100}: readings: JSON nested too deeply (over 100 levels)"
+
+
+@case
+def scan_nan_freq(f: Files) -> tuple[list[str | Path], str]:
+    text = '{"readings": [\n  ' + READING.replace("5180", "NaN") + "]}"
+    scan = f.write("nan.json", text)
+    return ["localize-scan", scan, "--map", f.map], \
+        f"nan.json:{at(text, 'NaN')}: freq: NaN is not a number JSON allows (write each freq as a whole number of MHz)"
+
+
+@case
+def scan_infinite_rssi(f: Files) -> tuple[list[str | Path], str]:
+    text = '{"readings": [' + READING.replace("-50", "-Infinity") + "]}"
+    scan = f.write("inf.json", text)
+    return ["localize-scan", scan, "--map", f.map], \
+        f"inf.json:{at(text, '-Inf')}: rssi: -Infinity is not a number JSON allows (write each rssi as a finite " \
+        "number of dBm)"
+
+
+@case
+def scan_rssi_beyond_doubles(f: Files) -> tuple[list[str | Path], str]:
+    text = '{"readings": [' + READING.replace("-50", "-5" + "0" * 400 + ".0") + "]}"
+    scan = f.write("huge.json", text)
+    return ["localize-scan", scan, "--map", f.map], \
+        f"huge.json:{at(text, '-500')}: rssi: -5000000000000000000… (404 characters) is not a finite number"
+
+
+@case
+def scan_freq_of_100k_digits(f: Files) -> tuple[list[str | Path], str]:
+    text = '{"readings": [' + READING.replace("5180", "1" * 100_000) + "]}"
+    scan = f.write("long.json", text)
+    return ["localize-scan", scan, "--map", f.map], \
+        f"long.json:{at(text, '111')}: freq: 11111111111111111111… is an integer of 100,000 digits, too long"
+
+
+@case
+def scan_not_utf8(f: Files) -> tuple[list[str | Path], str]:
+    scan = f.write("latin1.json", ('{"readings": [' + READING + '],\n "site": "caf\u00e9"}').encode("latin-1"))
+    return ["localize-scan", scan, "--map", f.map], "latin1.json:2:14: not UTF-8 text (save the file as UTF-8)"
+
+
+@case
+def scan_string_of_100k_characters(f: Files) -> tuple[list[str | Path], str]:
+    scan = f.write("bssid.json", '{"readings": [' + READING.replace("02:5a:00:00:00:01", "a" * 100_000) + "]}")
+    return ["localize-scan", scan, "--map", f.map], "bssid.json: readings[0].bssid: 'aaaa"
+
+
+def test_a_scan_or_errors_file_with_a_bom_is_read(files: Files, runner: CliRunner) -> None:
+    plain = runner.invoke(app, ["localize-scan", str(files.scan), "--map", str(files.map), "--format", "json"])
+    bom = files.write("bom.json", b"\xef\xbb\xbf" + files.scan.read_bytes())
+    result = runner.invoke(app, ["localize-scan", str(bom), "--map", str(files.map), "--format", "json"])
+    assert result.exit_code == 0 == plain.exit_code, result.output
+    assert json.loads(result.stdout) == {**json.loads(plain.stdout), "scan": str(bom)}
+    errors = files.write("eval.json", b"\xef\xbb\xbf" + json.dumps({"points": []}).encode())
+    result = runner.invoke(app, ["plot", str(files.map), "-o", str(files.out / "x.png"), "--errors", str(errors)])
+    assert "not UTF-8" not in result.output and "BOM" not in result.output, result.output
+
+
 # -- the test of every case above (last, once all are registered) ----------------------------------
 
 
