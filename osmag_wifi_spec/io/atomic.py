@@ -11,8 +11,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
-from osmag_wifi_spec.errors import OsmAgFileError
-from osmag_wifi_spec.io.files import kind_of
+from osmag_wifi_spec.errors import OsmAgFileError, clip
+from osmag_wifi_spec.io.files import NAME_LIMITS, kind_of
 
 
 def check_writable(path: Path, *, overwrite: bool, inputs: Iterable[str | Path | None] = ()) -> None:
@@ -59,10 +59,15 @@ def output_target(path: str | Path) -> Path:
     Raises
     ------
     OsmAgFileError
-        If ``path`` is a symbolic link that leads back to itself.
+        If ``path`` is a symbolic link that leads back to itself, or too long a name.
     """
     p = Path(path)
-    return _resolved(p) if p.is_symlink() else p
+    try:
+        link = p.is_symlink()
+    except OSError as exc:  # ENAMETOOLONG: a name or the whole path longer than the system allows
+        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=clip(str(p), 80),
+                             hint=f"{NAME_LIMITS}: give a shorter one") from None
+    return _resolved(p) if link else p
 
 
 def _resolved(path: Path) -> Path:

@@ -5,11 +5,15 @@ A pipe (FIFO) is read like a file, so that ``validate <(zcat map.osm.gz)`` works
 
 from __future__ import annotations
 
+import errno
 import os
 import stat
 from pathlib import Path
 
-from osmag_wifi_spec.errors import OsmAgFileError
+from osmag_wifi_spec.errors import OsmAgFileError, clip
+
+#: What the system allows, for messages about a name too long (Linux; macOS allows 1,024 bytes a path).
+NAME_LIMITS = "a name may have 255 bytes and a path 4,096"
 
 
 def input_stat(path: Path) -> os.stat_result:
@@ -28,6 +32,9 @@ def input_stat(path: Path) -> os.stat_result:
     except FileNotFoundError:
         raise OsmAgFileError("no such file", path=path, hint="check the path") from None
     except OSError as exc:
+        if exc.errno == errno.ENAMETOOLONG:  # the path is then no use in full: thousands of characters
+            raise OsmAgFileError(f"cannot read: {exc.strerror}", path=clip(str(path), 80),
+                                 hint=f"{NAME_LIMITS}: check it") from None
         raise OsmAgFileError(f"cannot read: {exc.strerror or exc}", path=path) from None
     if stat.S_ISDIR(st.st_mode):
         raise OsmAgFileError("is a folder, not a file", path=path)

@@ -215,15 +215,65 @@ def test_a_scan_or_errors_file_with_a_bom_is_read(files: Files, runner: CliRunne
     assert "not UTF-8" not in result.output and "BOM" not in result.output, result.output
 
 
+# -- paths: long names, links that loop, devices ----------------------------------------------------
+
+LONG_NAME = "n" * 300 + ".osm"  # over the 255 bytes a file name may have
+
+
+@case
+def output_name_over_255_bytes(f: Files) -> tuple[list[str | Path], str]:
+    return ["normalize", f.map, "-o", f.out / LONG_NAME], \
+        "nnnnnnnnnn… (" + f"{len(str(f.out / LONG_NAME)):,} characters): cannot write: File name too long"
+
+
+@case
+def output_path_over_path_max(f: Files) -> tuple[list[str | Path], str]:
+    deep = f.out / ("a/" * 3000 + "x.osm")
+    return ["localize-scan", f.scan, "--map", f.map, "--osm", deep], \
+        f"… ({len(str(deep)):,} characters): cannot write: File name too long (a name may have 255 bytes"
+
+
+@case
+def input_name_over_255_bytes(f: Files) -> tuple[list[str | Path], str]:
+    return ["compact", f.inp / LONG_NAME, "-o", f.out / "c.osm"], "characters): cannot read: File name too long"
+
+
+@case
+def input_symlink_loop(f: Files) -> tuple[list[str | Path], str]:
+    (f.inp / "loop.osm").symlink_to("loop2.osm")
+    (f.inp / "loop2.osm").symlink_to("loop.osm")
+    return ["compact", f.inp / "loop.osm", "-o", f.out / "c.osm"], \
+        "loop.osm: cannot read: Too many levels of symbolic links"
+
+
+@case
+def output_symlink_loop(f: Files) -> tuple[list[str | Path], str]:
+    (f.out / "loop.osm").symlink_to("loop2.osm")
+    (f.out / "loop2.osm").symlink_to("loop.osm")
+    args: list[str | Path] = ["compact", f.map, "-o", f.out / "loop.osm", "--overwrite"]
+    return args, "loop.osm: is a symbolic link that loops"
+
+
+@case
+def input_dev_zero(f: Files) -> tuple[list[str | Path], str]:
+    return ["localize-scan", "/dev/zero", "--map", f.map], "/dev/zero: is a device, not a regular file"
+
+
+@case
+def output_dev_full(f: Files) -> tuple[list[str | Path], str]:
+    return ["compact", f.map, "-o", "/dev/full", "--overwrite"], \
+        "/dev/full: is a device, not a regular file; it is never replaced"
+
+
 # -- the test of every case above (last, once all are registered) ----------------------------------
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_hostile_input_is_one_error_line(name: str, files: Files, runner: CliRunner) -> None:
     args, words = CASES[name](files)
-    before = _hashes(files.inp)
+    before, there = _hashes(files.inp), sorted(files.out.iterdir())
     result = runner.invoke(app, [str(a) for a in args])
     assert result.exit_code == 2, (result.exit_code, result.output[:2000])
     assert_one_error_line(result.stderr, words)
     assert _hashes(files.inp) == before, "an input changed"
-    assert sorted(files.out.iterdir()) == [], "a file was left in the output folder"
+    assert sorted(files.out.iterdir()) == there, "a file was left in the output folder"
