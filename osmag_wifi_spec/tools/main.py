@@ -5,11 +5,16 @@ Exit codes (the same for every command):
 * 0: success (validate: no errors);
 * 1: the command ran and found errors (validate: errors, or warnings with --strict);
 * 2: unreadable input or a usage error (missing file, malformed XML, bad option);
-* 3: an internal error, a bug in osmag-wifi (rerun with --debug for a traceback).
+* 3: an internal error, a bug in osmag-wifi (rerun with --debug for a traceback);
+* 130: interrupted (Ctrl-C); 141: the reader of standard output went away (``| head``), with
+  no message, as a command stopped by SIGPIPE exits in the shell (128 + 13).
+
+A full disk is the environment, not a bug: exit 2 with one line.
 """
 
 from __future__ import annotations
 
+import errno
 import functools
 import logging
 import os
@@ -24,6 +29,8 @@ from osmag_wifi_spec import __version__
 from osmag_wifi_spec.errors import OsmAgError
 
 EXIT_OK, EXIT_FINDINGS, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_BROKEN_PIPE = 130, 141
+_NO_SPACE = (errno.ENOSPC, errno.EDQUOT)
 
 app = typer.Typer(
     name="osmag-tool",
@@ -50,7 +57,10 @@ def error_boundary(func: F) -> F:
     @functools.wraps(func)
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         try:
-            return func(*args, **kwargs)
+            try:
+                return func(*args, **kwargs)
+            finally:
+                sys.stdout.flush()  # a full disk or a closed pipe shows here, inside the boundary
         except (typer.Exit, typer.Abort, typer.TyperException):
             raise  # exits and usage errors (exit 2) are Typer's to render
         except OsmAgError as exc:
@@ -58,22 +68,41 @@ def error_boundary(func: F) -> F:
                 traceback.print_exc()  # and still the documented exit code
             fail(str(exc), exc.exit_code)
         except KeyboardInterrupt:
-            fail("interrupted", 130)
+            fail("interrupted", EXIT_INTERRUPTED)
         except BrokenPipeError:
             # The reader went away (``| head``): stop quietly, as Unix tools do.
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            raise typer.Exit(0) from None
+            _drop_stdout()
+            raise typer.Exit(EXIT_BROKEN_PIPE) from None
+        except OSError as exc:
+            if exc.errno not in _NO_SPACE:
+                _internal(exc)
+            if exc.filename is None:  # a write to a file descriptor: the files we write name themselves
+                _drop_stdout()
+            fail(f"no space left writing {exc.filename or 'standard output'} ({exc.strerror}; free some space "
+                 "or write elsewhere)", EXIT_INPUT)
         except Exception as exc:
-            if _state["debug"]:
-                raise
-            fail(
-                f"internal error: {type(exc).__name__}: {exc} "
-                "(a bug in osmag-wifi; rerun with --debug and report the traceback)",
-                EXIT_INTERNAL,
-            )
+            _internal(exc)
 
     return wrapper  # type: ignore[return-value]
+
+
+def _internal(exc: Exception) -> None:
+    if _state["debug"]:
+        raise exc
+    fail(
+        f"internal error: {type(exc).__name__}: {exc} "
+        "(a bug in osmag-wifi; rerun with --debug and report the traceback)",
+        EXIT_INTERNAL,
+    )
+
+
+def _drop_stdout() -> None:
+    """Point standard output at /dev/null, so that Python's flush at exit cannot fail again."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):  # no file descriptor (a test's captured output): nothing to flush at exit
+        pass
 
 
 def fail(message: str, code: int = EXIT_INPUT) -> None:

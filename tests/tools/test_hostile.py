@@ -13,14 +13,18 @@ import hashlib
 import json
 import os
 import shutil
+import subprocess
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import pytest
 from typer.testing import CliRunner
 
 from osmag_wifi_spec.tools.main import app
+from tests.conftest import ROOT
 
 T0 = 1_753_940_907
 BSSID = "02:5a:00:00:00:01"
@@ -263,6 +267,32 @@ def input_dev_zero(f: Files) -> tuple[list[str | Path], str]:
 def output_dev_full(f: Files) -> tuple[list[str | Path], str]:
     return ["compact", f.map, "-o", "/dev/full", "--overwrite"], \
         "/dev/full: is a device, not a regular file; it is never replaced"
+
+
+# -- standard output: a full disk, a reader that goes away (a real file descriptor: a subprocess) -----
+
+
+def _cli(*args: str | Path, stdout: Any) -> subprocess.Popen[bytes]:
+    # From the repository's root, so that its package is the one run.
+    return subprocess.Popen([sys.executable, "-m", "osmag_wifi_spec", *map(str, args)], cwd=ROOT,
+                            stdout=stdout, stderr=subprocess.PIPE)
+
+
+@pytest.mark.skipif(not Path("/dev/full").exists(), reason="no /dev/full")
+def test_standard_output_on_a_full_disk_is_one_error_line(files: Files) -> None:
+    with open("/dev/full", "wb") as full:
+        proc = _cli("validate", files.map, stdout=full)
+        _, err = proc.communicate()
+    assert proc.returncode == 2, err
+    assert_one_error_line(err.decode(), "Error: no space left writing standard output (No space left on device; ")
+
+
+def test_a_reader_that_goes_away_stops_the_command_quietly(files: Files) -> None:
+    proc = _cli("validate", files.map, stdout=subprocess.PIPE)
+    assert proc.stdout is not None
+    proc.stdout.close()  # before the command writes: its first write finds no reader (as after ``| head -1``)
+    _, err = proc.communicate()
+    assert (proc.returncode, err) == (141, b"")
 
 
 # -- the test of every case above (last, once all are registered) ----------------------------------
