@@ -77,6 +77,9 @@ RSSI_CMAP = "viridis"
 ERROR_CMAP = ("plasma", 0.0, 0.85)
 #: The coverage grid aims at this many cells along the longer side of the map.
 COVERAGE_CELLS = 400
+#: At most this many cells in the coverage grids of all levels drawn: the model takes some 600 bytes
+#: a cell (1 million: about 0.6 GB), and a picture shows no more than its pixels.
+MAX_COVERAGE_CELLS = 1_000_000
 DEFAULT_DPI = 110
 MAX_PANELS_PER_ROW = 3
 FORMATS = ("png", "svg", "pdf")
@@ -88,6 +91,15 @@ class PlotDependencyError(OsmAgError):
     """matplotlib, the ``plot`` extra, is not installed."""
 
     exit_code = 2
+
+
+class CoverageGridTooFine(OsmAgModelError):
+    """A coverage grid of more than :data:`MAX_COVERAGE_CELLS` cells; ``finest_m`` is the finest that fits."""
+
+    def __init__(self, message: str, *, finest_m: float, levels: int, hint: str,
+                 path: str | Path | None = None) -> None:
+        super().__init__(message, path=path, hint=hint)
+        self.finest_m, self.levels = finest_m, levels
 
 
 def _matplotlib() -> None:
@@ -341,13 +353,58 @@ def _footprint_bounds(walls: WallMap, levels: Sequence[int]) -> list[tuple[float
 
 
 def coverage_spacing(walls: WallMap, levels: Sequence[int]) -> float:
-    """Grid spacing (metres) that gives about :data:`COVERAGE_CELLS` cells along the map's longer side."""
+    """Grid spacing (metres) that gives about :data:`COVERAGE_CELLS` cells along the map's longer side.
+
+    Coarser on a map so large that this would be over :data:`MAX_COVERAGE_CELLS` cells.
+    """
     boxes = _footprint_bounds(walls, levels)
     if not boxes:
         return 1.0
     b = np.array(boxes)
     side = max(b[:, 2].max() - b[:, 0].min(), b[:, 3].max() - b[:, 1].min())
-    return float(np.clip(round(side / COVERAGE_CELLS, 2), 0.05, 2.0))
+    return max(float(np.clip(round(side / COVERAGE_CELLS, 2), 0.05, 2.0)), finest_coverage_spacing(boxes))
+
+
+def _grid_axes(box: tuple[float, float, float, float], spacing: float) -> tuple[FloatArray, FloatArray]:
+    x0, y0, x1, y1 = box
+    xs = np.arange(math.floor(x0 / spacing), math.ceil(x1 / spacing) + 1, dtype=np.float64) * spacing
+    ys = np.arange(math.floor(y0 / spacing), math.ceil(y1 / spacing) + 1, dtype=np.float64) * spacing
+    return xs, ys
+
+
+def coverage_cells(boxes: Sequence[tuple[float, float, float, float]], spacing: float) -> int:
+    """Cells of the coverage grids over these footprints (x0, y0, x1, y1) at ``spacing``, counted, not made."""
+    return sum((math.ceil(x1 / spacing) - math.floor(x0 / spacing) + 1)
+               * (math.ceil(y1 / spacing) - math.floor(y0 / spacing) + 1) for x0, y0, x1, y1 in boxes)
+
+
+def finest_coverage_spacing(boxes: Sequence[tuple[float, float, float, float]]) -> float:
+    """The finest spacing, in whole centimetres, whose grids over ``boxes`` have at most :data:`MAX_COVERAGE_CELLS`."""
+    area = sum((x1 - x0) * (y1 - y0) for x0, y0, x1, y1 in boxes)
+    cm = max(1, math.ceil(100 * math.sqrt(area / MAX_COVERAGE_CELLS)))  # the area alone is a lower bound
+    while coverage_cells(boxes, cm / 100) > MAX_COVERAGE_CELLS:
+        cm += 1
+    return cm / 100
+
+
+def check_coverage_grid(walls: WallMap, levels: Sequence[int], spacing: float) -> None:
+    """Refuse a grid spacing that would make more than :data:`MAX_COVERAGE_CELLS` cells, before any is made.
+
+    Raises
+    ------
+    CoverageGridTooFine
+        Saying how many cells it would be, and the finest spacing that fits.
+    """
+    boxes = _footprint_bounds(walls, levels)
+    cells = coverage_cells(boxes, spacing)
+    if cells <= MAX_COVERAGE_CELLS:
+        return
+    finest = finest_coverage_spacing(boxes)
+    drawn = f"level {levels[0]}" if len(levels) == 1 else "levels " + ", ".join(map(str, levels))
+    raise CoverageGridTooFine(
+        f"a {spacing:g} m coverage grid over {drawn} would have {cells:,} cells, more than the "
+        f"{MAX_COVERAGE_CELLS:,} a picture may have", finest_m=finest, levels=len(levels),
+        hint=f"use a grid of {finest:g} m or more on this map" + (", or fewer levels" if len(levels) > 1 else ""))
 
 
 def predict_coverage(
@@ -370,10 +427,16 @@ def predict_coverage(
         (fingerprint, x, y, level) in the map's frame: those that heard the BSSID are compared.
     spacing_m
         Grid spacing; default from :func:`coverage_spacing`.
+
+    Raises
+    ------
+    CoverageGridTooFine
+        If the grids would have more than :data:`MAX_COVERAGE_CELLS` cells.
     """
     ap, band = access_point_of(m, bssid)
     b = bssid.strip().lower()
     spacing = spacing_m if spacing_m is not None else coverage_spacing(walls, levels)
+    check_coverage_grid(walls, levels, spacing)  # before a cell is allocated: memory grows 4x per halving
     grids: list[tuple[int, FloatArray, FloatArray, npt.NDArray[np.bool_]]] = []
     points: list[FloatArray] = [np.zeros((0, 2))]
     point_level: list[IntArray] = [np.zeros(0, dtype=np.int64)]
@@ -381,9 +444,7 @@ def predict_coverage(
         lw = walls.levels.get(lv)
         if lw is None or lw.footprint is None or lw.footprint.is_empty:
             continue
-        x0, y0, x1, y1 = lw.footprint.bounds
-        xs = np.arange(math.floor(x0 / spacing), math.ceil(x1 / spacing) + 1) * spacing
-        ys = np.arange(math.floor(y0 / spacing), math.ceil(y1 / spacing) + 1) * spacing
+        xs, ys = _grid_axes(lw.footprint.bounds, spacing)
         gx, gy = np.meshgrid(xs, ys)
         inside = shapely.contains_xy(lw.footprint, gx, gy)
         grids.append((lv, xs, ys, inside))
@@ -528,6 +589,8 @@ def render(
     ------
     PlotDependencyError
         Without matplotlib.
+    CoverageGridTooFine
+        For a ``grid_m`` of more than :data:`MAX_COVERAGE_CELLS` cells over the levels drawn.
     OsmAgModelError
         Without a root node, for an unknown level or BSSID.
     """

@@ -53,7 +53,7 @@ def plot(
     from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic
     from osmag_wifi_spec.io.files import read_input_bytes
     from osmag_wifi_spec.io.json_text import load_json
-    from osmag_wifi_spec.plotting import error_points, render
+    from osmag_wifi_spec.plotting import CoverageGridTooFine, error_points, render
     from osmag_wifi_spec.tools.common import load_map
 
     fmt = output.suffix.lower().lstrip(".")
@@ -70,7 +70,12 @@ def plot(
     if fingerprints is not None and not extra:
         raise OsmAgModelError("has no fingerprint nodes", path=fingerprints,
                               hint="give a file with osmAG:node:type=fingerprint nodes")
-    image, summary = render(m, title=map_file.name, levels=level, errors=points, bssid=bssid, fingerprints=extra,
-                            grid_m=grid, dpi=dpi, fmt=fmt)
+    try:
+        image, summary = render(m, title=map_file.name, levels=level, errors=points, bssid=bssid,
+                                fingerprints=extra, grid_m=grid, dpi=dpi, fmt=fmt)
+    except CoverageGridTooFine as exc:
+        fewer = ", or fewer levels with --level" if exc.levels > 1 else ""
+        raise CoverageGridTooFine(exc.message, path=map_file, finest_m=exc.finest_m, levels=exc.levels,
+                                  hint=f"give --grid {exc.finest_m:g} or more{fewer}") from None
     write_bytes_atomic(output, image, overwrite=overwrite)
     typer.echo(f"{output}: {summary.describe()}")

@@ -25,6 +25,7 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.tools.main import app
 from tests.conftest import ROOT
+from tests.mapkit import MapKit
 
 T0 = 1_753_940_907
 BSSID = "02:5a:00:00:00:01"
@@ -76,8 +77,8 @@ def files(samples: Path, tmp_path: Path) -> Files:
     return f
 
 
-#: (name, build): build writes the hostile input and returns the command line and words the error must hold.
-Case = Callable[[Files], tuple[list[str | Path], str]]
+#: (name, build): build writes the hostile input and returns the command line, then words the error must hold.
+Case = Callable[[Files], tuple[Any, ...]]
 CASES: dict[str, Case] = {}
 
 
@@ -295,15 +296,30 @@ def test_a_reader_that_goes_away_stops_the_command_quietly(files: Files) -> None
     assert (proc.returncode, err) == (141, b"")
 
 
+# -- plot: a coverage grid too fine for memory -------------------------------------------------------
+
+
+@case
+def plot_grid_of_5_cm_on_a_150_m_floor(f: Files) -> tuple[list[str | Path], str, str]:
+    pytest.importorskip("matplotlib")  # the grid is checked once drawing starts
+    kit = MapKit()
+    kit.area("F", [(0, 0), (150, 0), (150, 150), (0, 150)], area_type="structure")
+    kit.ap((75, 75), 1, {"5G": [BSSID]})
+    big = kit.write(f.inp / "big.osm")
+    return ["plot", big, "-o", f.out / "cov.png", "--bssid", BSSID, "--grid", "0.05"], \
+        "big.osm: a 0.05 m coverage grid over level 1 would have 9,0", \
+        " cells, more than the 1,000,000 a picture may have (give --grid 0.16 or more)"
+
+
 # -- the test of every case above (last, once all are registered) ----------------------------------
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
 def test_hostile_input_is_one_error_line(name: str, files: Files, runner: CliRunner) -> None:
-    args, words = CASES[name](files)
+    args, *words = CASES[name](files)
     before, there = _hashes(files.inp), sorted(files.out.iterdir())
     result = runner.invoke(app, [str(a) for a in args])
     assert result.exit_code == 2, (result.exit_code, result.output[:2000])
-    assert_one_error_line(result.stderr, words)
+    assert_one_error_line(result.stderr, *words)
     assert _hashes(files.inp) == before, "an input changed"
     assert sorted(files.out.iterdir()) == there, "a file was left in the output folder"

@@ -299,3 +299,27 @@ def test_an_errors_file_that_is_a_device_is_refused_unread(building: Path, runne
     assert result.exit_code == 2, result.output
     assert result.stderr == "Error: /dev/zero: is a device, not a regular file (save the data to a file and give its path)\n"
     assert not out.exists()
+
+
+def test_the_finest_grid_that_fits_is_the_bound_to_the_centimetre() -> None:
+    from osmag_wifi_spec.plotting import MAX_COVERAGE_CELLS, coverage_cells, finest_coverage_spacing
+
+    boxes = [(-135.0, -138.1, 6.1, 22.3), (-139.6, -138.1, 6.1, 22.3)]
+    finest = finest_coverage_spacing(boxes)
+    assert coverage_cells(boxes, finest) <= MAX_COVERAGE_CELLS < coverage_cells(boxes, finest - 0.01)
+
+
+@pytest.mark.realdata
+def test_a_grid_too_fine_for_the_real_ap_map_says_which_fits(real_data: Path, runner: CliRunner,
+                                                             tmp_path: Path) -> None:
+    # 0.05 m, the smallest --grid, made 27.8 million cells there: over 8 GB before the bound.
+    ap_map, out = real_data / "AP_MAP.osm", tmp_path / "cov.png"
+    result = _plot(runner, str(ap_map), "-o", str(out), "--bssid", "a0:44:5c:9b:fd:b1", "--grid", "0.05")
+    assert result.exit_code == 2, result.output
+    assert result.stderr == (
+        f"Error: {ap_map}: a 0.05 m coverage grid over levels 1, 2, 3 would have 27,781,055 cells, more than the "
+        "1,000,000 a picture may have (give --grid 0.27 or more, or fewer levels with --level)\n")
+    result = _plot(runner, str(ap_map), "-o", str(out), "--bssid", "a0:44:5c:9b:fd:b1", "--grid", "0.05", "-l", "1")
+    assert result.stderr.endswith("over level 1 would have 9,061,830 cells, more than the 1,000,000 a picture may "
+                                  "have (give --grid 0.16 or more)\n"), result.stderr
+    assert not out.exists()
