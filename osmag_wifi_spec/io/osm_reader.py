@@ -37,6 +37,7 @@ from osmag_wifi_spec.io.osm_xml import (
     RawItem,
     XmlStyle,
     bulk_allocation,
+    id_number,
 )
 
 
@@ -475,7 +476,7 @@ def _read_element(
     try:
         if id_text is None:
             raise ValueError
-        int(id_text)  # 0 is read too, for validate to report it (ID_OUT_OF_RANGE)
+        id_number(id_text)  # 0 and ids beyond 64 bits are read too, for validate to report (ID_OUT_OF_RANGE)
     except ValueError:
         raise OsmAgParseError(
             f"<{kind}> has {'no id' if id_text is None else f'id={shown(id_text)}'}; "

@@ -26,13 +26,14 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import hashlib
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
 
-from osmag_wifi_spec.errors import OsmAgModelError, ReadOnlyDocumentError
+from osmag_wifi_spec.errors import OsmAgModelError, ReadOnlyDocumentError, clip
 from osmag_wifi_spec.io.atomic import write_bytes_atomic
 
 ElementKind = Literal["node", "way", "relation"]
@@ -40,6 +41,38 @@ KINDS: tuple[ElementKind, ...] = ("node", "way", "relation")
 
 #: The ids JOSM reads: a Java long (0 is no id either).
 MIN_ID, MAX_ID = -(2**63), 2**63 - 1
+_LONG_ID = re.compile(r"\s*([+-]?)0*([0-9]+)\s*")
+
+
+def id_number(text: str) -> int:
+    """The integer an ``id`` attribute holds, for ids of any length.
+
+    An id of over 64 digits is beyond 64 bits whatever its digits: it gets a
+    stand-in integer that no shorter id can have, distinct for distinct
+    digits, so that it is read, indexed and reported (ID_OUT_OF_RANGE) like
+    any id beyond 64 bits. int() would refuse it past 4,300 digits, and take
+    quadratic time before.
+
+    Raises
+    ------
+    ValueError
+        If ``text`` is not an integer.
+
+    Examples
+    --------
+    >>> id_number("-42"), id_number("-" + "9" * 5000) < -10**64
+    (-42, True)
+    """
+    if len(text) <= 66:
+        return int(text)
+    m = _LONG_ID.fullmatch(text)
+    if m is None:
+        raise ValueError(f"not an integer: {text[:20]!r}...")
+    sign, digits = m.groups()
+    if len(digits) <= 64:
+        return int(sign + digits)
+    stand_in = 10**64 + int.from_bytes(hashlib.blake2b(digits.encode(), digest_size=16).digest(), "big")
+    return -stand_in if sign == "-" else stand_in
 
 #: JOSM's limit for tag keys and values (``Tagged.MAX_TAG_LENGTH``).
 MAX_TAG_LENGTH = 255
@@ -167,13 +200,13 @@ class OsmElement:
 
     @property
     def id(self) -> int:
-        """The object's id (negative for objects not yet uploaded)."""
-        return int(self.attrs["id"])
+        """The object's id (negative for objects not yet uploaded; see :func:`id_number` for long ones)."""
+        return id_number(self.attrs["id"])
 
     @property
     def ref(self) -> str:
-        """``node/-539159``-style reference used in findings and messages."""
-        return f"{self.kind}/{self.attrs.get('id', '?')}"
+        """``node/-539159``-style reference used in findings and messages (a long id cut to 40 characters)."""
+        return f"{self.kind}/{clip(self.attrs.get('id', '?'))}"
 
     @property
     def action(self) -> str | None:

@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from osmag_wifi_spec.errors import clip
 from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, OsmElement
 from osmag_wifi_spec.model.osmag import AREA_TYPES, VERTICAL_AREA_TYPES, Area, OsmAgMap, Passage, position_text
 from osmag_wifi_spec.model.wifi import MAX_LEVEL, is_integer_text
@@ -63,13 +64,20 @@ def _check_root(m: OsmAgMap) -> list[Finding]:
 
 
 def _check_ids(m: OsmAgMap) -> list[Finding]:
-    out = [Finding.of("ID_OUT_OF_RANGE", f"id {el.id} " + ("is not allowed" if el.id == 0 else
-                                                           "does not fit in 64 bits"), el)
-           for el in m.ids_out_of_range]
+    out = [Finding.of("ID_OUT_OF_RANGE", _id_problem(el), el) for el in m.ids_out_of_range]
     # Name both lines: what follows from a repeat (NODE_MISSING, a way drawn twice) misleads alone.
     out += [Finding.of("ID_DUPLICATE", f"{again.ref} is on line {first.line} and again on line {again.line}", again)
             for first, again in m.duplicates]
     return out
+
+
+def _id_problem(el: OsmElement) -> str:
+    text = el.attrs["id"]
+    if el.id == 0:
+        return f"id {text} is not allowed"
+    # The element names a long id already (cut): say how long, not the digits again.
+    return f"id {text} does not fit in 64 bits" if text == clip(text) else \
+        f"an id of {len(text):,} characters does not fit in 64 bits"
 
 
 def _check_positions(m: OsmAgMap) -> list[Finding]:

@@ -318,14 +318,23 @@ def test_non_integer_node_reference_is_an_input_error() -> None:
         parse_osm_bytes(H + b"  <way id='1'>\n    <nd ref='x' />\n  </way>\n</osm>\n")
 
 
-def test_thousands_of_digits_are_no_id_and_the_message_stays_one_short_line() -> None:
+def test_thousands_of_digits_are_no_node_reference_and_the_message_stays_one_short_line() -> None:
     digits = b"9" * 5000
     with pytest.raises(OsmAgParseError) as ref:
         parse_osm_bytes(H + b"  <way id='1'>\n    <nd ref='-" + digits + b"' />\n  </way>\n</osm>\n")
     assert "not a node id" in str(ref.value) and "(5,001 characters)" in str(ref.value) and len(str(ref.value)) < 200
-    with pytest.raises(OsmAgParseError) as node:
-        parse_osm_bytes(H + b"  <node id='-" + digits + b"' lat='1' lon='2' />\n</osm>\n")
-    assert "(5,001 characters)" in str(node.value) and len(str(node.value)) < 200
+
+
+@pytest.mark.parametrize("digits", [20, 4_299, 4_301, 100_000])
+def test_an_id_of_any_length_beyond_64_bits_is_read_as_out_of_range(digits: int) -> None:
+    # Python's int() stops at 4,300 digits; the id is read, for validate to report, whatever its length.
+    long = b"9" * digits
+    doc = parse_osm_bytes(H + b"  <node id='-" + long + b"' lat='1' lon='2' />\n  <node id='-" + long[:-1]
+                          + b"8' lat='1' lon='2' />\n  <node id='-1' lat='1' lon='2' />\n</osm>\n")
+    assert [el.line for el in doc.ids_out_of_range()] == [3, 4]
+    assert not doc.duplicates(), "two long ids that differ are two ids"
+    cut = f"-{'9' * digits}" if digits < 40 else f"-{'9' * 39}… ({digits + 1:,} characters)"
+    assert next(doc.elements("node")).ref == f"node/{cut}"
 
 
 def test_malformed_value_is_caught_on_the_fast_path() -> None:

@@ -311,6 +311,24 @@ def plot_grid_of_5_cm_on_a_150_m_floor(f: Files) -> tuple[list[str | Path], str,
         " cells, more than the 1,000,000 a picture may have (give --grid 0.16 or more)"
 
 
+# -- ids beyond 64 bits: one behaviour whatever their length ----------------------------------------
+
+
+@pytest.mark.parametrize("digits", [19, 4_299, 4_301, 100_000])
+def test_an_id_beyond_64_bits_is_one_finding_whatever_its_length(files: Files, runner: CliRunner,
+                                                                 digits: int) -> None:
+    # Python's int() refuses 4,301 digits: the file was unreadable (exit 2) there, a finding (exit 1) below.
+    huge = "-" + "9" * digits
+    text = files.map.read_text(encoding="utf-8")
+    path = files.write("huge.osm", text.replace("<node id='-3' ", f"<node id='{huge}' ", 1))
+    result = runner.invoke(app, ["validate", str(path), "--format", "json"])
+    assert result.exit_code == 1 and not result.stderr, result.output[:2000]
+    found = [f for f in json.loads(result.stdout)["files"][0]["findings"] if f["code"] == "ID_OUT_OF_RANGE"]
+    assert [(f["line"], len(f["element"]) < 80, len(f["message"]) < 80) for f in found] == [(15, True, True)]
+    assert found[0]["message"] == (f"id {huge} does not fit in 64 bits" if digits < 40 else
+                                   f"an id of {digits + 1:,} characters does not fit in 64 bits")
+
+
 # -- the test of every case above (last, once all are registered) ----------------------------------
 
 
