@@ -164,13 +164,31 @@ def _parse_xml(data: bytes, path: Path | None, *, quiet: bool = False) -> etree.
                 continue
             if quiet:
                 return None
-            line, col = exc.position if exc.position else (None, None)
-            msg = str(exc.msg or exc).split(", line ")[0]
-            raise OsmAgParseError(
-                f"malformed XML: {msg}", path=path, line=line, column=col,
-                hint="fix the XML, or reopen and save the file in JOSM",
-            ) from None
+            raise _xml_error(exc, data, path) from None
     raise AssertionError("unreachable")
+
+
+_DEPTH = re.compile(r"Excessive depth in document: (\d+)")
+# Advice for the libxml2 programmer, not for the user of a file.
+_LIBXML_ADVICE = re.compile(r",? (?:use XML_PARSE_HUGE option|see xmlCtxtSetMaxAmplification)\.?")
+
+
+def _xml_error(exc: etree.XMLSyntaxError, data: bytes, path: Path | None) -> OsmAgParseError:
+    line, col = exc.position if exc.position else (None, None)
+    msg = str(exc.msg or exc).split(", line ")[0]
+    if (depth := _DEPTH.search(msg)) is not None:
+        return OsmAgParseError(f"XML nested too deeply (over {depth.group(1)} levels); JOSM files are 3 levels deep",
+                               path=path, line=line, column=col, hint="give an .osm file saved by JOSM")
+    if "entity amplification" in msg:
+        # libxml2 places this inside the entity's text, as if it were line 1: point at the declarations.
+        at = data.find(b"<!ENTITY")
+        if at >= 0:
+            line, col = data.count(b"\n", 0, at) + 1, at - data.rfind(b"\n", 0, at)
+        return OsmAgParseError("XML entities expand to too much text (a 'billion laughs' file); JOSM files "
+                               "declare no entities", path=path, line=line, column=col,
+                               hint="remove the entity declarations, or give an .osm file saved by JOSM")
+    return OsmAgParseError(f"malformed XML: {_LIBXML_ADVICE.sub('', msg)}", path=path, line=line, column=col,
+                           hint="fix the XML, or reopen and save the file in JOSM")
 
 
 # -- the fast path: tags cut out by regex, the skeleton parsed by lxml ----------------

@@ -17,14 +17,16 @@ if TYPE_CHECKING:  # commands import this module for number_in at --help time: k
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
 
-def number_in(lo: float, hi: float, unit: str) -> Callable[[float], float]:
+def number_in(lo: float, hi: float, unit: str) -> Callable[[float | None], float | None]:
     """A Typer callback refusing NaN, infinities and numbers outside ``[lo, hi]`` (a usage error, exit 2).
 
     Typer's own ``min``/``max`` let NaN through to a misleading message, so options
-    that feed arithmetic use this instead.
+    that feed arithmetic use this instead. An option not given (None) passes.
     """
 
-    def check(value: float) -> float:
+    def check(value: float | None) -> float | None:
+        if value is None:
+            return None
         if not (math.isfinite(value) and lo <= value <= hi):
             raise typer.BadParameter(f"{value:g} is not a number of {unit} from {lo:g} to {hi:g}")
         return value

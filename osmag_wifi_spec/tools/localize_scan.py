@@ -18,7 +18,7 @@ def localize_scan(
     format: Format = OutputFormat.text,
     osm: Annotated[Path | None, typer.Option("--osm", help="Also write the fix as a node to this .osm file "
                                                             "(open it in JOSM over the map).",
-                                             dir_okay=False, show_default=False)] = None,
+                                             show_default=False)] = None,
     overwrite: Overwrite = False,
     josm: SendToJosm = False,
 ) -> None:

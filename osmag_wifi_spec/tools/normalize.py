@@ -17,7 +17,7 @@ if TYPE_CHECKING:
 def normalize(
     map_file: MapFile,
     output: Annotated[Path | None, typer.Option(
-        "--output", "-o", help="File to write (required unless --in-place).", dir_okay=False,
+        "--output", "-o", help="File to write (required unless --in-place).",
         show_default=False)] = None,
     in_place: Annotated[bool, typer.Option(
         "--in-place", help="Rewrite MAP itself, atomically; an already normalized MAP is not rewritten.")] = False,

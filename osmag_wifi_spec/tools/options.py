@@ -38,7 +38,7 @@ Format = Annotated[
 ]
 Output = Annotated[
     Path,
-    typer.Option("--output", "-o", help="File to write.", dir_okay=False, show_default=False),
+    typer.Option("--output", "-o", help="File to write.", show_default=False),
 ]
 Overwrite = Annotated[
     bool,

@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import MapFile, Overwrite
 
 _FORMATS = ("png", "svg", "pdf")
@@ -15,25 +16,26 @@ _FORMATS = ("png", "svg", "pdf")
 def plot(
     map_file: MapFile,
     output: Annotated[Path, typer.Option(
-        "--output", "-o", help="Image to write: .png, .svg or .pdf.", dir_okay=False, show_default=False)],
+        "--output", "-o", help="Image to write: .png, .svg or .pdf.", show_default=False)],
     level: Annotated[list[int] | None, typer.Option(
         "--level", "-l", metavar="L", help="Draw only this level (repeatable; default: every level, one panel "
         "each).", show_default=False)] = None,
     errors: Annotated[Path | None, typer.Option(
         "--errors", help="JSON of 'osmag-tool evaluate --format json' made with --map MAP (the same map, so "
         "the same root node): an arrow from each true position to its estimate, coloured by the error.",
-        dir_okay=False, show_default=False, readable=False)] = None,
+        show_default=False, readable=False)] = None,
     bssid: Annotated[str | None, typer.Option(
         "--bssid", help="Draw the RSSI the localizer predicts for this BSSID under the plan (the map's "
         "root-node model, else the paper's), with the fingerprints' readings of it on the same colour scale.",
         show_default=False)] = None,
     fingerprints: Annotated[Path | None, typer.Option(
         "--fingerprints", help="Also draw the fingerprints of this osmAG file (a survey or test scans of the "
-        "same building; placed by latitude and longitude).", dir_okay=False, show_default=False,
+        "same building; placed by latitude and longitude).", show_default=False,
         readable=False)] = None,
     grid: Annotated[float | None, typer.Option(
-        "--grid", min=0.05, max=10.0, help="Cell size of the --bssid heat map in metres (default: about 400 "
-        "cells across the map).", show_default=False)] = None,
+        "--grid", callback=number_in(0.05, 10.0, "metres"), help="Cell size of the --bssid heat map in metres, "
+        "0.05 to 10 (default: about 400 cells across the map; at most 1 million cells in all).",
+        show_default=False)] = None,
     dpi: Annotated[int, typer.Option("--dpi", min=30, max=600, help="Resolution of a PNG.")] = 110,
     overwrite: Overwrite = False,
 ) -> None:
@@ -56,10 +58,10 @@ def plot(
     from osmag_wifi_spec.plotting import CoverageGridTooFine, error_points, render
     from osmag_wifi_spec.tools.common import load_map
 
+    check_writable(output, overwrite=overwrite)  # first: a folder is "a folder", whatever its name ends in
     fmt = output.suffix.lower().lstrip(".")
     if fmt not in _FORMATS:
         raise typer.BadParameter(f"{output.name} does not end in .png, .svg or .pdf", param_hint="--output")
-    check_writable(output, overwrite=overwrite)
     points = None
     if errors is not None:
         data = load_json(read_input_bytes(errors), path=errors,  # a regular file: not a device, not a FIFO

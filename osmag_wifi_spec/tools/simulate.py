@@ -7,6 +7,7 @@ from typing import Annotated
 
 import typer
 
+from osmag_wifi_spec.errors import clip
 from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import MapFile, Output, Overwrite
 
@@ -29,7 +30,7 @@ def simulate(
         "--levels", help="Survey only these levels, e.g. 1,2 (default: every level).", show_default=False)] = None,
     truth_out: Annotated[Path | None, typer.Option(
         "--truth-out", help="Also write the APs as simulated: --aps with every BSSID the simulation gave them, "
-        "on both bands (to compare an AP map with).", dir_okay=False, show_default=False)] = None,
+        "on both bands (to compare an AP map with).", show_default=False)] = None,
     overwrite: Overwrite = False,
 ) -> None:
     """Simulate a WiFi survey of MAP as a robot would record it, hearing the APs of --aps.
@@ -113,7 +114,8 @@ def _levels(text: str | None) -> set[int] | None:
     except ValueError:
         wanted = set()
     if not wanted:
-        raise typer.BadParameter(f"{text!r} is not a list of level numbers such as 1,2", param_hint="--levels")
+        raise typer.BadParameter(f"{clip(text, quote=True)} is not a list of level numbers such as 1,2",
+                                 param_hint="--levels")
     return wanted
 
 
@@ -123,4 +125,4 @@ def _s(n: int, word: str) -> str:
 
 
 def _join(numbers: set[int]) -> str:
-    return ", ".join(str(n) for n in sorted(numbers))
+    return clip(", ".join(str(n) for n in sorted(numbers)))

@@ -329,6 +329,81 @@ def test_an_id_beyond_64_bits_is_one_finding_whatever_its_length(files: Files, r
                                    f"an id of {digits + 1:,} characters does not fit in 64 bits")
 
 
+# -- XML: entities, deep nesting, encodings ----------------------------------------------------------
+
+XML_HEAD = "<?xml version='1.0' encoding='UTF-8'?>\n"
+NODE = "  <node id='-1' lat='31.0' lon='121.0'>\n    <tag k='name' v='{}' />\n  </node>\n"
+LAUGHS = "".join(f'<!ENTITY l{i} "{("&l" + str(i - 1) + ";") * 10 if i else "lol"}">\n' for i in range(10))
+
+
+@case
+def xml_billion_laughs(f: Files) -> tuple[list[str | Path], str]:
+    text = XML_HEAD + "<!DOCTYPE osm [\n" + LAUGHS + "]>\n<osm version='0.6'>\n" + NODE.format("&l9;") + "</osm>\n"
+    path = f.write("laughs.osm", text)
+    return ["validate", path], f"laughs.osm:{at(text, '<!ENTITY')}: XML entities expand to too much text"
+
+
+@case
+def xml_external_entity(f: Files) -> tuple[list[str | Path], str, str]:
+    text = (XML_HEAD + '<!DOCTYPE osm [<!ENTITY xxe SYSTEM "file:///etc/passwd">]>\n<osm version=\'0.6\'>\n'
+            + NODE.format("&xxe;") + "</osm>\n")
+    return ["info", f.write("xxe.osm", text)], "xxe.osm:5:", ": malformed XML: Attribute references external entity"
+
+
+@case
+def xml_nested_3000_deep(f: Files) -> tuple[list[str | Path], str]:
+    text = XML_HEAD + "<osm version='0.6'>\n" + "<a>" * 3000 + "</a>" * 3000 + "\n</osm>\n"
+    return ["validate", f.write("deep.osm", text)], \
+        "deep.osm:3:6144: XML nested too deeply (over 2048 levels); JOSM files are 3 levels deep"
+
+
+@case
+def xml_not_utf8(f: Files) -> tuple[list[str | Path], str, str]:
+    text = XML_HEAD + "<osm version='0.6'>\n" + NODE.format("caf\u00e9") + "</osm>\n"
+    return ["compact", f.write("latin1.osm", text.encode("latin-1")), "-o", f.out / "c.osm"], \
+        "latin1.osm:4:", ": malformed XML: Invalid bytes in character encoding"
+
+
+def test_an_osm_file_with_a_bom_is_read(files: Files, runner: CliRunner) -> None:
+    bom = files.write("bom.osm", b"\xef\xbb\xbf" + files.map.read_bytes())
+    result = runner.invoke(app, ["validate", str(bom)])
+    assert result.exit_code == 0 and not result.stderr, result.output
+
+
+# -- options and outputs -------------------------------------------------------------------------------
+
+
+@case
+def output_is_an_existing_folder(f: Files) -> tuple[list[str | Path], str]:
+    return ["normalize", f.map, "-o", f.out], f"{f.out}: is a folder (give the path of a file to write)"
+
+
+@case
+def plot_output_is_an_existing_folder(f: Files) -> tuple[list[str | Path], str]:
+    return ["plot", f.map, "-o", f.out, "--overwrite"], f"{f.out}: is a folder (give the path of a file to write)"
+
+
+@case
+def scan_is_a_folder(f: Files) -> tuple[list[str | Path], str]:
+    return ["localize-scan", f.out, "--map", f.map, "--osm", f.out / "fix.osm"], f"{f.out}: is a folder, not a file"
+
+
+@pytest.mark.parametrize(("args", "words"), [
+    (["plot", "{map}", "-o", "{out}/x.png", "--grid", "nan"], "nan is not a number of metres from 0.05 to 10"),
+    (["simulate", "{map}", "--aps", "{map}", "-o", "{out}/s.osm", "--levels", "9" * 5000],
+     "'9999999999999999999999999999999999999999'… (5,000 characters) is not a list of level numbers"),
+    (["simulate", "{map}", "--aps", "{map}", "-o", "{out}/s.osm", "--levels", "9" * 4000],
+     "… (4,000 characters) is not a level of"),
+])
+def test_a_bad_option_is_a_usage_error_that_says_why_in_short(files: Files, runner: CliRunner, args: list[str],
+                                                                words: str) -> None:
+    result = runner.invoke(app, [a.format(map=files.map, out=files.out) for a in args])
+    assert result.exit_code == 2, result.output[:2000]
+    flat = " ".join(line.strip("│ ") for line in result.stderr.splitlines())
+    assert words in flat and len(result.stderr) < 1500 and "Traceback" not in result.output, result.stderr
+    assert sorted(files.out.iterdir()) == []
+
+
 # -- the test of every case above (last, once all are registered) ----------------------------------
 
 
