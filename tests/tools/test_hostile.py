@@ -138,6 +138,22 @@ def test_a_poses_field_over_the_csv_limit_is_a_skipped_row_as_in_a_wigle_file(fi
     assert "skipped 1 bad row" in result.stdout
 
 
+@case
+def poses_not_utf8(f: Files) -> tuple[list[str | Path], str]:
+    args = f.survey()
+    f.write("poses.csv", ("# caf\u00e9\n" + POSES).encode("latin-1"))
+    return [*args, "-o", f.out / "o.osm"], "poses.csv: not UTF-8 text"
+
+
+def test_a_survey_whose_files_start_with_a_bom_is_read(files: Files, runner: CliRunner) -> None:
+    args = files.survey()
+    for name in ("poses.csv", "scans.jsonl"):
+        files.write(name, b"\xef\xbb\xbf" + (files.inp / name).read_bytes())
+    result = runner.invoke(app, [str(a) for a in [*args, "-o", files.out / "o.osm"]])
+    assert result.exit_code == 0 and not result.stderr, result.output[:2000]
+    assert "2 fingerprints from 8 scans" in result.stdout, result.stdout
+
+
 # -- JSON: scans for localize-scan, evaluate's output for plot --errors --------------------------------
 
 READING = '{"bssid": "02:5a:00:00:00:01", "rssi": -50, "freq": 5180}'
