@@ -41,6 +41,7 @@ KINDS: tuple[ElementKind, ...] = ("node", "way", "relation")
 
 #: The ids JOSM reads: a Java long (0 is no id either).
 MIN_ID, MAX_ID = -(2**63), 2**63 - 1
+# An id as int() reads it (surrounding spaces, a sign, leading zeros), for ids too long for int().
 _LONG_ID = re.compile(r"\s*([+-]?)0*([0-9]+)\s*")
 
 
@@ -73,6 +74,7 @@ def id_number(text: str) -> int:
         return int(sign + digits)
     stand_in = 10**64 + int.from_bytes(hashlib.blake2b(digits.encode(), digest_size=16).digest(), "big")
     return -stand_in if sign == "-" else stand_in
+
 
 #: JOSM's limit for tag keys and values (``Tagged.MAX_TAG_LENGTH``).
 MAX_TAG_LENGTH = 255

@@ -26,7 +26,7 @@ from typing import Annotated, Any, TypeVar
 import typer
 
 from osmag_wifi_spec import __version__
-from osmag_wifi_spec.errors import OsmAgError
+from osmag_wifi_spec.errors import OsmAgError, clip
 
 EXIT_OK, EXIT_FINDINGS, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 EXIT_INTERRUPTED, EXIT_BROKEN_PIPE = 130, 141
@@ -90,7 +90,7 @@ def _internal(exc: Exception) -> None:
     if _state["debug"]:
         raise exc
     fail(
-        f"internal error: {type(exc).__name__}: {exc} "
+        f"internal error: {type(exc).__name__}: {clip(str(exc), 300)} "
         "(a bug in osmag-wifi; rerun with --debug and report the traceback)",
         EXIT_INTERNAL,
     )
