@@ -11,7 +11,7 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
-from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
+from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, id_number
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import AccessPoint
 from osmag_wifi_spec.spec.keys import spec_version
@@ -135,6 +135,14 @@ def _number(text: str | None) -> float | None:
         return None
     return value if math.isfinite(value) else None
 
+def _member_id(member: Mapping[str, str]) -> int | None:
+    # The reader checks no member ref: one without a ref, or not an integer, refers to no node.
+    try:
+        return id_number(member.get("ref", ""))
+    except ValueError:
+        return None
+
+
 def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) -> tuple[int, list[OsmElement]]:
     """Take fingerprint nodes out of the document, for a compact AP map.
 
@@ -142,8 +150,8 @@ def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) ->
     object), as do nodes JOSM marked deleted (their deletion must reach the
     server).  Returns the number removed and the nodes kept.
     """
-    used = {int(r) for w in doc.elements("way") for r in w.refs}
-    used |= {int(mb["ref"]) for rel in doc.elements("relation") for mb in rel.members if mb.get("type") == "node"}
+    used: set[int | None] = {int(r) for w in doc.elements("way") for r in w.refs}
+    used |= {_member_id(mb) for rel in doc.elements("relation") for mb in rel.members if mb.get("type") == "node"}
     keep = [n for n in fingerprints if n.id in used or n.is_deleted]
     kept = {id(n) for n in keep}
     return doc.remove_all(n for n in fingerprints if id(n) not in kept), keep

@@ -386,6 +386,16 @@ def test_an_osm_file_with_a_bom_is_read(files: Files, runner: CliRunner) -> None
     assert result.exit_code == 0 and not result.stderr, result.output
 
 
+@pytest.mark.parametrize("ref", ["-" + "9" * 5000, "x", None])
+def test_a_relation_member_of_no_node_id_is_kept_by_compact(files: Files, runner: CliRunner, ref: str | None) -> None:
+    member = "<member type='node' role=''" + (f" ref='{ref}'" if ref is not None else "") + " />"
+    text = files.map.read_text(encoding="utf-8").replace(
+        "</osm>", f"  <relation id='-900' action='modify'>\n    {member}\n  </relation>\n</osm>")
+    result = runner.invoke(app, ["compact", str(files.write("rel.osm", text)), "-o", str(files.out / "c.osm")])
+    assert result.exit_code == 0, result.output[:2000]
+    assert member in (files.out / "c.osm").read_text(encoding="utf-8")
+
+
 # -- options and outputs -------------------------------------------------------------------------------
 
 
