@@ -386,7 +386,7 @@ def test_an_osm_file_with_a_bom_is_read(files: Files, runner: CliRunner) -> None
     assert result.exit_code == 0 and not result.stderr, result.output
 
 
-@pytest.mark.parametrize("ref", ["-" + "9" * 5000, "x", None])
+@pytest.mark.parametrize("ref", ["-" + "9" * 5000, "x", None], ids=["5000-digits", "a-word", "none"])
 def test_a_relation_member_of_no_node_id_is_kept_by_compact(files: Files, runner: CliRunner, ref: str | None) -> None:
     member = "<member type='node' role=''" + (f" ref='{ref}'" if ref is not None else "") + " />"
     text = files.map.read_text(encoding="utf-8").replace(
