@@ -24,8 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
-from osmag_wifi_spec.errors import OsmAgFileError
-from osmag_wifi_spec.io.files import kind_of
+from osmag_wifi_spec.errors import OsmAgFileError, clip
+from osmag_wifi_spec.io.files import NAME_LIMITS, kind_of
 
 
 def check_writable(path: Path, *, overwrite: bool, inputs: Iterable[str | Path | None] = ()) -> None:
@@ -91,18 +91,23 @@ def output_target(path: str | Path) -> Path:
     ------
     OsmAgFileError
         If ``path`` is a symbolic link that leads back to itself, or its name
-        is longer than its folder allows.
+        is longer than its folder (or the system) allows.
     """
     p = Path(path)
     _check_name_length(p, p)
-    return _resolved(p) if p.is_symlink() else p
+    try:
+        link = p.is_symlink()
+    except OSError as exc:  # ENAMETOOLONG: the whole path longer than the system allows
+        raise OsmAgFileError(f"cannot write: {exc.strerror or exc}", path=clip(str(p), 80),
+                             hint=f"{NAME_LIMITS}: give a shorter one") from None
+    return _resolved(p) if link else p
 
 
 def _check_name_length(path: Path, given: Path) -> None:
     size, most = len(os.fsencode(path.name)), _name_max(path.parent)
     if size > most:
-        raise OsmAgFileError(f"the file name has {size} bytes, and its folder takes at most {most}", path=given,
-                             hint="give a shorter name")
+        raise OsmAgFileError(f"the file name has {size:,} bytes, and its folder takes at most {most}",
+                             path=clip(str(given), 80), hint="give a shorter name")
 
 
 def _resolved(path: Path) -> Path:

@@ -37,6 +37,7 @@ from osmag_wifi_spec.io.osm_xml import (
     RawItem,
     XmlStyle,
     bulk_allocation,
+    id_number,
 )
 
 
@@ -171,12 +172,7 @@ def _parse_xml(data: bytes, path: Path | None, *, quiet: bool = False) -> etree.
                 continue
             if quiet:
                 return None
-            line, col = exc.position if exc.position else (None, None)
-            msg = str(exc.msg or exc).split(", line ")[0]
-            raise OsmAgParseError(
-                f"malformed XML: {msg}", path=path, line=line, column=col,
-                hint="fix the XML, or reopen and save the file in JOSM",
-            ) from None
+            raise _xml_error(exc, data, path) from None
     raise AssertionError("unreachable")
 
 
@@ -220,6 +216,29 @@ def _declaration_line(data: bytes, root: etree._Element, marker: bytes) -> int |
     blanked = _COMMENT.sub(lambda m: b"-" * len(m.group()), prolog)  # same offsets, no marker inside
     at = blanked.find(marker)
     return None if at < 0 else data.count(b"\n", 0, at) + 1
+
+
+_DEPTH = re.compile(r"Excessive depth in document: (\d+)")
+# Advice for the libxml2 programmer, not for the user of a file.
+_LIBXML_ADVICE = re.compile(r",? (?:use XML_PARSE_HUGE option|see xmlCtxtSetMaxAmplification)\.?")
+
+
+def _xml_error(exc: etree.XMLSyntaxError, data: bytes, path: Path | None) -> OsmAgParseError:
+    line, col = exc.position if exc.position else (None, None)
+    msg = str(exc.msg or exc).split(", line ")[0]
+    if (depth := _DEPTH.search(msg)) is not None:
+        return OsmAgParseError(f"XML nested too deeply (over {depth.group(1)} levels); JOSM files are 3 levels deep",
+                               path=path, line=line, column=col, hint="give an .osm file saved by JOSM")
+    if "entity amplification" in msg:
+        # libxml2 places this inside the entity's text, as if it were line 1: point at the declarations.
+        at = data.find(b"<!ENTITY")
+        if at >= 0:
+            line, col = data.count(b"\n", 0, at) + 1, at - data.rfind(b"\n", 0, at)
+        return OsmAgParseError("XML entities expand to too much text (a 'billion laughs' file); JOSM files "
+                               "declare no entities", path=path, line=line, column=col,
+                               hint="remove the entity declarations, or give an .osm file saved by JOSM")
+    return OsmAgParseError(f"malformed XML: {_LIBXML_ADVICE.sub('', msg)}", path=path, line=line, column=col,
+                           hint="fix the XML, or reopen and save the file in JOSM")
 
 
 # -- the fast path: tags cut out by regex, the skeleton parsed by lxml ----------------
@@ -525,7 +544,7 @@ def _read_element(
     try:
         if id_text is None:
             raise ValueError
-        int(id_text)  # 0 is read too, for validate to report it (ID_OUT_OF_RANGE)
+        id_number(id_text)  # 0 and ids beyond 64 bits are read too, for validate to report (ID_OUT_OF_RANGE)
     except ValueError:
         raise OsmAgParseError(
             f"<{kind}> has {'no id' if id_text is None else f'id={shown(id_text)}'}; "

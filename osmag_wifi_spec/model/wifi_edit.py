@@ -11,11 +11,11 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 
-from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
+from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, id_number
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.placement import NodePlacer
 from osmag_wifi_spec.model.wifi import NODE_TYPE_KEY, OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
-from osmag_wifi_spec.spec.keys import spec_version
+from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
 
@@ -101,20 +101,40 @@ def set_bssids(node: OsmElement, band: str, bssids: Sequence[str]) -> None:
     node.replace_tags(sorted(tags) if _sorted(node.tags) else tags)
 
 
-def copy_node(doc: OsmDocument, node: OsmElement, placer: NodePlacer | None = None) -> OsmElement:
-    """Add a copy of a node from another file (same position and tags, a new id).
+def without_deprecated(tags: Sequence[tuple[str, str]]) -> tuple[list[tuple[str, str]], int]:
+    """The tags less the deprecated keys the spec gives no replacement (they carry nothing), and how many.
 
-    A WiFi node without ``level`` gets the one its osmAG level key says. With a
-    ``placer``, a position a node of ``doc`` holds is nudged off (see
-    :mod:`~osmag_wifi_spec.model.placement`).
+    ``osmag-tool normalize`` removes the same keys.
+
+    Examples
+    --------
+    >>> without_deprecated([("osmAG:WIFI:Frequency:5.8G", "5.8G"), ("name", "AP 1")])
+    ([('name', 'AP 1')], 1)
     """
-    tags = with_level_mirror(node.tags)
+    table = key_table()
+    kept = []
+    for k, v in tags:
+        r = table.resolve(k)
+        if not (r.status is KeyStatus.DEPRECATED and r.canonical is None):
+            kept.append((k, v))
+    return kept, len(tags) - len(kept)
+
+
+def copy_node(doc: OsmDocument, node: OsmElement, placer: NodePlacer | None = None) -> tuple[OsmElement, int]:
+    """Add a copy of a node from another file (same position and tags, a new id); also the deprecated keys left out.
+
+    A WiFi node without ``level`` gets the one its osmAG level key says, and
+    deprecated keys without a replacement are left out (see
+    :func:`without_deprecated`). With a ``placer``, a position a node of
+    ``doc`` holds is nudged off (see :mod:`~osmag_wifi_spec.model.placement`).
+    """
+    tags, removed = without_deprecated(with_level_mirror(node.tags))
     lat: str | float
     lon: str | float
     lat, lon = node.attrs["lat"], node.attrs["lon"]
     if placer is not None:
         lat, lon = placer.keep(lat, lon, _level(tags))
-    return doc.add("node", tags, lat=lat, lon=lon)
+    return doc.add("node", tags, lat=lat, lon=lon), removed
 
 
 def move_node(node: OsmElement, to: OsmElement, placer: NodePlacer | None = None) -> None:
@@ -134,21 +154,32 @@ def _level(tags: Sequence[tuple[str, str]]) -> int | None:
     return mirror.level if mirror is not None else None
 
 
+@dataclass(frozen=True)
+class WrittenAPs:
+    """What :func:`write_access_points` did: AP nodes added and updated, deprecated keys removed from them."""
+
+    added: int
+    updated: int
+    deprecated_removed: int = 0
+
+
 def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[APRecord],
-                        existing: Mapping[str, AccessPoint], placer: NodePlacer | None = None) -> tuple[int, int]:
+                        existing: Mapping[str, AccessPoint], placer: NodePlacer | None = None) -> WrittenAPs:
     """Add or update AP nodes; ``existing`` maps BSSIDs to AP nodes already in ``doc``.
 
     An AP sharing a BSSID with a node in the document updates that node, so
-    APs are never duplicated: the node moves, keeps every tag outside the
-    WiFi namespace and the BSSIDs it listed (the estimate's are added), and
-    keeps a height a mapper tagged; its ``level`` becomes the estimate's, as its
-    osmAG level does.  No AP node (new or moved) lands on a position another
-    node holds: it is nudged 5 cm off (see :mod:`~osmag_wifi_spec.model.placement`;
+    APs are never duplicated: the node moves, keeps the BSSIDs it listed (the
+    estimate's are added), a height a mapper tagged and every tag the estimate
+    does not set (``osmAG:WiFi:AP:learn``, a name, a note), but for deprecated
+    keys without a replacement, which are removed as ``normalize`` does and
+    counted; its ``level`` becomes the estimate's, as its osmAG level does.
+    No AP node (new or moved) lands on a position another node holds: it is
+    nudged 5 cm off (see :mod:`~osmag_wifi_spec.model.placement`;
     give a ``placer`` that knows the map's areas to keep it inside them).
-    Returns (added, updated).
     """
     placer = placer or NodePlacer(doc, frame)
-    added = updated = 0
+    table = key_table()
+    added = updated = removed = 0
     for rec in records:
         ap = next((existing[b] for macs in rec.bssids.values() for b in macs if b in existing), None)
         if ap is None:
@@ -161,13 +192,20 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
         height = _number(ap.tags.get("osmAG:WiFi:AP:height"))
         rec = replace(rec, bssids=merged, height_m=height if height is not None else rec.height_m)
         node = ap.element
-        keep = [(k, v) for k, v in node.tags if not (k.startswith("osmAG:WiFi:") or k.startswith("osmAG:WIFI:")
-                                                     or k in ("osmAG:node:type", OSM_LEVEL_KEY))]
-        node.replace_tags(sorted([*keep, *ap_tags(rec)]))
+        written = ap_tags(rec)
+        # The estimate rewrites its own keys (in any spelling) and every BSSID list; the rest stays.
+        rewritten = {table.canonical_key(k) for k, _ in written}
+        bssid_spec = table.spec_for("osmAG:WiFi:BSSID:<band>:<k>")
+        keep, dropped = without_deprecated([
+            (k, v) for k, v in node.tags
+            if table.canonical_key(k) not in rewritten and k != OSM_LEVEL_KEY
+            and table.resolve(table.canonical_key(k)).spec is not bssid_spec])
+        removed += dropped
+        node.replace_tags(sorted([*keep, *written]))
         placer.release(node)
         node.set_position(*placer.place(rec.x, rec.y, rec.level))
         updated += 1
-    return added, updated
+    return WrittenAPs(added, updated, removed)
 
 
 def _number(text: str | None) -> float | None:
@@ -204,6 +242,14 @@ def keep_off_openstreetmap(doc: OsmDocument) -> bool:
     return True
 
 
+def _member_id(member: Mapping[str, str]) -> int | None:
+    # The reader checks no member ref: one without a ref, or not an integer, refers to no node.
+    try:
+        return id_number(member.get("ref", ""))
+    except ValueError:
+        return None
+
+
 def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) -> tuple[int, list[OsmElement]]:
     """Take fingerprint nodes out of the document, for a compact AP map.
 
@@ -211,8 +257,8 @@ def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) ->
     object), as do nodes JOSM marked deleted (their deletion must reach the
     server).  Returns the number removed and the nodes kept.
     """
-    used = {int(r) for w in doc.elements("way") for r in w.refs}
-    used |= {int(mb["ref"]) for rel in doc.elements("relation") for mb in rel.members if mb.get("type") == "node"}
+    used: set[int | None] = {int(r) for w in doc.elements("way") for r in w.refs}
+    used |= {_member_id(mb) for rel in doc.elements("relation") for mb in rel.members if mb.get("type") == "node"}
     keep = [n for n in fingerprints if n.id in used or n.is_deleted]
     kept = {id(n) for n in keep}
     return doc.remove_all(n for n in fingerprints if id(n) not in kept), keep

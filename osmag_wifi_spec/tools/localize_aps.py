@@ -103,11 +103,14 @@ def localize_aps(
     unplaced = {b: ap for ap in m.unplaced_access_points for b in ap.all_bssids()}
     moved = [_move(unplaced, ap, placer) for ap in known_aps]
     listed = {b for ap in m.access_points for b in ap.all_bssids()} | unplaced.keys()
-    copied = [copy_node(doc, ap.element, placer) for ap in known_aps if not set(ap.all_bssids()) & listed]
+    copies = [copy_node(doc, ap.element, placer) for ap in known_aps if not set(ap.all_bssids()) & listed]
+    copied = [node for node, _ in copies]
     kept += [ap for ap in moved if ap is not None]
     existing = {b: ap for ap in [*m.access_points, *m.unplaced_access_points] if ap not in kept
                 for b in ap.all_bssids()}
-    added, updated = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing, placer)
+    written = write_access_points(doc, frame, [e.to_record() for e in result.estimates], existing, placer)
+    added, updated = written.added, written.updated
+    deprecated_removed = written.deprecated_removed + sum(n for _, n in copies)
     if not allow_upload:
         keep_off_openstreetmap(doc)
     doc.write(output, overwrite=overwrite)
@@ -131,6 +134,7 @@ def localize_aps(
             "survey": str(survey), "output": str(output), "method": method.value, "seconds": round(seconds, 3),
             "placed": len(result.estimates), "added": added, "updated": updated,
             "known_kept": len(kept) + len(copied), "nudged": placer.nudged,
+            "deprecated_removed": deprecated_removed,
             "skipped": [{"bssids": g.all, "fingerprints": n} for g, n in result.skipped],
             "aps": [_ap_json(e, frame) for e in result.estimates],
             "size": size,
@@ -140,6 +144,9 @@ def localize_aps(
         }, indent=2))
         return
     _print_text(survey, output, method, result, seconds, added, updated, len(kept) + len(copied), size)
+    if deprecated_removed:
+        typer.echo(f"  {plural(deprecated_removed, 'deprecated key')} without a replacement removed from the AP nodes "
+                   "written (osmAG:WIFI:Frequency:*; osmag-tool normalize removes them too)")
     if truth_aps:
         _print_truth(comparisons, method, len(truth_aps), missing)
 

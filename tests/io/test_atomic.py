@@ -203,5 +203,6 @@ def test_the_check_tries_the_folder_and_leaves_nothing_there(tmp_path: Path) -> 
     assert os.listdir(tmp_path) == []
     with pytest.raises(OsmAgFileError) as info:
         check_writable(tmp_path / ("a" * 252 + ".osm"), overwrite=False)
-    assert str(info.value) == (f"{tmp_path / ('a' * 252 + '.osm')}: the file name has 256 bytes, and its folder "
-                               "takes at most 255 (give a shorter name)")
+    # The path is cut in the message: the name alone is too long to read.
+    assert str(info.value).endswith(f"aaa… ({len(str(tmp_path / ('a' * 252 + '.osm'))):,} characters): the file "
+                                    "name has 256 bytes, and its folder takes at most 255 (give a shorter name)")

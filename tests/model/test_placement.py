@@ -106,7 +106,8 @@ def test_written_ap_nodes_never_sit_on_a_node_of_the_map(tmp_path: Path) -> None
                APRecord(10.0, 0.0, 1, {"5G": ["02:ab:00:00:00:09"]}),  # moves the old AP onto a corner
                APRecord(7.0, 3.0, 1, {"5G": ["02:ab:00:00:00:03"]})]  # a free spot
     before = _cells(m)
-    assert write_access_points(m.document, FRAME, records, existing, NodePlacer.for_map(m)) == (3, 1)
+    written = write_access_points(m.document, FRAME, records, existing, NodePlacer.for_map(m))
+    assert (written.added, written.updated) == (3, 1)
     aps = OsmAgMap.from_document(m.document).access_points
     cells = [osm_cell(ap.element.attrs["lat"], ap.element.attrs["lon"]) for ap in aps]
     assert len(set(cells)) == 4 and not set(cells) & set(before) - {osm_cell(old.attrs["lat"], old.attrs["lon"])}

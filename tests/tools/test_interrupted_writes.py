@@ -77,7 +77,7 @@ def test_after_sigkill_the_next_run_removes_the_temporary_file(samples: Path, tm
     again = runner.invoke(app, ["normalize", str(samples / "building.osm"), "-o", str(out)])
     assert again.exit_code == 0, again.output
     assert os.listdir(tmp_path) == ["out.osm"]
-    assert out.read_bytes() == (samples / "building.osm").read_bytes()
+    assert out.read_bytes() == _normalized(samples / "building.osm", tmp_path / "whole")
 
 
 # Imports first, says so, then waits for the start signal (a file), so that all writers race for real.
@@ -92,9 +92,19 @@ app(sys.argv[2:], prog_name="osmag-tool")
 """
 
 
+def _normalized(src: Path, folder: Path) -> bytes:
+    """What an uninterrupted normalize writes for ``src`` (it adds the WiFi nodes' level tags)."""
+    folder.mkdir()
+    done = subprocess.run([sys.executable, "-m", "osmag_wifi_spec", "normalize", str(src), "-o",
+                           str(folder / "out.osm")], cwd=ROOT, capture_output=True, text=True, check=False)
+    assert done.returncode == 0, done.stderr
+    return (folder / "out.osm").read_bytes()
+
+
 def test_of_eight_writers_to_one_new_output_exactly_one_writes_it(samples: Path, tmp_path: Path) -> None:
     out, go = tmp_path / "race.osm", tmp_path / "go"
-    text = (samples / "building.osm").read_text(encoding="utf-8")
+    # Already normalized, so that each writer's output is its input, byte for byte.
+    text = _normalized(samples / "building.osm", tmp_path / "whole").decode("utf-8")
     inputs = []
     for i in range(8):  # each writer's copy is byte-identical to its input, which differs by a comment
         inputs.append(tmp_path / f"in{i}.osm")
@@ -113,7 +123,7 @@ def test_of_eight_writers_to_one_new_output_exactly_one_writes_it(samples: Path,
             assert code == 2 and stdout == "", (code, stdout, stderr)
             assert stderr.startswith(f"Error: {out}: output file exists") and stderr.count("\n") == 1, stderr
     assert out.read_bytes() == inputs[won[0]].read_bytes()
-    assert sorted(os.listdir(tmp_path)) == sorted(["go", "race.osm", *(p.name for p in inputs)])
+    assert sorted(os.listdir(tmp_path)) == sorted(["go", "race.osm", "whole", *(p.name for p in inputs)])
 
 
 # -- signals at random moments ----------------------------------------------------------------------

@@ -42,3 +42,19 @@ def test_no_ap_lands_on_a_node_of_the_map(real_data: Path, runner: CliRunner, tm
             footprint = shapely.union_all([a.valid_polygon for a in m.areas_on(ap.level) if a.valid_polygon])
             assert footprint.contains(shapely.Point(ap.x, ap.y))
     assert moved == 3
+
+
+@pytest.mark.realdata
+def test_known_aps_are_copied_without_the_deprecated_band_flags(real_data: Path, runner: CliRunner,
+                                                               tmp_path: Path) -> None:
+    out = tmp_path / "aps.osm"
+    result = runner.invoke(app, ["localize-aps", str(real_data / "FingerprintedAreas.osm"), "--known",
+                                 str(real_data / "AP_MAP.osm"), "-o", str(out), "-f", "json"])
+    assert result.exit_code == 0, result.output
+    report = json.loads(result.stdout)
+    # Three osmAG:WIFI:Frequency:* flags on each of the 48 known APs, removed as normalize removes them.
+    assert report["known_kept"] == 48 and report["deprecated_removed"] == 144
+    assert "Frequency" not in out.read_text("utf-8")
+    text = runner.invoke(app, ["localize-aps", str(real_data / "FingerprintedAreas.osm"), "--known",
+                               str(real_data / "AP_MAP.osm"), "-o", str(tmp_path / "again.osm")])
+    assert "144 deprecated keys without a replacement removed from the AP nodes written" in text.stdout

@@ -211,6 +211,6 @@ def test_a_doctype_with_entities_is_refused_and_a_plain_one_copied_byte_for_byte
                                     "them (") and result.stderr.count("\n") == 1, result.stderr
     assert not out.exists()
     plain = osm_file(CLEAN, header=header.replace("<!DOCTYPE osm [\n  <!ENTITY e 'x'>\n]>", "<!DOCTYPE osm>"))
-    result = runner.invoke(app, ["normalize", str(plain), "-o", str(out)])
+    result = runner.invoke(app, ["normalize", str(plain), "-o", str(out), "--allow-upload"])
     assert result.exit_code == 0, result.output
     assert "already normalized" in result.stdout and out.read_bytes() == plain.read_bytes()
