@@ -98,3 +98,10 @@ def test_quick_start_is_two_commands_and_ci_runs_the_second() -> None:
     for package in ("default-jdk-headless", "xvfb", "xdotool", "imagemagick"):
         assert f"need+=({package})" in ci, package
 
+
+def test_ci_builds_the_docs_strictly_after_the_tests() -> None:
+    lines = (ROOT / ".ci" / "run").read_text(encoding="utf-8").splitlines()
+    tests = lines.index(_quick_start()[1])
+    build = next(i for i, line in enumerate(lines) if "mkdocs build --strict" in line)
+    assert build > tests
+    assert any("'.[docs]'" in line for line in lines[tests:build + 1])
