@@ -1,4 +1,4 @@
-"""Make the JOSM pictures of the README, on one level of a map.
+"""Make the JOSM pictures of the docs (docs/guide/josm.md), on one level of a map.
 
 docs/images/josm_style.png: JOSM's headless renderer with our paint style, on
 one level of the real data. The real files stack their levels on the same
