@@ -45,7 +45,7 @@ def calibrate(
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model
     from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
     from osmag_wifi_spec.tools.common import load_map, progress, warn_about
-    from osmag_wifi_spec.tools.main import is_quiet
+    from osmag_wifi_spec.tools.runtime import is_quiet
 
     check_writable(output, overwrite=overwrite, inputs=[ap_map, scans])
     m = load_map(ap_map, written=True, needs="AP", warn=False)

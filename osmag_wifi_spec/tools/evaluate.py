@@ -64,7 +64,7 @@ def evaluate(
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
     from osmag_wifi_spec.tools.common import load_map, progress, warn_about
-    from osmag_wifi_spec.tools.main import is_quiet
+    from osmag_wifi_spec.tools.runtime import is_quiet
 
     folds = _folds(cv, method)
     if method is Method.knn and fingerprints is None:

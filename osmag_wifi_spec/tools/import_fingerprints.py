@@ -98,7 +98,7 @@ def import_fingerprints(
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
-    from osmag_wifi_spec.tools.main import is_quiet
+    from osmag_wifi_spec.tools.runtime import is_quiet
 
     start = time.perf_counter()
     check_writable(output, overwrite=overwrite, inputs=[map_file, scans, poses])

@@ -7,6 +7,8 @@ from typing import Annotated
 
 import typer
 
+from osmag_wifi_spec.tools.runtime import error_boundary
+
 app = typer.Typer(
     name="josm",
     help="Files for the JOSM editor, generated from the tag specification: tagging presets, "
@@ -47,12 +49,10 @@ def export(
     Exit codes: 0 written; 2 a file exists (nothing is written without
     --overwrite), or DIR is a file.
     """
-    # Sub-app commands do not pass through main's registration, so take its error boundary here.
-    from osmag_wifi_spec.tools.main import error_boundary
-
     if not directory.strip():
         raise typer.BadParameter("the folder name is empty: give one such as josm-files, or . for the current folder",
                                  param_hint="DIR")
+    # Sub-app commands are not wrapped by the table in main, so take the error boundary here.
     error_boundary(_export)(Path(directory), overwrite)
 
 

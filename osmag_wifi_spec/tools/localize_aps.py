@@ -64,7 +64,7 @@ def localize_aps(
     from osmag_wifi_spec.model.walls import build_walls
     from osmag_wifi_spec.model.wifi_edit import copy_node, keep_off_openstreetmap, write_access_points
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress, warn_about
-    from osmag_wifi_spec.tools.main import is_quiet
+    from osmag_wifi_spec.tools.runtime import is_quiet
 
     check_writable(output, overwrite=overwrite, inputs=[survey, known, truth])
     m = load_map(survey, written=True, needs="fingerprint", warn=False)

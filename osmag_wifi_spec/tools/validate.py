@@ -25,7 +25,7 @@ def validate(
     were, 2 when a file cannot be read as an osmAG map.
     """
     from osmag_wifi_spec.errors import OsmAgError
-    from osmag_wifi_spec.tools.main import EXIT_FINDINGS, EXIT_INPUT, EXIT_OK
+    from osmag_wifi_spec.tools.runtime import EXIT_FINDINGS, EXIT_INPUT, EXIT_OK
     from osmag_wifi_spec.validators import RULES, Report, validate_path
     from osmag_wifi_spec.validators.reporters import REPORTER_BY_NAME
 

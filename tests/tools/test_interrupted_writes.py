@@ -52,7 +52,8 @@ def test_a_signal_while_writing_removes_the_temporary_file(samples: Path, tmp_pa
 _SIGNAL_AFTER_CREATION = """
 import sys
 from osmag_wifi_spec.io import atomic
-from osmag_wifi_spec.tools.main import Terminated, app
+from osmag_wifi_spec.tools.main import app
+from osmag_wifi_spec.tools.runtime import Terminated
 def staged(*args):
     raise Terminated
 atomic._Staged = staged

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from osmag_wifi_spec.tools import main as main_module
+from osmag_wifi_spec.tools import runtime
 from osmag_wifi_spec.tools.main import app
 
 COMMANDS = sorted(c.name for c in app.registered_commands if c.name)
@@ -45,7 +45,7 @@ def test_internal_error_exits_3_in_one_line(samples: Path, runner: CliRunner, mo
     assert "Traceback" not in result.output + result.stderr
     debug = runner.invoke(app, ["--debug", "validate", str(samples / "building.osm")])
     assert isinstance(debug.exception, ZeroDivisionError)
-    main_module._state["debug"] = False
+    runtime.reset()
 
 
 def test_spec_command_prints_the_page_and_schemas(runner: CliRunner) -> None:
