@@ -30,7 +30,6 @@ import re
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from decimal import ROUND_HALF_EVEN, Decimal, InvalidOperation
-from enum import StrEnum
 from functools import cache
 from pathlib import Path
 from typing import Any, TypeGuard
@@ -38,19 +37,11 @@ from typing import Any, TypeGuard
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.defaults import ScanFormat
 from osmag_wifi_spec.errors import OsmAgParseError, clip
 from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, channel_centres_mhz, channel_table
-
-
-class ScanFormat(StrEnum):
-    """Scan file formats ``import-fingerprints`` reads."""
-
-    jsonl = "jsonl"
-    wigle = "wigle"
-    iw = "iw"
-
 
 #: ``iw`` readings last seen longer ago than this (ms) are cached entries from earlier scans.
 IW_STALE_MS = 10_000

@@ -35,12 +35,12 @@ import math
 from collections import Counter, defaultdict
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from enum import StrEnum
 
 import numpy as np
 import numpy.typing as npt
 import shapely
 
+from osmag_wifi_spec.defaults import Method
 from osmag_wifi_spec.localization.grouping import group_radios, radio_codes, radio_prefix, radio_profiles
 from osmag_wifi_spec.localization.links import DEFAULT_AP_HEIGHT_M, DEFAULT_RX_HEIGHT_M, LinkGeometry
 from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, PropagationModel
@@ -67,14 +67,6 @@ SETTLED_M = 0.05
 F_SCALE_DB = 4.0
 #: The paper's loop runs this many times.
 PAPER_ITERATIONS = 10
-
-
-class Method(StrEnum):
-    """How the APs are positioned."""
-
-    wall_aware = "wall-aware"
-    paper = "paper"
-    plain = "plain"
 
 
 @dataclass

@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.defaults import MAX_SCANS
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult, evaluate
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
@@ -41,8 +42,6 @@ SLOPES = (0.0, 0.25, 0.5, 0.75, 1.0, 1.5, 2.0, 3.0)
 MAX_ROUNDS = 4
 #: Share of errors a 2-D Gaussian has within sqrt(trace(cov)): 1 - 1/e.
 COVERAGE = 1.0 - math.exp(-1.0)
-#: Calibration scans used at most (a seeded sample of a larger survey).
-MAX_SCANS = 400
 #: Fewer calibration scans than this give no usable calibration.
 MIN_SCANS = 5
 

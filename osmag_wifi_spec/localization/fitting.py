@@ -27,11 +27,11 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from enum import StrEnum
 
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.defaults import FitMethod
 from osmag_wifi_spec.localization.grouping import APIndex, sibling_radios
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, BandModel, PropagationModel
@@ -150,14 +150,6 @@ class BandFit:
         return {"links": self.links, "RSSI0": _r(self.rssi0), "n": _r(self.n), "wall_loss": _r(self.wall_loss),
                 "floor_loss": _r(self.floor_loss), "sigma": _r(self.sigma),
                 "se": {k: _r(v) for k, v in self.se.items()}, "at_bound": list(self.at_bound)}
-
-
-class FitMethod(StrEnum):
-    """The fits :func:`fit_model` makes."""
-
-    censored = "censored"
-    robust = "robust"
-    two_stage = "two-stage"
 
 
 @dataclass

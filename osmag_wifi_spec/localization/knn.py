@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.defaults import DEFAULT_K
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult
 from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Scan, average_scan
 from osmag_wifi_spec.model.frame import LocalFrame
@@ -29,7 +30,6 @@ FloatArray = npt.NDArray[np.float64]
 
 #: What a BSSID not heard reads in the RSSI vectors: below every real reading.
 MISSING_DBM = -100.0
-DEFAULT_K = 3
 #: Keeps the weight of an exact match finite.
 _EPS_DB = 1e-6
 

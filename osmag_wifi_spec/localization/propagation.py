@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.defaults import PAPER_N, PAPER_RSSI0_DBM, PAPER_WALL_DB
 from osmag_wifi_spec.errors import OsmAgModelError
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX, model_range_problem, model_value_problem
@@ -39,10 +40,6 @@ log = logging.getLogger(__name__)
 
 FloatArray = npt.NDArray[np.float64]
 
-#: The paper's model, fitted on 5 GHz channels 36-64 of the ShanghaiTech survey.
-PAPER_RSSI0_DBM = -28.79
-PAPER_N = 2.54
-PAPER_WALL_DB = 10.77
 #: The paper fits no floor loss; ITU-R P.1238 gives about 16 dB for one floor at 5 GHz in offices.
 DEFAULT_FLOOR_DB = 16.0
 #: Shadowing spread assumed when the map stores none (dB).

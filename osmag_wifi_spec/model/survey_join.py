@@ -32,6 +32,7 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.defaults import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.poses import Poses
 from osmag_wifi_spec.io.scan_formats import MAX_TIME_NS, BadRow, NoRowsError, ScanLog
@@ -46,8 +47,6 @@ SPEED_SPAN_S = 1.0
 LEVEL_Z_TOLERANCE_M = 0.5
 #: Poses farther than this (m) from the map's root are bad rows: no indoor survey spans 100 km.
 MAX_POSE_DISTANCE_M = 100_000.0
-#: Defaults of :class:`JoinOptions`.
-DEFAULT_WINDOW_S, DEFAULT_RADIUS_M, DEFAULT_MAX_SPEED = 4.0, 1.0, 1.5
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,7 @@ from typing import Annotated
 
 import typer
 
-from osmag_wifi_spec.localization.calibrate import MAX_SCANS
+from osmag_wifi_spec.defaults import MAX_SCANS
 from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite
 
 

@@ -7,8 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from osmag_wifi_spec.localization.fitting import FitMethod
-from osmag_wifi_spec.localization.propagation import PAPER_N, PAPER_RSSI0_DBM, PAPER_WALL_DB
+from osmag_wifi_spec.defaults import PAPER_N, PAPER_RSSI0_DBM, PAPER_WALL_DB, FitMethod
 from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite
 
 if TYPE_CHECKING:

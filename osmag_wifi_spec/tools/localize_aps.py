@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from osmag_wifi_spec.localization.aps import Method
+from osmag_wifi_spec.defaults import Method
 from osmag_wifi_spec.tools.common import plural
 from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 

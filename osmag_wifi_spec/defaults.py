@@ -1,0 +1,54 @@
+"""Choices and default values that the library and the command line share.
+
+Kept apart, and free of numpy, scipy and lxml, so that ``osmag-tool --help``
+can show them without importing the modules that use them. Those modules
+import the names from here and keep them under their old names.
+"""
+
+from __future__ import annotations
+
+from enum import StrEnum
+
+
+class ScanFormat(StrEnum):
+    """Scan file formats ``import-fingerprints`` reads."""
+
+    jsonl = "jsonl"
+    wigle = "wigle"
+    iw = "iw"
+
+
+class Method(StrEnum):
+    """How the APs are positioned."""
+
+    wall_aware = "wall-aware"
+    paper = "paper"
+    plain = "plain"
+
+
+class FitMethod(StrEnum):
+    """The fits :func:`~osmag_wifi_spec.localization.fitting.fit_model` makes."""
+
+    censored = "censored"
+    robust = "robust"
+    two_stage = "two-stage"
+
+
+class EvalMethod(StrEnum):
+    """Localization methods ``evaluate`` can compare."""
+
+    ap = "ap"
+    centroid = "centroid"
+    knn = "knn"
+
+
+#: Neighbours of the weighted-KNN baseline.
+DEFAULT_K = 3
+#: Most scans a calibration uses (a larger test set is subsampled, seed 0).
+MAX_SCANS = 400
+#: The paper's log-distance model: RSSI at 1 m (dBm), path-loss exponent, loss per wall (dB).
+PAPER_RSSI0_DBM = -28.79
+PAPER_N = 2.54
+PAPER_WALL_DB = 10.77
+#: Survey join: time window (s), radius (m) and the fastest a surveyor walks (m/s).
+DEFAULT_WINDOW_S, DEFAULT_RADIUS_M, DEFAULT_MAX_SPEED = 4.0, 1.0, 1.5
