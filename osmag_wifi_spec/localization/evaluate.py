@@ -12,15 +12,22 @@ import time
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Any, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from osmag_wifi_spec.defaults import EvalMethod
+from osmag_wifi_spec.errors import OsmAgError
 from osmag_wifi_spec.localization.aps import APEstimate
 from osmag_wifi_spec.localization.grouping import APIndex
 from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Reading, Scan
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.localization.calibrate import Calibration
+    from osmag_wifi_spec.localization.knn import KnnLocator
+    from osmag_wifi_spec.localization.localizer import Localizer
 
 
 class Locator(Protocol):
@@ -120,6 +127,147 @@ def evaluate(
         if progress is not None:
             progress()
     return out
+
+
+class PlanError(OsmAgError, ValueError):
+    """An evaluation asked for inputs that do not go together; ``option`` names the one to change.
+
+    The evaluation's inputs are named as ``osmag-tool evaluate`` names them
+    (the plan is that command's vocabulary).
+    """
+
+    exit_code = 2
+
+    def __init__(self, message: str, option: str) -> None:
+        super().__init__(message)
+        self.option = option
+
+
+@dataclass(frozen=True)
+class EvaluationPlan:
+    """What to evaluate: a method, which inputs are given, and the folds of a cross-validation.
+
+    The constructor refuses a plan that cannot run (:class:`PlanError`).
+    ``cv`` is ``None`` without cross-validation; ``folds`` is then ``None``,
+    as it is for leave-one-out.
+    """
+
+    method: EvalMethod
+    has_map: bool
+    has_test: bool
+    has_fingerprints: bool
+    cv: str | None = None
+    folds: int | None = field(init=False, default=None)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "folds", _folds(self.cv, self.method))
+        method, knn = self.method, self.method is EvalMethod.knn
+        if knn and not self.has_fingerprints:
+            raise PlanError("--method knn needs --fingerprints DB.osm", "--fingerprints")
+        if not knn and self.has_fingerprints:
+            raise PlanError("only --method knn uses a fingerprint database", "--fingerprints")
+        if not knn and not self.has_map:
+            raise PlanError(f"--method {method.value} needs --map AP_MAP.osm", "--map")
+        if self.cv is not None and self.has_test and knn:
+            raise PlanError("knn: give --test or --cv, not both", "--cv")
+        if self.cv is not None and not self.has_test and method is EvalMethod.ap:
+            raise PlanError("--cv with --method ap needs --test TEST.osm to calibrate on", "--test")
+        if self.cv is None and not self.has_test:
+            raise PlanError("give --test TEST.osm" + (" (or --cv loo)" if knn else ""), "--test")
+
+    @property
+    def cv_name(self) -> str:
+        """The cross-validation in words: leave-one-out or K-fold."""
+        return "leave-one-out" if self.folds is None else f"{self.folds}-fold"
+
+    def check_folds(self, n: int, what: str) -> None:
+        """Refuse more folds than ``n`` items (``what``: fingerprints, test scans)."""
+        if self.folds is not None and not 2 <= self.folds <= n:
+            raise PlanError(f"{self.folds} folds for {n} {what}: give 2 to {n}", "--cv")
+
+
+def _folds(cv: str | None, method: EvalMethod) -> int | None:
+    """None for leave-one-out (or no cv), else the number of folds."""
+    if cv is None:
+        return None
+    if method is EvalMethod.centroid:
+        raise PlanError("--cv works with --method ap or knn (the centroid learns nothing)", "--cv")
+    if cv.strip().lower() == "loo":
+        return None
+    try:
+        return int(cv)
+    except ValueError:
+        raise PlanError(f"{cv!r}: give loo or a number of folds such as 5", "--cv") from None
+
+
+def evaluate_fingerprints_cv(
+    plan: EvaluationPlan, locator: KnnLocator, *, progress: Callable[[], None] | None = None
+) -> Evaluation:
+    """Mode knn without test scans: locate each database fingerprint with the other folds as the database."""
+    plan.check_folds(len(locator), "fingerprints")
+    return locator.cross_validate(plan.folds, progress=progress)
+
+
+def evaluate_calibrated_cv(
+    plan: EvaluationPlan, localizer: Localizer, tests: Sequence[Fingerprint], *,
+    progress: Callable[[], None] | None = None,
+) -> tuple[Evaluation, list[Calibration]]:
+    """Mode ap with cv: locate each fold of ``tests`` calibrated on the other folds, and the calibrations.
+
+    Raises ``ValueError`` when a fold has too few scans to calibrate on.
+    """
+    from osmag_wifi_spec.localization.calibrate import cross_validate
+
+    plan.check_folds(len(tests), "test scans")
+    return cross_validate(localizer, tests, plan.folds, progress=progress)
+
+
+@dataclass(frozen=True)
+class EvaluationReport:
+    """An evaluation with what it evaluated, as ``evaluate`` prints it."""
+
+    plan: EvaluationPlan
+    source: str
+    test_name: str
+    model: str
+    k: int
+    evaluation: Evaluation
+    calibrations: tuple[Calibration, ...] = ()
+
+    def to_json(self) -> dict[str, Any]:
+        """The report as in ``evaluate --format json`` (the same keys for every method)."""
+        plan = self.plan
+        extra: dict[str, object] = {"k": self.k, "cv": plan.cv} if plan.method is EvalMethod.knn else {}
+        if self.calibrations:
+            extra = {"cv": plan.cv, "calibrations": [c.to_json() for c in self.calibrations]}
+        return {"method": plan.method.value, "map": self.source, "test": self.test_name, "model": self.model,
+                **extra, **self.evaluation.metrics(), "points": [p.to_json() for p in self.evaluation.points]}
+
+    def text_lines(self) -> list[str]:
+        """The report for people: a header, the Table I statistics, the calibrations."""
+        m = self.evaluation.metrics()
+        detail = f"knn, k={self.k}" if self.plan.method is EvalMethod.knn else self.plan.method.value
+        lines = [f"{self.test_name} on {self.source} ({detail}): {m['n']} scans, {m['failed']} failed",
+                 "  mean    std     RMSE    median  p95     max     (m)   floor    within sigma"]
+        cols = [m[k] for k in ("mean_m", "std_m", "rmse_m", "median_m", "p95_m", "max_m")]
+        lines.append("  " + "".join(f"{c:<8.2f}" if c is not None else "-       " for c in cols)
+                     + "      " + _percent(m["floor_accuracy"], 1).ljust(9) + _percent(m["within_sigma"], 0))
+        if m["latency_ms_median"] is not None:
+            lines.append(f"  median time per fix {m['latency_ms_median']:.2f} ms")
+        if self.calibrations:
+            lines.append("  calibrated per fold: " + "; ".join(
+                f"{name} {_span([getattr(c, name) for c in self.calibrations])}"
+                for name in ("rx_offset", "sigma_slope", "fix_sigma_scale")))
+        return lines
+
+
+def _span(values: list[float]) -> str:
+    lo, hi = round(min(values), 2), round(max(values), 2)
+    return f"{lo:g}" if lo == hi else f"{lo:g}..{hi:g}"
+
+
+def _percent(value: float | None, digits: int) -> str:
+    return "-" if value is None else f"{value:.{digits}%}"
 
 
 def compare_aps(
