@@ -33,7 +33,7 @@ from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.simulate import apply_survey, hand_placed, simulate_survey
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import build_walls
-from osmag_wifi_spec.model.wifi_edit import set_bssids, set_model, write_access_points
+from osmag_wifi_spec.model.wifi_edit import merge_access_points, set_bssids, set_model
 
 DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "shanghaitech"
 SETTINGS = [("sigma 6 dB, 1,500 points", 6.0, 1500), ("sigma 8 dB, 1,500 points", 8.0, 1500),
@@ -85,7 +85,7 @@ def robot() -> None:
     s, simulated, truth = survey(6.0, 1500, 1)
     model = fit_model(s, hand_placed(truth.access_points)).model()
     result = localize_aps(s, model)
-    write_access_points(s.document, s.require_frame(), [e.to_record() for e in result.estimates], {})
+    merge_access_points(s, [e.to_record() for e in result.estimates])
     estimated = OsmAgMap.from_document(s.document)
     for radio in simulated.radios:
         set_bssids(truth.access_points[radio.ap].element, radio.band, radio.bssids)
@@ -118,7 +118,7 @@ def speed(repeat: int) -> None:
             result = localize_aps(m, PropagationModel.for_map_root(m.root.tag_dict() if m.root else None),
                                   walls=walls)
             t3 = time.perf_counter()
-            write_access_points(m.document, m.require_frame(), [e.to_record() for e in result.estimates], {})
+            merge_access_points(m, [e.to_record() for e in result.estimates])
             m.document.write(out, overwrite=True)
             t4 = time.perf_counter()
             phases.append((t1 - t0, t2 - t1, t3 - t2, t4 - t3))

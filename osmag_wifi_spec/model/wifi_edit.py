@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Any
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, id_number
 from osmag_wifi_spec.model.frame import LocalFrame
@@ -17,6 +18,9 @@ from osmag_wifi_spec.model.placement import NodePlacer
 from osmag_wifi_spec.model.wifi import NODE_TYPE_KEY, OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.model.osmag import OsmAgMap
 
 
 def fingerprint_tags(level: int, readings: Iterable[tuple[str, float, float | None]],
@@ -206,6 +210,78 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
         node.set_position(*placer.place(rec.x, rec.y, rec.level))
         updated += 1
     return WrittenAPs(added, updated, removed)
+
+
+def fixed_bssids(m: OsmAgMap, known: Sequence[AccessPoint]) -> list[str]:
+    """BSSIDs whose APs are not to be placed: those of ``known`` (another file) and of APs a mapper surveyed."""
+    surveyed = [ap for ap in m.access_points if ap.tags.get("osmAG:WiFi:AP:source") == "surveyed"]
+    return [b for ap in [*known, *surveyed] for b in ap.all_bssids()]
+
+
+@dataclass(frozen=True)
+class MergeResult:
+    """What :func:`merge_access_points` did to the map's document.
+
+    Attributes
+    ----------
+    added, updated
+        AP nodes of the estimates added, and existing AP nodes they updated.
+    known_kept
+        Known AP nodes kept as they are: already in the map, moved onto an
+        unplaced node of theirs, or copied in from the known file.
+    nudged
+        Nodes put 5 cm off a position another node holds.
+    deprecated_removed
+        Deprecated keys without a replacement left out of the AP nodes written.
+    """
+
+    added: int
+    updated: int
+    known_kept: int
+    nudged: int
+    deprecated_removed: int
+
+    def to_json(self) -> dict[str, Any]:
+        """The counts under the keys of ``localize-aps --format json``."""
+        return {"added": self.added, "updated": self.updated, "known_kept": self.known_kept,
+                "nudged": self.nudged, "deprecated_removed": self.deprecated_removed}
+
+
+def merge_access_points(m: OsmAgMap, estimates: Sequence[APRecord], known: Sequence[AccessPoint] = ()) -> MergeResult:
+    """Write placed APs and known APs into ``m``'s document, as ``localize-aps`` does.
+
+    Known APs (``known``, from another file, and the APs ``m`` has with
+    ``osmAG:WiFi:AP:source=surveyed``, see :func:`fixed_bssids`) are kept as
+    they are; a known AP whose BSSIDs no node of ``m`` lists is copied in,
+    and an AP node of ``m`` at no position on Earth takes the position of the
+    known AP sharing a BSSID (moved, never duplicated). Every other AP
+    sharing a BSSID with an estimate is updated by it (see
+    :func:`write_access_points`); the remaining estimates are added. No AP
+    node lands on a position another node holds (a wall's corner: JOSM would
+    flag both), and nudged nodes stay inside the mapped areas.
+    """
+    doc = m.document
+    placer = NodePlacer.for_map(m)
+    fixed = set(fixed_bssids(m, known))
+    kept = [ap for ap in m.access_points if set(ap.all_bssids()) & fixed]
+    unplaced = {b: ap for ap in m.unplaced_access_points for b in ap.all_bssids()}
+    moved = [_move(unplaced, ap, placer) for ap in known]
+    listed = {b for ap in m.access_points for b in ap.all_bssids()} | unplaced.keys()
+    copies = [copy_node(doc, ap.element, placer) for ap in known if not set(ap.all_bssids()) & listed]
+    kept += [ap for ap in moved if ap is not None]
+    existing = {b: ap for ap in [*m.access_points, *m.unplaced_access_points] if ap not in kept
+                for b in ap.all_bssids()}
+    written = write_access_points(doc, m.require_frame(), estimates, existing, placer)
+    return MergeResult(written.added, written.updated, len(kept) + len(copies), placer.nudged,
+                       written.deprecated_removed + sum(n for _, n in copies))
+
+
+def _move(unplaced: Mapping[str, AccessPoint], known: AccessPoint, placer: NodePlacer) -> AccessPoint | None:
+    """Put the unplaced AP node sharing a BSSID with ``known`` at its position; that node, if any."""
+    ap = next((unplaced[b] for b in known.all_bssids() if b in unplaced), None)
+    if ap is not None:
+        move_node(ap.element, known.element, placer)
+    return ap
 
 
 def _number(text: str | None) -> float | None:

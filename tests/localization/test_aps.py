@@ -15,7 +15,7 @@ from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.readings import SurveyReadings
 from osmag_wifi_spec.localization.simulate import apply_survey, hand_placed, simulate_survey
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.wifi_edit import add_fingerprint, set_bssids, write_access_points
+from osmag_wifi_spec.model.wifi_edit import add_fingerprint, merge_access_points, set_bssids
 
 
 def _survey(base: Path, aps: Path, *, points: int, sigma: float, seed: int, levels: set[int] | None = None,
@@ -98,7 +98,7 @@ def test_robot_on_an_estimated_ap_map(real_data: Path) -> None:
     model = fit_model(survey, hand_placed(truth.access_points)).model()
     # The AP map: the survey with the placed APs written into it, as localize-aps does.
     result = localize_aps(survey, model)
-    write_access_points(survey.document, survey.require_frame(), [e.to_record() for e in result.estimates], {})
+    merge_access_points(survey, [e.to_record() for e in result.estimates])
     estimated = OsmAgMap.from_document(survey.document)
     # The true AP map lists every radio the simulation gave each AP.
     for radio in simulated.radios:

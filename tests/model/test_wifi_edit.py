@@ -6,7 +6,7 @@ from pathlib import Path
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.wifi_edit import APRecord, copy_node, write_access_points
+from osmag_wifi_spec.model.wifi_edit import APRecord, copy_node, merge_access_points, write_access_points
 from tests.mapkit import FRAME, two_rooms
 
 MAC, OTHER = "02:ab:00:00:00:01", "02:ab:00:00:00:02"
@@ -39,3 +39,21 @@ def test_a_copied_ap_leaves_out_the_deprecated_band_flags(tmp_path: Path) -> Non
     assert removed == 2
     assert copy.tag_dict() == {"name": "AP hall", "osmAG:node:type": "AP", "osmAG:WiFi:AP:level": "1",
                              "osmAG:WiFi:BSSID:5G:0": MAC, "level": "1"}
+
+
+def test_merging_keeps_known_and_surveyed_aps_and_updates_the_rest(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.ap((3, 3), 1, {"5G": [MAC]}, [("osmAG:WiFi:AP:source", "surveyed")])
+    estimated = kit.ap((7, 3), 1, {"5G": [OTHER]}, [("name", "AP east"), *DEPRECATED])
+    m = OsmAgMap.from_document(read_osm(kit.write(tmp_path / "m.osm")))
+    other = two_rooms()
+    other.ap((5, 2), 1, {"2.4G": ["02:ab:00:00:00:03"]}, DEPRECATED)
+    known = OsmAgMap.from_document(read_osm(other.write(tmp_path / "known.osm"))).access_points
+    records = [APRecord(6.0, 3.0, 1, {"5G": [OTHER]}), APRecord(4.0, 2.0, 1, {"5G": ["02:ab:00:00:00:04"]})]
+    merged = merge_access_points(m, records, known)
+    # The surveyed AP and the copied known one are kept; the estimate of OTHER moves its node, another is added.
+    # The known AP stands where the door ends (5, 2): its copy is nudged off that node.
+    assert merged.to_json() == {"added": 1, "updated": 1, "known_kept": 2, "nudged": 1, "deprecated_removed": 4}
+    assert m.document.nodes[estimated.id].tag_dict()["name"] == "AP east"
+    aps = [n for n in m.document.elements("node") if n.get("osmAG:node:type") == "AP"]
+    assert len(aps) == 4
