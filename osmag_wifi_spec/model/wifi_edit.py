@@ -8,7 +8,7 @@ and nothing else in the document is touched.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Any
 
@@ -21,6 +21,7 @@ from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.survey_join import SurveyFingerprints
 
 
 def fingerprint_tags(level: int, readings: Iterable[tuple[str, float, float | None]],
@@ -50,6 +51,32 @@ def add_fingerprint(doc: OsmDocument, frame: LocalFrame, x: float, y: float, lev
     else:
         lat, lon = (float(v) for v in frame.to_latlon(x, y))
     return doc.add("node", fingerprint_tags(level, readings, extra), lat=lat, lon=lon)
+
+
+def add_fingerprints(m: OsmAgMap, fps: SurveyFingerprints, *,
+                     progress: Callable[[], None] | None = None) -> int:
+    """Add a survey's fingerprints to ``m``'s document as fingerprint nodes; how many were nudged.
+
+    Each node gets its readings, level, ``time_start_ns``, ``time_end_ns``,
+    ``osmAG:WiFi:Samples`` and, when the trajectory has one, ``osmAG:WiFi:Yaw``.
+    No fingerprint lands on a position another node holds (a door's node: JOSM
+    would flag both): it is nudged 5 cm off, inside the mapped areas.
+    """
+    placer = NodePlacer.for_map(m)
+    doc = m.document
+    # One projection for all nodes; add_fingerprint would project them one by one.
+    lat, lon = placer.place_all(fps.x, fps.y, fps.level)
+    for i in range(len(fps)):
+        extra = [("time_start_ns", str(int(fps.time_start_ns[i]))), ("time_end_ns", str(int(fps.time_end_ns[i]))),
+                 ("osmAG:WiFi:Samples", str(int(fps.samples[i])))]
+        yaw = float(fps.yaw[i])
+        if yaw == yaw:  # NaN without yaw in the trajectory
+            extra.append(("osmAG:WiFi:Yaw", repr(yaw)))
+        doc.add("node", fingerprint_tags(int(fps.level[i]), fps.readings(i), extra),
+                lat=float(lat[i]), lon=float(lon[i]))
+        if progress is not None:
+            progress()
+    return placer.nudged
 
 
 def set_model(doc: OsmDocument, root: OsmElement, tags: Sequence[tuple[str, str]]) -> None:

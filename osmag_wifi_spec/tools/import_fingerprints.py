@@ -10,18 +10,15 @@ import typer
 from osmag_wifi_spec.defaults import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S, ScanFormat
 from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
+from osmag_wifi_spec.words import plural
 
 if TYPE_CHECKING:
-    from osmag_wifi_spec.io.osm_xml import OsmDocument
-    from osmag_wifi_spec.io.scan_formats import BadRow
-    from osmag_wifi_spec.model.placement import NodePlacer
-    from osmag_wifi_spec.model.survey_join import SurveyFingerprints
+    from osmag_wifi_spec.io.poses import Poses
+    from osmag_wifi_spec.io.scan_formats import BadRow, ScanLog
+    from osmag_wifi_spec.model.frame import LocalFrame
 
 #: Bad rows listed one by one on stderr, per file; the rest are counted.
 SHOWN_BAD_ROWS = 5
-
-_REASONS = {"outside_trajectory": "outside the trajectory", "too_fast": "too fast",
-            "below_lowest_level": "below the lowest level"}
 
 
 def import_fingerprints(
@@ -86,26 +83,19 @@ def import_fingerprints(
     2 unreadable input, a bad row with --strict, or no usable scan.
     """
     import json
-    import logging
     import time
 
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
-    from osmag_wifi_spec.io.poses import read_poses
-    from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans, seconds_to_ns
-    from osmag_wifi_spec.model.placement import NodePlacer
-    from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
-    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
+    from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, track_from_poses
+    from osmag_wifi_spec.model.survey_report import ImportReport
+    from osmag_wifi_spec.model.wifi_edit import add_fingerprints, keep_off_openstreetmap
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
     from osmag_wifi_spec.tools.runtime import is_quiet
 
     start = time.perf_counter()
     check_writable(output, overwrite=overwrite, inputs=[map_file, scans, poses])
-    scan_time_ns = None
-    if scan_time is not None:
-        scan_time_ns = seconds_to_ns(repr(scan_time))
-        if scan_time_ns is None or scan_time_ns < 0:
-            raise typer.BadParameter(f"{scan_time} is not a Unix time in seconds", param_hint="--scan-time")
+    scan_time_ns = _scan_time_ns(scan_time)
     m = load_map(map_file, written=True)
     if m.document.read_only:
         raise OsmAgFileError("a map read through pyosmium (.pbf, .o5m, .opl) cannot be edited", path=map_file,
@@ -114,21 +104,7 @@ def import_fingerprints(
     if level is not None and m.levels and level not in m.levels:
         raise typer.BadParameter(f"{level} is not a level of {map_file} ({_join(sorted(m.levels))})",
                                  param_hint="--level")
-    logger = logging.getLogger(__name__)
-    try:
-        with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet()) as advance:
-            log = read_scans(scans, format=scan_format, scan_time_ns=scan_time_ns, strict=strict, progress=advance)
-        if scan_time is not None and log.format is not ScanFormat.iw:
-            raise typer.BadParameter(f"{scans} is {log.format.value}, whose scans carry their own times; "
-                                     "--scan-time is for iw output", param_hint="--scan-time")
-        with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet()) as advance:
-            trajectory = poses_on_map(read_poses(poses, strict=strict, progress=advance), frame, strict=strict)
-    except NoRowsError as exc:  # every row bad: list the first ones, as when some are
-        _warn(logger, Path(exc.path or ""), exc.bad_rows)
-        raise
-    for path, rows in ((scans, log.bad_rows), (poses, trajectory.bad_rows)):
-        _warn(logger, path, rows)
-
+    log, trajectory = _read(scans, poses, frame, scan_format, scan_time_ns, strict)
     try:
         options = JoinOptions(window_s=window, radius_m=radius, max_speed=max_speed, level=level)
     except ValueError as exc:
@@ -143,50 +119,56 @@ def import_fingerprints(
         line = int(trajectory.line[trajectory.level == unknown[0]][0])
         raise OsmAgModelError(f"level {unknown[0]} is not a level of the map ({_join(sorted(m.levels))})",
                               path=poses, line=line, hint="fix the level column, or pass --level N")
-
-    # No fingerprint lands on a position another node holds (a door's node): JOSM would flag both.
-    placer = NodePlacer.for_map(m)
     with progress("adding fingerprints", len(fps), quiet=is_quiet()) as advance:
-        _add_fingerprints(m.document, placer, fps, advance)
+        nudged = add_fingerprints(m, fps, progress=advance)
     if not allow_upload:
         keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if josm:
         open_in_josm(output, m.document)
-    seconds = time.perf_counter() - start
-
-    bad_readings = sum(r.skipped == "reading" for r in log.bad_rows)
-    report: dict[str, Any] = {
-        "map": str(map_file), "output": str(output), "scans_file": str(scans), "poses_file": str(poses),
-        "scan_format": log.format.value, "pose_format": trajectory.format.value,
-        "fingerprints": len(fps), "scans": fps.scans, "scans_used": fps.used, "readings": len(fps.rssi),
-        "window_s": window, "radius_m": radius, "max_speed_mps": max_speed, "levels": fps.levels,
-        "dropped": fps.dropped,
-        "bad_rows": {"scans": len(log.bad_rows) - bad_readings, "poses": len(trajectory.bad_rows)},
-        "bad_readings": bad_readings,
-        "bad_row_examples": [str(r) for r in (*log.bad_rows, *trajectory.bad_rows)][:20],
-        "stale_readings": log.stale, "nudged": placer.nudged, "seconds": round(seconds, 3),
-    }
-    if format is OutputFormat.json:
-        typer.echo(json.dumps(report, indent=2))
-        return
-    typer.echo(_summary(output, fps, window, (*log.bad_rows, *trajectory.bad_rows), log.stale))
+    report = ImportReport(str(map_file), str(output), str(scans), str(poses), log, trajectory, options, fps,
+                          nudged, time.perf_counter() - start)
+    typer.echo(json.dumps(report.to_json(), indent=2) if format is OutputFormat.json else report.text())
 
 
-def _add_fingerprints(doc: OsmDocument, placer: NodePlacer, fps: SurveyFingerprints, advance: Any) -> None:
-    from osmag_wifi_spec.model.wifi_edit import fingerprint_tags
+def _scan_time_ns(scan_time: float | None) -> int | None:
+    """--scan-time in nanoseconds (None if not given); a usage error unless a Unix time."""
+    from osmag_wifi_spec.io.scan_formats import seconds_to_ns
 
-    # One projection for all nodes; add_fingerprint would project them one by one.
-    lat, lon = placer.place_all(fps.x, fps.y, fps.level)
-    for i in range(len(fps)):
-        extra = [("time_start_ns", str(int(fps.time_start_ns[i]))), ("time_end_ns", str(int(fps.time_end_ns[i]))),
-                 ("osmAG:WiFi:Samples", str(int(fps.samples[i])))]
-        yaw = float(fps.yaw[i])
-        if yaw == yaw:  # NaN without yaw in the trajectory
-            extra.append(("osmAG:WiFi:Yaw", repr(yaw)))
-        doc.add("node", fingerprint_tags(int(fps.level[i]), fps.readings(i), extra),
-                lat=float(lat[i]), lon=float(lon[i]))
-        advance()
+    if scan_time is None:
+        return None
+    scan_time_ns = seconds_to_ns(repr(scan_time))
+    if scan_time_ns is None or scan_time_ns < 0:
+        raise typer.BadParameter(f"{scan_time} is not a Unix time in seconds", param_hint="--scan-time")
+    return scan_time_ns
+
+
+def _read(scans: Path, poses: Path, frame: LocalFrame, scan_format: ScanFormat | None, scan_time_ns: int | None,
+          strict: bool) -> tuple[ScanLog, Poses]:
+    """Read the scans and the trajectory (on the map's frame), with a progress bar each; warn of bad rows."""
+    import logging
+
+    from osmag_wifi_spec.io.poses import read_poses
+    from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans
+    from osmag_wifi_spec.model.survey_join import poses_on_map
+    from osmag_wifi_spec.tools.common import progress
+    from osmag_wifi_spec.tools.runtime import is_quiet
+
+    logger = logging.getLogger(__name__)
+    try:
+        with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet()) as advance:
+            log = read_scans(scans, format=scan_format, scan_time_ns=scan_time_ns, strict=strict, progress=advance)
+        if scan_time_ns is not None and log.format is not ScanFormat.iw:
+            raise typer.BadParameter(f"{scans} is {log.format.value}, whose scans carry their own times; "
+                                     "--scan-time is for iw output", param_hint="--scan-time")
+        with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet()) as advance:
+            trajectory = poses_on_map(read_poses(poses, strict=strict, progress=advance), frame, strict=strict)
+    except NoRowsError as exc:  # every row bad: list the first ones, as when some are
+        _warn(logger, Path(exc.path or ""), exc.bad_rows)
+        raise
+    for path, rows in ((scans, log.bad_rows), (poses, trajectory.bad_rows)):
+        _warn(logger, path, rows)
+    return log, trajectory
 
 
 def _warn(logger: Any, path: Path, rows: tuple[BadRow, ...]) -> None:
@@ -196,7 +178,7 @@ def _warn(logger: Any, path: Path, rows: tuple[BadRow, ...]) -> None:
     if hidden:
         dropped = sum(r.skipped == "reading" for r in hidden)
         # Worded as each line above is: rows are skipped, readings dropped.
-        parts = [f"{n:,} more bad {what}{'' if n == 1 else 's'} {done}"
+        parts = [f"{plural(n, f'more bad {what}')} {done}"
                  for n, what, done in ((len(hidden) - dropped, "row", "skipped"), (dropped, "reading", "dropped"))
                  if n]
         logger.warning("%s: %s", path, " and ".join(parts))
@@ -212,23 +194,3 @@ def _size(path: Path) -> int | None:
 
 def _join(numbers: list[int]) -> str:
     return ", ".join(str(n) for n in numbers)
-
-
-def _summary(output: Path, fps: SurveyFingerprints, window: float, bad: tuple[BadRow, ...], stale: int) -> str:
-    from osmag_wifi_spec.io.scan_formats import count_skipped
-
-    levels = fps.levels
-    text = (f"{output}: {_count(len(fps), 'fingerprint')} from {_count(fps.scans, 'scan')} (window {window:g} s) "
-            f"on level{'s' if len(levels) > 1 else ''} {_join(levels)}")
-    dropped = [f"{n:,} {_REASONS[k]}" for k, n in fps.dropped.items() if n]
-    if dropped:
-        text += "; dropped " + ", ".join(dropped)
-    if bad:
-        text += f"; skipped {count_skipped(bad)}"
-    if stale:
-        text += f"; left out {_count(stale, 'stale iw reading')}"
-    return text
-
-
-def _count(n: int, what: str) -> str:
-    return f"{n:,} {what}{'' if n == 1 else 's'}"
