@@ -33,7 +33,7 @@ from osmag_wifi_spec.model.osmag import Area, OsmAgMap
 from osmag_wifi_spec.model.placement import NodePlacer
 from osmag_wifi_spec.model.walls import WallMap, build_walls
 from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
-from osmag_wifi_spec.model.wifi_edit import add_fingerprint
+from osmag_wifi_spec.model.wifi_edit import add_fingerprint, set_bssids
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM
 
 FloatArray = npt.NDArray[np.float64]
@@ -267,6 +267,18 @@ def simulate_survey(
             readings = tuple((heard_bssid[i], float(rssi_all[i]), heard_freq[i]) for i in idx)
             out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings))
     return SimulatedSurvey(out, radios, len(pos))
+
+
+def record_radios(aps: Sequence[AccessPoint], survey: SimulatedSurvey) -> None:
+    """List on each AP node of ``aps`` the BSSIDs the simulation gave its radios, on bands it lists none of.
+
+    ``aps`` are the APs the survey was simulated from: their nodes then hold
+    the truth an AP map can be compared with.
+    """
+    for radio in survey.radios:
+        node = aps[radio.ap].element
+        if not any(k.lower().startswith(f"osmag:wifi:bssid:{radio.band.lower()}:") for k, _ in node.tags):
+            set_bssids(node, radio.band, radio.bssids)
 
 
 def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> tuple[int, int]:

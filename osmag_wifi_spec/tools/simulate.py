@@ -3,13 +3,17 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Annotated
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from osmag_wifi_spec.errors import clip
 from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import AllowUpload, MapFile, Output, Overwrite
+from osmag_wifi_spec.words import plural
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.localization.simulate import SimulatedSurvey
 
 #: Indoor shadowing is 2-12 dB; the bound leaves room for stress tests and stops nonsense such as
 #: 1e300, whose readings would not fit in a tag.
@@ -49,8 +53,8 @@ def simulate(
         check_writable,
         write_files_atomic,
     )
-    from osmag_wifi_spec.localization.simulate import MIN_SPACING_M, apply_survey, simulate_survey
-    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_bssids
+    from osmag_wifi_spec.localization.simulate import apply_survey, record_radios, simulate_survey
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
     for path in (output, truth_out):
@@ -85,31 +89,37 @@ def simulate(
         keep_off_openstreetmap(m.document)
     outputs = {output: m.document.to_bytes()}
     if truth_out is not None:
-        for radio in survey.radios:
-            node = truth[radio.ap].element
-            if not any(k.lower().startswith(f"osmag:wifi:bssid:{radio.band.lower()}:") for k, _ in node.tags):
-                set_bssids(node, radio.band, radio.bssids)
+        record_radios(truth, survey)
         if not allow_upload:
             keep_off_openstreetmap(truth_map.document)
         outputs[truth_out] = truth_map.document.to_bytes()
     write_files_atomic(outputs, overwrite=overwrite)  # both renamed only once both are staged
+    typer.echo("\n".join(_summary(output, survey, len(truth), sigma, seed, points, removed_aps, removed_fps,
+                                  truth_out)))
+
+
+def _summary(output: Path, survey: SimulatedSurvey, n_aps: int, sigma: float, seed: int, points: int,
+             removed_aps: int, removed_fps: int, truth_out: Path | None) -> list[str]:
+    from osmag_wifi_spec.localization.simulate import MIN_SPACING_M
+
     prints = survey.fingerprints
     heard = sum(len(fp.readings) for fp in prints)
     levels_heard = len({fp.level for fp in prints})
-    typer.echo(f"{output}: {len(prints)} {_s(len(prints), 'fingerprint')} on "
-               f"{levels_heard} {_s(levels_heard, 'level')}, {heard} {_s(heard, 'reading')} "
-               f"({heard / max(len(prints), 1):.0f} per fingerprint) from {len(truth)} {_s(len(truth), 'AP')}, "
-               f"sigma {sigma:g} dB, seed {seed}"
-               + (f"; {removed_aps} {_s(removed_aps, 'AP node')} of the map left out" if removed_aps else "")
-               + (f"; its {removed_fps} {_s(removed_fps, 'fingerprint')} replaced" if removed_fps else ""))
+    lines = [f"{output}: {plural(len(prints), 'fingerprint', grouped=False)} on "
+             f"{plural(levels_heard, 'level', grouped=False)}, {plural(heard, 'reading', grouped=False)} "
+             f"({heard / max(len(prints), 1):.0f} per fingerprint) from {plural(n_aps, 'AP', grouped=False)}, "
+             f"sigma {sigma:g} dB, seed {seed}"
+             + (f"; {plural(removed_aps, 'AP node', grouped=False)} of the map left out" if removed_aps else "")
+             + (f"; its {plural(removed_fps, 'fingerprint', grouped=False)} replaced" if removed_fps else "")]
     if survey.positions < points:
-        typer.echo(f"  note: the map's paths hold {survey.positions} positions at most ({MIN_SPACING_M:g} m apart), "
-                   f"not the {points} asked for")
+        lines.append(f"  note: the map's paths hold {survey.positions} positions at most ({MIN_SPACING_M:g} m "
+                     f"apart), not the {points} asked for")
     if len(prints) < survey.positions:
-        typer.echo(f"  note: {survey.positions - len(prints)} of {survey.positions} positions heard no AP, "
-                   "so they gave no fingerprint")
+        lines.append(f"  note: {survey.positions - len(prints)} of {survey.positions} positions heard no AP, "
+                     "so they gave no fingerprint")
     if truth_out is not None:
-        typer.echo(f"  wrote the simulated APs to {truth_out}")
+        lines.append(f"  wrote the simulated APs to {truth_out}")
+    return lines
 
 
 def _levels(text: str | None) -> set[int] | None:
@@ -123,11 +133,6 @@ def _levels(text: str | None) -> set[int] | None:
         raise typer.BadParameter(f"{clip(text, quote=True)} is not a list of level numbers such as 1,2",
                                  param_hint="--levels")
     return wanted
-
-
-def _s(n: int, word: str) -> str:
-    """``word`` for ``n`` of it: plural unless n is 1."""
-    return word if n == 1 else word + "s"
 
 
 def _join(numbers: set[int]) -> str:
