@@ -42,6 +42,7 @@ from osmag_wifi_spec.errors import OsmAgParseError, clip
 from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, channel_centres_mhz, channel_table
+from osmag_wifi_spec.words import plural
 
 #: ``iw`` readings last seen longer ago than this (ms) are cached entries from earlier scans.
 IW_STALE_MS = 10_000
@@ -90,12 +91,8 @@ class NoRowsError(OsmAgParseError):
 def count_skipped(bad_rows: tuple[BadRow, ...]) -> str:
     """``3 bad rows and 1 bad reading``: what ``bad_rows`` left out."""
     readings = sum(r.skipped == "reading" for r in bad_rows)
-    parts = [_count(n, f"bad {what}") for n, what in ((len(bad_rows) - readings, "row"), (readings, "reading")) if n]
+    parts = [plural(n, f"bad {what}") for n, what in ((len(bad_rows) - readings, "row"), (readings, "reading")) if n]
     return " and ".join(parts)
-
-
-def _count(n: int, what: str) -> str:
-    return f"{n:,} {what}{'' if n == 1 else 's'}"
 
 
 @dataclass(frozen=True, eq=False)

@@ -34,15 +34,6 @@ def number_in(lo: float, hi: float, unit: str) -> Callable[[float | None], float
     return check
 
 
-def plural(n: int, word: str) -> str:
-    """``n`` and ``word``, with an s unless n is 1.
-
-    >>> plural(1, "level"), plural(3, "level"), plural(1500, "fingerprint")
-    ('1 level', '3 levels', '1,500 fingerprints')
-    """
-    return f"{n:,} {word}{'' if n == 1 else 's'}"
-
-
 def load_map(path: Path, *, written: bool = False, needs: Literal["fingerprint", "AP"] | None = None,
              warn: bool = True) -> OsmAgMap:
     """Read a map file and build its model (errors name the file).

@@ -19,7 +19,8 @@ def info(map_file: MapFile, format: Format = OutputFormat.text) -> None:
     from osmag_wifi_spec.io import read_map_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.summary import summarize
-    from osmag_wifi_spec.tools.common import input_size, plural
+    from osmag_wifi_spec.tools.common import input_size
+    from osmag_wifi_spec.words import plural
 
     m = OsmAgMap.from_document(read_map_document(map_file))
     m.require_osmag_content()

@@ -8,15 +8,12 @@ from collections.abc import Callable, Sequence
 
 from osmag_wifi_spec.spec.keys import spec_version
 from osmag_wifi_spec.validators.findings import RULES, Report, Severity
-
-
-def _plural(n: int, word: str) -> str:
-    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+from osmag_wifi_spec.words import plural
 
 
 def _counts_line(c: Counter[str]) -> str:
     return (
-        f"{_plural(c['error'], 'error')}, {_plural(c['warning'], 'warning')}, "
+        f"{plural(c['error'], 'error', grouped=False)}, {plural(c['warning'], 'warning', grouped=False)}, "
         f"{c['info']} info"
     )
 
@@ -48,7 +45,7 @@ def render_text(reports: Sequence[Report]) -> str:
             lines.append(f"  {code} ({n}): {rule.hint}")
     checked = [r for r in reports if r.fatal is None]
     unreadable = len(reports) - len(checked)
-    summary = f"Checked {_plural(len(checked), 'file')}: {_counts_line(total)}"
+    summary = f"Checked {plural(len(checked), 'file', grouped=False)}: {_counts_line(total)}"
     if unreadable:
         summary += f"; {unreadable} unreadable"
     lines.append("")
