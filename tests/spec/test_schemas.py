@@ -16,6 +16,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import osmag_wifi_spec
 from osmag_wifi_spec.model.wifi import MAX_LEVEL, parse_level
 from osmag_wifi_spec.spec import SCHEMA_NAMES, key_table, load_schema, tag_schema
 from osmag_wifi_spec.spec.keys import raw_spec
@@ -89,6 +90,7 @@ def test_schemas_load_from_an_installed_wheel(tmp_path: Path) -> None:
         check=True, capture_output=True,
     )
     (wheel,) = wheels.glob("osmag_wifi-*.whl")
+    assert wheel.name.startswith(f"osmag_wifi-{osmag_wifi_spec.__version__}-"), "one version: the package's"
     names = zipfile.ZipFile(wheel).namelist()
     assert "osmag_wifi_spec/spec/schemas/scan.schema.json" in names
     assert "osmag_wifi_spec/spec/keys.json" in names
