@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -9,6 +12,7 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.tools import runtime
 from osmag_wifi_spec.tools.main import app
+from tests.conftest import ROOT
 
 COMMANDS = sorted(c.name for c in app.registered_commands if c.name)
 
@@ -27,6 +31,24 @@ def test_top_level_help_lists_exit_codes(runner: CliRunner) -> None:
     result = runner.invoke(app, ["--help"])
     assert result.exit_code == 0
     assert "Exit codes" in result.stdout and "validate" in result.stdout
+
+
+# Help for every command, in one fresh interpreter; then which heavy modules it imported.
+_HELP_IMPORTS = """
+import contextlib, io, sys
+from osmag_wifi_spec.tools import main
+for args in [["--help"], *([c.name, "--help"] for c in main.app.registered_commands), ["josm", "export", "--help"]]:
+    with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):
+        main.app(args, prog_name="osmag-tool")
+print(" ".join(sorted(m for m in ("numpy", "scipy", "shapely", "lxml", "osmium") if m in sys.modules)))
+"""
+
+
+def test_help_imports_no_numerical_library() -> None:
+    # --help shows option choices and defaults without importing numpy and scipy: it answers at once.
+    out = subprocess.run([sys.executable, "-c", _HELP_IMPORTS], cwd=ROOT, capture_output=True, text=True, check=True,
+                         env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.stdout.split() == [], out.stdout + out.stderr
 
 
 def test_version(runner: CliRunner) -> None:
