@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
 
-from osmag_wifi_spec.errors import OsmAgFileError, clip
+from osmag_wifi_spec.errors import FLAG, OsmAgFileError, clip
 from osmag_wifi_spec.io.files import NAME_LIMITS, kind_of
 
 
@@ -74,9 +74,7 @@ def _check_target(given: Path, target: Path, *, overwrite: bool) -> None:
         raise OsmAgFileError(f"is {kind_of(st.st_mode)}, not a regular file; it is never replaced", path=given,
                              hint="give the path of a file to write")
     if st is not None and not overwrite:
-        raise OsmAgFileError(
-            "output file exists", path=given, hint="pass --overwrite to replace it"
-        )
+        raise OsmAgFileError("output file exists", path=given, hint=f"pass {FLAG} to replace it", param="overwrite")
     folder = target.parent
     if not folder.is_dir():
         if folder.exists():
@@ -254,7 +252,7 @@ class _Staged:
             before = f"; already written: {', '.join(map(str, written))}" if written else ""
             if isinstance(exc, FileExistsError):
                 raise OsmAgFileError(f"output file exists: another program wrote it while this one worked{before}",
-                                     path=self.given, hint="pass --overwrite to replace it") from None
+                                     path=self.given, hint=f"pass {FLAG} to replace it", param="overwrite") from None
             raise OsmAgFileError(f"cannot write: {exc.strerror or exc}{before}", path=self.given) from None
 
 

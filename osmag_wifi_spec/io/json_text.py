@@ -133,8 +133,9 @@ def load_json(data: bytes, *, path: Path, hint: str, number_hints: Mapping[str, 
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as exc:
-        raise OsmAgParseError("not UTF-8 text", path=path, hint="save the file as UTF-8",
-                              **_line_column(data, exc.start)) from None
+        line, column = _line_column(data, exc.start)
+        raise OsmAgParseError("not UTF-8 text", path=path, line=line, column=column,
+                              hint="save the file as UTF-8") from None
     try:
         return loads(text)
     except JsonTextError as exc:
@@ -146,10 +147,10 @@ def load_json(data: bytes, *, path: Path, hint: str, number_hints: Mapping[str, 
                               hint=hint) from None
 
 
-def _line_column(data: bytes, pos: int) -> dict[str, int]:
+def _line_column(data: bytes, pos: int) -> tuple[int, int]:
     pos += 3 if data.startswith(b"\xef\xbb\xbf") else 0  # utf-8-sig counts from after the mark
     line_start = data.rfind(b"\n", 0, pos) + 1
-    return {"line": data.count(b"\n", 0, pos) + 1, "column": pos - line_start + 1}
+    return data.count(b"\n", 0, pos) + 1, pos - line_start + 1
 
 
 # A JSON string (skipped, or a key when a colon follows), a number or constant, or a bracket.

@@ -25,7 +25,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgParseError, clip
+from osmag_wifi_spec.errors import FLAG, BadRowError, OsmAgParseError, clip
 from osmag_wifi_spec.io.scan_formats import (
     BadRow,
     NoRowsError,
@@ -132,8 +132,8 @@ class _Rows:
 
     def bad_row(self, line: int, message: str) -> None:
         if self.strict:
-            raise OsmAgParseError(message, path=self.path, line=line,
-                                  hint="fix the row, or leave out --strict to skip bad rows")
+            raise BadRowError(message, path=self.path, line=line, param="strict",
+                              hint=f"fix the row, or leave out {FLAG} to skip bad rows")
         self.bad.append(BadRow(self.path, line, message))
 
     def check_any(self, n: int) -> None:

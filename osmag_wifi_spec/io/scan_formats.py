@@ -38,7 +38,7 @@ from typing import Any, TypeGuard
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgParseError, clip
+from osmag_wifi_spec.errors import FLAG, BadRowError, OsmAgParseError, clip
 from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, channel_centres_mhz, channel_table
@@ -194,14 +194,14 @@ class _Builder:
 
     def bad_row(self, line: int, message: str) -> None:
         if self.strict:
-            raise OsmAgParseError(message, path=self.path, line=line,
-                                  hint="fix the row, or leave out --strict to skip bad rows")
+            raise BadRowError(message, path=self.path, line=line, param="strict",
+                              hint=f"fix the row, or leave out {FLAG} to skip bad rows")
         self.bad.append(BadRow(self.path, line, message))
 
     def bad_reading(self, line: int, message: str) -> None:
         if self.strict:
-            raise OsmAgParseError(message, path=self.path, line=line,
-                                  hint="fix the reading, or leave out --strict to drop bad readings")
+            raise BadRowError(message, path=self.path, line=line, param="strict",
+                              hint=f"fix the reading, or leave out {FLAG} to drop bad readings")
         self.bad.append(BadRow(self.path, line, message, skipped="reading"))
 
     def add_scan(self, time_ns: int, line: int, readings: list[Reading]) -> None:
@@ -361,7 +361,8 @@ def detect_scan_format(text: str, *, path: Path | None = None) -> ScanFormat:
         return ScanFormat.iw
     raise OsmAgParseError(
         "not a scan file import-fingerprints reads", path=path, line=first_no,
-        hint="give JSON lines, a WiGLE CSV or the output of iw dev <if> scan (or force one with --scan-format)")
+        hint=f"give JSON lines, a WiGLE CSV or the output of iw dev <if> scan (or force one with {FLAG})",
+        param="format")
 
 
 def _refuse_nmcli(lines: list[tuple[int, str]], path: Path | None) -> None:
@@ -614,7 +615,7 @@ def _parse_iw(text: str, out: _Builder, scan_time: int | None) -> None:
     if state.orphans and not state.marked:
         raise OsmAgParseError(
             "the iw scan has no time", path=out.path,
-            hint="pass --scan-time SECONDS, or write a line # timestamp_ns: N before each dump")
+            hint=f"pass {FLAG}, or write a line # timestamp_ns: N before each dump", param="scan_time_ns")
 
 
 @dataclass
@@ -652,7 +653,7 @@ class _IwBss:
 
 
 class _IwState:
-    """The scan being filled: a timestamp line starts one; blocks before the first use --scan-time."""
+    """The scan being filled: a timestamp line starts one; blocks before the first use ``scan_time_ns``."""
 
     def __init__(self, out: _Builder, scan_time: int | None, *, marked: bool) -> None:
         self.out, self.marked = out, marked

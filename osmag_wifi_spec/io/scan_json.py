@@ -61,7 +61,7 @@ def parse_scan(doc: Any, *, path: Path | None = None) -> list[ScanSample]:
     errors = sorted(validator.iter_errors(doc), key=lambda e: len(list(e.absolute_path)))
     if errors:
         raise OsmAgParseError(_explain(doc, errors), path=path,
-                              hint="see osmag-tool spec --schema scan for the format")
+                              hint='see the JSON schema "scan" of the spec for the format')
     scans = doc["scans"] if "scans" in doc else [doc]
     out = []
     for s in scans:

@@ -27,6 +27,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.errors import CalibrationError, OsmAgParameterError
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult, evaluate
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
@@ -117,8 +118,8 @@ def calibrate(
 
     Raises
     ------
-    ValueError
-        If fewer than :data:`MIN_SCANS` scans could be located.
+    CalibrationError
+        If fewer than :data:`MIN_SCANS` scans could be located (a ValueError).
     """
     if len(scans) > max_scans:
         pick = np.sort(np.random.default_rng(0).choice(len(scans), max_scans, replace=False))
@@ -144,15 +145,16 @@ def cross_validate(
 
     Raises
     ------
-    ValueError
-        If there are fewer than 2 folds or more folds than scans, or a fold's
-        calibration scans cannot be located.
+    OsmAgParameterError
+        If there are fewer than 2 folds or more folds than scans (``param`` "folds").
+    CalibrationError
+        If a fold's calibration scans cannot be located (both are ValueErrors).
     """
     n = len(scans)
     if folds is None:
         fold = np.arange(n)
     elif not 2 <= folds <= n:
-        raise ValueError(f"{folds} folds for {n} scans: give 2 to {n}")
+        raise OsmAgParameterError(f"{folds} folds for {n} scans: give 2 to {n}", param="folds")
     else:
         fold = np.random.default_rng(seed).permutation(n) % folds
     runs = _Runs(localizer, scans, progress)
@@ -178,7 +180,7 @@ def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
     offset, slope = min(offsets, key=abs), min(slopes, key=lambda s: abs(s - 1.0))
     located = len(runs.scored((offset, slope), mask))
     if located < MIN_SCANS:
-        raise ValueError(f"only {located} of {int(mask.sum())} calibration scans could be located;"
+        raise CalibrationError(f"only {located} of {int(mask.sum())} calibration scans could be located;"
                          f" {MIN_SCANS} are needed")
     mean: dict[Setting, float] = {}
 

@@ -32,6 +32,7 @@ from enum import StrEnum
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.errors import InsufficientDataError, OsmAgFitError
 from osmag_wifi_spec.localization.grouping import APIndex, sibling_radios
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, BandModel, PropagationModel
@@ -212,7 +213,7 @@ def _robust_sigma(res: FloatArray) -> float:
 def fit_two_stage(links: Links) -> dict[str, BandFit]:
     """The paper's fit, per band: RSSI0, n on line-of-sight links; then W on walled links; then F across floors.
 
-    Raises ValueError when no band has three line-of-sight links.
+    Raises OsmAgFitError (a ValueError) when no band has three line-of-sight links.
     """
     out = {}
     heard = links.select(links.heard)
@@ -224,7 +225,7 @@ def fit_two_stage(links: Links) -> dict[str, BandFit]:
         if fit is not None:
             out[band] = fit
     if not out:
-        raise ValueError("fewer than 3 line-of-sight links on every band: too few to fit RSSI0 and n")
+        raise OsmAgFitError("fewer than 3 line-of-sight links on every band: too few to fit RSSI0 and n")
     return out
 
 
@@ -423,13 +424,15 @@ def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None 
 
     Raises
     ------
-    ValueError
-        If no reading of the survey belongs to a known AP, or too few links are line-of-sight.
+    InsufficientDataError
+        If no reading of the survey belongs to a known AP.
+    OsmAgFitError
+        If too few links are line-of-sight (both are ValueErrors).
     """
     links = survey_links(survey, known, walls)
     heard = links.select(links.heard)
     if len(heard) == 0:
-        raise ValueError("no reading of the survey belongs to one of the known APs")
+        raise InsufficientDataError("no reading of the survey belongs to one of the known APs")
     fits = {FitMethod.two_stage: fit_two_stage(links)}
     fits[FitMethod.robust] = fit_robust(links, fits[FitMethod.two_stage])
     if len(heard) < len(links):

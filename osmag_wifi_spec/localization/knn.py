@@ -17,6 +17,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult
 from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Scan, average_scan
 from osmag_wifi_spec.model.frame import LocalFrame
@@ -50,7 +51,7 @@ class KnnLocator:
 
     def __init__(self, fingerprints: Sequence[Fingerprint], frame: LocalFrame, *, k: int = DEFAULT_K) -> None:
         if k < 1:
-            raise ValueError("k must be at least 1")
+            raise OsmAgParameterError("k must be at least 1", param="k")
         usable = [fp for fp in fingerprints if fp.level is not None and len(fp.bssids)]
         if len(usable) < len(fingerprints):
             log.warning("left out %d fingerprint(s) without a level or readings", len(fingerprints) - len(usable))
@@ -140,7 +141,7 @@ class KnnLocator:
             fold = np.arange(n)
         else:
             if not 2 <= folds <= n:
-                raise ValueError(f"--cv needs 2 to {n} folds for {n} fingerprints")
+                raise OsmAgParameterError(f"cross-validation needs 2 to {n} folds for {n} fingerprints", param="folds")
             fold = np.random.default_rng(seed).permutation(n) % folds
         heard = self.vectors > MISSING_DBM
         gram = self.vectors @ self.vectors.T

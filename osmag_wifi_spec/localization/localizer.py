@@ -40,7 +40,8 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from osmag_wifi_spec.errors import OsmAgError, OsmAgModelError
+from osmag_wifi_spec.errors import NoFixError as NoFixError  # re-exported: it was defined here
+from osmag_wifi_spec.errors import OsmAgModelError
 from osmag_wifi_spec.localization.grouping import APIndex
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.localization.propagation import PropagationModel
@@ -57,12 +58,6 @@ FloatArray = npt.NDArray[np.float64]
 DEFAULT_GRID_M = 1.0
 #: Degrees of freedom of the Student-t likelihood: heavy tails for outlier readings.
 STUDENT_NU = 4.0
-
-
-class NoFixError(OsmAgError):
-    """The scan holds no reading of a known access point, so there is no position."""
-
-    exit_code = 1
 
 
 @dataclass(frozen=True)

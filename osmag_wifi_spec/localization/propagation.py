@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgModelError
+from osmag_wifi_spec.errors import ModelRangeError, OsmAgModelError
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX, model_range_problem, model_value_problem
 
@@ -73,7 +73,7 @@ class BandModel:
     def __post_init__(self) -> None:
         problem = _invalid(self)
         if problem:
-            raise ValueError(problem)
+            raise ModelRangeError(problem)
 
     def reading_sigma(self, rssi: float, strongest: float) -> float:
         """Spread (dB) of a reading ``rssi`` in a scan whose strongest reading is ``strongest``.
@@ -120,7 +120,7 @@ class PropagationModel:
         for name in ("fix_sigma_scale", "rx_offset"):
             problem = model_range_problem(name, getattr(self, name))
             if problem is not None:
-                raise ValueError(f"{name}={getattr(self, name):g} {problem}")
+                raise ModelRangeError(f"{name}={getattr(self, name):g} {problem}")
 
     # -- construction ----------------------------------------------------------
 

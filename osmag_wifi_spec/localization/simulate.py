@@ -28,6 +28,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from osmag_wifi_spec.errors import InsufficientDataError
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.model.osmag import Area, OsmAgMap
 from osmag_wifi_spec.model.placement import NodePlacer
@@ -198,14 +199,14 @@ def simulate_survey(
 ) -> SimulatedSurvey:
     """Simulate ``points`` fingerprints on map ``m`` (on ``levels``, default all) hearing ``aps``.
 
-    See the module docstring.  Raises ValueError if there is nowhere to drive.
+    See the module docstring.  Raises InsufficientDataError (a ValueError) if there is nowhere to drive.
     """
     rng = np.random.default_rng(seed)
     walls = walls if walls is not None else build_walls(m)
     aps = in_frame(aps, m.require_frame())  # the APs' file may have another root node
     path = [p for p in survey_path(m) if levels is None or p[2] in levels]
     if not path:
-        raise ValueError("the map has no areas to drive through" + (" on those levels" if levels else ""))
+        raise InsufficientDataError("the map has no areas to drive through" + (" on those levels" if levels else ""))
     if len(path) < points:
         denser = survey_path(m, spacing=max(MIN_SPACING_M, len(path) / points))
         path = [p for p in denser if levels is None or p[2] in levels]

@@ -32,7 +32,13 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
+from osmag_wifi_spec.errors import (
+    FLAG,
+    BadRowError,
+    InsufficientDataError,
+    OsmAgModelError,
+    OsmAgParameterError,
+)
 from osmag_wifi_spec.io.poses import Poses
 from osmag_wifi_spec.io.scan_formats import MAX_TIME_NS, BadRow, NoRowsError, ScanLog
 from osmag_wifi_spec.model.frame import LocalFrame, on_earth
@@ -62,11 +68,12 @@ class JoinOptions:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.window_s) and self.window_s >= 0):
-            raise ValueError(f"window {self.window_s} s: give a finite number of seconds, 0 or more")
+            raise OsmAgParameterError(f"window {self.window_s} s: give a finite number of seconds, 0 or more",
+                                      param="window_s")
         if not (math.isfinite(self.radius_m) and self.radius_m > 0):
-            raise ValueError(f"radius {self.radius_m} m: give a positive distance")
+            raise OsmAgParameterError(f"radius {self.radius_m} m: give a positive distance", param="radius_m")
         if not self.max_speed > 0:
-            raise ValueError(f"max speed {self.max_speed} m/s: give a positive speed")
+            raise OsmAgParameterError(f"max speed {self.max_speed} m/s: give a positive speed", param="max_speed")
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,8 +124,10 @@ def poses_on_map(poses: Poses, frame: LocalFrame, *, strict: bool = False) -> Po
 
     Raises
     ------
-    OsmAgParseError
-        With ``strict``, at the first such row; without, when no pose is left (the first reasons).
+    BadRowError
+        With ``strict``, at the first such row.
+    NoRowsError
+        Without, when no pose is left (the first reasons).
     """
     if poses.xy is not None:
         x, y = poses.xy[:, 0], poses.xy[:, 1]
@@ -142,8 +151,8 @@ def poses_on_map(poses: Poses, frame: LocalFrame, *, strict: bool = False) -> Po
                else f"at lat, lon {lat[i]:g}, {lon[i]:g}, not on Earth")
         row = BadRow(poses.path, int(poses.line[i]), f"{where} is {why}")
         if strict:
-            raise OsmAgParseError(row.message, path=row.path, line=row.line,
-                                  hint="fix the row, or leave out --strict to skip bad rows")
+            raise BadRowError(row.message, path=row.path, line=row.line, param="strict",
+                              hint=f"fix the row, or leave out {FLAG} to skip bad rows")
         rows.append(row)
     keep = np.ones(len(poses), dtype=bool)
     keep[bad] = False
@@ -282,8 +291,8 @@ def join_survey(scans: ScanLog, track: Track, *, levels: Mapping[int, float],
     dropped = {"outside_trajectory": int((~inside).sum()), "too_fast": int(fast.sum()),
                "below_lowest_level": int(low.sum())}
     if not keep.any():
-        raise OsmAgModelError(_nothing_left(scans, track, dropped, opts),
-                              hint=_nothing_left_hint(dropped))
+        hint, param = _nothing_left_hint(dropped)
+        raise InsufficientDataError(_nothing_left(scans, track, dropped, opts), hint=hint, param=param)
 
     k = np.flatnonzero(keep)
     kx, ky, klevel, kt = x[k], y[k], level[k], t_ns[k]
@@ -349,10 +358,10 @@ def _check_level_source(track: Track, levels: Mapping[int, float], opts: JoinOpt
         return
     if track.z is None:
         raise OsmAgModelError("the trajectory gives no level: it has no level column and no z",
-                              hint="add a level or z column, or pass --level N")
+                              hint=f"add a level or z column, or pass {FLAG}", param="level")
     if not levels:
         raise OsmAgModelError("the map has no levels to match the trajectory's z with",
-                              hint="pass --level N, or add a level column")
+                              hint=f"pass {FLAG}, or add a level column", param="level")
 
 
 def _levels(ts: FloatArray, tp: FloatArray, track: Track, levels: Mapping[int, float],
@@ -420,9 +429,10 @@ def _nothing_left(scans: ScanLog, track: Track, dropped: dict[str, int], opts: J
     return f"none of the {len(scans)} scans can be used: " + ", ".join(parts)
 
 
-def _nothing_left_hint(dropped: dict[str, int]) -> str:
+def _nothing_left_hint(dropped: dict[str, int]) -> tuple[str, str | None]:
+    """The hint, and the argument it names."""
     if dropped["outside_trajectory"]:
-        return "scans and poses must be timed on the same clock (Unix time)"
+        return "scans and poses must be timed on the same clock (Unix time)", None
     if dropped["too_fast"]:
-        return "raise --max-speed, or check the trajectory's units (metres, seconds)"
-    return "z is metres above the lowest level's floor; or pass --level N"
+        return f"raise {FLAG}, or check the trajectory's units (metres, seconds)", "max_speed"
+    return f"z is metres above the lowest level's floor; or pass {FLAG}", "level"

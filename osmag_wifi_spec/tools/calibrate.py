@@ -37,7 +37,7 @@ def calibrate(
     """
     import json
 
-    from osmag_wifi_spec.errors import OsmAgModelError
+    from osmag_wifi_spec.errors import CalibrationError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.localization.calibrate import calibrate as run
     from osmag_wifi_spec.localization.localizer import Localizer
@@ -60,8 +60,9 @@ def calibrate(
     with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
         try:
             cal = run(localizer, known, max_scans=max_scans, progress=advance)
-        except ValueError as exc:
-            raise OsmAgModelError(str(exc), path=scans, hint="check that the scans hear APs of the map") from None
+        except CalibrationError as exc:
+            exc.with_path(scans).with_hint("check that the scans hear APs of the map")
+            raise
     assert m.root is not None
     method = dict(m.root.tags).get(MODEL_PREFIX + "method", localizer.model.source)
     set_model(m.document, m.root, [*cal.apply(localizer.model).to_tags(), (MODEL_PREFIX + "method", method)])

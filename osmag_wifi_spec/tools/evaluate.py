@@ -55,7 +55,7 @@ def evaluate(
     """
     import json
 
-    from osmag_wifi_spec.errors import OsmAgModelError
+    from osmag_wifi_spec.errors import CalibrationError, OsmAgModelError
     from osmag_wifi_spec.localization.baselines import CentroidLocator
     from osmag_wifi_spec.localization.calibrate import cross_validate
     from osmag_wifi_spec.localization.evaluate import Evaluation, Locator
@@ -120,15 +120,16 @@ def evaluate(
             result = locator.cross_validate(folds, progress=advance)
         test_name = f"{fingerprints} ({_cv_name(folds)})"
     elif cv is not None:
-        assert isinstance(locator, Localizer)
+        assert isinstance(locator, Localizer) and test is not None
         n = len(test_fps)
         if folds is not None and not 2 <= folds <= n:
             raise typer.BadParameter(f"{folds} folds for {n} test scans: give 2 to {n}", param_hint="--cv")
         with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
             try:
                 result, calibrations = cross_validate(locator, test_fps, folds, progress=advance)
-            except ValueError as exc:
-                raise OsmAgModelError(str(exc), path=test, hint="give more test scans, or fewer folds") from None
+            except CalibrationError as exc:
+                exc.with_path(test).with_hint("give more test scans, or fewer folds")
+                raise
         test_name = f"{test} ({_cv_name(folds)}, calibrated on the other folds)"
     else:
         with progress("locating", len(test_fps), quiet=is_quiet()) as advance:

@@ -38,7 +38,7 @@ def fit_model(
     """
     import json
 
-    from osmag_wifi_spec.errors import OsmAgModelError
+    from osmag_wifi_spec.errors import InsufficientDataError, ModelRangeError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.localization.fitting import fit_model as run
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model
@@ -58,13 +58,14 @@ def fit_model(
     warn_about(m, aps_map)
     try:
         result = run(m, known)
-    except ValueError as exc:
-        raise OsmAgModelError(str(exc), path=survey, hint="check that --aps holds APs this survey hears") from None
+    except InsufficientDataError as exc:
+        exc.with_path(survey).with_hint("check that --aps holds APs this survey hears")
+        raise
     stored = result.method_tag(method)
     try:
         model = result.model(method)
-    except ValueError as exc:  # an unbounded fit can leave the spec's ranges
-        raise OsmAgModelError(f"the {stored} fit gives no usable model: {exc}", path=survey,
+    except ModelRangeError as exc:  # an unbounded fit can leave the spec's ranges
+        raise ModelRangeError(f"the {stored} fit gives no usable model: {exc.message}", path=survey,
                               hint="try another --method, or check the survey's positions and --aps") from None
     set_model(m.document, m.root, [*model.to_tags(), ("osmAG:WiFi:model:method", stored)])
     if not allow_upload:

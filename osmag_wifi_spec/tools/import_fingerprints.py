@@ -90,7 +90,7 @@ def import_fingerprints(
     import logging
     import time
 
-    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
+    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParameterError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.poses import read_poses
     from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans, seconds_to_ns
@@ -98,7 +98,7 @@ def import_fingerprints(
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress
-    from osmag_wifi_spec.tools.main import is_quiet
+    from osmag_wifi_spec.tools.main import flag_of, is_quiet
 
     start = time.perf_counter()
     check_writable(output, overwrite=overwrite, inputs=[map_file, scans, poses])
@@ -132,13 +132,14 @@ def import_fingerprints(
 
     try:
         options = JoinOptions(window_s=window, radius_m=radius, max_speed=max_speed, level=level)
-    except ValueError as exc:
-        raise typer.BadParameter(str(exc)) from None
+    except OsmAgParameterError as exc:
+        raise typer.BadParameter(exc.message, param_hint=flag_of(exc.param or "")) from None
     try:
         fps = join_survey(log, track_from_poses(trajectory, frame), options=options,
                           levels={n: lv.elevation_m for n, lv in m.levels.items()})
     except OsmAgModelError as exc:
-        raise OsmAgModelError(exc.message, path=poses, hint=exc.hint) from None
+        exc.with_path(poses)
+        raise
     unknown = sorted(set(fps.levels) - set(m.levels)) if m.levels else []
     if unknown and trajectory.level is not None:
         line = int(trajectory.line[trajectory.level == unknown[0]][0])

@@ -50,7 +50,8 @@ def localize_scan(
     try:
         fix = localizer.locate(Scan(tuple(tuple(Reading(b, r, f) for b, r, f in s.readings) for s in samples)))
     except NoFixError as exc:
-        raise NoFixError(exc.message, path=scan, hint=exc.hint) from None
+        exc.with_path(scan)
+        raise
     if osm is not None:
         # The map's root too, so the file is an osmAG file of its own (and validates).
         doc = OsmDocument.new()

@@ -31,7 +31,7 @@ from typing import Annotated, Any, TypeVar
 import typer
 
 from osmag_wifi_spec import __version__
-from osmag_wifi_spec.errors import OsmAgError, clip
+from osmag_wifi_spec.errors import NoFixError, OsmAgError, clip
 
 EXIT_OK, EXIT_FINDINGS, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 #: 128 + the signal's number, as a shell reports a process the signal ended.
@@ -84,6 +84,37 @@ def _sigterm_raises() -> Iterator[None]:
         signal.signal(signal.SIGTERM, signal.SIG_DFL if previous is None else previous)
 
 
+#: Exit code of each kind of expected error: the first class of an error's MRO listed here wins.
+EXIT_CODES: dict[type[OsmAgError], int] = {
+    NoFixError: EXIT_FINDINGS,  # localize-scan ran and found no position
+    OsmAgError: EXIT_INPUT,
+}
+
+#: The flag that sets each library argument an error's ``param`` names (where its hint says ``{flag}``).
+FLAGS: dict[str, str] = {
+    "overwrite": "--overwrite",
+    "strict": "--strict",
+    "level": "--level N",
+    "max_speed": "--max-speed",
+    "window_s": "--window",
+    "radius_m": "--radius",
+    "format": "--scan-format",  # read_scans(format=)
+    "scan_time_ns": "--scan-time SECONDS",
+    "folds": "--cv",
+    "k": "--k",
+}
+
+
+def exit_code_of(exc: OsmAgError) -> int:
+    """The documented exit code of an expected error (:data:`EXIT_CODES`)."""
+    return next(EXIT_CODES[c] for c in type(exc).__mro__ if c in EXIT_CODES)  # OsmAgError is listed
+
+
+def flag_of(param: str) -> str:
+    """The flag that sets the library argument ``param``: ``max_speed`` is ``--max-speed``."""
+    return FLAGS.get(param, "--" + param.replace("_", "-"))
+
+
 def error_boundary(func: F) -> F:
     """Turn expected errors into one ``Error:`` line and an exit code, never a traceback."""
 
@@ -100,7 +131,7 @@ def error_boundary(func: F) -> F:
         except OsmAgError as exc:
             if _state["debug"]:
                 traceback.print_exc()  # and still the documented exit code
-            fail(str(exc), exc.exit_code)
+            fail(exc.render(flag_of), exit_code_of(exc))
         except KeyboardInterrupt:
             fail("interrupted", EXIT_INTERRUPTED)
         except Terminated:

@@ -77,7 +77,7 @@ def plot(
                                 fingerprints=extra, grid_m=grid, dpi=dpi, fmt=fmt)
     except CoverageGridTooFine as exc:
         fewer = ", or fewer levels with --level" if exc.levels > 1 else ""
-        raise CoverageGridTooFine(exc.message, path=map_file, finest_m=exc.finest_m, levels=exc.levels,
-                                  hint=f"give --grid {exc.finest_m:g} or more{fewer}") from None
+        exc.with_path(map_file).with_hint(f"give --grid {exc.finest_m:g} or more{fewer}")
+        raise
     write_bytes_atomic(output, image, overwrite=overwrite)
     typer.echo(f"{output}: {summary.describe()}")

@@ -43,7 +43,7 @@ def simulate(
     plus fingerprint nodes; it holds no AP, so the truth stays in --aps. Both
     outputs get upload='never' on <osm> (see --allow-upload).
     """
-    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
+    from osmag_wifi_spec.errors import InsufficientDataError, OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import (
         check_distinct_outputs,
         check_writable,
@@ -77,9 +77,10 @@ def simulate(
     warn_about(m, truth_map)
     try:
         survey = simulate_survey(m, truth, points=points, sigma=sigma, seed=seed, levels=wanted)
-    except ValueError as exc:
-        raise OsmAgModelError(str(exc), path=map_file, hint="check --levels against the map's levels"
-                              if wanted else "the map needs areas to drive through") from None
+    except InsufficientDataError as exc:
+        exc.with_path(map_file).with_hint("check --levels against the map's levels"
+                                            if wanted else "the map needs areas to drive through")
+        raise
     removed_aps, removed_fps = apply_survey(m, survey)  # the survey carries no AP truth
     if not allow_upload:
         keep_off_openstreetmap(m.document)

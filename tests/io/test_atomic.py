@@ -14,6 +14,7 @@ import pytest
 from osmag_wifi_spec.errors import OsmAgFileError
 from osmag_wifi_spec.io import atomic
 from osmag_wifi_spec.io.atomic import check_distinct_outputs, check_writable, write_bytes_atomic, write_files_atomic
+from osmag_wifi_spec.tools.main import flag_of
 
 
 def test_a_pipe_is_never_replaced_even_with_overwrite(tmp_path: Path) -> None:
@@ -178,8 +179,8 @@ def test_a_file_written_by_another_program_meanwhile_is_never_replaced(
     with pytest.raises(OsmAgFileError) as info, atomic.atomic_output(out) as fh:
         fh.write(b"ours")
         out.write_bytes(b"theirs")
-    assert str(info.value) == (f"{out}: output file exists: another program wrote it while this one worked "
-                               "(pass --overwrite to replace it)")
+    assert info.value.render(flag_of) == (f"{out}: output file exists: another program wrote it while this one "
+                                          "worked (pass --overwrite to replace it)"), "as the CLI words it"
     assert out.read_bytes() == b"theirs" and os.listdir(tmp_path) == ["out.osm"]
 
 

@@ -86,7 +86,7 @@ def test_jsonl_bad_rows_are_skipped_with_their_line(tmp_path: Path, line: str, w
     with pytest.raises(OsmAgParseError) as info:
         read_scans(path, strict=True)
     assert info.value.line == 2 and words in info.value.message
-    assert str(info.value).startswith(f"{path}:2: ") and "--strict" in str(info.value)
+    assert str(info.value).startswith(f"{path}:2: ") and info.value.param == "strict", "the CLI names its flag"
 
 
 def test_progress_reaches_the_file_size(tmp_path: Path) -> None:
@@ -123,7 +123,7 @@ def test_jsonl_readings_no_receiver_gives_are_dropped_and_the_scan_kept(tmp_path
          "reading")]
     with pytest.raises(OsmAgParseError, match=r"readings\[0\]\.rssi 500 dBm is outside") as info:
         read_scans(path, strict=True)
-    assert str(info.value).startswith(f"{path}:1: ") and "--strict" in str(info.value)
+    assert str(info.value).startswith(f"{path}:1: ") and info.value.param == "strict", "the CLI names its flag"
 
 
 def test_wigle_and_iw_rows_no_receiver_gives_are_bad_rows(tmp_path: Path) -> None:
@@ -240,7 +240,7 @@ def test_an_iw_dump_without_time_needs_scan_time(tmp_path: Path) -> None:
     path = _file(tmp_path, _bss(A, "5180", "-51.00") + _bss(B, "5180", "-60.00"))
     with pytest.raises(OsmAgParseError, match="the iw scan has no time") as info:
         read_scans(path)
-    assert "--scan-time" in str(info.value)
+    assert info.value.param == "scan_time_ns" and "pass scan_time_ns, or" in str(info.value)
     log = read_scans(path, scan_time_ns=T0)
     assert log.time_ns.tolist() == [T0] and len(log.readings(0)) == 2
 

@@ -177,7 +177,7 @@ def test_a_window_never_spans_two_levels() -> None:
 def test_without_any_level_the_join_refuses() -> None:
     with pytest.raises(OsmAgModelError, match="no level column and no z") as info:
         join_survey(_log((5, [(A, -50, None)])), _track([0, 10], [(0.0, 0.0)] * 2), levels=LEVELS)
-    assert "--level" in str(info.value)
+    assert info.value.param == "level" and str(info.value).endswith("or pass level)"), "the CLI names its flag"
     with pytest.raises(OsmAgModelError, match="the map has no levels"):
         join_survey(_log((5, [(A, -50, None)])), _track([0, 10], [(0.0, 0.0)] * 2, z=[0, 0]), levels={})
 
