@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from osmag_wifi_spec.errors import CalibrationError, OsmAgParameterError
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.localization.calibrate import COVERAGE, calibrate, cross_validate
 from osmag_wifi_spec.localization.evaluate import evaluate
@@ -74,9 +75,9 @@ def test_each_fold_is_calibrated_on_the_others_only(localizer: Localizer, sample
 
 
 def test_too_few_scans(localizer: Localizer, sample_map: OsmAgMap) -> None:
-    with pytest.raises(ValueError, match="only 3 of 3 calibration scans"):
+    with pytest.raises(CalibrationError, match="only 3 of 3 calibration scans"):
         calibrate(localizer, sample_map.fingerprints[:3])
-    with pytest.raises(ValueError, match="give 2 to"):
+    with pytest.raises(OsmAgParameterError, match="give 2 to"):
         cross_validate(localizer, sample_map.fingerprints[:6], 7)
 
 

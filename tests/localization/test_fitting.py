@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from osmag_wifi_spec.errors import InsufficientDataError, OsmAgFitError
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.localization.fitting import FitMethod, Links, fit_model, fit_two_stage, survey_links
 from osmag_wifi_spec.localization.simulate import TRUTH, apply_survey, simulate_survey
@@ -27,7 +28,7 @@ def test_two_stage_is_exact_on_noiseless_links() -> None:
     floors = np.where(np.arange(n) % 7 == 0, 1, 0)
     fit = fit_two_stage(_links(rng, n, walls, floors))["5G"]
     assert (fit.rssi0, fit.n, fit.wall_loss, fit.floor_loss) == pytest.approx((-35.0, 2.2, 4.0, 14.0), abs=1e-6)
-    with pytest.raises(ValueError, match="line-of-sight"):
+    with pytest.raises(OsmAgFitError, match="line-of-sight"):
         fit_two_stage(_links(rng, 10, np.ones(10), np.zeros(10)))
 
 
@@ -69,7 +70,7 @@ def test_links_need_known_aps_the_survey_hears(simulated: tuple[OsmAgMap, OsmAgM
     kit.ap((1.0, 1.0), 1, {"5G": ["0a:00:00:00:00:10"]})
     stranger = OsmAgMap.from_document(kit.doc).access_points
     assert len(survey_links(survey, stranger)) == 0
-    with pytest.raises(ValueError, match="no reading of the survey belongs to one of the known APs"):
+    with pytest.raises(InsufficientDataError, match="no reading of the survey belongs to one of the known APs"):
         fit_model(survey, stranger)
 
 

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.knn import KnnLocator
 from osmag_wifi_spec.localization.localizer import NoFixError, Reading, Scan
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -93,7 +94,7 @@ def test_leave_one_out_never_finds_the_fingerprint_itself() -> None:
     five = knn.cross_validate(5)
     assert five.metrics()["n"] == 66
     assert five.metrics()["mean_m"] >= result.metrics()["mean_m"]  # fewer prints to match
-    with pytest.raises(ValueError, match="2 to 66 folds"):
+    with pytest.raises(OsmAgParameterError, match="2 to 66 folds"):
         knn.cross_validate(100)
 
 

@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from osmag_wifi_spec.errors import OsmAgModelError
+from osmag_wifi_spec.errors import ModelRangeError, OsmAgModelError
 from osmag_wifi_spec.localization import propagation
 from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
 from osmag_wifi_spec.spec.model_ranges import model_ranges, model_value_problem
@@ -109,9 +109,9 @@ def test_every_model_that_can_be_built_loads_back_from_its_tags(
 
 
 def test_out_of_range_models_cannot_be_built() -> None:
-    with pytest.raises(ValueError, match=r"n=0\.3 is outside 0\.5\.\.10"):
+    with pytest.raises(ModelRangeError, match=r"n=0\.3 is outside 0\.5\.\.10"):
         BandModel(-30, 0.3, 5, 15)
-    with pytest.raises(ValueError, match="fix_sigma_scale=5000 is outside"):
+    with pytest.raises(ModelRangeError, match="fix_sigma_scale=5000 is outside"):
         PropagationModel(BandModel(-30, 2, 5, 15), fix_sigma_scale=5000)
 
 

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import shapely
 
+from osmag_wifi_spec.errors import InsufficientDataError
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.localization.simulate import (
     SENSITIVITY_DBM,
@@ -45,7 +46,7 @@ def test_positions_follow_the_mapped_areas_of_each_level(sample: OsmAgMap) -> No
     assert {fp.level for fp in survey.fingerprints} == {1, 2}
     only_2 = _simulate(sample, points=100, seed=1, levels={2})
     assert {fp.level for fp in only_2.fingerprints} == {2}
-    with pytest.raises(ValueError, match="no areas to drive through on those levels"):
+    with pytest.raises(InsufficientDataError, match="no areas to drive through on those levels"):
         _simulate(sample, points=10, levels={7})
 
 
