@@ -10,10 +10,11 @@ import typer
 
 from osmag_wifi_spec.defaults import DEFAULT_K
 from osmag_wifi_spec.defaults import EvalMethod as Method
+from osmag_wifi_spec.tools.evaluate_plan import EvaluationPlan, PlanError
 from osmag_wifi_spec.tools.options import Format, OutputFormat
 
 if TYPE_CHECKING:
-    from osmag_wifi_spec.localization.evaluate import Evaluation, EvaluationPlan, Locator
+    from osmag_wifi_spec.localization.evaluate import Evaluation, Locator
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.wifi import Fingerprint
 
@@ -48,11 +49,10 @@ def evaluate(
     """
     import json
 
-    from osmag_wifi_spec.errors import OsmAgModelError
+    from osmag_wifi_spec.errors import CalibrationError, OsmAgModelError
     from osmag_wifi_spec.localization.calibrate import Calibration
     from osmag_wifi_spec.localization.evaluate import (
         EvaluationReport,
-        PlanError,
         evaluate_calibrated_cv,
         evaluate_fingerprints_cv,
     )
@@ -74,17 +74,19 @@ def evaluate(
         if tests is None:
             assert isinstance(locator, KnnLocator)
             with progress("cross-validating", len(locator), quiet=is_quiet()) as advance:
-                result = evaluate_fingerprints_cv(plan, locator, progress=advance)
+                plan.check_folds(len(locator), "fingerprints")
+                result = evaluate_fingerprints_cv(plan.folds, locator, progress=advance)
             test_name = f"{fingerprints} ({plan.cv_name})"
         elif cv is not None:
             assert isinstance(locator, Localizer)
             with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
+                plan.check_folds(len(test_fps), "test scans")
                 try:
-                    result, calibrations = evaluate_calibrated_cv(plan, locator, test_fps, progress=advance)
-                except PlanError:
+                    result, calibrations = evaluate_calibrated_cv(plan.folds, locator, test_fps, progress=advance)
+                except CalibrationError as exc:
+                    assert test is not None  # the plan calibrates on test scans only
+                    exc.with_path(test).with_hint("give more test scans, or fewer folds")
                     raise
-                except ValueError as exc:
-                    raise OsmAgModelError(str(exc), path=test, hint="give more test scans, or fewer folds") from None
             test_name = f"{test} ({plan.cv_name}, calibrated on the other folds)"
         else:
             with progress("locating", len(test_fps), quiet=is_quiet()) as advance:
@@ -93,7 +95,7 @@ def evaluate(
     except PlanError as exc:
         raise typer.BadParameter(exc.message, param_hint=exc.option) from None
     _warn_no_level(result, test or fingerprints)
-    report = EvaluationReport(plan, str(source), test_name, model, k, result, tuple(calibrations))
+    report = EvaluationReport(plan.method, plan.cv, str(source), test_name, model, k, result, tuple(calibrations))
     if format is OutputFormat.json:
         typer.echo(json.dumps(report.to_json(), indent=2))
     else:
@@ -102,8 +104,6 @@ def evaluate(
 
 def _plan(method: Method, map_file: Path | None, test: Path | None, fingerprints: Path | None,
           cv: str | None) -> EvaluationPlan:
-    from osmag_wifi_spec.localization.evaluate import EvaluationPlan
-
     return EvaluationPlan(method, has_map=map_file is not None, has_test=test is not None,
                           has_fingerprints=fingerprints is not None, cv=cv)
 
