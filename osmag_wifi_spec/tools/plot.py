@@ -55,7 +55,8 @@ def plot(
     from osmag_wifi_spec.io.atomic import check_writable, write_bytes_atomic
     from osmag_wifi_spec.io.files import read_input_bytes
     from osmag_wifi_spec.io.json_text import load_json
-    from osmag_wifi_spec.plotting import CoverageGridTooFine, error_points, render
+    from osmag_wifi_spec.localization.coverage import CoverageGridTooFine, error_points
+    from osmag_wifi_spec.plotting import render
     from osmag_wifi_spec.tools.common import load_map
 
     check_writable(output, overwrite=overwrite)  # first: a folder is "a folder", whatever its name ends in

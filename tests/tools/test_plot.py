@@ -108,9 +108,9 @@ def test_bssid_draws_the_predicted_coverage(
 
 
 def test_coverage_is_what_the_localizer_predicts(building: Path) -> None:
+    from osmag_wifi_spec.localization.coverage import access_point_of, predict_coverage, predicted_rssi
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.walls import grid_points
-    from osmag_wifi_spec.plotting import access_point_of, predict_coverage, predicted_rssi
     from osmag_wifi_spec.tools.common import load_map
 
     m = load_map(building)
@@ -302,7 +302,7 @@ def test_an_errors_file_that_is_a_device_is_refused_unread(building: Path, runne
 
 
 def test_the_finest_grid_that_fits_is_the_bound_to_the_centimetre() -> None:
-    from osmag_wifi_spec.plotting import MAX_COVERAGE_CELLS, coverage_cells, finest_coverage_spacing
+    from osmag_wifi_spec.localization.coverage import MAX_COVERAGE_CELLS, coverage_cells, finest_coverage_spacing
 
     boxes = [(-135.0, -138.1, 6.1, 22.3), (-139.6, -138.1, 6.1, 22.3)]
     finest = finest_coverage_spacing(boxes)
