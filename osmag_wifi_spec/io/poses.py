@@ -10,7 +10,7 @@
   frame and the orientation, of which the yaw is kept.
 
 Rows come back in file order as arrays (:class:`Poses`); unreadable rows become
-:class:`~osmag_wifi_spec.io.scan_formats.BadRow` entries, or with ``strict`` an error.
+:class:`~osmag_wifi_spec.io.scans.BadRow` entries, or with ``strict`` an error.
 """
 
 from __future__ import annotations
@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgParseError, clip
-from osmag_wifi_spec.io.scan_formats import (
+from osmag_wifi_spec.io.scans import (
     BadRow,
     NoRowsError,
     Ticker,

@@ -34,7 +34,7 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.poses import Poses
-from osmag_wifi_spec.io.scan_formats import MAX_TIME_NS, BadRow, NoRowsError, ScanLog
+from osmag_wifi_spec.io.scans import MAX_TIME_NS, BadRow, NoRowsError, ScanLog
 from osmag_wifi_spec.model.frame import LocalFrame, on_earth
 
 FloatArray = npt.NDArray[np.float64]
@@ -244,7 +244,7 @@ def join_survey(scans: ScanLog, track: Track, *, levels: Mapping[int, float],
     Two scans 1 s apart at a spot average into one fingerprint:
 
     >>> from pathlib import Path
-    >>> from osmag_wifi_spec.io.scan_formats import ScanFormat
+    >>> from osmag_wifi_spec.io.scans import ScanFormat
     >>> log = ScanLog(Path("s"), ScanFormat.jsonl, np.array([10, 11]) * 10**9, np.array([1, 2]),
     ...               reading_scan=np.array([0, 1]), bssid_id=np.array([0, 0]), bssids=("aa:bb:cc:dd:ee:01",),
     ...               rssi=np.array([-50.0, -54.0]), freq=np.array([5180.0, 5180.0]))

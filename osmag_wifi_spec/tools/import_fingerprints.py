@@ -7,14 +7,14 @@ from typing import TYPE_CHECKING, Annotated, Any
 
 import typer
 
-from osmag_wifi_spec.io.scan_formats import ScanFormat
+from osmag_wifi_spec.io.scans import ScanFormat
 from osmag_wifi_spec.model.survey_join import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S
 from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.osm_xml import OsmDocument
-    from osmag_wifi_spec.io.scan_formats import BadRow
+    from osmag_wifi_spec.io.scans import BadRow
     from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.survey_join import SurveyFingerprints
 
@@ -93,7 +93,7 @@ def import_fingerprints(
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.poses import read_poses
-    from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans, seconds_to_ns
+    from osmag_wifi_spec.io.scans import NoRowsError, read_scans, seconds_to_ns
     from osmag_wifi_spec.model.placement import NodePlacer
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, poses_on_map, track_from_poses
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
@@ -216,7 +216,7 @@ def _join(numbers: list[int]) -> str:
 
 
 def _summary(output: Path, fps: SurveyFingerprints, window: float, bad: tuple[BadRow, ...], stale: int) -> str:
-    from osmag_wifi_spec.io.scan_formats import count_skipped
+    from osmag_wifi_spec.io.scans import count_skipped
 
     levels = fps.levels
     text = (f"{output}: {_count(len(fps), 'fingerprint')} from {_count(fps.scans, 'scan')} (window {window:g} s) "

@@ -15,8 +15,8 @@ from typer.testing import CliRunner
 from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
 from osmag_wifi_spec.io import read_map_document
 from osmag_wifi_spec.io.poses import read_poses
-from osmag_wifi_spec.io.scan_formats import read_scans
 from osmag_wifi_spec.io.scan_json import read_scan_file
+from osmag_wifi_spec.io.scans import read_scans
 from osmag_wifi_spec.tools.main import app
 
 READERS: list[Callable[[Path], Any]] = [read_map_document, read_scans, read_poses, read_scan_file]

@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
-from osmag_wifi_spec.io.scan_formats import (
+from osmag_wifi_spec.io.scans import (
     IW_STALE_MS,
     MAX_TIME_NS,
     NoRowsError,

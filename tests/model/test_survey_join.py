@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
 from osmag_wifi_spec.io.poses import PoseFormat, Poses
-from osmag_wifi_spec.io.scan_formats import NoRowsError, ScanFormat, ScanLog
+from osmag_wifi_spec.io.scans import NoRowsError, ScanFormat, ScanLog
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.survey_join import (
     JoinOptions,
