@@ -110,3 +110,38 @@ def test_robot_on_an_estimated_ap_map(real_data: Path) -> None:
     on_estimated = evaluate(Localizer(estimated, model=model), tests.fingerprints).metrics()
     assert on_truth["failed"] == on_estimated["failed"] == 0
     assert on_estimated["mean_m"] <= 1.15 * on_truth["mean_m"], (on_estimated, on_truth)
+
+
+#: localize_aps on a seeded survey of the sample building (400 points, sigma 4 dB, seed 2) with the root node's
+#: model, per method and AP (sorted by BSSID): x, y, level, sigma_m, evidence, residual_db. Recorded before the
+#: placement code was split into named strategies; a refactoring must not move a number.
+PLACED = {
+    Method.wall_aware: [
+        (18.648589288311996, 9.661811749870695, 1, 1.6300259694096562, 384, 10.476317746206322),
+        (25.269457092520526, 9.75718533665876, 1, 1.8626462481203563, 399, 10.077413271021891),
+        (31.550000727512057, 11.500000028141153, 2, 1.9215079184798964, 391, 8.785344457799335),
+    ],
+    Method.paper: [
+        (17.171224582522296, 10.233151468682552, 1, 1.6185568463565418, 384, 10.334535506833307),
+        (25.08880243569713, 9.280882545499605, 1, 1.6447599403826751, 399, 10.149082531184737),
+        (30.65582043301944, 11.87406068700541, 2, 3.4700912565625432, 391, 12.692380511841458),
+    ],
+    Method.plain: [
+        (17.26086098601543, 10.312515183325857, 1, 1.6015799320690198, 384, 10.325052874642482),
+        (25.269457092520526, 9.25718533665876, 1, 1.645427266676182, 399, 10.149338680596449),
+        (30.979262607720017, 9.153549377183479, 2, 2.2044189869448116, 391, 9.593012228450748),
+    ],
+}
+
+
+@pytest.mark.parametrize("method", list(Method), ids=str)
+def test_placement_is_unchanged_on_a_seeded_survey(samples: Path, method: Method) -> None:
+    survey, truth = _survey(samples / "building.osm", samples / "building.osm", points=400, sigma=4.0, seed=2)
+    result = localize_aps(survey, PropagationModel.of_map(truth), method=method)
+    got = sorted(((min(e.group.bssids["5G"]), e.x, e.y, e.level, e.sigma_m, e.evidence, e.residual_db)
+                  for e in result.estimates), key=lambda r: r[0])
+    assert [r[0] for r in got] == ["02:5a:00:00:01:10", "02:5a:00:00:02:10", "02:5a:00:00:03:10"]
+    for row, want in zip(got, PLACED[method], strict=True):
+        x, y, level, sigma, evidence, rms = row[1:]
+        assert (level, evidence) == (want[2], want[4]), row
+        assert [x, y, sigma, rms] == pytest.approx([want[0], want[1], want[3], want[5]], rel=1e-9, abs=1e-9), row
