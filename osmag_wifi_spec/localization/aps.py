@@ -176,19 +176,19 @@ def localize_aps(
     result.skipped = [(groups[g], int(n_fp[g])) for g in range(len(groups)) if n_fp[g] < MIN_FINGERPRINTS]
     if not placed:
         return result
-    problem = _Problem(survey, walls, model, obs.only(placed))
+    links = _Links.of(survey, walls, model, obs.only(placed))
     walls_at = None
     if method is Method.wall_aware:
-        xy, levels = problem.search(tick)
-        xy, _, walls_at = problem.refine(xy, levels, tick)
+        xy, levels = _search(links, tick)
+        xy, _, walls_at = _refine(links, xy, levels, tick)
     else:
-        levels = problem.strongest_levels()
-        xy = problem.trilaterate(levels)
+        levels = links.strongest_levels()
+        xy = _trilaterate(links, levels)
         tick(1)
         if method is Method.paper:
-            xy = problem.paper(xy, levels, tick)
-    sigma, rms = problem.uncertainty(xy, levels, walls_at)
-    counts = np.bincount(problem.ap, minlength=problem.n)
+            xy = _paper_loop(links, xy, levels, tick)
+    sigma, rms = _uncertainty(links, xy, levels, walls_at)
+    counts = np.bincount(links.ap, minlength=links.n_aps)
     for k, g in enumerate(placed):
         result.estimates.append(APEstimate(
             group=groups[g], x=float(xy[k, 0]), y=float(xy[k, 1]), level=int(levels[k]),
@@ -235,38 +235,70 @@ class _Observations:
         return _Observations(remap[self.ap[keep]], self.fp[keep], self.band[keep], self.rssi[keep])
 
 
-class _Problem:
-    """The readings of the APs to place, with their survey geometry and model terms, as flat arrays.
+#: The per-row fields of :class:`_Links`: what :meth:`_Links.replicate` copies for the rows it picks.
+_ROW_FIELDS = ("rssi", "band", "fingerprint", "fingerprint_xy", "fingerprint_level", "receiver_z",
+               "rssi0", "path_loss_exponent", "wall_loss", "floor_loss", "max_walls")
 
-    Rows are sorted by AP; ``start[a]:start[a + 1]`` are AP ``a``'s rows.
+
+@dataclass(eq=False)
+class _Links:
+    """The heard links of the APs to place, one row per (AP, fingerprint, band), as flat arrays.
+
+    Each row carries its reading, the survey geometry of its fingerprint and
+    the model's terms on its band.  Rows are sorted by AP;
+    ``row_start[a]:row_start[a + 1]`` are AP ``a``'s rows.
     """
 
-    def __init__(self, m: OsmAgMap, walls: WallMap, model: PropagationModel, obs: _Observations) -> None:
-        self.map, self.walls = m, walls
+    map: OsmAgMap
+    walls: WallMap
+    #: Per row: the AP (0 .. n_aps - 1), the fingerprint (index into the map's), the band and the RSSI (dBm).
+    ap: IntArray
+    fingerprint: IntArray
+    band: npt.NDArray[np.str_]
+    rssi: FloatArray
+    #: Per row: where the fingerprint was taken (local metres), its level and the receiver's height (m).
+    fingerprint_xy: FloatArray
+    fingerprint_level: IntArray
+    receiver_z: FloatArray
+    #: Per row: the model on its band (dBm at 1 m, path-loss exponent, dB per wall and floor, walls counted at
+    #: most; inf: every wall).
+    rssi0: FloatArray
+    path_loss_exponent: FloatArray
+    wall_loss: FloatArray
+    floor_loss: FloatArray
+    max_walls: FloatArray
+    n_aps: int = field(init=False)
+    row_start: IntArray = field(init=False)
+
+    def __post_init__(self) -> None:
+        self.n_aps = int(self.ap.max()) + 1 if len(self.ap) else 0
+        self.row_start = np.searchsorted(self.ap, np.arange(self.n_aps + 1))
+
+    @classmethod
+    def of(cls, m: OsmAgMap, walls: WallMap, model: PropagationModel, obs: _Observations) -> _Links:
+        """The links of ``obs``, with the positions of ``m``'s fingerprints and ``model``'s terms per band."""
         fps = m.fingerprints
-        self.ap, self.rssi, self.band, self.fp = obs.ap, obs.rssi, obs.band, obs.fp
         # Per fingerprint, then per row (observations only come from fingerprints with a level).
         fp_xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
         fp_level = np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64)
-        self.fxy, self.flv = fp_xy[obs.fp], fp_level[obs.fp]
-        self.fz = self._elevations(self.flv) + DEFAULT_RX_HEIGHT_M
+        level = fp_level[obs.fp]
         bands, row_band = np.unique(obs.band, return_inverse=True)
         params = np.array([[p.rssi0, p.n, p.wall_loss, p.floor_loss, np.inf if p.max_walls is None else p.max_walls]
                            for p in (model.for_band(b if b in model.bands else None) for b in bands.tolist())]
                           ).reshape(-1, 5)[row_band]
-        self.r0, self.nexp, self.wall, self.floor, self.cap = (params[:, k].copy() for k in range(5))
-        self._index()
-
-    def _index(self) -> None:
-        self.n = int(self.ap.max()) + 1 if len(self.ap) else 0
-        self.start = np.searchsorted(self.ap, np.arange(self.n + 1))
+        rssi0, exponent, wall_loss, floor_loss, max_walls = (params[:, k].copy() for k in range(5))
+        return cls(m, walls, ap=obs.ap, fingerprint=obs.fp, band=obs.band, rssi=obs.rssi,
+                   fingerprint_xy=fp_xy[obs.fp], fingerprint_level=level,
+                   receiver_z=_elevations(m, level) + DEFAULT_RX_HEIGHT_M,
+                   rssi0=rssi0, path_loss_exponent=exponent, wall_loss=wall_loss, floor_loss=floor_loss,
+                   max_walls=max_walls)
 
     def rows_of(self, a: int) -> IntArray:
         """Row indices of AP ``a``."""
-        return np.arange(self.start[a], self.start[a + 1])
+        return np.arange(self.row_start[a], self.row_start[a + 1])
 
-    def replicate(self, of: IntArray, strongest: int | None = None) -> _Problem:
-        """A problem whose AP ``k`` has the rows of this problem's AP ``of[k]`` (one per start).
+    def replicate(self, of: IntArray, strongest: int | None = None) -> _Links:
+        """Links whose AP ``k`` has the rows of this AP ``of[k]`` (one AP per candidate position).
 
         With ``strongest``, only each AP's that many strongest readings.
         """
@@ -275,56 +307,71 @@ class _Problem:
             # Rank of each row among its AP's rows, strongest first.
             order = np.lexsort((-self.rssi, self.ap))
             rank = np.empty(len(order), dtype=np.int64)
-            rank[order] = np.arange(len(order)) - self.start[self.ap[order]]
+            rank[order] = np.arange(len(order)) - self.row_start[self.ap[order]]
             chosen = np.flatnonzero(rank < strongest)
-        first = np.searchsorted(self.ap[chosen], np.arange(self.n + 1))
+        first = np.searchsorted(self.ap[chosen], np.arange(self.n_aps + 1))
         counts = first[of + 1] - first[of]
         offsets = np.arange(int(counts.sum())) - np.repeat(np.cumsum(counts) - counts, counts)
         rows = chosen[np.repeat(first[of], counts) + offsets]
-        out = object.__new__(_Problem)
-        out.map, out.walls = self.map, self.walls
-        for name in ("rssi", "band", "fp", "fxy", "flv", "fz", "r0", "nexp", "wall", "floor", "cap"):
-            setattr(out, name, getattr(self, name)[rows])
-        out.ap = np.repeat(np.arange(len(of)), counts).astype(np.int64)
-        out._index()
-        return out
+        ap = np.repeat(np.arange(len(of)), counts).astype(np.int64)
+        return _Links(self.map, self.walls, ap=ap, **{name: getattr(self, name)[rows] for name in _ROW_FIELDS})
 
-    # -- shared pieces -----------------------------------------------------------------
+    # -- the model on the links ---------------------------------------------------------------
 
-    def _sum(self, values: FloatArray, ap: IntArray | None = None, n: int | None = None) -> FloatArray:
-        out = np.bincount(self.ap if ap is None else ap, weights=values, minlength=self.n if n is None else n)
+    def per_ap_sum(self, values: FloatArray, ap: IntArray | None = None, n: int | None = None) -> FloatArray:
+        """Sum of per-row ``values`` for each AP (rows of ``ap`` if given, ``n`` APs)."""
+        out = np.bincount(self.ap if ap is None else ap, weights=values, minlength=self.n_aps if n is None else n)
         return out.astype(float)
 
-    def _elevations(self, levels: IntArray) -> FloatArray:
-        known = np.unique(levels)
-        heights = np.array([self.map.elevation(int(v)) for v in known])
-        out: FloatArray = heights[np.searchsorted(known, levels)] if len(levels) else np.zeros(0)
-        return out
+    def ap_z(self, levels: IntArray) -> FloatArray:
+        """Height (m) of APs on ``levels``: the usual ceiling mount above each floor."""
+        return _elevations(self.map, levels) + DEFAULT_AP_HEIGHT_M
 
-    def _z(self, levels: IntArray) -> FloatArray:
-        return self._elevations(levels) + DEFAULT_AP_HEIGHT_M
-
-    def _links(self, xy: FloatArray, levels: IntArray, rows: IntArray | None = None,
-               origin: IntArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Distance, walls and floors of observation ``rows`` seen from AP positions ``xy`` (by ``origin``)."""
+    def count_links(self, xy: FloatArray, levels: IntArray, rows: IntArray | None = None,
+                    origin: IntArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """Distance, walls and floors of ``rows`` seen from AP positions ``xy`` (by ``origin``)."""
         rows = np.arange(len(self.ap)) if rows is None else rows
         origin = self.ap[rows] if origin is None else origin
         # An AP's two bands at one fingerprint are one link: count its walls once.
-        key = origin * (int(self.fp.max(initial=0)) + 1) + self.fp[rows]
+        key = origin * (int(self.fingerprint.max(initial=0)) + 1) + self.fingerprint[rows]
         _, first, back = np.unique(key, return_index=True, return_inverse=True)
         unique_rows = rows[first]
-        geo = LinkGeometry(self.map, self.walls, xy, levels, self._z(levels))
-        dist, _, walls, floors = geo.links(origin[first], self.fxy[unique_rows], self.flv[unique_rows],
-                                           self.fz[unique_rows])
+        geo = LinkGeometry(self.map, self.walls, xy, levels, self.ap_z(levels))
+        dist, _, walls, floors = geo.links(origin[first], self.fingerprint_xy[unique_rows],
+                                           self.fingerprint_level[unique_rows], self.receiver_z[unique_rows])
         return dist[back], walls[back], floors[back]
 
-    def _predict(self, dist: FloatArray, walls: FloatArray, floors: FloatArray,
-                 rows: IntArray | slice = slice(None)) -> FloatArray:
-        out: FloatArray = (self.r0[rows] - 10.0 * self.nexp[rows] * np.log10(np.maximum(dist, MIN_DISTANCE_M))
-                           - self.wall[rows] * np.minimum(walls, self.cap[rows]) - self.floor[rows] * floors)
+    def distance_floors(self, xy: FloatArray, levels: IntArray) -> tuple[FloatArray, FloatArray]:
+        """Per row: the 3-D distance from the AP at ``xy`` on ``levels``, and the floors between them."""
+        f = self.fingerprint_xy
+        horiz = np.hypot(xy[self.ap, 0] - f[:, 0], xy[self.ap, 1] - f[:, 1])
+        dz = self.ap_z(levels)[self.ap] - self.receiver_z
+        return np.sqrt(horiz ** 2 + dz ** 2), np.abs(self.fingerprint_level - levels[self.ap]).astype(float)
+
+    def predict(self, dist: FloatArray, walls: FloatArray, floors: FloatArray,
+                rows: IntArray | slice = slice(None)) -> FloatArray:
+        """RSSI (dBm) the model predicts for ``rows`` over links of these distances, walls and floors."""
+        out: FloatArray = (self.rssi0[rows]
+                           - 10.0 * self.path_loss_exponent[rows] * np.log10(np.maximum(dist, MIN_DISTANCE_M))
+                           - self.wall_loss[rows] * np.minimum(walls, self.max_walls[rows])
+                           - self.floor_loss[rows] * floors)
         return out
 
-    def _inside(self, xy: FloatArray, levels: IntArray) -> FloatArray:
+    def rssi_slope(self, dist: FloatArray) -> FloatArray:
+        """Per row, the residual's gradient in the AP's position divided by ``xy - f``."""
+        # d(residual)/d(xy) = 10 n / ln 10 * (xy - f) / d^2  (the prediction falls with distance)
+        out: FloatArray = (10.0 * self.path_loss_exponent / math.log(10.0)
+                           / np.maximum(dist, MIN_DISTANCE_M) ** 2)
+        return out
+
+    def exact_cost(self, xy: FloatArray, levels: IntArray, walls: FloatArray | None = None) -> FloatArray:
+        """Robust cost of each AP at ``xy`` on ``levels`` (walls counted there unless given)."""
+        if walls is None:
+            walls = self.count_links(xy, levels)[1]
+        dist, floors = self.distance_floors(xy, levels)
+        return self.per_ap_sum(_soft_l1(self.rssi - self.predict(dist, walls, floors)))
+
+    def inside(self, xy: FloatArray, levels: IntArray) -> FloatArray:
         """Positions outside the mapped areas of their level, moved onto the nearest mapped point."""
         out = xy.copy()
         for lv in np.unique(levels):
@@ -337,20 +384,20 @@ class _Problem:
                 out[outside] = shapely.get_coordinates(shapely.shortest_line(shapely.points(xy[outside]), f))[1::2]
         return out
 
-    def _step(self, xy: FloatArray, deriv: FloatArray, res: FloatArray, w: FloatArray
-              ) -> tuple[FloatArray, FloatArray]:
+    def gauss_newton_step(self, xy: FloatArray, deriv: FloatArray, res: FloatArray, w: FloatArray
+                          ) -> tuple[FloatArray, FloatArray]:
         """One weighted Gauss-Newton step per AP for residuals ``res`` with gradient ``deriv * (xy - f)``.
 
-        Returns the steps and the normal matrices, (n, 2, 2).
+        Returns the steps, at most :data:`MAX_STEP_M` long, and the normal matrices, (n, 2, 2).
         """
-        dx = xy[self.ap, 0] - self.fxy[:, 0]
-        dy = xy[self.ap, 1] - self.fxy[:, 1]
+        dx = xy[self.ap, 0] - self.fingerprint_xy[:, 0]
+        dy = xy[self.ap, 1] - self.fingerprint_xy[:, 1]
         jx, jy = deriv * dx, deriv * dy
-        h = np.empty((self.n, 2, 2))
-        h[:, 0, 0] = self._sum(w * jx * jx) + 1e-9
-        h[:, 1, 1] = self._sum(w * jy * jy) + 1e-9
-        h[:, 0, 1] = h[:, 1, 0] = self._sum(w * jx * jy)
-        g = np.column_stack([self._sum(w * jx * res), self._sum(w * jy * res)])
+        h = np.empty((self.n_aps, 2, 2))
+        h[:, 0, 0] = self.per_ap_sum(w * jx * jx) + 1e-9
+        h[:, 1, 1] = self.per_ap_sum(w * jy * jy) + 1e-9
+        h[:, 0, 1] = h[:, 1, 0] = self.per_ap_sum(w * jx * jy)
+        g = np.column_stack([self.per_ap_sum(w * jx * res), self.per_ap_sum(w * jy * res)])
         step = np.asarray(-np.linalg.solve(h, g[:, :, None])[:, :, 0], dtype=float)
         norm = np.hypot(step[:, 0], step[:, 1])
         step *= np.minimum(1.0, MAX_STEP_M / np.maximum(norm, 1e-12))[:, None]
@@ -358,187 +405,194 @@ class _Problem:
 
     def strongest_levels(self) -> IntArray:
         """Each AP's level by its strongest readings: the most common level of its ten strongest."""
-        out = np.empty(self.n, dtype=np.int64)
-        for a in range(self.n):
-            s, e = self.start[a], self.start[a + 1]
+        out = np.empty(self.n_aps, dtype=np.int64)
+        for a in range(self.n_aps):
+            s, e = self.row_start[a], self.row_start[a + 1]
             top = s + np.argsort(-self.rssi[s:e])[:10]
-            out[a] = Counter(self.flv[top].tolist()).most_common(1)[0][0]
+            out[a] = Counter(self.fingerprint_level[top].tolist()).most_common(1)[0][0]
         return out
 
-    # -- wall-aware --------------------------------------------------------------------
 
-    def search(self, tick: Callable[[int], None]) -> tuple[FloatArray, IntArray]:
-        """Start positions and levels for the refinement, by a coarse-to-fine search with exact walls.
+def _elevations(m: OsmAgMap, levels: IntArray) -> FloatArray:
+    """Floor elevation (m) of each of ``levels``."""
+    known = np.unique(levels)
+    heights = np.array([m.elevation(int(v)) for v in known])
+    out: FloatArray = heights[np.searchsorted(known, levels)] if len(levels) else np.zeros(0)
+    return out
 
-        Starts, per AP and per level among its ten strongest readings':
-        plain trilateration and the position of the strongest reading.  The
-        cheapest start (walls counted exactly) is the centre of a pattern
-        search on shrinking grids, :data:`PATTERN`.  Costs here use each
-        AP's :data:`SEARCH_READINGS` strongest readings, which carry most of
-        the information and keep the rays short.
-        """
-        strongest = self.strongest_levels()
-        plain = self.trilaterate(strongest)
-        of: list[int] = []
-        xy: list[FloatArray] = []
-        level: list[int] = []
-        for a in range(self.n):
-            rows = self.rows_of(a)
-            top = rows[np.argsort(-self.rssi[rows], kind="stable")[:10]]
-            for lv in sorted(set(self.flv[top].tolist())):
-                on_level = top[self.flv[top] == lv]
-                of += [a, a]
-                xy += [plain[a], self.fxy[on_level[0]]]
-                level += [lv, lv]
-        c_of, c_xy, c_lv = np.array(of, dtype=np.int64), np.array(xy), np.array(level, dtype=np.int64)
-        c_xy = self._inside(c_xy, c_lv)
-        c_of, c_xy, c_lv = self._cheapest(c_of, c_xy, c_lv)
-        tick(2)
-        for radius, spacing in PATTERN:
-            offsets = _disc(radius, spacing)
-            k = len(offsets)
-            c_of = np.repeat(c_of, k)
-            c_lv = np.repeat(c_lv, k)
-            c_xy = self._inside((c_xy[:, None, :] + offsets[None]).reshape(-1, 2), c_lv)
-            # Points outside the areas land on the same border point: try each once.
-            _, once = np.unique(np.column_stack([c_of, np.round(c_xy, 3)]), axis=0, return_index=True)
-            once.sort()
-            c_of, c_xy, c_lv = self._cheapest(c_of[once], c_xy[once], c_lv[once])
-            tick(1)
-        return c_xy, c_lv
 
-    def _cheapest(self, of: IntArray, xy: FloatArray, level: IntArray) -> tuple[IntArray, FloatArray, IntArray]:
-        """Of several candidates (AP ``of[k]`` at ``xy[k]`` on ``level[k]``), each AP's cheapest."""
-        sub = self.replicate(of, strongest=SEARCH_READINGS)
-        cost = sub.exact_cost(xy, level)
-        order = np.lexsort((cost, of))
-        first = order[np.r_[True, of[order][1:] != of[order][:-1]]]
-        return of[first], xy[first], level[first]
+# -- wall-aware: search, then refinement ----------------------------------------------------------
 
-    def refine(self, xy: FloatArray, levels: IntArray, tick: Callable[[int], None]
-               ) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Wall-aware robust least squares on the RSSI residuals, all APs at once.
 
-        Each iteration takes an iteratively reweighted Gauss-Newton step with
-        the walls as last counted, recounts the walls at the new position, and
-        keeps it only if the exact cost fell; otherwise the step is halved.
-        Wall counts jump as an estimate crosses a wall, so without that check
-        the steps can climb.  Returns the positions, their exact costs and
-        the walls of every reading's link from them.
-        """
-        xy = xy.copy()
-        walls = self._links(xy, levels)[1]
-        cost = self.exact_cost(xy, levels, walls)
-        scale = np.ones(self.n)
-        active = np.ones(self.n, dtype=bool)
-        for _ in range(ITERATIONS):
-            dist, floors = self._distance_floors(xy, levels)
-            res = self.rssi - self._predict(dist, walls, floors)
-            step, _ = self._step(xy, self._rssi_slope(dist), res, _irls_weight(res))
-            trial = self._inside(xy + step * scale[:, None], levels)
-            active &= np.hypot(*(trial - xy).T) > SETTLED_M
-            if not active.any():
-                break
-            rows = np.flatnonzero(active[self.ap])
-            trial_walls = walls.copy()
-            _, trial_walls[rows], _ = self._links(trial, levels, rows)
-            trial_cost = self.exact_cost(trial, levels, trial_walls)
-            better = active & (trial_cost < cost)
-            xy[better], cost[better] = trial[better], trial_cost[better]
-            take = better[self.ap]
-            walls[take] = trial_walls[take]
-            scale = np.where(better, 1.0, scale * 0.5)
-            tick(1)
-        return xy, cost, walls
+def _search(links: _Links, tick: Callable[[int], None]) -> tuple[FloatArray, IntArray]:
+    """Start positions and levels for :func:`_refine`, by a coarse-to-fine search with exact walls.
 
-    def exact_cost(self, xy: FloatArray, levels: IntArray, walls: FloatArray | None = None) -> FloatArray:
-        """Robust cost of each AP at ``xy`` on ``levels`` (walls counted there unless given)."""
-        if walls is None:
-            walls = self._links(xy, levels)[1]
-        dist, floors = self._distance_floors(xy, levels)
-        return self._sum(_soft_l1(self.rssi - self._predict(dist, walls, floors)))
+    Starts, per AP and per level among its ten strongest readings': plain
+    trilateration and the position of the strongest reading.  The cheapest
+    start (walls counted exactly) is the centre of a pattern search on
+    shrinking grids, :data:`PATTERN`.  Costs here use each AP's
+    :data:`SEARCH_READINGS` strongest readings, which carry most of the
+    information and keep the rays short.
+    """
+    strongest = links.strongest_levels()
+    plain = _trilaterate(links, strongest)
+    of: list[int] = []
+    xy: list[FloatArray] = []
+    level: list[int] = []
+    for a in range(links.n_aps):
+        rows = links.rows_of(a)
+        top = rows[np.argsort(-links.rssi[rows], kind="stable")[:10]]
+        for lv in sorted(set(links.fingerprint_level[top].tolist())):
+            on_level = top[links.fingerprint_level[top] == lv]
+            of += [a, a]
+            xy += [plain[a], links.fingerprint_xy[on_level[0]]]
+            level += [lv, lv]
+    c_of, c_xy, c_lv = np.array(of, dtype=np.int64), np.array(xy), np.array(level, dtype=np.int64)
+    c_xy = links.inside(c_xy, c_lv)
+    c_of, c_xy, c_lv = _cheapest(links, c_of, c_xy, c_lv)
+    tick(2)
+    for radius, spacing in PATTERN:
+        offsets = _disc(radius, spacing)
+        k = len(offsets)
+        c_of = np.repeat(c_of, k)
+        c_lv = np.repeat(c_lv, k)
+        c_xy = links.inside((c_xy[:, None, :] + offsets[None]).reshape(-1, 2), c_lv)
+        # Points outside the areas land on the same border point: try each once.
+        _, once = np.unique(np.column_stack([c_of, np.round(c_xy, 3)]), axis=0, return_index=True)
+        once.sort()
+        c_of, c_xy, c_lv = _cheapest(links, c_of[once], c_xy[once], c_lv[once])
+        tick(1)
+    return c_xy, c_lv
 
-    def _distance_floors(self, xy: FloatArray, levels: IntArray) -> tuple[FloatArray, FloatArray]:
-        horiz = np.hypot(xy[self.ap, 0] - self.fxy[:, 0], xy[self.ap, 1] - self.fxy[:, 1])
-        dz = self._z(levels)[self.ap] - self.fz
-        return np.sqrt(horiz ** 2 + dz ** 2), np.abs(self.flv - levels[self.ap]).astype(float)
 
-    def _rssi_slope(self, dist: FloatArray) -> FloatArray:
-        # d(residual)/d(xy) = 10 n / ln 10 * (xy - f) / d^2  (the prediction falls with distance)
-        out: FloatArray = 10.0 * self.nexp / math.log(10.0) / np.maximum(dist, MIN_DISTANCE_M) ** 2
-        return out
+def _cheapest(links: _Links, of: IntArray, xy: FloatArray, level: IntArray
+              ) -> tuple[IntArray, FloatArray, IntArray]:
+    """Of several candidates (AP ``of[k]`` at ``xy[k]`` on ``level[k]``), each AP's cheapest."""
+    sub = links.replicate(of, strongest=SEARCH_READINGS)
+    cost = sub.exact_cost(xy, level)
+    order = np.lexsort((cost, of))
+    first = order[np.r_[True, of[order][1:] != of[order][:-1]]]
+    return of[first], xy[first], level[first]
 
-    # -- trilateration (plain and paper) ------------------------------------------------------
 
-    def trilaterate(self, levels: IntArray, walls: FloatArray | None = None, iterations: int = 20) -> FloatArray:
-        """Robust least squares on distances from the model, compensated for floors (and ``walls`` if given)."""
-        floors = np.abs(self.flv - levels[self.ap])
-        loss = self.floor * floors + (0.0 if walls is None else self.wall * np.minimum(walls, self.cap))
-        d_obs = np.maximum(10.0 ** ((self.r0 - (self.rssi + loss)) / (10.0 * self.nexp)), MIN_DISTANCE_M)
-        dz = self._z(levels)[self.ap] - self.fz
-        # Start at the power-weighted centroid of the AP's survey positions.
-        power = 10.0 ** (self.rssi / 10.0)
-        xy = np.column_stack([self._sum(power * self.fxy[:, 0]), self._sum(power * self.fxy[:, 1])])
-        xy /= self._sum(power)[:, None]
-        for _ in range(iterations):
-            d3 = np.sqrt(np.hypot(xy[self.ap, 0] - self.fxy[:, 0], xy[self.ap, 1] - self.fxy[:, 1]) ** 2
-                         + dz ** 2)
-            # A distance from RSSI is uncertain in proportion to itself: residuals relative to it.
-            res = (d3 - d_obs) / d_obs
-            step, _ = self._step(xy, 1.0 / (np.maximum(d3, 1e-6) * d_obs), res, _irls_weight(res, 0.3))
-            xy = self._inside(xy + step, levels)
-        return xy
+def _refine(links: _Links, xy: FloatArray, levels: IntArray, tick: Callable[[int], None]
+           ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Wall-aware robust least squares on the RSSI residuals, all APs at once.
 
-    def paper(self, xy: FloatArray, levels: IntArray, tick: Callable[[int], None]) -> FloatArray:
-        """The paper's loop: count walls at the estimate, compensate the distances, trilaterate again."""
-        for _ in range(PAPER_ITERATIONS):
-            _, walls, _ = self._links(xy, levels)
-            xy = self.trilaterate(levels, walls=walls)
-            tick(1)
-        return xy
+    Each iteration takes an iteratively reweighted Gauss-Newton step with the
+    walls as last counted, recounts the walls at the new position, and keeps
+    it only if the exact cost fell; otherwise the step is halved.  Wall
+    counts jump as an estimate crosses a wall, so without that check the
+    steps can climb.  Returns the positions, their exact costs and the walls
+    of every reading's link from them.
+    """
+    xy = xy.copy()
+    walls = links.count_links(xy, levels)[1]
+    cost = links.exact_cost(xy, levels, walls)
+    scale = np.ones(links.n_aps)
+    active = np.ones(links.n_aps, dtype=bool)
+    for _ in range(ITERATIONS):
+        dist, floors = links.distance_floors(xy, levels)
+        res = links.rssi - links.predict(dist, walls, floors)
+        step, _ = links.gauss_newton_step(xy, links.rssi_slope(dist), res, _irls_weight(res))
+        trial = links.inside(xy + step * scale[:, None], levels)
+        active &= np.hypot(*(trial - xy).T) > SETTLED_M
+        if not active.any():
+            break
+        rows = np.flatnonzero(active[links.ap])
+        trial_walls = walls.copy()
+        _, trial_walls[rows], _ = links.count_links(trial, levels, rows)
+        trial_cost = links.exact_cost(trial, levels, trial_walls)
+        better = active & (trial_cost < cost)
+        xy[better], cost[better] = trial[better], trial_cost[better]
+        take = better[links.ap]
+        walls[take] = trial_walls[take]
+        scale = np.where(better, 1.0, scale * 0.5)
+        tick(1)
+    return xy, cost, walls
 
-    # -- uncertainty -------------------------------------------------------------------------
 
-    def uncertainty(self, xy: FloatArray, levels: IntArray, walls: FloatArray | None = None
-                    ) -> tuple[FloatArray, FloatArray]:
-        """1-sigma position uncertainty (sqrt of the covariance trace) and RMS residual of each AP.
+# -- trilateration (plain and paper) --------------------------------------------------------------
 
-        ``walls`` are the links' walls from ``xy`` where already counted.
-        """
-        if walls is None:
-            walls = self._links(xy, levels)[1]
-        dist, floors = self._distance_floors(xy, levels)
-        res = self.rssi - self._predict(dist, walls, floors)
-        w = _irls_weight(res)
-        _, h = self._step(xy, self._rssi_slope(dist), res, w)
-        counts = np.bincount(self.ap, minlength=self.n)
-        rms = np.sqrt(self._sum(res * res) / np.maximum(counts, 1))
-        s2 = self._sum(w * res * res) / np.maximum(self._sum(w) - 2.0, 1.0)
-        cov_trace = (h[:, 0, 0] + h[:, 1, 1]) / np.maximum(np.linalg.det(h), 1e-300)
-        sigma = np.sqrt(np.maximum(s2 * cov_trace * self._inflation(res), 0.0))
-        return sigma, rms
 
-    def _inflation(self, res: FloatArray) -> FloatArray:
-        """Per AP, (1 + rho) / (1 - rho) for the correlation rho of residuals up to 2 m apart on one level."""
-        # One index for all APs: each AP's rows, and each level, shifted far apart so pairs stay within both.
-        span = 1e4
-        pos = shapely.points(self.fxy[:, 0] + self.ap * span, self.fxy[:, 1] + self.flv * span)
-        i, j = shapely.STRtree(pos).query(pos, predicate="dwithin", distance=2.0)
-        keep = i < j
-        i, j = i[keep], j[keep]
-        out = np.ones(self.n)
-        pairs = np.bincount(self.ap[i], minlength=self.n)
-        a, b = res[i], res[j]
-        # Per-AP Pearson correlation from sums over its pairs.
-        s_a, s_b = self._sum(a, self.ap[i]), self._sum(b, self.ap[i])
-        s_aa, s_bb, s_ab = self._sum(a * a, self.ap[i]), self._sum(b * b, self.ap[i]), self._sum(a * b, self.ap[i])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            cov = s_ab / pairs - s_a * s_b / pairs ** 2
-            var = np.sqrt((s_aa / pairs - (s_a / pairs) ** 2) * (s_bb / pairs - (s_b / pairs) ** 2))
-            rho = np.clip(cov / var, 0.0, 0.95)
-        ok = (pairs >= 10) & np.isfinite(rho)
-        out[ok] = (1.0 + rho[ok]) / (1.0 - rho[ok])
-        return out
+def _trilaterate(links: _Links, levels: IntArray, walls: FloatArray | None = None,
+                iterations: int = 20) -> FloatArray:
+    """Robust least squares on distances from the model, compensated for floors (and ``walls`` if given)."""
+    f = links.fingerprint_xy
+    floors = np.abs(links.fingerprint_level - levels[links.ap])
+    loss = links.floor_loss * floors + (0.0 if walls is None else links.wall_loss * np.minimum(walls, links.max_walls))
+    d_obs = np.maximum(10.0 ** ((links.rssi0 - (links.rssi + loss)) / (10.0 * links.path_loss_exponent)),
+                       MIN_DISTANCE_M)
+    dz = links.ap_z(levels)[links.ap] - links.receiver_z
+    # Start at the power-weighted centroid of the AP's survey positions.
+    power = 10.0 ** (links.rssi / 10.0)
+    xy = np.column_stack([links.per_ap_sum(power * f[:, 0]), links.per_ap_sum(power * f[:, 1])])
+    xy /= links.per_ap_sum(power)[:, None]
+    for _ in range(iterations):
+        d3 = np.sqrt(np.hypot(xy[links.ap, 0] - f[:, 0], xy[links.ap, 1] - f[:, 1]) ** 2 + dz ** 2)
+        # A distance from RSSI is uncertain in proportion to itself: residuals relative to it.
+        res = (d3 - d_obs) / d_obs
+        step, _ = links.gauss_newton_step(xy, 1.0 / (np.maximum(d3, 1e-6) * d_obs), res, _irls_weight(res, 0.3))
+        xy = links.inside(xy + step, levels)
+    return xy
+
+
+def _paper_loop(links: _Links, xy: FloatArray, levels: IntArray, tick: Callable[[int], None]) -> FloatArray:
+    """The paper's loop: count walls at the estimate, compensate the distances, trilaterate again."""
+    for _ in range(PAPER_ITERATIONS):
+        _, walls, _ = links.count_links(xy, levels)
+        xy = _trilaterate(links, levels, walls=walls)
+        tick(1)
+    return xy
+
+
+# -- uncertainty ----------------------------------------------------------------------------------
+
+
+def _uncertainty(links: _Links, xy: FloatArray, levels: IntArray, walls: FloatArray | None = None
+                ) -> tuple[FloatArray, FloatArray]:
+    """1-sigma position uncertainty (sqrt of the covariance trace) and RMS residual of each AP.
+
+    ``walls`` are the links' walls from ``xy`` where already counted.
+    """
+    if walls is None:
+        walls = links.count_links(xy, levels)[1]
+    dist, floors = links.distance_floors(xy, levels)
+    res = links.rssi - links.predict(dist, walls, floors)
+    w = _irls_weight(res)
+    _, h = links.gauss_newton_step(xy, links.rssi_slope(dist), res, w)
+    counts = np.bincount(links.ap, minlength=links.n_aps)
+    rms = np.sqrt(links.per_ap_sum(res * res) / np.maximum(counts, 1))
+    s2 = links.per_ap_sum(w * res * res) / np.maximum(links.per_ap_sum(w) - 2.0, 1.0)
+    cov_trace = (h[:, 0, 0] + h[:, 1, 1]) / np.maximum(np.linalg.det(h), 1e-300)
+    sigma = np.sqrt(np.maximum(s2 * cov_trace * _path_inflation(links, res), 0.0))
+    return sigma, rms
+
+
+def _path_inflation(links: _Links, res: FloatArray) -> FloatArray:
+    """Per AP, (1 + rho) / (1 - rho) for the correlation rho of residuals up to 2 m apart on one level."""
+    # One index for all APs: each AP's rows, and each level, shifted far apart so pairs stay within both.
+    span = 1e4
+    f = links.fingerprint_xy
+    pos = shapely.points(f[:, 0] + links.ap * span, f[:, 1] + links.fingerprint_level * span)
+    i, j = shapely.STRtree(pos).query(pos, predicate="dwithin", distance=2.0)
+    keep = i < j
+    i, j = i[keep], j[keep]
+    n = links.n_aps
+    out = np.ones(n)
+    pairs = np.bincount(links.ap[i], minlength=n)
+    a, b = res[i], res[j]
+    # Per-AP Pearson correlation from sums over its pairs.
+    by = links.ap[i]
+    s_a, s_b = links.per_ap_sum(a, by), links.per_ap_sum(b, by)
+    s_aa, s_bb, s_ab = links.per_ap_sum(a * a, by), links.per_ap_sum(b * b, by), links.per_ap_sum(a * b, by)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        cov = s_ab / pairs - s_a * s_b / pairs ** 2
+        var = np.sqrt((s_aa / pairs - (s_a / pairs) ** 2) * (s_bb / pairs - (s_b / pairs) ** 2))
+        rho = np.clip(cov / var, 0.0, 0.95)
+    ok = (pairs >= 10) & np.isfinite(rho)
+    out[ok] = (1.0 + rho[ok]) / (1.0 - rho[ok])
+    return out
 
 
 def _soft_l1(res: FloatArray, scale: float = F_SCALE_DB) -> FloatArray:
