@@ -1,4 +1,15 @@
-"""Count the walls crossed by many rays at once.
+"""Count the walls crossed by many rays at once: the wall-counting API for arbitrary rays.
+
+:class:`WallIndex` takes the wall segments of one level (as
+:func:`~osmag_wifi_spec.model.walls.build_walls` makes them: shared edges
+merged, doors cut out) and counts, for arrays of rays from ``p[i]`` to
+``q[i]``, the walls each crosses, or sums a weight per wall.  Any rays will
+do: between fingerprints, across a door, from a robot to every AP.  For many
+rays from a few fixed origins (the localizer's APs to every grid cell),
+:class:`~osmag_wifi_spec.localization.sweep.SweepCounter` is faster (9-17x on
+the real map) and is what the localizers use; the tests check the two
+against each other ray for ray, and both against shapely's exact
+intersections.
 
 A GEOS STRtree (through shapely) finds, in C, the walls whose bounding
 boxes a ray's box overlaps; numpy then decides for all those pairs at once
@@ -16,6 +27,8 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+__all__ = ["WallIndex", "crossing_pairs"]
+
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
@@ -24,18 +37,26 @@ _REL_EPS = 1e-9
 
 
 class WallIndex:
-    """An index over wall segments for counting ray crossings.
+    """An index over wall segments for counting ray crossings (see the module docstring for the rule).
 
     Parameters
     ----------
     segments
-        (N, 4) array of x1, y1, x2, y2.
+        (N, 4) array of x1, y1, x2, y2, in metres; for a level of a map,
+        ``build_walls(m).levels[level].segments``.
 
     Examples
     --------
+    Two parallel walls; one ray crosses both, one stops between them, one
+    runs along the first wall, one passes through the gap at its end:
+
     >>> walls = WallIndex(np.array([[0.0, -1, 0, 1], [2, -1, 2, 1]]))
-    >>> walls.count(np.array([[-1.0, 0], [-1, 0]]), np.array([[3.0, 0], [1, 0]])).tolist()
-    [2, 1]
+    >>> p = np.array([[-1.0, 0], [-1, 0], [0, -1], [-1, 1.5]])
+    >>> q = np.array([[3.0, 0], [1, 0], [0, 1], [3, 1.5]])
+    >>> walls.count(p, q).tolist()
+    [2, 1, 0, 0]
+    >>> walls.weighted(p, q, np.array([5.0, 3.0])).tolist()
+    [8.0, 5.0, 0.0, 0.0]
     """
 
     def __init__(self, segments: FloatArray) -> None:
@@ -47,13 +68,27 @@ class WallIndex:
         return len(self.segments)
 
     def count(self, p: FloatArray, q: FloatArray) -> IntArray:
-        """Walls crossed by each ray from ``p[i]`` to ``q[i]`` ((M, 2) arrays)."""
+        """Walls crossed by each ray from ``p[i]`` to ``q[i]``.
+
+        Parameters
+        ----------
+        p, q
+            (M, 2) arrays of the rays' ends, in the walls' frame.
+
+        Returns
+        -------
+        numpy.ndarray
+            (M,) int64 counts.
+        """
         n_plus, n_minus, _, _ = self._tally(p, q, None)
         counts: IntArray = np.minimum(n_plus, n_minus).astype(np.int64)
         return counts
 
     def weighted(self, p: FloatArray, q: FloatArray, weights: FloatArray) -> FloatArray:
-        """Sum of ``weights[wall]`` over the walls each ray crosses (same rule as :meth:`count`)."""
+        """Sum of ``weights[wall]`` over the walls each ray crosses (same rule as :meth:`count`).
+
+        ``weights`` has one value per segment (a loss in dB, say); returns (M,) floats.
+        """
         n_plus, n_minus, w_plus, w_minus = self._tally(p, q, np.asarray(weights, dtype=float))
         out: FloatArray = np.where(n_plus <= n_minus, w_plus, w_minus)
         return out

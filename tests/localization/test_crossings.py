@@ -142,3 +142,12 @@ def test_sweep_rays_through_a_joint_and_walls_at_the_origin() -> None:
     pts = np.array([[5.0, -5], [-5, -5], [0, -5], [5, 1]])
     got = SweepCounter(np.zeros((1, 2)), {1: corner}).count(np.zeros(4, int), np.ones(4, int), pts)
     assert got.tolist() == WallIndex(corner).count(np.zeros((4, 2)), pts).tolist() == [0, 0, 0, 0]
+
+
+def test_the_documented_examples_hold() -> None:
+    import doctest
+
+    from osmag_wifi_spec.localization import crossings
+
+    result = doctest.testmod(crossings)
+    assert result.failed == 0 and result.attempted >= 2, result
