@@ -860,3 +860,13 @@ def test_a_rule_with_a_fix_is_one_block_per_selector() -> None:
     doubled = dataclasses.replace(check, selectors=(check.selectors[0], check.selectors[0]))
     with pytest.raises(ValueError, match="matches 2 selectors"):
         doubled.render()
+
+
+def test_the_josm_rules_need_neither_the_map_model_nor_shapely() -> None:
+    # The rule table and the RSSI bounds come from validators.findings and spec.bands, not from the validators.
+    code = ("import sys, osmag_wifi_spec.josm.rules, osmag_wifi_spec.josm.style, osmag_wifi_spec.josm.presets; "
+            "print(sorted(m for m in ('shapely', 'osmag_wifi_spec.model.osmag', 'osmag_wifi_spec.validators.wifi') "
+            "if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         cwd=ROOT)
+    assert out.stdout.strip() == "[]", out.stdout

@@ -38,11 +38,10 @@ from osmag_wifi_spec.josm.keys import (
     spellings,
 )
 from osmag_wifi_spec.josm.mapcss import alternation, matches, regex, string
-from osmag_wifi_spec.spec.bands import channel_table
+from osmag_wifi_spec.spec.bands import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, channel_table
 from osmag_wifi_spec.spec.keys import key_table, spec_version
 from osmag_wifi_spec.spec.schemas import load_schema
 from osmag_wifi_spec.validators.findings import RULES, Severity
-from osmag_wifi_spec.validators.wifi import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM
 
 #: Rules of ``osmag-tool validate`` that MapCSS cannot express, and why.
 PYTHON_ONLY: dict[str, str] = {

@@ -11,6 +11,9 @@ from osmag_wifi_spec.spec.keys import raw_spec
 
 #: A received WiFi signal lies in this range (dBm); readings outside it are not physical.
 RSSI_VALID_DBM = (-120.0, 0.0)
+#: For validate and the JOSM rules: RSSI outside [RSSI_MIN_DBM, RSSI_MAX_DBM] is an error; above RSSI_WARN_DBM,
+#: a warning.
+(RSSI_MIN_DBM, RSSI_MAX_DBM), RSSI_WARN_DBM = RSSI_VALID_DBM, -20.0
 
 #: Band tokens in the order used everywhere (tags, model, reports).
 BAND_TOKENS: tuple[str, ...] = ("2G4", "5G", "6G")

@@ -9,18 +9,22 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from osmag_wifi_spec.io import read_map_document
-from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.validators.findings import RULES, Finding, Report, Rule, Severity
-from osmag_wifi_spec.validators.structure import check_structure
-from osmag_wifi_spec.validators.wifi import check_wifi
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.model.osmag import OsmAgMap
 
 __all__ = ["RULES", "Finding", "Report", "Rule", "Severity", "validate_map", "validate_path"]
 
 
 def validate_map(m: OsmAgMap, *, path: str = "<map>") -> Report:
     """Run every rule on a map model."""
+    # Imported here: the rule table (findings) is read by josm/ and --help, which need no numpy or shapely.
+    from osmag_wifi_spec.validators.structure import check_structure
+    from osmag_wifi_spec.validators.wifi import check_wifi
+
     report = Report(path=path)
     report.findings = check_structure(m) + check_wifi(m)
     report.counts = {
@@ -45,6 +49,9 @@ def validate_path(path: str | Path) -> Report:
         malformed XML, not an OSM file, no osmAG content); findings about a
         readable map are returned in the report instead.
     """
+    from osmag_wifi_spec.io import read_map_document
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+
     doc = read_map_document(path)
     m = OsmAgMap.from_document(doc, warn=False)  # the report names each unplaced node
     m.require_osmag_content()

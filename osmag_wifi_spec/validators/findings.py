@@ -5,9 +5,10 @@ from __future__ import annotations
 from collections import Counter
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from osmag_wifi_spec.io.osm_xml import OsmElement
+if TYPE_CHECKING:
+    from osmag_wifi_spec.io.osm_xml import OsmElement
 
 
 class Severity(StrEnum):

@@ -23,14 +23,11 @@ from osmag_wifi_spec.model.wifi import (
     level_mirror,
     parse_level,
 )
-from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, is_channel_centre
+from osmag_wifi_spec.spec.bands import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import model_value_problem
 from osmag_wifi_spec.spec.schemas import TagSchema, tag_schema
 from osmag_wifi_spec.validators.findings import Finding, Severity
-
-#: RSSI outside this range (dBm) is an error; above the warning bound, a warning.
-(RSSI_MIN_DBM, RSSI_MAX_DBM), RSSI_WARN_DBM = RSSI_VALID_DBM, -20.0
 
 # Schema violations on these key templates get their own finding codes.
 _CODE_BY_TEMPLATE = {
