@@ -37,6 +37,7 @@ from osmag_wifi_spec.io.scans import (
     seconds_to_ns,
     time_ns_of,
 )
+from osmag_wifi_spec.model.frame import on_earth
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -224,53 +225,63 @@ def _read_csv(path: Path, lines: list[str], header_no: int, strict: bool, tick: 
     nos: list[int] = []
     values: list[list[float]] = []
     levels: list[int] = []
+    # Bad rows, reported after the loop with those off Earth (tested on all positions at once), in line order.
+    bad: list[tuple[int, str]] = []
+    # Per row read: why its level is no level number, or ''. Reported only for a row on Earth, as before.
+    level_problem: list[str] = []
     for no, row in csv_rows("\n".join(lines[header_no:]), header_no):
         if isinstance(row, csv.Error):  # a field over csv's limit: a bad row, as in a WiGLE file
-            rows.bad_row(no, csv_problem(row))
+            bad.append((no, csv_problem(row)))
             continue
         tick(sum(map(len, row)) + len(row))
         if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
             continue
         if len(row) < width:
-            rows.bad_row(no, f"{len(row)} fields, the header has {len(header)}")
+            bad.append((no, f"{len(row)} fields, the header has {len(header)}"))
             continue
         text = row[col[time_col]].strip()
         t = time_ns_of(text) if time_col == "timestamp_ns" else seconds_to_ns(text)
         if t is None:
             what = "a time in nanoseconds" if time_col == "timestamp_ns" else "a time in seconds"
             what += " (0 or more)"
-            rows.bad_row(no, f"{time_col} {clip(text, quote=True)} is not {what}")
+            bad.append((no, f"{time_col} {clip(text, quote=True)} is not {what}"))
             continue
         nums: list[float] = []
         for c in (*pos, *(c for c in optional if c != "level")):
             value = _number(row[col[c]])
             if value is None:
-                rows.bad_row(no, f"{c} {clip(row[col[c]].strip(), quote=True)} is not a finite number")
+                bad.append((no, f"{c} {clip(row[col[c]].strip(), quote=True)} is not a finite number"))
                 break
             nums.append(value)
         else:
-            if pos == ("lat", "lon") and not (-90 <= nums[0] <= 90 and -180 <= nums[1] <= 180):  # as frame.on_earth
-                rows.bad_row(no, f"lat, lon {nums[0]:g}, {nums[1]:g} is not a position on Earth")
-                continue
+            problem = ""
             if "level" in optional:
                 lv = _int(row[col["level"]])
                 if lv is None:
-                    text = clip(row[col["level"]].strip(), quote=True)
-                    rows.bad_row(no, f"level {text} is not an integer level number")
-                    continue
-                levels.append(lv)
+                    problem = f"level {clip(row[col['level']].strip(), quote=True)} is not an integer level number"
+                levels.append(0 if lv is None else lv)
+            level_problem.append(problem)
             times.append(t)
             nos.append(no)
             values.append(nums)
-    rows.check_any(len(times))
-    v = np.array(values, dtype=np.float64)
+    v = np.array(values, dtype=np.float64).reshape(len(values), len(pos) + len(optional) - ("level" in optional))
+    off = ~on_earth(v[:, 0], v[:, 1]) if pos == ("lat", "lon") else np.zeros(len(v), dtype=bool)
+    dropped = off | np.array([bool(p) for p in level_problem], dtype=bool)
+    for k in np.flatnonzero(dropped).tolist():
+        bad.append((nos[k], f"lat, lon {v[k, 0]:g}, {v[k, 1]:g} is not a position on Earth" if off[k]
+                    else level_problem[k]))
+    for no, message in sorted(bad, key=lambda b: b[0]):  # in file order: --strict stops at the first
+        rows.bad_row(no, message)
+    keep = ~dropped
+    v = v[keep]
+    rows.check_any(len(v))
     extra = {c: v[:, 2 + i].copy() for i, c in enumerate(c for c in optional if c != "level")}
     return Poses(
-        path=path, format=PoseFormat.csv, time_ns=np.array(times, dtype=np.int64),
-        line=np.array(nos, dtype=np.int64),
+        path=path, format=PoseFormat.csv, time_ns=np.array(times, dtype=np.int64)[keep],
+        line=np.array(nos, dtype=np.int64)[keep],
         xy=v[:, :2].copy() if pos == ("x", "y") else None, latlon=v[:, :2].copy() if pos == ("lat", "lon") else None,
         z=extra.get("z"), yaw=extra.get("yaw"),
-        level=np.array(levels, dtype=np.int64) if "level" in optional else None, bad_rows=tuple(rows.bad),
+        level=np.array(levels, dtype=np.int64)[keep] if "level" in optional else None, bad_rows=tuple(rows.bad),
     )
 
 

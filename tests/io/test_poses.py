@@ -121,3 +121,20 @@ def test_unreadable_trajectories(tmp_path: Path, text: str, words: str, line: in
     with pytest.raises(OsmAgParseError, match=words) as info:
         read_poses(_file(tmp_path, text))
     assert info.value.line == line
+
+
+def test_positions_off_earth_are_bad_rows_in_file_order(tmp_path: Path) -> None:
+    # Line 3 is off Earth and has a bad level: it is reported as off Earth. Line 4 has a bad time.
+    path = _file(tmp_path, "t,lat,lon,level\n1,31.2,121.6,1\n2,95,121.6,x\n-3,31.2,121.6,1\n4,31.2,-181,1\n"
+                           "5,-90,180,2\n")
+    poses = read_poses(path)
+    assert poses.time_ns.tolist() == [10**9, 5 * 10**9] and poses.level is not None and poses.level.tolist() == [1, 2]
+    assert poses.latlon is not None and poses.latlon.tolist() == [[31.2, 121.6], [-90.0, 180.0]]
+    assert [(b.line, b.message) for b in poses.bad_rows] == [
+        (3, "lat, lon 95, 121.6 is not a position on Earth"),
+        (4, "t '-3' is not a time in seconds (0 or more)"),
+        (5, "lat, lon 31.2, -181 is not a position on Earth"),
+    ]
+    with pytest.raises(OsmAgParseError) as info:
+        read_poses(path, strict=True)
+    assert info.value.line == 3, info.value
