@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from datetime import UTC, datetime
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import osmium
 
@@ -19,10 +19,15 @@ from osmag_wifi_spec.errors import OsmAgParseError
 from osmag_wifi_spec.io.files import input_stat
 from osmag_wifi_spec.io.osm_xml import Item, OsmDocument, OsmElement, XmlStyle, format_coordinate
 
+if TYPE_CHECKING:
+    from osmium.osm.types import OSMEntity
+
 #: File name endings read through pyosmium instead of lxml.
 OSMIUM_SUFFIXES = (".pbf", ".o5m", ".opl")
 
 _EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
+#: pyosmium gives a relation member's type as one letter.
+_MEMBER_TYPES = {"n": "node", "w": "way", "r": "relation"}
 
 
 def read_osmium(path: str | Path) -> OsmDocument:
@@ -31,7 +36,8 @@ def read_osmium(path: str | Path) -> OsmDocument:
     input_stat(p)
     items: list[Item] = []
     try:
-        for obj in osmium.FileProcessor(str(p)):
+        # Changesets (OPL, OSC) are no map data, and have no version or visibility to read.
+        for obj in osmium.FileProcessor(str(p), osmium.osm.NODE | osmium.osm.WAY | osmium.osm.RELATION):
             items.append(_element(obj))
     except RuntimeError as exc:
         raise _unreadable(p, exc) from None
@@ -55,7 +61,9 @@ def _unreadable(path: Path, exc: RuntimeError) -> OsmAgParseError:
                            hint="check that the file is complete, or give the map as .osm XML")
 
 
-def _element(obj: Any) -> OsmElement:
+def _element(obj: OSMEntity) -> OsmElement:
+    if isinstance(obj, osmium.osm.Changeset | osmium.osm.Area):  # not asked for: see read_osmium
+        raise TypeError(f"not a node, way or relation: {obj!r}")
     attrs = {"id": str(obj.id)}
     if obj.version > 0:
         attrs["version"] = str(obj.version)
@@ -69,13 +77,13 @@ def _element(obj: Any) -> OsmElement:
         attrs["user"] = obj.user
     attrs["visible"] = "true" if obj.visible else "false"
     tags = [(t.k, t.v) for t in obj.tags]
-    if obj.is_node():
+    if isinstance(obj, osmium.osm.Node):
         loc = obj.location
         if loc.valid():
             attrs["lat"] = format_coordinate(loc.lat)
             attrs["lon"] = format_coordinate(loc.lon)
         return OsmElement("node", attrs, tags)
-    if obj.is_way():
+    if isinstance(obj, osmium.osm.Way):
         return OsmElement("way", attrs, tags, refs=[str(n.ref) for n in obj.nodes])
-    members = [{"type": m.type_name(), "ref": str(m.ref), "role": m.role} for m in obj.members]
+    members = [{"type": _MEMBER_TYPES[m.type], "ref": str(m.ref), "role": m.role} for m in obj.members]
     return OsmElement("relation", attrs, tags, members=members)
