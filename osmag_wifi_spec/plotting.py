@@ -27,7 +27,7 @@ import logging
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -45,8 +45,13 @@ from osmag_wifi_spec.model.walls import LevelWalls, WallMap, build_walls
 from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint
 
 if TYPE_CHECKING:
+    from matplotlib.artist import Artist
     from matplotlib.axes import Axes
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.collections import PathCollection
     from matplotlib.figure import Figure
+    from matplotlib.image import AxesImage
+    from matplotlib.quiver import Quiver
 
 log = logging.getLogger(__name__)
 
@@ -279,8 +284,8 @@ def render(
     for spare in cells[len(drawn):]:
         spare.set_visible(False)
     axes = list(cells[:len(drawn)])
-    rssi_image: Any = None
-    err_image: Any = None
+    rssi_image: ScalarMappable | None = None
+    err_image: ScalarMappable | None = None
     for ax, lv in zip(axes, drawn, strict=True):
         lw = walls.levels.get(lv)
         _draw_areas(ax, m, lv, heat=cover is not None)
@@ -417,7 +422,7 @@ def _draw_areas(ax: Axes, m: OsmAgMap, level: int, *, heat: bool) -> None:
         ax.add_collection(coll)
 
 
-def _draw_coverage(ax: Axes, cover: Coverage, level: int) -> Any:
+def _draw_coverage(ax: Axes, cover: Coverage, level: int) -> AxesImage:
     r = cover.rasters[level]
     return ax.imshow(r.rssi, origin="lower", extent=r.extent, cmap=RSSI_CMAP, vmin=RSSI_SCALE_DBM[0],
                      vmax=RSSI_SCALE_DBM[1], interpolation="nearest", zorder=2)
@@ -458,7 +463,7 @@ def _draw_fingerprints(ax: Axes, prints: Sequence[tuple[Fingerprint, float, floa
     ax.scatter(xy[:, 0], xy[:, 1], s=5, c=colour, linewidths=0, alpha=0.9, zorder=5)
 
 
-def _draw_readings(ax: Axes, cover: Coverage, level: int) -> Any:
+def _draw_readings(ax: Axes, cover: Coverage, level: int) -> PathCollection | None:
     sel = cover.heard_level == level
     if not sel.any():
         return None
@@ -503,7 +508,7 @@ def _draw_aps(ax: Axes, aps: Sequence[AccessPoint], cover: Coverage | None) -> N
                         color=text_colour, zorder=8)
 
 
-def _draw_errors(ax: Axes, points: Sequence[ErrorPoint], everything: Sequence[ErrorPoint]) -> Any:
+def _draw_errors(ax: Axes, points: Sequence[ErrorPoint], everything: Sequence[ErrorPoint]) -> Quiver | None:
     from matplotlib import colormaps
     from matplotlib.colors import ListedColormap, Normalize
 
@@ -563,12 +568,12 @@ def _legend_handles(
     cover: Coverage | None,
     errors: Sequence[ErrorPoint] | None,
     arrows: Sequence[ErrorPoint],
-) -> list[Any]:
+) -> list[Artist]:
     from matplotlib import patheffects
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
-    handles: list[Any] = []
+    handles: list[Artist] = []
     kinds = {k for lv in levels for k in _area_rings(m, lv)}
     for kind in [*AREA_STYLE, None]:
         if kind not in kinds:
