@@ -26,7 +26,7 @@ if TYPE_CHECKING:
 OSMIUM_SUFFIXES = (".pbf", ".o5m", ".opl")
 
 _EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
-#: pyosmium gives a relation member's type as one letter.
+#: pyosmium gives a member's type as one letter; OSM XML spells it out.
 _MEMBER_TYPES = {"n": "node", "w": "way", "r": "relation"}
 
 
