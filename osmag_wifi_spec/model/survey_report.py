@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from osmag_wifi_spec.io.poses import Poses
-from osmag_wifi_spec.io.scan_formats import ScanLog, count_skipped
+from osmag_wifi_spec.io.scans import ScanLog, count_skipped
 from osmag_wifi_spec.model.survey_join import JoinOptions, SurveyFingerprints
 from osmag_wifi_spec.words import plural
 

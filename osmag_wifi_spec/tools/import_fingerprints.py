@@ -14,7 +14,7 @@ from osmag_wifi_spec.words import plural
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.poses import Poses
-    from osmag_wifi_spec.io.scan_formats import BadRow, ScanLog
+    from osmag_wifi_spec.io.scans import BadRow, ScanLog
     from osmag_wifi_spec.model.frame import LocalFrame
 
 #: Bad rows listed one by one on stderr, per file; the rest are counted.
@@ -134,7 +134,7 @@ def import_fingerprints(
 
 def _scan_time_ns(scan_time: float | None) -> int | None:
     """--scan-time in nanoseconds (None if not given); a usage error unless a Unix time."""
-    from osmag_wifi_spec.io.scan_formats import seconds_to_ns
+    from osmag_wifi_spec.io.scans import seconds_to_ns
 
     if scan_time is None:
         return None
@@ -150,7 +150,7 @@ def _read(scans: Path, poses: Path, frame: LocalFrame, scan_format: ScanFormat |
     import logging
 
     from osmag_wifi_spec.io.poses import read_poses
-    from osmag_wifi_spec.io.scan_formats import NoRowsError, read_scans
+    from osmag_wifi_spec.io.scans import NoRowsError, read_scans
     from osmag_wifi_spec.model.survey_join import poses_on_map
     from osmag_wifi_spec.tools.common import progress
     from osmag_wifi_spec.tools.runtime import is_quiet
