@@ -23,6 +23,8 @@ from osmag_wifi_spec.io.osm_xml import Item, OsmDocument, OsmElement, XmlStyle, 
 OSMIUM_SUFFIXES = (".pbf", ".o5m", ".opl")
 
 _EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
+#: pyosmium gives a member's type as one letter; OSM XML spells it out.
+_MEMBER_TYPES = {"n": "node", "w": "way", "r": "relation"}
 
 
 def read_osmium(path: str | Path) -> OsmDocument:
@@ -77,5 +79,5 @@ def _element(obj: Any) -> OsmElement:
         return OsmElement("node", attrs, tags)
     if obj.is_way():
         return OsmElement("way", attrs, tags, refs=[str(n.ref) for n in obj.nodes])
-    members = [{"type": m.type_name(), "ref": str(m.ref), "role": m.role} for m in obj.members]
+    members = [{"type": _MEMBER_TYPES[m.type], "ref": str(m.ref), "role": m.role} for m in obj.members]
     return OsmElement("relation", attrs, tags, members=members)
