@@ -91,6 +91,7 @@ def test_schemas_load_from_an_installed_wheel(tmp_path: Path) -> None:
     (wheel,) = wheels.glob("osmag_wifi-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     assert "osmag_wifi_spec/spec/schemas/scan.schema.json" in names
+    assert "osmag_wifi_spec/spec/schemas/output/validate.schema.json" in names
     assert "osmag_wifi_spec/spec/keys.json" in names
     target = tmp_path / "site"
     subprocess.run([sys.executable, "-m", "pip", "install", "--no-deps", "-q", "--target", str(target), str(wheel)],
