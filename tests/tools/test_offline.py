@@ -249,35 +249,45 @@ def test_a_noisy_simulation_still_validates(samples: Path, runner: CliRunner, tm
     assert "RSSI_OUT_OF_RANGE" not in {f.code for f in validate_path(out).findings}
 
 
-def _flat_survey(offline: dict[str, Path], path: Path) -> Path:
-    """The simulated survey with every reading -60 dBm, near or far: no path loss to fit."""
-    doc = read_osm(offline["survey"])
+@pytest.fixture(scope="module")
+def small(samples: Path, tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """A 100-point simulated survey (survey.osm) and the same with every reading -60 dBm (flat.osm).
+
+    The flat one has no path loss to fit. Fitting it is what these tests are about, and on the
+    600-point survey of :func:`offline` such a fit runs 50-100 times longer for the same verdict.
+    """
+    d = tmp_path_factory.mktemp("small")
+    building = str(samples / "building.osm")
+    result = CliRunner().invoke(app, ["simulate", building, "--aps", building, "-o", str(d / "survey.osm"),
+                                      "--points", "100", "--sigma", "4", "--seed", "2"])
+    assert result.exit_code == 0, result.output
+    doc = read_osm(d / "survey.osm")
     for node in doc.elements("node"):
         for k, _ in node.tags:
             if k.startswith("osmAG:WiFi:RSSI:"):
                 node.set_tag(k, "-60")
-    doc.write(path)
-    return path
+    doc.write(d / "flat.osm")
+    return {"survey": d / "survey.osm", "flat": d / "flat.osm"}
 
 
-def test_fit_model_says_when_the_stored_fit_stopped_at_its_bounds(offline: dict[str, Path], samples: Path,
+def test_fit_model_says_when_the_stored_fit_stopped_at_its_bounds(small: dict[str, Path], samples: Path,
                                                                  runner: CliRunner, tmp_path: Path) -> None:
-    flat = _flat_survey(offline, tmp_path / "flat.osm")
+    flat = small["flat"]
     args = ["fit-model", str(flat), "--aps", str(samples / "building.osm"), "--method", "robust"]
     result = runner.invoke(app, [*args, "-o", str(tmp_path / "fitted.osm")])
     assert result.exit_code == 0, result.output
     assert "n (5G)" in result.output and "stopped at the fit's bounds" in result.output
-    normal = runner.invoke(app, ["fit-model", str(offline["survey"]), "--aps", str(samples / "building.osm"),
+    normal = runner.invoke(app, ["fit-model", str(small["survey"]), "--aps", str(samples / "building.osm"),
                                  "-o", str(tmp_path / "normal.osm")])
     assert normal.exit_code == 0 and "bounds" not in normal.output
     data = json.loads(runner.invoke(app, [*args, "-o", str(tmp_path / "j.osm"), "--format", "json"]).stdout)
     assert data["robust"]["5G"]["at_bound"] == ["n"], "a wall loss of 0 is no search limit"
 
 
-def test_fit_model_refuses_to_store_a_fit_no_command_could_load(offline: dict[str, Path], samples: Path,
+def test_fit_model_refuses_to_store_a_fit_no_command_could_load(small: dict[str, Path], samples: Path,
                                                                 runner: CliRunner, tmp_path: Path) -> None:
     # The two-stage fit's n comes out about 0, outside the spec's range.
-    flat = _flat_survey(offline, tmp_path / "flat.osm")
+    flat = small["flat"]
     out = tmp_path / "fitted.osm"
     result = runner.invoke(app, ["fit-model", str(flat), "--aps", str(samples / "building.osm"), "-o", str(out),
                                  "--method", "two-stage"])
