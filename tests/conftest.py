@@ -24,6 +24,21 @@ def _require(what: str, ok: bool, env: str) -> None:
     pytest.skip(f"{what} not available")
 
 
+#: Fixtures that make a test need a marker, so that ``-m "not josm"`` and ``-m "not realdata"`` leave it out.
+MARKED_BY_FIXTURE = {"real_data": "realdata", "real_base_map": "realdata", "josm_installed": "josm",
+                     "josm_gui_installed": "josm"}
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    unmarked = []
+    for item in items:
+        used = set(getattr(item, "fixturenames", ()))
+        missing = {m for f, m in MARKED_BY_FIXTURE.items() if f in used and item.get_closest_marker(m) is None}
+        unmarked += [f"{item.nodeid}: mark it {m}" for m in sorted(missing)]
+    if unmarked:
+        raise pytest.UsageError("tests that need JOSM or the real data without its marker:\n  " + "\n  ".join(unmarked))
+
+
 @pytest.fixture
 def runner() -> CliRunner:
     return CliRunner()

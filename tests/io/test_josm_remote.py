@@ -21,7 +21,7 @@ from typer.testing import CliRunner, Result
 from osmag_wifi_spec.io import josm_remote
 from osmag_wifi_spec.io.josm_remote import LOAD_DATA_MAX_BYTES, JosmNoAnswer, JosmRefused, send_file
 from osmag_wifi_spec.tools.main import app
-from tests.josm_gui import GuiJosm, xvfb
+from tests.josm.remote import GuiJosm, xvfb
 
 FORBIDDEN = "<!DOCTYPE html><html><body><h1>HTTP Error 403: Forbidden</h1><p>RemoteControl: '{}' forbidden by {}</p></body></html>"
 

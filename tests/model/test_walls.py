@@ -64,6 +64,7 @@ def test_faces_merge_whatever_the_order_and_place(order: list[int], shift: float
     assert len(merge_collinear(moved)) == 1
 
 
+@pytest.mark.realdata
 def test_real_map_has_no_doubled_walls(real_base_map) -> None:  # type: ignore[no-untyped-def]
     walls = build_walls(real_base_map)
     for level in walls.levels.values():

@@ -1,4 +1,9 @@
-"""Run JOSM: its own reader and validator on files, headless, in one JVM; and its GUI under Xvfb."""
+"""The tests in real JOSM, and how they run it.
+
+This module runs JOSM: its own reader and validator on files, headless, in one JVM; and its
+GUI under Xvfb. :mod:`tests.josm.remote` runs JOSM with remote control on, for the tests of
+``--josm``; ``java/`` holds the small programs that drive JOSM's own classes.
+"""
 
 from __future__ import annotations
 
