@@ -75,6 +75,28 @@ def josm_gui_installed(josm_installed: None) -> None:
 
 
 @pytest.fixture(scope="session")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The project's wheel, built once per session from a copy of the source.
+
+    A copy, because pip builds a local folder in place: builds in the checkout would leave build/
+    (whose stale files a later wheel would ship) and race each other under pytest -n.
+    """
+    import shutil
+    import subprocess
+    import sys
+
+    src, out = tmp_path_factory.mktemp("wheel-src"), tmp_path_factory.mktemp("wheel")
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy2(ROOT / name, src / name)
+    shutil.copytree(ROOT / "osmag_wifi_spec", src / "osmag_wifi_spec",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out),
+                    str(src)], check=True, capture_output=True)
+    (built,) = out.glob("osmag_wifi-*.whl")
+    return built
+
+
+@pytest.fixture(scope="session")
 def samples() -> Path:
     return SAMPLES
 

@@ -23,7 +23,6 @@ import os
 import re
 import struct
 import subprocess
-import sys
 import zipfile
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -45,7 +44,7 @@ from osmag_wifi_spec.spec.keys import KeyStatus, key_table
 from osmag_wifi_spec.tools.main import app
 from osmag_wifi_spec.validators import RULES, validate_map, validate_path
 from tests import josm
-from tests.conftest import REAL_DATA, REAL_FILES, ROOT, SAMPLES
+from tests.conftest import REAL_DATA, REAL_FILES, SAMPLES
 
 REGENERATE = "regenerate them with: python -m osmag_wifi_spec.josm.generate"
 INVALID = SAMPLES / "invalid"
@@ -287,10 +286,7 @@ def test_export_into_an_empty_name_is_a_usage_error(runner: CliRunner, tmp_path:
     assert list(tmp_path.iterdir()) == []
 
 
-def test_josm_files_ship_in_the_wheel(tmp_path: Path) -> None:
-    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w",
-                    str(tmp_path), str(ROOT)], check=True, capture_output=True)
-    (wheel,) = tmp_path.glob("osmag_wifi-*.whl")
+def test_josm_files_ship_in_the_wheel(wheel: Path) -> None:
     names = zipfile.ZipFile(wheel).namelist()
     for name in shipped():
         assert f"osmag_wifi_spec/josm/data/{name}" in names

@@ -82,13 +82,7 @@ def test_fast_validator_agrees_with_jsonschema(tags: dict[str, str], name: str) 
     assert bool(ts.violations(tags)) == (not reference.is_valid(tags))
 
 
-def test_schemas_load_from_an_installed_wheel(tmp_path: Path) -> None:
-    wheels = tmp_path / "wheels"
-    subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(wheels), str(ROOT)],
-        check=True, capture_output=True,
-    )
-    (wheel,) = wheels.glob("osmag_wifi-*.whl")
+def test_schemas_load_from_an_installed_wheel(wheel: Path, tmp_path: Path) -> None:
     names = zipfile.ZipFile(wheel).namelist()
     assert "osmag_wifi_spec/spec/schemas/scan.schema.json" in names
     assert "osmag_wifi_spec/spec/schemas/output/validate.schema.json" in names
