@@ -46,7 +46,7 @@ def _offline_outputs(tmp_path: Path) -> list[tuple[Path, Path]]:
 
     building = SAMPLES / "building.osm"
     survey, fitted, apmap = tmp_path / "survey.osm", tmp_path / "fitted.osm", tmp_path / "apmap.osm"
-    for args in (["simulate", str(building), "--aps", str(building), "-o", str(survey), "--points", "300"],
+    for args in (["simulate", str(building), "--aps", str(building), "-o", str(survey), "--points", "100"],
                  ["fit-model", str(survey), "--aps", str(building), "-o", str(fitted)],
                  ["localize-aps", str(fitted), "-o", str(apmap)],
                  ["calibrate", str(apmap), "--scans", str(survey), "-o", str(tmp_path / "calibrated.osm")],

@@ -588,7 +588,7 @@ def _real_files() -> list[Path]:
 
 @pytest.fixture(scope="module")
 def josm_presets(josm_installed: None, tmp_path_factory: pytest.TempPathFactory) -> PresetRun:
-    """JOSM's tag checker and name formatter with our presets loaded, on the samples and the real data."""
+    """JOSM's tag checker and name formatter with our presets loaded, on the samples, a fix and the real data."""
     work = tmp_path_factory.mktemp("josm-presets")
     export(work)
     # One reading past the indices the presets (and the rules) spell out.
@@ -598,12 +598,19 @@ def josm_presets(josm_installed: None, tmp_path_factory: pytest.TempPathFactory)
         "<tag k='osmAG:node:type' v='fingerprint' /><tag k='osmAG:WiFi:Fingerprint:Floor' v='1' />"
         f"<tag k='osmAG:WiFi:BSSID:{beyond}' v='aa:bb:cc:dd:ee:01' /><tag k='osmAG:WiFi:RSSI:{beyond}' v='-60' />"
         f"<tag k='osmAG:WiFi:Freq:{beyond}' v='2412' /></node>\n</osm>\n", encoding="utf-8")
+    # A fix, as localize-scan --osm writes it.
+    (work / "fix.osm").write_text(
+        "<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+        "  <node id='-1' lat='31.175' lon='121.595'><tag k='osmAG:node:type' v='fix' />"
+        "<tag k='osmAG:WiFi:Fix:level' v='2' /><tag k='osmAG:WiFi:Fix:sigma_m' v='0.9' />"
+        "<tag k='osmAG:WiFi:Fix:aps' v='3' /></node>\n</osm>\n", encoding="utf-8")
+    # One JVM for all of them: JOSM's start is most of the time.
     return _preset_check(work / "osmag-wifi.presets.xml",
-                         [SAMPLES / "building.osm", work / "beyond.osm", *_real_files()], work)
+                         [SAMPLES / "building.osm", work / "beyond.osm", work / "fix.osm", *_real_files()], work)
 
 
 @pytest.mark.josm
-def test_josm_names_wifi_nodes_by_kind_and_level(josm_presets: PresetRun, tmp_path: Path) -> None:
+def test_josm_names_wifi_nodes_by_kind_and_level(josm_presets: PresetRun) -> None:
     names = josm_presets.names[SAMPLES / "building.osm"]
     doc = read_osm(SAMPLES / "building.osm")
     for node in doc.elements("node"):
@@ -615,14 +622,8 @@ def test_josm_names_wifi_nodes_by_kind_and_level(josm_presets: PresetRun, tmp_pa
             assert names[node.ref] == f"Fingerprint L{node.get('osmAG:WiFi:Fingerprint:Floor')}", node.ref
     assert names["node/-1"] == "root"  # the root keeps its name
     # A fix, as localize-scan --osm writes it.
-    fix = tmp_path / "fix.osm"
-    fix.write_text("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
-                   "  <node id='-1' lat='31.175' lon='121.595'><tag k='osmAG:node:type' v='fix' />"
-                   "<tag k='osmAG:WiFi:Fix:level' v='2' /><tag k='osmAG:WiFi:Fix:sigma_m' v='0.9' />"
-                   "<tag k='osmAG:WiFi:Fix:aps' v='3' /></node>\n</osm>\n", encoding="utf-8")
-    export(tmp_path / "josm")
-    run = _preset_check(tmp_path / "josm" / "osmag-wifi.presets.xml", [fix], tmp_path)
-    assert run.names[fix] == {"node/-1": "Fix L2 · 0.9 m · 3 APs"}
+    fix = next(p for p in josm_presets.names if p.name == "fix.osm")
+    assert josm_presets.names[fix] == {"node/-1": "Fix L2 · 0.9 m · 3 APs"}
 
 
 @pytest.mark.josm
