@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -363,9 +365,13 @@ def test_both_paths_report_true_lines_past_65535() -> None:
     fast, plain = parse_osm_bytes(data), parse_osm_bytes(data, fast=False)
     _same(fast, plain)
     assert fast.to_bytes() == data
+    # Each object's line, counted from the bytes: the newlines before its first "<node id='...'".
+    starts: dict[int, int] = {}
+    for m in re.finditer(rb"<node id='([^']*)'", data):
+        starts.setdefault(int(m.group(1)), m.start())
+    newlines = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == ord("\n"))
     for e in fast.elements():
-        true_line = data.count(b"\n", 0, data.index(f"<node id='{e.id}'".encode())) + 1
-        assert e.line == true_line
+        assert e.line == int(np.searchsorted(newlines, starts[e.id])) + 1, e.ref
 
 
 def test_editing_an_object_past_line_65535_keeps_its_neighbours() -> None:
