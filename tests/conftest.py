@@ -32,6 +32,8 @@ MARKED_BY_FIXTURE = {"real_data": "realdata", "real_base_map": "realdata", "josm
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     unmarked = []
     for item in items:
+        if item.get_closest_marker("josm") is not None:
+            item.add_marker(pytest.mark.slow)  # most start a JVM, which takes seconds
         used = set(getattr(item, "fixturenames", ()))
         missing = {m for f, m in MARKED_BY_FIXTURE.items() if f in used and item.get_closest_marker(m) is None}
         unmarked += [f"{item.nodeid}: mark it {m}" for m in sorted(missing)]

@@ -73,6 +73,7 @@ def test_rarely_heard_and_known_aps(sample_survey) -> None:  # type: ignore[no-u
     assert len(result.estimates) == 2 and not placed & set(known), "a known AP and its other radio stay out"
 
 
+@pytest.mark.slow
 @pytest.mark.realdata
 def test_real_map_targets(real_data: Path) -> None:
     """The issue's targets on the real floor plan, the 48 published APs as the truth, sigma 6 dB."""
@@ -87,6 +88,7 @@ def test_real_map_targets(real_data: Path) -> None:
     assert wall_aware["floor_accuracy"] >= 0.95
 
 
+@pytest.mark.slow
 @pytest.mark.realdata
 def test_robot_on_an_estimated_ap_map(real_data: Path) -> None:
     """The robot localizer on APs placed from a simulated survey, within 15 % of its error on the true APs."""

@@ -80,6 +80,7 @@ def test_too_few_scans(localizer: Localizer, sample_map: OsmAgMap) -> None:
         cross_validate(localizer, sample_map.fingerprints[:6], 7)
 
 
+@pytest.mark.slow
 @pytest.mark.realdata
 def test_real_data_calibrated_on_other_folds(real_data: Path) -> None:
     aps = OsmAgMap.from_document(read_osm(real_data / "AP_MAP.osm"))

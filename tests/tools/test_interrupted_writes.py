@@ -101,6 +101,7 @@ def _normalized(src: Path, folder: Path) -> bytes:
     return (folder / "out.osm").read_bytes()
 
 
+@pytest.mark.slow
 def test_of_eight_writers_to_one_new_output_exactly_one_writes_it(samples: Path, tmp_path: Path) -> None:
     out, go = tmp_path / "race.osm", tmp_path / "go"
     # Already normalized, so that each writer's output is its input, byte for byte.
@@ -170,6 +171,7 @@ def _being_written(folder: Path) -> bool:
     return False
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("command", COMMANDS)
 def test_a_write_killed_at_any_moment_leaves_the_old_state_or_the_whole_output(
         command: str, samples: Path, big_map: Path, tmp_path: Path, runner: CliRunner) -> None:

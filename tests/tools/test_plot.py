@@ -82,6 +82,7 @@ def test_one_level_is_one_panel(building: Path, runner: CliRunner, tmp_path: Pat
     assert img.shape[1] < 0.75 * plain.shape[1]
 
 
+@pytest.mark.slow
 def test_bssid_draws_the_predicted_coverage(
     building: Path, runner: CliRunner, tmp_path: Path, plain: np.ndarray
 ) -> None:
@@ -269,6 +270,7 @@ def test_help_documents_options_and_exit_codes(runner: CliRunner) -> None:
         assert words in result.stdout, words
 
 
+@pytest.mark.slow
 @pytest.mark.realdata
 def test_real_ap_map_with_coverage_and_errors(real_data: Path, runner: CliRunner, tmp_path: Path) -> None:
     ap_map, tests = real_data / "AP_MAP.osm", real_data / "FingerprintedAreas.osm"
