@@ -243,8 +243,9 @@ LONG_NAME = "n" * 300 + ".osm"  # over the 255 bytes a file name may have
 
 @case
 def output_name_over_255_bytes(f: Files) -> tuple[list[str | Path], str]:
+    # How many n's the clipped path shows depends on how deep the temporary folder is.
     return ["normalize", f.map, "-o", f.out / LONG_NAME], \
-        "nnnnnnnnnn… (" + f"{len(str(f.out / LONG_NAME)):,} characters): the file name has " \
+        "n… (" + f"{len(str(f.out / LONG_NAME)):,} characters): the file name has " \
         f"{len(LONG_NAME):,} bytes, and its folder takes at most 255"
 
 

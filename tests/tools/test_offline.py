@@ -204,7 +204,9 @@ def test_simulate_refuses_one_file_for_both_outputs(samples: Path, runner: CliRu
     result = runner.invoke(app, ["simulate", building, "--aps", building, "-o", str(tmp_path / "target.osm"),
                                  "--truth-out", str(out), "-n", "5"])
     assert result.exit_code == 2, result.output
-    assert f"Invalid value for --truth-out: {out} is also the survey's output (-o)" in _flat(result.output)
+    # The box may wrap the long temporary path anywhere, even inside a word: compare without any spaces.
+    expected = f"Invalid value for --truth-out: {out} is also the survey's output (-o)"
+    assert expected.replace(" ", "") in "".join(_flat(result.output).split())
     assert sorted(p.name for p in tmp_path.iterdir()) == ["x.osm"]
 
 
