@@ -21,7 +21,7 @@ from typer.testing import CliRunner, Result
 from osmag_wifi_spec.io import josm_remote
 from osmag_wifi_spec.io.josm_remote import LOAD_DATA_MAX_BYTES, JosmNoAnswer, JosmRefused, send_file
 from osmag_wifi_spec.tools.main import app
-from tests.josm.remote import GuiJosm, xvfb
+from tests.josm.remote import START_TIMEOUT_S, GuiJosm, xvfb
 
 FORBIDDEN = "<!DOCTYPE html><html><body><h1>HTTP Error 403: Forbidden</h1><p>RemoteControl: '{}' forbidden by {}</p></body></html>"
 
@@ -374,7 +374,8 @@ def _ids(path: Path) -> tuple[set[tuple[str, str]], str | None]:
 
 def _layer_as_josm_holds_it(josm: GuiJosm, layer: str) -> Path:
     """The layer's data as JOSM writes it: add a node far off, then read JOSM's autosave of the layer."""
-    deadline = time.monotonic() + 60
+    # As long as JOSM may take to start: on a busy machine (or beside pytest -n's other worker) loading is slow too.
+    deadline = time.monotonic() + START_TIMEOUT_S
     while True:  # JOSM answers 400 until the file has loaded and is the edit layer
         try:
             with urllib.request.urlopen(josm.url + "/add_node?lat=31.3&lon=121.8", timeout=60) as r:
