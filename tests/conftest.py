@@ -24,6 +24,23 @@ def _require(what: str, ok: bool, env: str) -> None:
     pytest.skip(f"{what} not available")
 
 
+#: Fixtures that make a test need a marker, so that ``-m "not josm"`` and ``-m "not realdata"`` leave it out.
+MARKED_BY_FIXTURE = {"real_data": "realdata", "real_base_map": "realdata", "josm_installed": "josm",
+                     "josm_gui_installed": "josm"}
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    unmarked = []
+    for item in items:
+        if item.get_closest_marker("josm") is not None:
+            item.add_marker(pytest.mark.slow)  # most start a JVM, which takes seconds
+        used = set(getattr(item, "fixturenames", ()))
+        missing = {m for f, m in MARKED_BY_FIXTURE.items() if f in used and item.get_closest_marker(m) is None}
+        unmarked += [f"{item.nodeid}: mark it {m}" for m in sorted(missing)]
+    if unmarked:
+        raise pytest.UsageError("tests that need JOSM or the real data without its marker:\n  " + "\n  ".join(unmarked))
+
+
 @pytest.fixture
 def runner() -> CliRunner:
     return CliRunner()
@@ -57,6 +74,28 @@ def josm_gui_installed(josm_installed: None) -> None:
 
     _require(f"a virtual X display for JOSM's window ({', '.join(josm_module.GUI_TOOLS)})",
              josm_module.gui_available(), "OSMAG_REQUIRE_JOSM")
+
+
+@pytest.fixture(scope="session")
+def wheel(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The project's wheel, built once per session from a copy of the source.
+
+    A copy, because pip builds a local folder in place: builds in the checkout would leave build/
+    (whose stale files a later wheel would ship) and race each other under pytest -n.
+    """
+    import shutil
+    import subprocess
+    import sys
+
+    src, out = tmp_path_factory.mktemp("wheel-src"), tmp_path_factory.mktemp("wheel")
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy2(ROOT / name, src / name)
+    shutil.copytree(ROOT / "osmag_wifi_spec", src / "osmag_wifi_spec",
+                    ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
+    subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q", "-w", str(out),
+                    str(src)], check=True, capture_output=True)
+    (built,) = out.glob("osmag_wifi-*.whl")
+    return built
 
 
 @pytest.fixture(scope="session")
