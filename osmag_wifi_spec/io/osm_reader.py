@@ -2,27 +2,35 @@
 
 lxml (libxml2) parses and checks the file.  Every top-level item then gets
 the exact bytes it spans in the file (when each item starts on a line of its
-own, as JOSM writes them), so unchanged items are written back verbatim.
+own, as JOSM writes them), so unchanged items are written back verbatim; the
+items hold views of the file's bytes, so those are in memory once.
 
 Validation is interactive, and a 10 MB survey holds some 200,000 ``<tag>``
 elements; building and walking an lxml element for each costs most of the
-time.  So where a file is written the way JOSM writes it, its ``<tag k=..
-v=.. />`` elements are cut out with one C-level regex, and lxml parses the
-rest (the skeleton: nodes, ways, their ``nd`` members).  The cut-out pieces
-are well-formed by the regex's own grammar, and every condition that could
-make the two readings differ sends the file down the plain path instead,
-where lxml reads everything (see :func:`_split_tags`).  Tests check both
-paths give the same document.
+time, and about ten times the file in memory.  So where a file is written the
+way JOSM writes it, its ``<tag k=.. v=.. />`` and ``<nd ref=.. />`` elements
+are cut out with one C-level regex, and lxml parses the rest (the skeleton:
+nodes, ways, their members).  The file is cut in slices of a megabyte, in
+bytes, and each distinct tag is decoded once (a survey repeats a few thousand
+of them a million times), so neither the file's text nor its pieces ever
+exist whole.  The cut-out pieces are well-formed by the regex's own grammar,
+their references (``&apos;``) are resolved as XML resolves them, and every
+condition that could make the two readings differ sends the file down the
+plain path instead, where lxml reads everything (see :func:`_split_tags`).
+Tests check both paths give the same document.
 """
 
 from __future__ import annotations
 
+import operator
 import re
 from dataclasses import dataclass
-from itertools import chain, filterfalse, pairwise
+from itertools import accumulate, chain, compress, filterfalse, pairwise, repeat
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from lxml import etree
 
 from osmag_wifi_spec.errors import OsmAgParseError
@@ -91,24 +99,28 @@ def _parse_osm_bytes(data: bytes, path: Path | None, fast: bool) -> OsmDocument:
         spans = _item_spans(data, root, children, lines)
         if spans is not None and split is None and not _spans_agree(data, spans[1], children):
             spans = None  # an odd file (names inside comments...): keep the data, not the bytes
-    tags = None
+    cut = None
     if split is not None:
         assert starts is not None
-        tags = _assign_tags(split, children, starts)
-        if tags is None:
+        cut = _assign_cut(split, children, starts)
+        if cut is None:
             # A cut-out tag did not sit inside its element: read it all with lxml.
             return _parse_osm_bytes(data, path, False)
+    del split  # the tags and references now belong to the items
     items: list[Item] = []
+    # Items keep views into the file's bytes, not copies of them: one copy of the file in memory.
+    view = memoryview(data)
     for j, el in enumerate(children):
         tag = el.tag
-        raw = data[spans[1][j][0] : spans[1][j][1]] if spans is not None else None
+        raw = view[spans[1][j][0] : spans[1][j][1]] if spans is not None else None
         if tag in ("node", "way", "relation"):
-            element = _read_element(el, lines[j], path, tags[j] if tags is not None else None)
+            element = _read_element(el, lines[j], path, cut[j] if cut is not None else None)
             element.raw = raw
             items.append(element)
         else:
             name = tag if isinstance(tag, str) else ""
-            text = raw if raw is not None else etree.tostring(el, encoding="unicode", with_tail=False).encode("utf-8")
+            text = (bytes(raw) if raw is not None
+                    else etree.tostring(el, encoding="unicode", with_tail=False).encode("utf-8"))
             items.append(RawItem(text, lines[j], name))
     head, _ = _root_bounds(data, root)
     head_span = (head.start(), head.end()) if head is not None else None
@@ -174,74 +186,205 @@ def _parse_xml(data: bytes, path: Path | None, *, quiet: bool = False) -> etree.
 
 # -- the fast path: tags cut out by regex, the skeleton parsed by lxml ----------------
 
-# A <tag> element exactly as JOSM (quote ') or minidom (quote ") write it.
-_TAG_RX = {q: re.compile(rf"<tag k={q}([^{q}]*){q} v={q}([^{q}]*){q} ?/>") for q in ("'", '"')}
-# Anything that could make a regex reading differ from an XML reading: entity
-# and character references, tabs and CRs (XML turns them into spaces in
-# attribute values), control characters; and comments, CDATA, DOCTYPE and
-# processing instructions (the "<!" and "<?" checks).
-_UNSAFE_BYTES = bytes([*range(10), *range(11, 32), ord("&")])
+# A <tag> or <nd> element exactly as JOSM (quote ') or minidom (quote ") write it.
+# Only integer references are cut out: any other goes to lxml, which words the error.
+# Split yields, per cut-out piece, the whole <tag> (or None) and the <nd>'s reference (or None).
+_CUT_RX = {
+    q: re.compile(rf"(<tag k={q}[^{q}]*{q} v={q}[^{q}]*{q} ?/>)|<nd ref={q}(-?[0-9]{{1,64}}){q} ?/>".encode())
+    for q in ("'", '"')
+}
+_TAG_KV = {q: re.compile(rf"<tag k={q}([^{q}]*){q} v={q}([^{q}]*){q}".encode()) for q in ("'", '"')}
+
+
+class _Tags(dict[bytes, tuple[str, str]]):
+    """A ``<tag>`` element's text -> its (key, value), decoded once per distinct text.
+
+    Surveys repeat a few thousand tags millions of times: one tuple each, found
+    by one hash in C, instead of new strings and a tuple per occurrence.
+    """
+
+    def __init__(self, quote: str) -> None:
+        super().__init__()
+        self.kv = _TAG_KV[quote]
+        self.strings: dict[str, str] = {}  # keys repeat across values, and values across keys
+
+    def __missing__(self, text: bytes) -> tuple[str, str]:
+        m = self.kv.match(text)
+        assert m is not None  # _CUT_RX took it
+        k, v = _attribute_value(m.group(1)), _attribute_value(m.group(2))
+        value = self[text] = (self.strings.setdefault(k, k), self.strings.setdefault(v, v))
+        return value
+
+
+_REFERENCE = re.compile(rb"&(?:(amp|lt|gt|quot|apos)|#([0-9]{1,7})|#x([0-9a-fA-F]{1,6}));")
+_NAMED = {b"amp": "&", b"lt": "<", b"gt": ">", b"quot": '"', b"apos": "'"}
+
+
+def _attribute_value(raw: bytes) -> str:
+    """An attribute's value as XML reads it: UTF-8, references resolved (JOSM writes ' as &apos;).
+
+    Raises ValueError where lxml would refuse the file (a bare '&', a reference to no XML
+    character), so that the plain path words the error. Literal tabs and line breaks, which
+    XML would turn into spaces, never get here.
+    """
+    if b"&" not in raw:
+        return raw.decode("utf-8")
+    out: list[str] = []
+    pos = 0
+    for m in _REFERENCE.finditer(raw):
+        if raw.find(b"&", pos, m.start()) >= 0:
+            raise ValueError("an '&' that starts no reference")
+        out.append(raw[pos : m.start()].decode("utf-8"))
+        name, decimal, hexadecimal = m.groups()
+        if name is not None:
+            out.append(_NAMED[name])
+        else:
+            code = int(decimal) if decimal is not None else int(hexadecimal, 16)
+            if not (code in (0x9, 0xA, 0xD) or 0x20 <= code <= 0xD7FF or 0xE000 <= code <= 0xFFFD
+                    or 0x10000 <= code <= 0x10FFFF):
+                raise ValueError("a reference to no XML character")
+            out.append(chr(code))
+        pos = m.end()
+    if raw.find(b"&", pos) >= 0:
+        raise ValueError("an '&' that starts no reference")
+    out.append(raw[pos:].decode("utf-8"))
+    return "".join(out)
+
+
+# What may not stay in the skeleton once everything is cut: a <tag> or <nd> the
+# regex did not take (its siblings' order would break), and children that are
+# not self-closing (a cut-out tag could have sat inside one).
+_LEFT_IN_SKELETON = re.compile(rb"<tag|<nd[ \n/>]|</nd\b|</member\b")
+# Anything that could make a regex reading differ from an XML reading: tabs
+# and lone CRs (XML turns them into spaces in attribute values), control
+# characters; and comments, CDATA, DOCTYPE and processing instructions (the
+# "<!" and "<?" checks). CRs of CRLF line ends are fine: a value holding one
+# would hold a newline too, which the line count refuses. References ('&')
+# are resolved by _attribute_value.
+_UNSAFE_BYTES = bytes([*range(10), 11, 12, *range(14, 32)])
+#: Bytes split at a time, so that the regex's pieces of the whole file never
+#: exist at once (they would take several times the file).
+_CHUNK = 1 << 20
 
 
 def _unsafe(body: bytes) -> bool:
     # translate() deletes in one C pass; a regex character class is 6x slower here.
     # U+FFFE and U+FFFF are not XML characters either.
     return (len(body.translate(None, _UNSAFE_BYTES)) != len(body)
+            or body.count(b"\r") != body.count(b"\r\n")
             or b"\xef\xbf\xbe" in body or b"\xef\xbf\xbf" in body)
 
 
 @dataclass
 class _Split:
     skeleton: bytes
-    #: Offset in the skeleton where each cut-out tag was.
-    offsets: np.ndarray
+    #: Byte offset in the skeleton where each cut-out tag was.
+    tag_offsets: npt.NDArray[np.int64]
     tags: list[tuple[str, str]]
-    skeleton_text: str
+    #: Byte offset in the skeleton where each cut-out node reference was.
+    ref_offsets: npt.NDArray[np.int64]
+    refs: list[str]
 
 
 _DECLARED = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*['"]([^'"]*)['"]""")
 
 
+def _markup(piece: bytes) -> bool:
+    """Whether the bytes between two cut-out pieces are blank or whole markup (begin with '<', end with '>')."""
+    return piece.isspace() or (piece.lstrip().startswith(b"<") and piece.rstrip().endswith(b">"))
+
+
 def _split_tags(data: bytes, quote: str) -> _Split | None:
+    """Cut the tags and node references out of ``data``; None where the regex's reading could differ from lxml's.
+
+    The file is split by slices and in bytes: only the distinct cut-out pieces
+    are decoded (lxml checks the skeleton's encoding).
+    """
     head = OSM_START_TAG.search(data, 0, 65536)
-    if head is None or _unsafe(data[head.end() :]):
+    if head is None:
         return None
     declared = _DECLARED.match(data)
     if declared is not None and declared.group(1).lower().replace(b"_", b"-") not in (b"utf-8", b"utf8"):
         return None  # the regex reads UTF-8; lxml honours other encodings
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError:
+    rx = _CUT_RX[quote]
+    read = _Tags(quote).__getitem__
+    ref_strings: dict[str, str] = {}  # one string per node id, however often ways name it
+    tags: list[tuple[str, str]] = []
+    refs: list[str] = []
+    pieces: list[bytes] = []  # the skeleton, between (and before) cut-out pieces
+    offsets: list[npt.NDArray[np.int64]] = []
+    is_ref: list[npt.NDArray[np.bool_]] = []
+    carry: list[bytes] = []  # bytes after the last cut so far
+    n_lt = n_nl = done = 0
+    a = 0
+    while a < len(data):
+        # Slices end after a newline, so never inside a piece the regex could
+        # take whole (a piece holding a newline is refused below).
+        nl = data.find(b"\n", max(a + _CHUNK, head.end()))
+        b = len(data) if nl < 0 else nl + 1
+        chunk = data[a:b]
+        if _unsafe(chunk[max(head.end() - a, 0) :]):
+            return None
+        n_lt += chunk.count(b"<")
+        n_nl += chunk.count(b"\n")
+        parts = rx.split(chunk)
+        del chunk
+        a = b
+        texts = parts[0::3]
+        if len(texts) == 1:
+            carry.append(texts[0])
+            continue
+        first = b"".join([*carry, texts[0]])
+        # The file's first piece holds the prolog; every other lies between two cuts.
+        if not (first.rstrip().endswith(b">") if not pieces else _markup(first)):
+            return None
+        for t in filterfalse(bytes.isspace, texts[1:-1]):  # blank ones skipped in C
+            if not (t.lstrip().startswith(b"<") and t.rstrip().endswith(b">")):
+                return None
+        carry = [texts[-1]]
+        complete = [first, *texts[1:-1]]
+        pieces.append(b"".join(complete))
+        ends = np.cumsum(np.fromiter(map(len, complete), dtype=np.int64, count=len(complete)))
+        offsets.append(ends + done)
+        done += int(ends[-1])
+        cut_tags, cut_refs = parts[1::3], parts[2::3]
+        ref_here = list(map(operator.is_not, cut_refs, repeat(None)))
+        try:
+            if True in ref_here:
+                tags += map(read, compress(cut_tags, map(operator.not_, ref_here)))
+                numbers = list(map(bytes.decode, compress(cut_refs, ref_here)))
+                refs += map(ref_strings.setdefault, numbers, numbers)
+            else:
+                tags += map(read, cut_tags)
+        except ValueError:  # not UTF-8, or a reference lxml would refuse
+            return None
+        is_ref.append(np.array(ref_here, dtype=bool))
+    del read, ref_strings  # the distinct pieces' bytes
+    if not pieces:
+        return None  # nothing to cut out: nothing to gain
+    last = b"".join(carry)
+    if not last.lstrip().startswith(b"<"):
         return None
-    parts = _TAG_RX[quote].split(text)
-    texts = parts[0::3]
-    if len(texts) == 1:
-        return None  # no tags to cut out: nothing to gain
-    skeleton_text = "".join(texts)
+    skeleton = b"".join([*pieces, last])
+    del pieces
     # A '<' inside a cut-out value would be malformed XML that lxml never saw;
-    # every '<' of the file must be the skeleton's or one per cut-out tag.
-    n_tags = len(texts) - 1
-    if text.count("<") != skeleton_text.count("<") + n_tags or "<tag" in skeleton_text:
+    # every '<' of the file must be the skeleton's or one per cut-out piece.
+    n_cut = len(tags) + len(refs)
+    if n_lt != skeleton.count(b"<") + n_cut or _LEFT_IN_SKELETON.search(skeleton):
         return None
-    # No '<' hides in a cut-out tag, so comments, CDATA, a DOCTYPE or processing
+    # No '<' hides in a cut-out piece, so comments, CDATA, a DOCTYPE or processing
     # instructions (beyond the XML declaration) would show in the skeleton.
-    if "<!" in skeleton_text or "<?" in skeleton_text[head.end() :]:
+    if b"<!" in skeleton or skeleton.find(b"<?", head.end()) >= 0:
         return None
     # Nor may a value span lines: the skeleton must keep every line where it was.
-    if text.count("\n") != skeleton_text.count("\n"):
+    if n_nl != skeleton.count(b"\n"):
         return None
-    # Each cut-out tag must sit between complete pieces of markup: what lies
-    # between two cut tags is blank, or ends in '>' and begins with '<'.
-    if not texts[0].rstrip().endswith(">") or not texts[-1].lstrip().startswith("<"):
-        return None
-    for t in filterfalse(str.isspace, texts[1:-1]):  # blank ones skipped in C
-        if not (t.lstrip().startswith("<") and t.rstrip().endswith(">")):
-            return None
-    lengths = np.fromiter(map(len, texts), dtype=np.int64, count=len(texts))
-    offsets = np.cumsum(lengths)[:-1]
-    skeleton = skeleton_text.encode("utf-8")
-    tags = list(zip(parts[1::3], parts[2::3], strict=True))
-    return _Split(skeleton, offsets, tags, skeleton_text)
+    at = np.concatenate(offsets)
+    del offsets
+    if not refs:
+        return _Split(skeleton, at, tags, at[:0], refs)
+    ref_mask = np.concatenate(is_ref)
+    return _Split(skeleton, at[~ref_mask], tags, at[ref_mask], refs)
 
 
 # Children of top-level elements other than empty <nd>/<member>: a cut-out tag
@@ -253,36 +396,40 @@ def _flat_skeleton(root: etree._Element) -> bool:
     return int(_NESTED(root)) == 0
 
 
-def _assign_tags(
-    split: _Split, children: list[etree._Element], starts: list[int]
-) -> list[list[tuple[str, str]]] | None:
-    """The cut-out tags of each top-level item, or None if one sat outside its element."""
-    sk = split.skeleton_text
-    if not sk.isascii():
-        return None  # byte and character offsets differ; keep this path simple
+_Cut = tuple[list[tuple[str, str]], list[str]]
+
+
+def _assign_cut(split: _Split, children: list[etree._Element], starts: list[int]) -> list[_Cut] | None:
+    """The cut-out tags and node references of each top-level item, or None if one sat outside its element."""
+    sk = split.skeleton
     item_starts = np.asarray(starts)
-    owner = np.searchsorted(item_starts, split.offsets, side="right") - 1
-    if len(owner) and owner[0] < 0:
+    edges = np.arange(len(children) + 1)
+    owners = [np.searchsorted(item_starts, offsets, side="right") - 1
+              for offsets in (split.tag_offsets, split.ref_offsets)]
+    if any(len(o) and o[0] < 0 for o in owners):
         return None
-    bounds = np.searchsorted(owner, np.arange(len(children) + 1))
+    tag_bounds, ref_bounds = (np.searchsorted(o, edges).tolist() for o in owners)
+    tag_offsets, ref_offsets = split.tag_offsets, split.ref_offsets  # indexed per item, not made a list
     ends = [*starts[1:], len(sk)]
-    out: list[list[tuple[str, str]]] = []
+    out: list[_Cut] = []
     for j, el in enumerate(children):
-        a, b = int(bounds[j]), int(bounds[j + 1])
-        if a == b:
-            out.append([])
+        a, b = tag_bounds[j], tag_bounds[j + 1]
+        c, d = ref_bounds[j], ref_bounds[j + 1]
+        if a == b and c == d:
+            out.append(([], []))
             continue
         kind = el.tag
         if kind not in ("node", "way", "relation"):
             return None
-        # Every cut-out tag must lie between the item's start tag and its end tag.
+        # Every cut-out piece must lie between the item's start tag and its end tag.
         start, end = starts[j], ends[j]
-        first, last = int(split.offsets[a]), int(split.offsets[b - 1])
-        open_end = sk.find(">", start, end)
-        close = sk.rfind(f"</{kind}>", start, end)
-        if open_end < 0 or close < 0 or sk[open_end - 1] == "/" or not (open_end < first <= last <= close):
+        first = min(int(tag_offsets[a]) if a < b else end, int(ref_offsets[c]) if c < d else end)
+        last = max(int(tag_offsets[b - 1]) if a < b else start, int(ref_offsets[d - 1]) if c < d else start)
+        open_end = sk.find(b">", start, end)
+        close = sk.rfind(b"</" + kind.encode() + b">", start, end)
+        if open_end < 0 or close < 0 or sk[open_end - 1] == ord("/") or not (open_end < first <= last <= close):
             return None
-        out.append(split.tags[a:b])
+        out.append((split.tags[a:b], split.refs[c:d]))
     return out
 
 
@@ -325,14 +472,13 @@ def _locate_items(buf: bytes, children: list[etree._Element]) -> list[int] | Non
     """
     out: list[int] = []
     pos = 0
-    line_starts: list[int] | None = None
+    line_starts: npt.NDArray[np.signedinteger[Any]] | None = None
     for c in children:
         if c.sourceline is not None and c.sourceline < _EXACT_LINES:
             if line_starts is None:
-                nl = np.flatnonzero(np.frombuffer(buf, dtype=np.uint8) == 10)
-                line_starts = np.concatenate(([0], nl + 1)).tolist()
+                line_starts = _line_starts(buf)
             if c.sourceline - 1 < len(line_starts):
-                pos = max(pos, line_starts[c.sourceline - 1])
+                pos = max(pos, int(line_starts[c.sourceline - 1]))
         tag = c.tag
         if isinstance(tag, str):
             marker = b"<" + tag.encode()
@@ -362,10 +508,26 @@ def _locate_items(buf: bytes, children: list[etree._Element]) -> list[int] | Non
     return out
 
 
+def _line_starts(buf: bytes) -> npt.NDArray[np.signedinteger[Any]]:
+    """The offset of each line's first byte."""
+    out: npt.NDArray[np.signedinteger[Any]] = np.empty(
+        buf.count(b"\n") + 1, dtype=np.int32 if len(buf) < 2**31 else np.int64
+    )
+    out[0] = 0
+    # By slices: a mask (and the offsets) of the whole file at once would take more than the file.
+    step, i = 1 << 20, 1
+    view = np.frombuffer(buf, dtype=np.uint8)
+    for a in range(0, len(view), step):
+        nl = np.flatnonzero(view[a : a + step] == 10)
+        out[i : i + len(nl)] = nl + (a + 1)
+        i += len(nl)
+    return out
+
+
 def _line_numbers(buf: bytes, offsets: list[int]) -> list[int]:
-    nl = np.flatnonzero(np.frombuffer(buf, dtype=np.uint8) == 10)
-    lines: list[int] = (np.searchsorted(nl, np.asarray(offsets)) + 1).tolist()
-    return lines
+    """The line of each offset (increasing), counting newlines between them: no array of every line."""
+    steps = map(buf.count, repeat(b"\n"), [0, *offsets[:-1]], offsets)
+    return list(accumulate(steps, initial=1))[1:]
 
 
 # -- items and their bytes ---------------------------------------------------------
@@ -393,12 +555,14 @@ def _item_spans(
     """Byte spans of the items, when each starts on a line of its own."""
     if not children:
         return None
-    nl = np.flatnonzero(np.frombuffer(data, dtype=np.uint8) == 10)
-    starts = np.concatenate(([0], nl + 1)).tolist()
-    for j, c in enumerate(children):
+    all_starts = _line_starts(data)
+    if not all(0 < ln <= len(all_starts) for ln in (min(lines), max(lines))):
+        return None
+    starts: list[int] = all_starts[np.asarray(lines) - 1].tolist()
+    del all_starts
+    for c, start in zip(children, starts, strict=True):
         mark = b"<" + (c.tag.encode() if isinstance(c.tag, str) else b"!" if isinstance(c, etree._Comment) else b"?")
-        line = lines[j]
-        if not (0 < line <= len(starts) and data.startswith(mark, _indent_end(data, starts[line - 1]))):
+        if not data.startswith(mark, _indent_end(data, start)):
             return None
     if any(b <= a for a, b in pairwise(lines)):
         return None
@@ -406,7 +570,7 @@ def _item_spans(
     if head is None or close < 0:
         return None
     close_line_start = data.rfind(b"\n", 0, close) + 1
-    offsets = [starts[ln - 1] for ln in lines] + [close_line_start]
+    offsets = [*starts, close_line_start]
     if data[close_line_start:close].strip() or offsets[-1] <= offsets[-2]:
         return None
     if head.end() > offsets[0]:
@@ -466,9 +630,8 @@ def _prolog_without_items(data: bytes, root: etree._Element) -> bytes:
     return data[: head.end()] + b"\n"
 
 
-def _read_element(
-    el: etree._Element, line: int, path: Path | None, cut_tags: list[tuple[str, str]] | None
-) -> OsmElement:
+def _read_element(el: etree._Element, line: int, path: Path | None, cut: _Cut | None) -> OsmElement:
+    """One node, way or relation; ``cut`` holds its tags and node references when the regex took them."""
     kind: ElementKind = el.tag
     attrs = dict(el.attrib)
     id_text = attrs.get("id")
@@ -483,27 +646,21 @@ def _read_element(
             path=path, line=line, hint="give it a unique negative id",
         ) from None
     n_children = len(el)
+    if cut is not None:
+        # The regex took every tag and integer reference: lxml saw only members and odd children.
+        tags, refs = cut
+        if n_children == 0:
+            return OsmElement(kind, attrs, tags, refs, line=line)
+        members = [dict(c.attrib) for c in el.iterchildren("member")]
+        return OsmElement(kind, attrs, tags, refs, members, _extra_children(el, n_children, len(members)), line)
     if kind == "node" and n_children == 0:
-        return OsmElement(kind, attrs, cut_tags or [], line=line)
-    tags: list[tuple[str, str]]
-    if cut_tags is not None:
-        tags = cut_tags
-        n_tag_children = 0
-    else:
-        # Filtering children by name in C is several times faster than
-        # reading ``child.tag`` in Python.
-        tags = [(c.get("k"), c.get("v")) for c in el.iterchildren("tag")]
-        n_tag_children = len(tags)
-    refs: list[str] = [c.get("ref") for c in el.iterchildren("nd")]
+        return OsmElement(kind, attrs, [], line=line)
+    # Filtering children by name in C is several times faster than
+    # reading ``child.tag`` in Python.
+    tags = [(c.get("k"), c.get("v")) for c in el.iterchildren("tag")]
+    refs = [c.get("ref") for c in el.iterchildren("nd")]
     members = [dict(c.attrib) for c in el.iterchildren("member")]
-    extra: list[bytes] = []
-    if n_children != n_tag_children + len(refs) + len(members):
-        known = {"tag", "nd", "member"}
-        extra = [
-            etree.tostring(c, encoding="unicode", with_tail=False).encode("utf-8")
-            for c in el
-            if not (isinstance(c.tag, str) and c.tag in known)
-        ]
+    extra = _extra_children(el, n_children, len(tags) + len(refs) + len(members))
     if None in chain.from_iterable(tags):  # type: ignore[operator]
         for child in el.iterchildren("tag"):
             missing = "k" if child.get("k") is None else "v" if child.get("v") is None else ""
@@ -523,3 +680,15 @@ def _read_element(
             path=path, line=line, hint="refer to nodes by their integer id",
         )
     return OsmElement(kind, attrs, tags, refs, members, extra, line)
+
+
+def _extra_children(el: etree._Element, n_children: int, n_known: int) -> list[bytes]:
+    """Children we do not model (JOSM ignores them), as lxml serialises them."""
+    if n_children == n_known:
+        return []
+    known = {"tag", "nd", "member"}
+    return [
+        etree.tostring(c, encoding="unicode", with_tail=False).encode("utf-8")
+        for c in el
+        if not (isinstance(c.tag, str) and c.tag in known)
+    ]

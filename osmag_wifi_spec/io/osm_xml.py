@@ -162,7 +162,8 @@ class OsmElement:
     extra_children: list[bytes] = field(default_factory=list)
     #: 1-based line of the element's start tag in the source file.
     line: int | None = None
-    raw: bytes | None = field(default=None, repr=False)
+    #: The element's bytes in the file (a view of the file's bytes, so that they are held once).
+    raw: bytes | memoryview | None = field(default=None, repr=False)
     _tag_dict: dict[str, str] | None = field(default=None, repr=False)
 
     @property
@@ -519,7 +520,7 @@ class OsmDocument:
         """The document as .osm XML bytes."""
         self._check_writable()
         style = self.style
-        out: list[bytes] = [self._header_bytes()]
+        out: list[bytes | memoryview] = [self._header_bytes()]
         for item in self.items:
             if isinstance(item, RawItem):
                 out.append(item.text)

@@ -9,6 +9,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParseError
+from osmag_wifi_spec.io import osm_reader
 from osmag_wifi_spec.io.osm_reader import parse_osm_bytes, read_osm
 from osmag_wifi_spec.io.osm_xml import OsmDocument, XmlStyle, format_coordinate
 from tests.conftest import REAL_FILES
@@ -237,11 +238,20 @@ def test_fast_reading_equals_lxml_reading_on_real_files(real_data: Path, name: s
         # a tag the regex does not take (extra attribute) keeps its place among the others
         "  <node id='-2' lat='1' lon='2'>\n    <tag k='a' v='1' />\n    <tag k='b' v='2' x='y' />\n"
         "    <tag k='c' v='3' />\n  </node>\n",
-        # comments, entities and tabs go down the plain path
+        # comments and tabs go down the plain path
         "  <node id='-2' lat='1' lon='2'>\n    <!-- <tag k='fake' v='x' /> -->\n    <tag k='a' v='1' />\n  </node>\n",
+        # references in values are resolved as XML resolves them
         "  <node id='-2' lat='1' lon='2'>\n    <tag k='a' v='x &amp; y' />\n  </node>\n",
+        "  <node id='-2' lat='1' lon='2'>\n    <tag k='name' v='Dean&apos;s &lt;office&gt;' />\n"
+        "    <tag k='note' v='two&#10;lines &#x1F600; &#233;' />\n  </node>\n",
         "  <node id='-2' lat='1' lon='2'>\n\t<tag k='a' v='1' />\n  </node>\n",
         "  <node id='-2' lat='1' lon='2'><tag k='a' v='1' /><tag k='b' v='2' /></node>\n",
+        # a tag inside a member that is not self-closing is the member's, not the relation's
+        "  <relation id='1'>\n    <member type='node' ref='1' role=''><tag k='a' v='b' /></member>\n"
+        "    <tag k='c' v='d' />\n  </relation>\n",
+        # node references the regex does not take keep their order among the others
+        "  <way id='1'>\n    <nd ref='1' />\n    <nd ref='2' x='y' />\n    <nd ref='3' />\n    <tag k='a' v='b' />\n"
+        "  </way>\n",
     ],
 )
 def test_fast_path_never_reads_differently(body: str) -> None:
@@ -258,11 +268,31 @@ H = b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
         b"  <way id='1'>\n    <nd ref='1' <tag k='a' v='b' />/>\n  </way>\n",  # a tag inside a start tag
         b"  <relation id='1'>\n    <member type='node' ref='1' role=\"<tag k='a' v='b' />\"/>\n  </relation>\n",
         "  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='\ufffe' />\n  </node>\n".encode(),
+        b"  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='R &amp D' />\n  </node>\n",  # a bare '&'
+        b"  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='&nbsp;' />\n  </node>\n",  # no DTD declares it
+        b"  <node id='1' lat='1' lon='2'>\n    <tag k='a' v='&#0;' />\n  </node>\n",  # no XML character
     ],
 )
 def test_fast_path_rejects_what_lxml_rejects(body: bytes) -> None:
     with pytest.raises(OsmAgParseError, match="malformed XML"):
         parse_osm_bytes(H + body + b"</osm>\n")
+
+
+def test_files_with_crlf_line_ends_read_the_same_both_ways() -> None:
+    data = (H + b"  <node id='-1' lat='1' lon='2'>\n    <tag k='a' v='1' />\n  </node>\n"
+            b"  <way id='-2'>\n    <nd ref='-1' />\n    <tag k='b' v='2' />\n  </way>\n</osm>\n").replace(b"\n", b"\r\n")
+    doc = parse_osm_bytes(data)
+    _same(doc, parse_osm_bytes(data, fast=False))
+    assert doc.ways[-2].refs == ["-1"] and doc.to_bytes() == data
+    assert osm_reader._split_tags(data, "'") is not None, "the fast path reads them"
+
+
+def test_references_in_values_take_the_fast_path() -> None:
+    # JOSM writes every ' in a value as &apos;: one name like "Dean's office" must not send a whole
+    # survey down the plain path, where lxml holds every tag (some 20 times the file in memory).
+    data = H + b"  <node id='-1' lat='1' lon='2'>\n    <tag k='name' v='Dean&apos;s office' />\n  </node>\n</osm>\n"
+    assert osm_reader._split_tags(data, "'") is not None
+    assert parse_osm_bytes(data).nodes[-1].tags == [("name", "Dean's office")]
 
 
 def test_tags_nested_in_unknown_children_stay_there() -> None:
