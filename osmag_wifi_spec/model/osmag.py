@@ -325,7 +325,16 @@ class OsmAgMap:
     @classmethod
     def _build(cls, doc: OsmDocument) -> OsmAgMap:
         nodes = [n for n in doc.elements("node") if not n.is_deleted]
-        roots = [n for n in nodes if n.get("name") == "root"]
+        roots: list[OsmElement] = []
+        typed: list[tuple[OsmElement, str]] = []
+        for n in nodes:
+            if n.tags:
+                # A dict for the moment: n.get() would keep one of every fingerprint's hundreds of tags.
+                tags = dict(n.tags)
+                if tags.get("name") == "root":
+                    roots.append(n)
+                if (kind := tags.get(NODE_TYPE_KEY)) is not None:
+                    typed.append((n, kind))
         node_index = {n.id: i for i, n in enumerate(nodes)}
         lat, lon = _coordinates(nodes)
         placed = on_earth(lat, lon)
@@ -357,12 +366,7 @@ class OsmAgMap:
         unplaced_aps: list[AccessPoint] = []
         unknown: list[OsmElement] = []
         fixes: list[OsmElement] = []
-        for n in nodes:
-            if not n.tags:
-                continue
-            kind = n.get(NODE_TYPE_KEY)
-            if kind is None:
-                continue
+        for n, kind in typed:
             kind = key_table().canonical_value(NODE_TYPE_KEY, kind)
             i = node_index[n.id]
             args = (n, float(lat[i]), float(lon[i]), float(x[i]), float(y[i]))

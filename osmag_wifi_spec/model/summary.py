@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections import Counter
 from dataclasses import dataclass, field
+from itertools import chain, compress
 from typing import Any
 
 import numpy as np
@@ -93,10 +94,13 @@ def summarize(m: OsmAgMap, file_bytes: int | None = None) -> MapSummary:
         count(fp.level, "fingerprints")
     by_band: dict[str, set[str]] = {}
     if m.fingerprints:
-        bssids = [b for fp in m.fingerprints for b in fp.bssids]
-        freq = np.concatenate([fp.freq for fp in m.fingerprints])
-        for b, band in zip(bssids, band_of(freq).tolist(), strict=True):
-            by_band.setdefault(band, set()).add(b)
+        bssids = list(chain.from_iterable(fp.bssids for fp in m.fingerprints))
+        band_heard = band_of(np.concatenate([fp.freq for fp in m.fingerprints]))
+        # One C-level pass per band, not a Python step per reading.
+        for band in ("", *BAND_TOKENS):
+            heard = band_heard == band
+            if heard.any():
+                by_band[band] = set(compress(bssids, heard.tolist()))
     for ap in m.access_points:
         for band, macs in ap.bssids.items():
             by_band.setdefault(band, set()).update(macs)

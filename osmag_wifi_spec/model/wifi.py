@@ -72,15 +72,21 @@ class Fingerprint(WifiNode):
     freq: npt.NDArray[np.float64] = field(default_factory=lambda: np.zeros(0))
     #: Indices with only part of the BSSID/RSSI/Freq triplet: index -> present parts.
     incomplete: dict[str, tuple[str, ...]] = field(default_factory=dict)
-    #: Reading values as written, index -> text, for BSSID, RSSI and Freq
-    #: (the reading keys are not repeated in :attr:`tags`).
-    raw_readings: tuple[dict[str, str], ...] = ({}, {}, {})
+    #: Reading values as written, for BSSID, RSSI and Freq: (indices, texts); the reading
+    #: keys are not repeated in :attr:`tags`. Lists, not dicts, as a survey holds a million
+    #: readings: when every reading is complete they are :attr:`index` and its texts, in its order.
+    as_written: tuple[tuple[list[str], list[str]], ...] = (([], []), ([], []), ([], []))
+
+    @property
+    def raw_readings(self) -> tuple[dict[str, str], ...]:
+        """Reading values as written, index -> text, for BSSID, RSSI and Freq (built anew on each call)."""
+        return tuple(dict(zip(i, v, strict=True)) for i, v in self.as_written)
 
     def reading_tags(self) -> dict[str, str]:
         """The reading tags in canonical spelling (``osmAG:WiFi:RSSI:3`` -> value)."""
         out: dict[str, str] = {}
-        for name, d in zip(("BSSID", "RSSI", "Freq"), self.raw_readings, strict=True):
-            out.update({f"osmAG:WiFi:{name}:{i}": v for i, v in d.items()})
+        for name, (index, values) in zip(("BSSID", "RSSI", "Freq"), self.as_written, strict=True):
+            out.update({f"osmAG:WiFi:{name}:{i}": v for i, v in zip(index, values, strict=True)})
         return out
 
 
@@ -217,7 +223,8 @@ def read_fingerprint(
     tags, aliased, repeated, parts = _canonicalize(element, split_readings=True)
     b, rs, fr = parts
     incomplete: dict[str, tuple[str, ...]] = {}
-    if not (b.keys() == rs.keys() == fr.keys()):
+    whole = b.keys() == rs.keys() == fr.keys()
+    if not whole:
         for i in b.keys() | rs.keys() | fr.keys():
             present = tuple(
                 name for name, d in zip(("BSSID", "RSSI", "Freq"), parts, strict=True) if i in d
@@ -227,20 +234,26 @@ def read_fingerprint(
         complete = sorted(b.keys() & rs.keys(), key=_index_order)
     else:
         complete = sorted(b, key=_index_order)
-    bssids = [b[i] for i in complete]
-    joined = "\n".join(bssids)
+    written = [b[i] for i in complete]
+    rssi_texts = [rs[i] for i in complete]
+    freq_texts = [fr.get(i, "nan") for i in complete]
+    joined = "\n".join(written)
     lowered = joined.lower()
-    if lowered != joined:  # most surveys write lower case already: keep those strings
-        bssids = lowered.split("\n")
+    # Most surveys write lower case already: then the BSSIDs are the texts as written.
+    bssids = lowered.split("\n") if lowered != joined else written
+    # With every reading complete (the usual case), the texts as written share the
+    # lists of the complete readings: no second copy of a survey's million readings.
+    as_written = (((complete, written), (complete, rssi_texts), (complete, freq_texts)) if whole
+                  else tuple((list(d), list(d.values())) for d in parts))
     return Fingerprint(
         element=element, lat=lat, lon=lon, x=x, y=y,
         level=parse_level(tags.get(FINGERPRINT_LEVEL_KEY)),
         tags=tags, aliased=aliased, repeated=repeated,
         index=complete,
         bssids=bssids,
-        rssi=_floats([rs[i] for i in complete]),
-        freq=_floats([fr.get(i, "nan") for i in complete]),
-        incomplete=incomplete, raw_readings=(b, rs, fr),
+        rssi=_floats(rssi_texts),
+        freq=_floats(freq_texts),
+        incomplete=incomplete, as_written=as_written,
     )
 
 

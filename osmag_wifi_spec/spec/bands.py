@@ -49,7 +49,10 @@ def channel_centres_mhz() -> npt.NDArray[np.int64]:
 def is_channel_centre(freq_mhz: npt.ArrayLike) -> npt.NDArray[np.bool_]:
     """True where ``freq_mhz`` is the centre frequency of a WiFi channel."""
     f = np.asarray(freq_mhz, dtype=float)
-    return np.isin(f, channel_centres_mhz())
+    # searchsorted, not np.isin: isin sorts a copy of every reading, several arrays the size of the survey's.
+    centres = channel_centres_mhz().astype(float)
+    at = np.minimum(np.searchsorted(centres, f), len(centres) - 1)
+    return np.asarray(centres[at] == f)
 
 
 def band_of(freq_mhz: npt.ArrayLike) -> npt.NDArray[np.str_]:

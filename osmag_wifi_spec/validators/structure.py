@@ -107,7 +107,8 @@ def _check_tags(m: OsmAgMap) -> list[Finding]:
                         "TAG_TOO_LONG",
                         f"{what} of tag {k[:40]!r} has {max(len(k), len(v))} characters", el,
                     ))
-        if len(tags) > 1 and len(el.tag_dict()) < len(tags):
+        # A dict for the moment, not el.tag_dict(), which would stay with every fingerprint.
+        if len(tags) > 1 and len(dict(tags)) < len(tags):
             seen: set[str] = set()
             for k, _ in tags:
                 if k in seen:

@@ -93,12 +93,12 @@ def _check_reading_values(fps: list[Fingerprint], ts: TagSchema) -> list[Finding
     for slot, name in enumerate(("BSSID", "RSSI", "Freq")):
         key = f"osmAG:WiFi:{name}:0"
         ok = ts.value_predicate(key)
-        values = set(chain.from_iterable(fp.raw_readings[slot].values() for fp in fps))
+        values = set(chain.from_iterable(fp.as_written[slot][1] for fp in fps))
         bad = {v for v in values if not ok(v)}
         if not bad:
             continue
         for fp in fps:
-            for i, v in fp.raw_readings[slot].items():
+            for i, v in zip(*fp.as_written[slot], strict=True):
                 if v in bad:
                     k = f"osmAG:WiFi:{name}:{i}"
                     for viol in ts.violations({**fp.tags, k: v}):
@@ -128,7 +128,7 @@ def spelling_findings(node: WifiNode) -> list[Finding]:
         out.append(Finding.of("VALUE_ALIAS", f"osmAG:node:type={kind!r} is spelled "
                               f"{key_table().canonical_value('osmAG:node:type', kind)!r} canonically", el))
     if isinstance(node, Fingerprint):
-        written = list(node.raw_readings[0].values())
+        written = node.as_written[0][1]
     else:
         written = [v for k, v in node.tags.items() if "BSSID" in k]
     raw = "".join(written)
@@ -158,7 +158,7 @@ def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
     rssi = np.concatenate([fp.rssi for fp in fps])
     freq = np.concatenate([fp.freq for fp in fps])
     owner = np.repeat(np.arange(len(fps)), [len(fp.rssi) for fp in fps])
-    slot = [i for fp in fps for i in fp.index]
+    slot = list(chain.from_iterable(fp.index for fp in fps))
     bad_range = (rssi < RSSI_MIN_DBM) | (rssi > RSSI_MAX_DBM)
     suspicious = (rssi > RSSI_WARN_DBM) & ~bad_range
     bad_freq = np.isfinite(freq) & ~is_channel_centre(freq)
