@@ -44,6 +44,9 @@ MIN_ID, MAX_ID = -(2**63), 2**63 - 1
 #: JOSM's limit for tag keys and values (``Tagged.MAX_TAG_LENGTH``).
 MAX_TAG_LENGTH = 255
 
+#: The most nodes a way may have: the OSM API's ``waynodes maximum``, which JOSM checks before an upload.
+MAX_WAY_NODES = 2000
+
 #: Attributes JOSM writes on objects, in its order.  Used only for objects we
 #: create; existing objects keep the order they had.
 _NEW_OBJECT_ATTRS = ("id", "action", "visible")

@@ -61,6 +61,7 @@ PYTHON_ONLY: dict[str, str] = {
     "PASSAGE_LEVEL_MISMATCH": "compares the levels of the areas a passage joins",
     "PASSAGE_OFF_BOUNDARY": "geometry of a passage and two areas",
     "NODE_MISSING": "JOSM refuses a file whose way refers to a missing new node",
+    "WAY_TOO_MANY_NODES": "MapCSS cannot count the nodes of a way (JOSM checks the limit before an upload)",
     "NODE_POSITION_INVALID": "MapCSS cannot test a node's coordinates",
     "ID_DUPLICATE": "JOSM refuses a file with a repeated id",
     "ID_OUT_OF_RANGE": "JOSM refuses a file with an id of 0 or beyond 64 bits",

@@ -15,14 +15,15 @@ import statistics
 from collections import defaultdict
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Literal
+from itertools import chain
+from typing import Any, Literal
 
 import numpy as np
 import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.errors import OsmAgModelError, OsmAgParseError
-from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, bulk_allocation
+from osmag_wifi_spec.io.osm_xml import MAX_WAY_NODES, OsmDocument, OsmElement, bulk_allocation
 from osmag_wifi_spec.model.frame import LocalFrame, on_earth
 from osmag_wifi_spec.model.wifi import (
     NODE_TYPE_KEY,
@@ -252,13 +253,28 @@ class OsmAgMap:
         return m
 
     def log_warnings(self) -> None:
-        """Log one line for the nodes left out (:attr:`unplaced`), and one for ids the file repeats."""
+        """Log one line each for the nodes left out (:attr:`unplaced`), ways too long, and ids the file repeats."""
         if self.unplaced:
             log.warning("%s", self.unplaced_summary())
+        if self.oversized:
+            log.warning("%s", self.oversized_summary())
         if self.duplicates:
             log.warning("%s", self.duplicates_summary())
         if self.ids_out_of_range:
             log.warning("%s", self.ids_out_of_range_summary())
+
+    @cached_property
+    def oversized(self) -> list[OsmElement]:
+        """Areas and passages with more than :data:`MAX_WAY_NODES` nodes, which get no geometry (WAY_TOO_MANY_NODES)."""
+        ways: list[Area | Passage] = [*self.areas, *self.passages]
+        return [w.element for w in ways if len(w.node_ids) > MAX_WAY_NODES]
+
+    def oversized_summary(self) -> str:
+        """One line naming the first ways left out for their length."""
+        shown = "; ".join(f"{el.ref} at line {el.line} ({len(el.refs):,} nodes)" for el in self.oversized[:3])
+        more = f" and {len(self.oversized) - 3} more" if len(self.oversized) > 3 else ""
+        return (f"{self.document.path}: left out the geometry of {shown}{more}: a way may have at most "
+                f"{MAX_WAY_NODES:,} nodes (the OSM API's limit; simplify or split it in JOSM)")
 
     @cached_property
     def ids_out_of_range(self) -> list[OsmElement]:
@@ -416,39 +432,69 @@ def _read_ways(
     areas: list[Area] = []
     passages: list[Passage] = []
     other: list[OsmElement] = []
-    for way in doc.elements("way"):
-        if way.is_deleted:
-            continue
+    ways = [w for w in doc.elements("way") if not w.is_deleted]
+    ids, rows, bounds = _way_nodes(ways, node_index)
+    xy_all = node_xy[rows] if len(node_xy) else np.full((len(rows), 2), np.nan)
+    xy_all[rows < 0] = np.nan
+    for j, way in enumerate(ways):
         tags = {table.canonical_key(k): v for k, v in reversed(way.tags)}
         kind = tags.get("osmAG:type")
-        ids = [int(r) for r in way.refs]
-        rows = [node_index.get(i, -1) for i in ids]
-        missing = [i for i, r in zip(ids, rows, strict=True) if r < 0]
-        xy = np.full((len(ids), 2), np.nan)
-        if rows:
-            ok = np.array(rows) >= 0
-            xy[ok] = node_xy[np.array(rows)[ok]]
+        if kind not in ("area", "passage"):
+            other.append(way)
+            continue
+        a, b = int(bounds[j]), int(bounds[j + 1])
+        node_ids: list[int] = ids[a:b].tolist()
+        missing: list[int] = ids[a:b][rows[a:b] < 0].tolist()
+        # Beyond JOSM's limit a way gets no geometry: validate names it, and no rule (GEOS
+        # validity of a self-crossing ring grows with the square of its crossings) pays for it.
+        xy = xy_all[a:b] if b - a <= MAX_WAY_NODES else np.zeros((0, 2))
         level_text = tags.get("level")
         if kind == "area":
-            ring = xy[:-1] if len(ids) > 1 and ids[0] == ids[-1] else xy
+            ring = xy[:-1] if len(xy) > 1 and node_ids[0] == node_ids[-1] else xy
             area_type = tags.get("osmAG:areaType")
             if area_type is not None:
                 area_type = table.canonical_value("osmAG:areaType", area_type)
             areas.append(Area(
                 element=way, name=tags.get("name"), level=parse_level(level_text),
                 level_text=level_text, area_type=area_type,
-                parent_ref=tags.get("osmAG:parent"), node_ids=ids, xy=ring,
+                parent_ref=tags.get("osmAG:parent"), node_ids=node_ids, xy=ring,
                 missing_nodes=missing,
             ))
-        elif kind == "passage":
+        else:
             passages.append(Passage(
                 element=way, name=tags.get("name"), level=parse_level(level_text),
                 from_ref=tags.get("osmAG:from"), to_ref=tags.get("osmAG:to"),
-                node_ids=ids, xy=xy, missing_nodes=missing,
+                node_ids=node_ids, xy=xy, missing_nodes=missing,
             ))
-        else:
-            other.append(way)
     return areas, passages, other
+
+
+def _way_nodes(
+    ways: list[OsmElement], node_index: dict[int, int]
+) -> tuple[npt.NDArray[Any], npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """The node ids of every way, flat, their rows in the node table (-1: missing), and where each way starts.
+
+    One numpy pass over all references (a way may hold a million): no Python step per reference.
+    """
+    bounds = np.zeros(len(ways) + 1, dtype=np.intp)
+    np.cumsum(np.fromiter(map(len, (w.refs for w in ways)), dtype=np.intp, count=len(ways)), out=bounds[1:])
+    flat = list(chain.from_iterable(w.refs for w in ways))
+    try:
+        ids = np.array(flat, dtype=np.int64)
+        keys = np.fromiter(node_index.keys(), dtype=np.int64, count=len(node_index))
+    except OverflowError:
+        # An id beyond 64 bits (validate reports it): Python's integers, one at a time.
+        big = [int(r) for r in flat]
+        return np.array(big, dtype=object), np.array([node_index.get(i, -1) for i in big], dtype=np.intp), bounds
+    rows = np.full(len(ids), -1, dtype=np.intp)
+    if len(keys) and len(ids):
+        order = np.argsort(keys, kind="stable")
+        values = np.fromiter(node_index.values(), dtype=np.intp, count=len(node_index))[order]
+        keys = keys[order]
+        at = np.minimum(np.searchsorted(keys, ids), len(keys) - 1)
+        found = keys[at] == ids
+        rows[found] = values[at[found]]
+    return ids, rows, bounds
 
 
 def _lookup(ref: str, by_name: dict[str, list[Area]], by_id: dict[int, Area]) -> list[Area]:

@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from itertools import chain
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
 from osmag_wifi_spec.model.frame import LocalFrame
@@ -142,7 +143,7 @@ def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) ->
     object), as do nodes JOSM marked deleted (their deletion must reach the
     server).  Returns the number removed and the nodes kept.
     """
-    used = {int(r) for w in doc.elements("way") for r in w.refs}
+    used = set(map(int, chain.from_iterable(w.refs for w in doc.elements("way"))))  # in C: a way may hold thousands
     used |= {int(mb["ref"]) for rel in doc.elements("relation") for mb in rel.members if mb.get("type") == "node"}
     keep = [n for n in fingerprints if n.id in used or n.is_deleted]
     kept = {id(n) for n in keep}

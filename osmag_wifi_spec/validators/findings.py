@@ -92,6 +92,9 @@ RULES: dict[str, Rule] = {
          "put both passage nodes on the wall the two areas share"),
         ("NODE_MISSING", E, "way refers to a node that is not in the file",
          "download or restore the node, or remove it from the way"),
+        ("WAY_TOO_MANY_NODES", E, "way with more than 2,000 nodes",
+         "simplify it (JOSM: Tools > Simplify Way) or split it: the OSM API takes at most 2,000 nodes per way, "
+         "and osmag-wifi leaves out the geometry of a longer one"),
         ("WAY_DUPLICATE", W, "two ways on one level use the same nodes",
          "delete one of them (JOSM validator: duplicated ways)"),
         ("TAG_TOO_LONG", E, "tag key or value longer than 255 characters",

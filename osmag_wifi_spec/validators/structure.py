@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, OsmElement
+from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, MAX_WAY_NODES, OsmElement
 from osmag_wifi_spec.model.osmag import AREA_TYPES, VERTICAL_AREA_TYPES, Area, OsmAgMap, Passage, position_text
 from osmag_wifi_spec.model.wifi import MAX_LEVEL, is_integer_text
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table
@@ -148,14 +148,16 @@ def _check_spelling(m: OsmAgMap) -> list[Finding]:
 
 
 def _check_ways(m: OsmAgMap) -> list[Finding]:
-    out: list[Finding] = []
+    objects: list[Area | Passage] = [*m.areas, *m.passages]
+    out = [Finding.of("WAY_TOO_MANY_NODES", f"way has {len(el.refs):,} nodes, more than the {MAX_WAY_NODES:,} the "
+                      "OSM API takes (JOSM will not upload it); every command leaves out its geometry", el)
+           for el in [*(o.element for o in objects), *m.other_ways] if len(el.refs) > MAX_WAY_NODES]
     for way in m.other_ways:
         kind = way.get("osmAG:type")
         if kind is None:
             out.append(Finding.of("WAY_UNTYPED", "way has no osmAG:type tag", way))
         else:
             out.append(Finding.of("TYPE_UNKNOWN", f"osmAG:type={kind!r} is neither area nor passage", way))
-    objects: list[Area | Passage] = [*m.areas, *m.passages]
     for obj in objects:
         el = obj.element
         if obj.missing_nodes:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import sys
+from collections.abc import Callable
 from pathlib import Path
+from types import FrameType
 
 import pytest
 
@@ -146,3 +149,50 @@ def test_level_must_be_plain_digits(tmp_path: Path) -> None:
     kit = two_rooms()
     next(w for w in kit.doc.elements("way") if w.get("name") == "A1").set_tag("level", "1_0")
     assert "LEVEL_NOT_INTEGER" in codes(kit, tmp_path)
+
+
+def _crossing_area(kit: MapKit, n_nodes: int) -> str:
+    """Add an area of ``n_nodes`` references (the closing one too) zig-zagging over 4 corners, crossing itself."""
+    bowtie = [(1.0, 1.0), (4.0, 4.0), (4.0, 1.0), (1.0, 4.0)]
+    return kit.area("Z1", [bowtie[i % 4] for i in range(n_nodes - 1)], parent="F1").ref
+
+
+@pytest.mark.parametrize(("n_nodes", "too_many"), [(2000, False), (2001, True)])
+def test_a_way_beyond_the_apis_2000_nodes_is_named_and_gets_no_geometry(
+    n_nodes: int, too_many: bool, tmp_path: Path
+) -> None:
+    kit = two_rooms()
+    way = _crossing_area(kit, n_nodes)
+    found = {f.code: f for f in validate_path(kit.write(tmp_path / "m.osm")).findings if f.element == way}
+    if too_many:
+        assert found["WAY_TOO_MANY_NODES"].message.startswith("way has 2,001 nodes, more than the 2,000")
+        assert "AREA_SELF_INTERSECTS" not in found, "no geometry is built for it, so none is checked"
+    else:
+        assert "WAY_TOO_MANY_NODES" not in found and "AREA_SELF_INTERSECTS" in found
+
+
+def test_a_long_way_costs_no_python_step_per_node(tmp_path: Path) -> None:
+    def traced_lines(n_nodes: int) -> int:
+        kit = two_rooms()
+        _crossing_area(kit, n_nodes)
+        path = kit.write(tmp_path / f"m{n_nodes}.osm")
+        lines = 0
+
+        def trace(frame: FrameType, event: str, arg: object) -> Callable[..., object]:
+            nonlocal lines
+            lines += event == "line"
+            return trace
+
+        before = sys.gettrace()
+        sys.settrace(trace)
+        try:
+            report = validate_path(path)
+        finally:
+            sys.settrace(before)
+        assert "WAY_TOO_MANY_NODES" in {f.code for f in report.findings}
+        return lines
+
+    validate_path(two_rooms().write(tmp_path / "warm.osm"))  # load the key table and schemas untraced
+    # Reading, the model and the rules take a way's references in C and numpy: 10,000 more
+    # references run (almost) no more lines of Python; a loop over them would run 10,000 or more.
+    assert traced_lines(20_000) - traced_lines(10_000) < 1_000
