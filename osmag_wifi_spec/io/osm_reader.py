@@ -254,7 +254,7 @@ def _attribute_value(raw: bytes) -> str:
 # What may not stay in the skeleton once everything is cut: a <tag> or <nd> the
 # regex did not take (its siblings' order would break), and children that are
 # not self-closing (a cut-out tag could have sat inside one).
-_LEFT_IN_SKELETON = re.compile(rb"<tag|<nd[ \n/>]|</nd\b|</member\b")
+_LEFT_IN_SKELETON = re.compile(rb"<tag|<nd[ \r\n/>]|</nd\b|</member\b")
 # Anything that could make a regex reading differ from an XML reading: tabs
 # and lone CRs (XML turns them into spaces in attribute values), control
 # characters; and comments, CDATA, DOCTYPE and processing instructions (the

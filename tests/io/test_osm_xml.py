@@ -285,6 +285,9 @@ def test_files_with_crlf_line_ends_read_the_same_both_ways() -> None:
     _same(doc, parse_osm_bytes(data, fast=False))
     assert doc.ways[-2].refs == ["-1"] and doc.to_bytes() == data
     assert osm_reader._split_tags(data, "'") is not None, "the fast path reads them"
+    # a reference the regex does not take (its attribute on the next line) keeps its place
+    odd = data.replace(b"<nd ref='-1' />", b"<nd ref='-3' />\r\n    <nd\r\n ref='-1' />")
+    assert parse_osm_bytes(odd).ways[-2].refs == parse_osm_bytes(odd, fast=False).ways[-2].refs == ["-3", "-1"]
 
 
 def test_references_in_values_take_the_fast_path() -> None:
