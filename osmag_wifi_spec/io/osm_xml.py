@@ -79,6 +79,9 @@ def id_number(text: str) -> int:
 #: JOSM's limit for tag keys and values (``Tagged.MAX_TAG_LENGTH``).
 MAX_TAG_LENGTH = 255
 
+#: The most nodes a way may have: the OSM API's ``waynodes maximum``, which JOSM checks before an upload.
+MAX_WAY_NODES = 2000
+
 #: Attributes JOSM writes on objects, in its order.  Used only for objects we
 #: create; existing objects keep the order they had.
 _NEW_OBJECT_ATTRS = ("id", "action", "visible")
@@ -197,7 +200,8 @@ class OsmElement:
     extra_children: list[bytes] = field(default_factory=list)
     #: 1-based line of the element's start tag in the source file.
     line: int | None = None
-    raw: bytes | None = field(default=None, repr=False)
+    #: The element's bytes in the file (a view of the file's bytes, so that they are held once).
+    raw: bytes | memoryview | None = field(default=None, repr=False)
     _tag_dict: dict[str, str] | None = field(default=None, repr=False)
 
     @property
@@ -554,7 +558,7 @@ class OsmDocument:
         """The document as .osm XML bytes."""
         self._check_writable()
         style = self.style
-        out: list[bytes] = [self._header_bytes()]
+        out: list[bytes | memoryview] = [self._header_bytes()]
         for item in self.items:
             if isinstance(item, RawItem):
                 out.append(item.text)

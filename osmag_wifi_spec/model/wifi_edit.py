@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from itertools import chain
 from typing import TYPE_CHECKING, Any
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, id_number
@@ -360,7 +361,7 @@ def remove_fingerprints(doc: OsmDocument, fingerprints: Sequence[OsmElement]) ->
     object), as do nodes JOSM marked deleted (their deletion must reach the
     server).  Returns the number removed and the nodes kept.
     """
-    used: set[int | None] = {int(r) for w in doc.elements("way") for r in w.refs}
+    used: set[int | None] = set(map(int, chain.from_iterable(w.refs for w in doc.elements("way"))))  # in C
     used |= {_member_id(mb) for rel in doc.elements("relation") for mb in rel.members if mb.get("type") == "node"}
     keep = [n for n in fingerprints if n.id in used or n.is_deleted]
     kept = {id(n) for n in keep}
