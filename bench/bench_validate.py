@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import random
 import statistics
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -24,24 +25,29 @@ import jsonschema
 import numpy as np
 import shapely
 
-from osmag_wifi_spec.io import osm_reader, read_map_document
-from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.spec import load_schema
-from osmag_wifi_spec.validators import validate_path
-
 ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # measure this checkout, not an installed copy
+
+from osmag_wifi_spec.io import osm_reader, read_map_document  # noqa: E402
+from osmag_wifi_spec.model.osmag import OsmAgMap  # noqa: E402
+from osmag_wifi_spec.spec import load_schema  # noqa: E402
+from osmag_wifi_spec.validators import validate_path  # noqa: E402
+
 REAL_BASE = ROOT.parent / "shared" / "data" / "shanghaitech" / "base_map.osm"
 CHANNELS_MHZ = [2412, 2437, 2462, 5180, 5220, 5260, 5300, 5745, 5785]
 TARGET_MB_S = 20.0
 
 
-def synthesize(out: Path, n_fingerprints: int, n_readings: int, seed: int = 1) -> Path:
+def synthesize(out: Path, n_fingerprints: int, n_readings: int, seed: int = 1,
+               bssids: list[str] | None = None) -> Path:
+    """Write a survey of ``n_fingerprints`` scans on the base map; readings from ``bssids`` (825 random ones)."""
     base = REAL_BASE if REAL_BASE.is_file() else ROOT / "samples" / "building.osm"
     doc = osm_reader.read_osm(base)
     m = OsmAgMap.from_document(doc)
     frame = m.require_frame()
     rng = random.Random(seed)
-    bssids = [":".join(f"{rng.randrange(256):02x}" for _ in range(6)) for _ in range(825)]
+    if bssids is None:
+        bssids = [":".join(f"{rng.randrange(256):02x}" for _ in range(6)) for _ in range(825)]
     rooms = [a for a in m.areas if a.polygon is not None and a.polygon.is_valid and a.area_type != "structure"]
     for n in range(n_fingerprints):
         room = rng.choice(rooms)
