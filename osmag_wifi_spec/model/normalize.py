@@ -231,6 +231,11 @@ def _key_facts(key: str) -> _KeyFacts:
     return _KeyFacts(ck, kind, bssid, bssid_list)
 
 
+def removed_as_deprecated(key: str) -> bool:
+    """Whether normalizing removes ``key``: deprecated, with no replacement (the spec says it carries nothing)."""
+    return _key_facts(key).kind is Change.REMOVED
+
+
 @dataclass(frozen=True)
 class _Tag:
     key: str

@@ -15,9 +15,10 @@ from typing import TYPE_CHECKING, Any
 
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, id_number
 from osmag_wifi_spec.model.frame import LocalFrame
+from osmag_wifi_spec.model.normalize import removed_as_deprecated
 from osmag_wifi_spec.model.placement import NodePlacer
 from osmag_wifi_spec.model.wifi import NODE_TYPE_KEY, OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
-from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
+from osmag_wifi_spec.spec.keys import key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
 if TYPE_CHECKING:
@@ -143,12 +144,7 @@ def without_deprecated(tags: Sequence[tuple[str, str]]) -> tuple[list[tuple[str,
     >>> without_deprecated([("osmAG:WIFI:Frequency:5.8G", "5.8G"), ("name", "AP 1")])
     ([('name', 'AP 1')], 1)
     """
-    table = key_table()
-    kept = []
-    for k, v in tags:
-        r = table.resolve(k)
-        if not (r.status is KeyStatus.DEPRECATED and r.canonical is None):
-            kept.append((k, v))
+    kept = [(k, v) for k, v in tags if not removed_as_deprecated(k)]
     return kept, len(tags) - len(kept)
 
 
