@@ -9,6 +9,7 @@ areas without fingerprints).
 from __future__ import annotations
 
 from collections.abc import Sequence
+from itertools import pairwise
 
 import numpy as np
 
@@ -54,4 +55,4 @@ def split_walks(
     order = np.argsort(t, kind="stable")
     gaps = np.diff(t[order]) > max_gap_s * 1e9
     starts = np.concatenate(([0], np.flatnonzero(gaps) + 1, [len(order)]))
-    return [[fingerprints[int(i)] for i in order[a:b]] for a, b in zip(starts[:-1], starts[1:], strict=True)]
+    return [[fingerprints[int(i)] for i in order[a:b]] for a, b in pairwise(starts)]
