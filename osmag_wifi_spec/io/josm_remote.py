@@ -108,7 +108,8 @@ def send_file(path: Path, bounds: tuple[float, float, float, float] | None, *,
     sent = Sent(base)
     _get(base, "/version", sent, on_wait)
     data = path.read_bytes()
-    if _upload_policy(data) == "never":
+    # JOSM 18646 marks a GeoJSON layer upload-discouraged itself (GeoJSONReader).
+    if is_geojson(path) or _upload_policy(data) == "never":
         try:
             _get(base, "/open_file?" + urllib.parse.urlencode({"filename": str(path.resolve())}), sent, on_wait)
             sent.method = "open_file"
@@ -134,7 +135,7 @@ def send_file(path: Path, bounds: tuple[float, float, float, float] | None, *,
 def _send_copy(base: str, path: Path, data: bytes, name: str, sent: Sent,
                on_wait: Callable[[str], None] | None) -> None:
     head = {"new_layer": "true", "layer_name": name, "upload_policy": "never"}
-    if len(data) <= LOAD_DATA_MAX_BYTES:
+    if len(data) <= LOAD_DATA_MAX_BYTES and not is_geojson(path):  # load_data takes OSM XML only
         sent.method = "load_data"
         _get(base, "/load_data?" + urllib.parse.urlencode({**head, "data": data.decode("utf-8")}), sent, on_wait)
         return
@@ -202,12 +203,18 @@ def _error_text(body: bytes) -> str:
     return " ".join(html.unescape(text).split())[:200]
 
 
+def is_geojson(path: Path) -> bool:
+    """Whether JOSM reads the file as GeoJSON (by its name, as JOSM's importers and URL patterns do)."""
+    return path.suffix.lower() == ".geojson"
+
+
 class _ServeOnce:
     """Serve one file on a free loopback port until it has been fetched (or the block ends)."""
 
     def __init__(self, data: bytes, name: str) -> None:
         self.fetched = threading.Event()
         token = urllib.parse.quote(name)
+        kind = "application/geo+json" if is_geojson(Path(name)) else "application/xml"
         outer = self
 
         class Handler(http.server.BaseHTTPRequestHandler):
@@ -216,7 +223,7 @@ class _ServeOnce:
                     self.send_error(404)
                     return
                 self.send_response(200)
-                self.send_header("Content-Type", "application/xml")
+                self.send_header("Content-Type", kind)
                 self.send_header("Content-Length", str(len(data)))
                 self.end_headers()
                 self.wfile.write(data)

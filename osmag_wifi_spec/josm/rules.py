@@ -41,7 +41,7 @@ from osmag_wifi_spec.josm.mapcss import alternation, matches, regex, string
 from osmag_wifi_spec.spec.bands import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, channel_table
 from osmag_wifi_spec.spec.keys import key_table, spec_version
 from osmag_wifi_spec.spec.schemas import load_schema
-from osmag_wifi_spec.validators.findings import RULES, Severity
+from osmag_wifi_spec.validators.findings import FURNITURE_KEYS, RULES, Severity
 
 #: Rules of ``osmag-tool validate`` that MapCSS cannot express, and why.
 PYTHON_ONLY: dict[str, str] = {
@@ -51,6 +51,10 @@ PYTHON_ONLY: dict[str, str] = {
     "AREA_TOO_FEW_NODES": "MapCSS cannot count the nodes of a way",
     "AREA_SELF_INTERSECTS": "geometry (JOSM's own 'Self crossing ways' warning finds it too)",
     "AREA_NAME_AMBIGUOUS": "compares the areas of a level",
+    "VERTICAL_ONE_LEVEL": "compares the areas of every level",
+    "FURNITURE_PARENT_MISSING": "looks up another area by name",
+    "FURNITURE_OUTSIDE": "geometry of furniture and its parent area",
+    "AP_OUTSIDE_AREAS": "geometry of an AP and the areas of its level",
     "PARENT_MISSING": "looks up another area by name",
     "PARENT_OTHER_LEVEL": "looks up another area by name",
     "PARENT_NOT_CONTAINING": "geometry of two areas",
@@ -312,8 +316,10 @@ def _structure() -> Iterator[Check]:
     k = kinds()
     area, passage = k["area"], k["passage"]
     type_spec = key_table().spec_for("osmAG:type")
-    yield Check("WAY_UNTYPED", ('way[!"osmAG:type"]',), "",
-                (Example("way", (("name", "wall"),)),), (area.example(), passage.example()))
+    furniture = "".join(f"[!{string(key)}]" for key in FURNITURE_KEYS)
+    yield Check("WAY_UNTYPED", (f'way[!"osmAG:type"]{furniture}',), "",
+                (Example("way", (("name", "wall"),)),),
+                (area.example(), passage.example(), Example("way", (("osmAG:furniture_type", "oven"),))))
     yield Check("TYPE_UNKNOWN", (f'way["osmAG:type"]["osmAG:type"!~{regex(keys_pattern(type_spec.values))}]',),
                 "{0.key}={0.value}",
                 (Example("way", (("osmAG:type", "room"),)),), (area.example(), passage.example()))

@@ -7,7 +7,9 @@ What is rewritten, all through the key table (:mod:`osmag_wifi_spec.spec.keys`):
   with a replacement get the replacement, and deprecated keys without one
   are removed (the spec says they carry nothing);
 * values of BSSID keys that are MAC addresses are lower-cased (other values
-  of BSSID keys are left alone and counted);
+  of BSSID keys are left alone and counted), and alias values get their
+  canonical value (``osmAG:node:type=ap`` becomes ``AP``, ``osmAG:areaType=stair``
+  ``stairs``), as the key table's ``value_aliases`` say;
 * exact duplicates are dropped: a tag whose canonical key and value another
   tag of the object already has, and a BSSID listed a second time in one
   band list of an access point (``osmAG:WiFi:BSSID:5G:0=aa:..`` and
@@ -27,7 +29,7 @@ canonically (else the first) takes the canonical key, the other stays as it
 was, under its own key, and the conflict is reported for a person to settle.
 
 Nothing else changes: deleted objects, keys the table does not know and
-values other than BSSIDs are left as they are.  Each tag keeps its
+values the table names no alias for are left as they are.  Each tag keeps its
 place; an object whose tags were sorted by key (as JOSM writes them) stays
 sorted.  Only changed objects go through :meth:`OsmElement.replace_tags`,
 so the rest of the document writes back byte for byte.
@@ -60,6 +62,7 @@ class Change(StrEnum):
     """What normalizing did to one tag (or, for the last three, noticed and left)."""
 
     RENAMED = "keys_renamed"
+    VALUE_RENAMED = "values_renamed"
     REPLACED = "deprecated_replaced"
     LOWERCASED = "bssids_lowercased"
     DROPPED = "duplicates_dropped"
@@ -71,7 +74,7 @@ class Change(StrEnum):
 
 
 #: Kinds that change the file; the others are reported but leave the tag as it was.
-CHANGING = (Change.RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED, Change.REMOVED, Change.LEVEL_ADDED)
+CHANGING = (Change.RENAMED, Change.VALUE_RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED, Change.REMOVED, Change.LEVEL_ADDED)
 
 
 @dataclass(frozen=True)
@@ -137,6 +140,8 @@ class NormalizeReport:
     changed_examples: list[str] = field(default_factory=list)
     #: Renamed keys by the canonical key (template) they now have.
     renamed_to: Counter[str] = field(default_factory=Counter)
+    #: Alias values by the canonical tag they now are (``osmAG:node:type=AP``).
+    values_renamed_to: Counter[str] = field(default_factory=Counter)
     #: Every conflict, in file order.
     conflicts: list[Conflict] = field(default_factory=list)
     #: Every ``level`` that says another level than the node's osmAG level key, in file order.
@@ -163,6 +168,8 @@ class NormalizeReport:
             if ev.kind in (Change.RENAMED, Change.REPLACED) and ev.other is not None:
                 spec = table.resolve(ev.other[0]).spec
                 self.renamed_to[spec.key if spec is not None else ev.other[0]] += 1
+            elif ev.kind is Change.VALUE_RENAMED and ev.other is not None:
+                self.values_renamed_to["=".join(ev.other)] += 1
             elif ev.kind is Change.CONFLICT and ev.other is not None:
                 self.conflicts.append(Conflict(ref, *ev.other, ev.key, ev.value))
             elif ev.kind is Change.LEVEL_CONFLICT and ev.other is not None:
@@ -178,6 +185,7 @@ class NormalizeReport:
             "counts": {c.value: n for c, n in self.counts.items()},
             "examples": {c.value: list(refs) for c, refs in self.examples.items()},
             "renamed_to": dict(self.renamed_to.most_common()),
+            "values_renamed_to": dict(self.values_renamed_to.most_common()),
             "conflicts": [c.to_json() for c in self.conflicts],
             "level_conflicts": [c.to_json() for c in self.level_conflicts],
         }
@@ -241,9 +249,11 @@ class _Tag:
     key: str
     value: str
     facts: _KeyFacts
-    #: The value to write (a MAC lower-cased).
+    #: The value to write (a MAC lower-cased, an alias value canonical).
     cv: str
     mac: bool
+    #: ``cv`` is the canonical value of an alias value (``osmAG:node:type=ap`` -> ``AP``).
+    alias_value: bool = False
 
     @property
     def ck(self) -> str:
@@ -253,7 +263,10 @@ class _Tag:
 def _tag(key: str, value: str) -> _Tag:
     facts = _key_facts(key)
     mac = facts.bssid and _mac().search(value) is not None
-    return _Tag(key, value, facts, value.lower() if mac else value, mac)
+    if mac:
+        return _Tag(key, value, facts, value.lower(), mac)
+    cv = value if facts.bssid else key_table().canonical_value(facts.ck, value)
+    return _Tag(key, value, facts, cv, mac, alias_value=cv != value)
 
 
 def normalize_tags(tags: Sequence[tuple[str, str]], *, node: bool = True) -> TagsResult:
@@ -313,6 +326,8 @@ def normalize_tags(tags: Sequence[tuple[str, str]], *, node: bool = True) -> Tag
             events.append(TagEvent(kind, t.key, t.value, (t.ck, t.cv)))
         if t.facts.bssid and not t.mac:
             events.append(TagEvent(Change.NOT_MAC, t.key, t.value))
+        elif t.alias_value:
+            events.append(TagEvent(Change.VALUE_RENAMED, t.key, t.value, (t.ck, t.cv)))
         elif t.value != t.cv:
             events.append(TagEvent(Change.LOWERCASED, t.key, t.value, (t.ck, t.cv)))
         out.append((t.ck, t.cv))

@@ -110,8 +110,13 @@ def progress(label: str, total: int | None, *, quiet: bool = False) -> Iterator[
         yield lambda steps=1: bar.advance(task, steps)
 
 
-def open_in_josm(path: Path, doc: OsmDocument) -> None:
-    """Send a written file to a running JOSM and zoom to its data; a line or two on stderr, never an error."""
+def open_in_josm(path: Path, doc: OsmDocument | None, *,
+                 bounds: tuple[float, float, float, float] | None = None) -> None:
+    """Send a written file to a running JOSM and zoom to its data; a line or two on stderr, never an error.
+
+    The view goes to ``doc``'s nodes, or to ``bounds`` (min lon, min lat, max lon, max lat) for a file that
+    is no map (GeoJSON findings).
+    """
     from osmag_wifi_spec.io.josm_remote import (
         CONFIRM_TIMEOUT_S,
         JosmNoAnswer,
@@ -125,7 +130,7 @@ def open_in_josm(path: Path, doc: OsmDocument) -> None:
                    err=True)
 
     try:
-        sent = send_file(path, _bounds(doc), layer_name=path.name, on_wait=waiting)
+        sent = send_file(path, _bounds(doc) if doc is not None else bounds, layer_name=path.name, on_wait=waiting)
     except JosmRemoteError as exc:
         if isinstance(exc, JosmRefused) and exc.by_user:
             then = f"you said no in JOSM: {path} is written, not opened"

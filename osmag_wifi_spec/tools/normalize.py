@@ -104,6 +104,7 @@ def _write_output(doc: OsmDocument, target: Path, *, rewrite: bool, overwrite: b
 
 _LABELS = {
     "keys_renamed": "keys renamed to the canonical spelling",
+    "values_renamed": "alias values given their canonical value",
     "deprecated_replaced": "deprecated keys replaced",
     "bssids_lowercased": "BSSIDs lower-cased",
     "duplicates_dropped": "duplicate tags dropped",
@@ -135,6 +136,9 @@ def _render(map_file: Path, target: Path, written: Path | None, report: Normaliz
         lines += [line(kind) for kind in CHANGING]
         if report.renamed_to:
             lines.append("  renamed to: " + ", ".join(f"{k} ({n:,})" for k, n in report.renamed_to.most_common()))
+        if report.values_renamed_to:
+            lines.append("  values now: " + ", ".join(f"{k} ({n:,})"
+                                                      for k, n in report.values_renamed_to.most_common()))
     left = [kind for kind in Change if kind not in CHANGING and report.counts[kind]]
     if left:
         lines.append("left as they were:")

@@ -36,11 +36,15 @@ def _rules(group: str, rows: list[tuple[str, Severity, str, str]]) -> dict[str, 
 
 E, W, INFO = Severity.ERROR, Severity.WARNING, Severity.INFO
 
+#: Tags of the osmAG standard's furniture ways (which carry no osmAG:type, but an osmAG:parent).
+FURNITURE_KEYS = ("osmAG:furniture_name", "osmAG:furniture_type", "osmAG:furniture_status")
+
 #: Every rule, by code.  The README's rule table is tested against this.
 RULES: dict[str, Rule] = {
     **_rules("osmAG structure", [
         ("ROOT_MISSING", E, "no node tagged name=root",
-         "add one node tagged name=root at the map's origin"),
+         "add one node tagged name=root at the map's origin: the WiFi commands measure from it (a map without "
+         "WiFi nodes gets a warning only)"),
         ("ROOT_MULTIPLE", E, "more than one node tagged name=root",
          "keep one root node and remove the name=root tag from the others"),
         ("ROOT_POSITION_INVALID", E, "the root node has no valid latitude and longitude",
@@ -54,7 +58,8 @@ RULES: dict[str, Rule] = {
          "use a nonzero id within -9223372036854775808..9223372036854775807 (new objects: small negative ids); "
          "JOSM cannot read the file"),
         ("WAY_UNTYPED", W, "way without osmAG:type",
-         "tag it osmAG:type=area or osmAG:type=passage, or delete it"),
+         "tag it osmAG:type=area or osmAG:type=passage (furniture: osmAG:furniture_type with osmAG:parent), "
+         "or delete it"),
         ("TYPE_UNKNOWN", E, "unknown osmAG:type value",
          "use osmAG:type=area or osmAG:type=passage"),
         ("AREA_NOT_CLOSED", E, "area way is not closed",
@@ -69,6 +74,9 @@ RULES: dict[str, Rule] = {
          "use room, corridor, structure, stairs or elevator"),
         ("AREA_NAME_AMBIGUOUS", W, "two areas on one level share a name",
          "give each area a unique name; osmAG:parent/from/to refer to areas by name"),
+        ("VERTICAL_ONE_LEVEL", W, "a stairs or elevator area on only one level",
+         "a stairwell or lift shaft is mapped on each level it serves, under one name: add it on the next level, "
+         "or fix its name or osmAG:areaType (an area of that name on another level may be tagged room)"),
         ("LEVEL_MISSING", E, "area or passage without level",
          "tag level=<integer>"),
         ("LEVEL_NOT_INTEGER", E, "level is not an integer from -999 to 999",
@@ -91,6 +99,10 @@ RULES: dict[str, Rule] = {
          "join areas of one level; only stairs and elevators join adjacent levels"),
         ("PASSAGE_OFF_BOUNDARY", E, "passage does not lie on the boundary of both areas",
          "put both passage nodes on the wall the two areas share"),
+        ("FURNITURE_PARENT_MISSING", E, "furniture without an osmAG:parent that names an area",
+         "tag osmAG:parent with the name of the area the furniture stands in"),
+        ("FURNITURE_OUTSIDE", W, "furniture sticks out of its parent area",
+         "move its nodes inside the parent area, or fix osmAG:parent"),
         ("NODE_MISSING", E, "way refers to a node that is not in the file",
          "download or restore the node, or remove it from the way"),
         ("WAY_TOO_MANY_NODES", E, "way with more than 2,000 nodes",
@@ -117,7 +129,7 @@ RULES: dict[str, Rule] = {
     ]),
     **_rules("WiFi", [
         ("WIFI_TYPE_UNKNOWN", E, "unknown osmAG:node:type value",
-         "use osmAG:node:type=fingerprint, AP or fix"),
+         "use osmAG:node:type=fingerprint, AP (an access point) or fix"),
         ("WIFI_SCHEMA", E, "WiFi node does not match its schema",
          "see the spec page for the tag's format"),
         ("BSSID_INVALID", E, "BSSID is not a MAC address",
@@ -136,9 +148,9 @@ RULES: dict[str, Rule] = {
          "add its readings or delete the node"),
         ("BSSID_REPEATED", W, "the same BSSID twice on one node",
          "list each BSSID once per node"),
-        ("BSSID_ON_SEVERAL_APS", E, "the same BSSID on more than one AP node",
+        ("BSSID_ON_SEVERAL_APS", E, "the same BSSID on more than one access point (AP) node",
          "a BSSID belongs to one access point: merge the nodes or remove it from one"),
-        ("AP_NO_BSSID", W, "AP node without BSSIDs",
+        ("AP_NO_BSSID", W, "access point (AP) node without BSSIDs",
          "list its BSSIDs as osmAG:WiFi:BSSID:<band>:<k>"),
         ("WIFI_LEVEL_UNKNOWN", E, "level of a WiFi node does not exist in the map",
          "use the level of an area of the map"),
@@ -147,8 +159,10 @@ RULES: dict[str, Rule] = {
          "but never overwrites one"),
         ("FINGERPRINT_OUTSIDE", W, "fingerprint outside every mapped area of its level",
          "move it into the area it was taken in, or check its level"),
-        ("AP_OUTSIDE", W, "AP node far outside the map's areas",
+        ("AP_OUTSIDE", W, "access point (AP) node far outside the map's areas",
          "move it to where the access point hangs, or check its lat/lon (a flipped sign, another frame)"),
+        ("AP_OUTSIDE_AREAS", W, "access point (AP) node outside every area of its level",
+         "move it into the area where the access point hangs, or check its level and lat/lon"),
         ("MODEL_INVALID", E, "propagation-model tags on the root node are malformed",
          "rerun osmag-tool fit-model, or fix the value"),
         ("SPEC_NEWER", W, "map written for a newer version of this spec",
@@ -167,6 +181,11 @@ class Finding:
     element: str | None = None
     line: int | None = None
     hint: str | None = None
+    #: Where on Earth, when the finding has a place (see :func:`~osmag_wifi_spec.validators.places.place`).
+    lat: float | None = None
+    lon: float | None = None
+    #: A spot in the map's local frame (metres) more precise than the element's, e.g. where an outline crosses itself.
+    at: tuple[float, float] | None = field(default=None, compare=False)
 
     @classmethod
     def of(
@@ -177,6 +196,7 @@ class Finding:
         *,
         severity: Severity | None = None,
         hint: str | None = None,
+        at: tuple[float, float] | None = None,
     ) -> Finding:
         """A finding of rule ``code`` about ``element``, with the rule's defaults."""
         rule = RULES[code]
@@ -187,6 +207,7 @@ class Finding:
             element=element.ref if element is not None else None,
             line=element.line if element is not None else None,
             hint=hint or rule.hint,
+            at=at,
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -198,7 +219,14 @@ class Finding:
             "line": self.line,
             "message": self.message,
             "hint": self.hint,
+            "lat": self.lat,
+            "lon": self.lon,
         }
+
+    @property
+    def key(self) -> tuple[str, str | None, str]:
+        """What makes two findings the same one in two reports (a baseline): code, element and message."""
+        return self.code, self.element, self.message
 
 
 @dataclass
@@ -211,6 +239,8 @@ class Report:
     counts: dict[str, int] = field(default_factory=dict)
     #: Set when the file could not be read at all.
     fatal: str | None = None
+    #: Findings left out because a saved report (a baseline) has them; None without a baseline.
+    known: int | None = None
 
     def by_severity(self) -> Counter[str]:
         """Number of findings per severity name."""
@@ -231,6 +261,19 @@ class Report:
     def codes(self) -> set[str]:
         """The distinct finding codes."""
         return {f.code for f in self.findings}
+
+    def drop_known(self, known: Counter[tuple[str, str | None, str]]) -> int:
+        """Leave out the findings a saved report has (each as often as it has it); return how many."""
+        left = Counter(known)
+        kept: list[Finding] = []
+        for f in self.findings:
+            if left[f.key] > 0:
+                left[f.key] -= 1
+            else:
+                kept.append(f)
+        dropped = len(self.findings) - len(kept)
+        self.findings = kept
+        return dropped
 
     def sort(self) -> None:
         """Order findings by line, then code, for stable output."""

@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from collections import Counter
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from osmag_wifi_spec.spec.keys import spec_version
 from osmag_wifi_spec.validators.findings import RULES, Report, Severity
@@ -18,7 +19,7 @@ def _counts_line(c: Counter[str]) -> str:
     )
 
 
-def render_text(reports: Sequence[Report]) -> str:
+def render_text(reports: Sequence[Report], *, baseline: str | None = None) -> str:
     """One line per finding, grouped by file, then how to fix each kind, then a summary."""
     lines: list[str] = []
     total: Counter[str] = Counter({s.value: 0 for s in Severity})
@@ -31,7 +32,8 @@ def render_text(reports: Sequence[Report]) -> str:
         # The keys are plurals (the JSON's); one of them reads singular.
         objects = ", ".join(f"{v} {k.replace('_', ' ').removesuffix('s') if v == 1 else k.replace('_', ' ')}"
                             for k, v in r.counts.items())
-        lines.append(f"{r.path}: {_counts_line(c)} ({objects})")
+        known = f"; {plural(r.known, 'finding')} of {baseline} left out" if r.known else ""
+        lines.append(f"{r.path}: {_counts_line(c)} ({objects}){known}")
         for f in r.findings:
             where = f"{r.path}:{f.line}" if f.line is not None else r.path
             element = f" {f.element}" if f.element else ""
@@ -46,6 +48,8 @@ def render_text(reports: Sequence[Report]) -> str:
     checked = [r for r in reports if r.fatal is None]
     unreadable = len(reports) - len(checked)
     summary = f"Checked {plural(len(checked), 'file', grouped=False)}: {_counts_line(total)}"
+    if baseline is not None:
+        summary += f" new since {baseline} ({sum(r.known or 0 for r in checked):,} known left out)"
     if unreadable:
         summary += f"; {unreadable} unreadable"
     lines.append("")
@@ -53,7 +57,7 @@ def render_text(reports: Sequence[Report]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def render_json(reports: Sequence[Report]) -> str:
+def render_json(reports: Sequence[Report], *, baseline: str | None = None) -> str:
     """The reports as the JSON document described in the README."""
     total: Counter[str] = Counter({s.value: 0 for s in Severity})
     files = []
@@ -68,12 +72,56 @@ def render_json(reports: Sequence[Report]) -> str:
             "objects": r.counts,
             "findings": [f.to_json() for f in r.findings],
         })
-    doc = {"spec_version": spec_version(), "counts": dict(total), "files": files}
+    doc: dict[str, Any] = {"spec_version": spec_version(), "counts": dict(total), "files": files}
+    if baseline is not None:
+        doc["baseline"] = {"path": baseline, "known": sum(r.known or 0 for r in reports)}
     return json.dumps(doc, indent=2, ensure_ascii=False) + "\n"
 
 
+def render_geojson(reports: Sequence[Report], *, baseline: str | None = None) -> str:
+    """The findings that have a place as GeoJSON points (RFC 7946), one feature each, for a map layer.
+
+    JOSM opens the file as a layer beside the map: each point carries the
+    finding's code, severity, message and hint as tags, and ``file``,
+    ``element`` and ``line`` to find the object. Findings without a place
+    (about a whole file) are counted in the collection's ``unplaced`` member.
+    """
+    features = []
+    unplaced = 0
+    for r in reports:
+        for f in r.findings:
+            if f.lat is None or f.lon is None:
+                unplaced += 1
+                continue
+            props = {"code": f.code, "severity": f.severity.value, "message": f.message, "hint": f.hint,
+                     "file": r.path, "element": f.element, "line": f.line}
+            features.append({
+                "type": "Feature",
+                "geometry": {"type": "Point", "coordinates": [f.lon, f.lat]},
+                # JOSM turns every property into a tag: leave out the empty ones.
+                "properties": {k: v for k, v in props.items() if v is not None},
+            })
+    doc: dict[str, Any] = {"type": "FeatureCollection", "spec_version": spec_version(), "unplaced": unplaced,
+                           "features": features}
+    if baseline is not None:
+        doc["baseline"] = {"path": baseline, "known": sum(r.known or 0 for r in reports)}
+    return json.dumps(doc, indent=1, ensure_ascii=False) + "\n"
+
+
+def findings_bounds(reports: Sequence[Report]) -> tuple[float, float, float, float] | None:
+    """Min lon, min lat, max lon, max lat of the placed findings, a little padded (for JOSM's view)."""
+    spots = [(f.lon, f.lat) for r in reports for f in r.findings if f.lat is not None and f.lon is not None]
+    if not spots:
+        return None
+    lon = [s[0] for s in spots]
+    lat = [s[1] for s in spots]
+    pad = 0.0001  # a few metres, so that no point touches the window's edge
+    return min(lon) - pad, min(lat) - pad, max(lon) + pad, max(lat) + pad
+
+
 #: Reporters by ``--format`` name.
-REPORTER_BY_NAME: dict[str, Callable[[Sequence[Report]], str]] = {
+REPORTER_BY_NAME: dict[str, Callable[..., str]] = {
     "text": render_text,
     "json": render_json,
+    "geojson": render_geojson,
 }

@@ -21,9 +21,9 @@ import shapely
 from osmag_wifi_spec.errors import clip
 from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, MAX_WAY_NODES, OsmElement
 from osmag_wifi_spec.model.osmag import AREA_TYPES, VERTICAL_AREA_TYPES, Area, OsmAgMap, Passage, position_text
-from osmag_wifi_spec.model.wifi import MAX_LEVEL, is_integer_text
+from osmag_wifi_spec.model.wifi import MAX_LEVEL, is_integer_text, parse_level
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table
-from osmag_wifi_spec.validators.findings import Finding
+from osmag_wifi_spec.validators.findings import FURNITURE_KEYS, Finding, Severity
 
 #: A passage node may be this far from an area's outline (metres).
 BOUNDARY_TOLERANCE_M = 0.1
@@ -50,7 +50,12 @@ def check_structure(m: OsmAgMap) -> list[Finding]:
 
 def _check_root(m: OsmAgMap) -> list[Finding]:
     if not m.roots:
-        return [Finding.of("ROOT_MISSING", "the map has no node tagged name=root")]
+        # Plain osmAG (the standard's own example) needs no root; the WiFi commands measure from it.
+        wifi = bool(m.fingerprints or m.access_points or m.fixes or m.unplaced_fingerprints
+                    or m.unplaced_access_points)
+        return [Finding.of("ROOT_MISSING", "the map has no node tagged name=root" + (
+            "" if wifi else " (no WiFi nodes either: only the WiFi commands need it)"),
+            severity=None if wifi else Severity.WARNING)]
     if m.frame is None:
         r = m.roots[0]
         return [Finding.of("ROOT_POSITION_INVALID", f"root node position ({position_text(r)}) is not on Earth", r)]
@@ -160,9 +165,12 @@ def _check_ways(m: OsmAgMap) -> list[Finding]:
     out = [Finding.of("WAY_TOO_MANY_NODES", f"way has {len(el.refs):,} nodes, more than the {MAX_WAY_NODES:,} the "
                       "OSM API takes (JOSM will not upload it); every command leaves out its geometry", el)
            for el in [*(o.element for o in objects), *m.other_ways] if len(el.refs) > MAX_WAY_NODES]
+    furniture: list[OsmElement] = []
     for way in m.other_ways:
         kind = way.get("osmAG:type")
-        if kind is None:
+        if kind is None and any(way.get(k) is not None for k in FURNITURE_KEYS):
+            furniture.append(way)
+        elif kind is None:
             out.append(Finding.of("WAY_UNTYPED", "way has no osmAG:type tag", way))
         else:
             out.append(Finding.of("TYPE_UNKNOWN", f"osmAG:type={kind!r} is neither area nor passage", way))
@@ -177,6 +185,7 @@ def _check_ways(m: OsmAgMap) -> list[Finding]:
         elif obj.level is None:
             why = f"is outside {-MAX_LEVEL}..{MAX_LEVEL}" if is_integer_text(level_text) else "is not an integer"
             out.append(Finding.of("LEVEL_NOT_INTEGER", f"level={level_text[:40]!r} {why}", el))
+    out += _check_furniture(m, furniture)
     # Duplicates: the same node set on the same level (the real maps stack
     # levels that share nodes, so geometry alone is not a duplicate).
     seen: dict[tuple[frozenset[int], int | None], OsmElement] = {}
@@ -192,6 +201,55 @@ def _check_ways(m: OsmAgMap) -> list[Finding]:
     return out
 
 
+def _check_furniture(m: OsmAgMap, ways: list[OsmElement]) -> list[Finding]:
+    """Furniture (the osmAG standard's ``osmAG:furniture_*`` ways): a parent area that holds it."""
+    out: list[Finding] = []
+    rows: list[tuple[OsmElement, Area, Any]] = []
+    for way in ways:
+        what = way.get("osmAG:furniture_name") or way.get("osmAG:furniture_type") or way.ref
+        ref = way.get("osmAG:parent")
+        if ref is None:
+            out.append(Finding.of("FURNITURE_PARENT_MISSING", f"furniture {what!r} has no osmAG:parent", way))
+            continue
+        hits = m.areas_by_name.get(ref) or [a for a in m.areas if str(a.id) == ref]
+        if not hits:
+            out.append(Finding.of("FURNITURE_PARENT_MISSING", f"osmAG:parent={ref!r} of furniture {what!r} names no "
+                                  "area", way))
+            continue
+        geom = _way_geometry(m, way)
+        if geom is None:
+            continue
+        level = parse_level(way.get("level"))
+        polys = [a for a in hits if a.valid_polygon is not None and (level is None or a.level in (None, level))]
+        if polys:
+            # Names repeat across levels: the candidate nearest to the furniture is its parent.
+            near = shapely.distance([a.valid_polygon for a in polys], geom)
+            rows.append((way, polys[int(np.argmin(near))], geom))
+    if rows:
+        parents = [shapely.buffer(p.valid_polygon, BOUNDARY_TOLERANCE_M) for _, p, _ in rows]
+        inside = shapely.covers(parents, [g for _, _, g in rows])
+        for (way, parent, _), ok in zip(rows, inside.tolist(), strict=True):
+            if not ok:
+                what = way.get("osmAG:furniture_name") or way.get("osmAG:furniture_type") or way.ref
+                out.append(Finding.of("FURNITURE_OUTSIDE", f"furniture {what!r} sticks out of its parent area "
+                                      f"{parent.label}", way))
+    return out
+
+
+def _way_geometry(m: OsmAgMap, way: OsmElement) -> Any:
+    """A way's outline (closed) or line in local metres, or None without a position for every node."""
+    rows = [m.node_index.get(int(r), -1) if is_integer_text(r) else -1 for r in way.refs]
+    if len(rows) < 2 or min(rows) < 0:
+        return None
+    xy = m.node_xy[rows]
+    if np.isnan(xy).any():
+        return None
+    if len(rows) >= 4 and way.refs[0] == way.refs[-1]:
+        poly = shapely.Polygon(xy[:-1])
+        return poly if poly.is_valid else shapely.LineString(xy)
+    return shapely.LineString(xy)
+
+
 def _check_areas(m: OsmAgMap) -> list[Finding]:
     out: list[Finding] = []
     names: dict[tuple[str, int | None], Area] = {}
@@ -203,8 +261,7 @@ def _check_areas(m: OsmAgMap) -> list[Finding]:
         if distinct < 3:
             out.append(Finding.of("AREA_TOO_FEW_NODES", f"area {a.label} has {distinct} distinct node(s)", el))
         elif a.is_closed and a.polygon is not None and a.valid_polygon is None:
-            reason = shapely.is_valid_reason(a.polygon)
-            out.append(Finding.of("AREA_SELF_INTERSECTS", f"area {a.label}: {reason}", el))
+            out.append(_self_intersection(m, a))
         if a.area_type is None:
             out.append(Finding.of("AREA_TYPE_MISSING", f"area {a.label} has no osmAG:areaType", el))
         elif a.area_type not in AREA_TYPES:
@@ -218,9 +275,52 @@ def _check_areas(m: OsmAgMap) -> list[Finding]:
             if first is not a and set(first.node_ids) != set(a.node_ids):
                 out.append(Finding.of(
                     "AREA_NAME_AMBIGUOUS",
-                    f"name {a.name!r} on level {a.level} is also used by {first.element.ref}", el,
+                    f"name {a.name!r} on level {a.level} is used by {el.ref} and by {first.element.ref}", el,
                 ))
+    return out + _vertical_one_level(m)
+
+
+# GEOS names the spot in the polygon's coordinates: local metres here.
+_GEOS_SPOT = re.compile(r"\[\s*(-?[0-9.eE+-]+)\s+(-?[0-9.eE+-]+)\s*\]")
+
+
+def _self_intersection(m: OsmAgMap, a: Area) -> Finding:
+    reason = shapely.is_valid_reason(a.polygon)
+    spot = _GEOS_SPOT.search(reason)
+    what = reason.split("[")[0].strip().lower() or "invalid outline"
+    if spot is None or m.frame is None:
+        return Finding.of("AREA_SELF_INTERSECTS", f"area {a.label}: {what}", a.element)
+    x, y = float(spot[1]), float(spot[2])
+    lat, lon = m.frame.to_latlon(x, y)
+    return Finding.of("AREA_SELF_INTERSECTS", f"area {a.label}: {what} at lat {float(lat):.7f}, lon {float(lon):.7f}",
+                      a.element, at=(x, y))
+
+
+def _vertical_one_level(m: OsmAgMap) -> list[Finding]:
+    """VERTICAL_ONE_LEVEL: a stairwell or lift mapped on one level only, by name, as osmAG-from-cad checks it."""
+    out: list[Finding] = []
+    # A stair flight (a passage across levels) joins stairwells of two names as well.
+    joined = {a.id for p in m.passages if _is_vertical(p) for a in (p.from_area, p.to_area) if a is not None}
+    for name, group in m.areas_by_name.items():
+        vertical = [a for a in group if a.area_type in VERTICAL_AREA_TYPES]
+        levels = {a.level for a in vertical}
+        if not vertical or len(levels) > 1 or any(a.id in joined for a in vertical):
+            continue
+        others = [a for a in group if a.area_type not in VERTICAL_AREA_TYPES and a.level not in levels]
+        also = "".join(f"; {o.element.ref} of that name on level {o.level} is tagged "
+                       f"osmAG:areaType={o.area_type}" for o in others[:2])
+        for a in vertical[:1]:
+            out.append(Finding.of("VERTICAL_ONE_LEVEL", f"{a.area_type} area {name!r} is mapped on level {a.level} "
+                                  f"only{also}", a.element))
     return out
+
+
+def _area_text(m: OsmAgMap, a: Area, other: Area) -> str:
+    """An area for a message about two: with its id when its name does not tell it from another on its level."""
+    if a.name is None:
+        return a.label
+    shared = a.name == other.name or sum(1 for b in m.areas_by_name[a.name] if b.level == a.level) > 1
+    return f"{a.label} ({a.element.ref})" if shared else a.label
 
 
 def _check_hierarchy(m: OsmAgMap) -> list[Finding]:
@@ -253,15 +353,16 @@ def _check_hierarchy(m: OsmAgMap) -> list[Finding]:
             if area > CONTAINMENT_TOLERANCE_M2:
                 out.append(Finding.of(
                     "PARENT_NOT_CONTAINING",
-                    f"{area:.2f} m² of area {a.label} lies outside its parent {a.parent.label}",  # type: ignore[union-attr]
+                    f"{area:.2f} m² of area {_area_text(m, a, a.parent)} lies outside its parent "  # type: ignore[arg-type]
+                    f"{_area_text(m, a.parent, a)}",  # type: ignore[arg-type]
                     a.element,
                 ))
     for group in siblings.values():
-        out += _overlaps(group)
+        out += _overlaps(m, group)
     return out
 
 
-def _overlaps(group: list[Area]) -> list[Finding]:
+def _overlaps(m: OsmAgMap, group: list[Area]) -> list[Finding]:
     polys = [a for a in group if a.valid_polygon is not None]
     if len(polys) < 2:
         return []
@@ -278,7 +379,8 @@ def _overlaps(group: list[Area]) -> list[Finding]:
         shapely.intersection([a.valid_polygon for a, _ in pairs], [b.valid_polygon for _, b in pairs])
     )
     return [
-        Finding.of("SIBLINGS_OVERLAP", f"area {a.label} overlaps its sibling {b.label} by {overlap:.2f} m²", a.element)
+        Finding.of("SIBLINGS_OVERLAP", f"area {_area_text(m, a, b)} overlaps its sibling {_area_text(m, b, a)} by "
+                   f"{overlap:.2f} m²", a.element)
         for (a, b), overlap in zip(pairs, shared.tolist(), strict=True)
         if overlap > OVERLAP_TOLERANCE_M2
     ]

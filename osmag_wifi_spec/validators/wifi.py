@@ -29,6 +29,9 @@ from osmag_wifi_spec.spec.model_ranges import model_value_problem
 from osmag_wifi_spec.spec.schemas import TagSchema, tag_schema
 from osmag_wifi_spec.validators.findings import Finding, Severity
 
+#: An AP this close to an area (metres) is in it: mounted on a wall, or placed on one by hand.
+AP_WALL_TOLERANCE_M = 0.5
+
 # Schema violations on these key templates get their own finding codes.
 _CODE_BY_TEMPLATE = {
     "osmAG:WiFi:BSSID:<i>": "BSSID_INVALID",
@@ -55,7 +58,8 @@ def check_wifi(m: OsmAgMap) -> list[Finding]:
     out += _check_levels(m)
     out += _check_level_mirrors(m)
     out += _check_inside(m)
-    out += _check_far_aps(m)
+    far = _check_far_aps(m)
+    out += far + _check_aps_in_areas(m, far)
     out += _check_root_model(m)
     return out
 
@@ -67,9 +71,37 @@ def _check_far_aps(m: OsmAgMap) -> list[Finding]:
         return []
     box = shapely.envelope(shapely.union_all(areas))  # as the localizer draws it
     dist = shapely.distance(box, shapely.points([(ap.x, ap.y) for ap in aps]))
-    return [Finding.of("AP_OUTSIDE", f"AP node lies {d:,.0f} m outside the box around the map's areas (more than "
-                       f"{AP_OUTSIDE_LIMIT_M:g} m), so the localizer leaves it out", ap.element)
+    return [Finding.of("AP_OUTSIDE", f"access point node lies {d:,.0f} m outside the box around the map's areas "
+                       f"(more than {AP_OUTSIDE_LIMIT_M:g} m), so the localizer leaves it out", ap.element)
             for ap, d in zip(aps, dist.tolist(), strict=True) if d > AP_OUTSIDE_LIMIT_M]
+
+
+def _check_aps_in_areas(m: OsmAgMap, far: list[Finding]) -> list[Finding]:
+    """AP_OUTSIDE_AREAS: an AP in no area of its level (one far off the map is AP_OUTSIDE already)."""
+    reported = {f.element for f in far}
+    out: list[Finding] = []
+    by_level: dict[int, list[AccessPoint]] = defaultdict(list)
+    for ap in m.access_points:
+        if ap.level is not None and ap.level in m.levels and np.isfinite(ap.x) and ap.element.ref not in reported:
+            by_level[ap.level].append(ap)
+    for level, aps in by_level.items():
+        polys = [a.valid_polygon for a in m.areas_on(level) if a.valid_polygon is not None]
+        if not polys:
+            continue
+        tree = shapely.STRtree(polys)
+        pts = shapely.points([(ap.x, ap.y) for ap in aps])
+        # An AP on the wall between two areas is in both: allow the wall's thickness.
+        hit = tree.query_nearest(pts, max_distance=AP_WALL_TOLERANCE_M)
+        inside = np.zeros(len(aps), dtype=bool)
+        inside[hit[0]] = True
+        gone = np.flatnonzero(~inside)
+        if not len(gone):
+            continue
+        near = shapely.distance(pts[gone], shapely.union_all(polys))
+        for j, d in zip(gone.tolist(), near.tolist(), strict=True):
+            out.append(Finding.of("AP_OUTSIDE_AREAS", f"access point node lies {d:,.1f} m outside every area of "
+                                  f"level {level}", aps[j].element))
+    return out
 
 
 def _check_schema_and_spelling(nodes: list[Fingerprint] | list[AccessPoint], schema: str) -> list[Finding]:
@@ -191,7 +223,7 @@ def _check_access_points(aps: list[AccessPoint]) -> list[Finding]:
         el = ap.element
         every = [b for band in ap.bssids.values() for b in band]
         if not every:
-            out.append(Finding.of("AP_NO_BSSID", "AP node lists no BSSID", el))
+            out.append(Finding.of("AP_NO_BSSID", "access point node lists no BSSID", el))
         dup = sorted({b for b in every if every.count(b) > 1})
         if dup:
             out.append(Finding.of("BSSID_REPEATED", f"BSSID(s) listed twice: {', '.join(dup[:4])}", el))

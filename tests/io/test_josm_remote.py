@@ -461,3 +461,30 @@ def test_real_josm_renumbers_small_ids_whichever_way(real_josm: RealJosms, sampl
     ids, _ = _ids(fix)
     held, _ = _ids(_layer_as_josm_holds_it(josm, fix.name))
     assert ids == {("node", "-1"), ("node", "-2")} and not ids & held
+
+
+def test_validate_opens_its_geojson_findings_and_zooms_to_them(josm: FakeJosm, runner: CliRunner, tmp_path: Path,
+                                                              monkeypatch: pytest.MonkeyPatch) -> None:
+    from tests.mapkit import two_rooms
+
+    monkeypatch.setenv("OSMAG_JOSM_URL", josm.url)
+    kit = two_rooms()
+    ap = kit.ap((30, 40), 1, {"5G": ["02:00:00:00:00:01"]})
+    out = tmp_path / "findings.geojson"
+    result = runner.invoke(app, ["validate", str(kit.write(tmp_path / "m.osm")), "--josm", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    assert josm.commands() == ["/version", "/open_file", "/zoom"]
+    assert josm.query(1) == {"filename": str(out.resolve())}
+    zoom = josm.query(2)
+    assert float(zoom["left"]) < float(ap.attrs["lon"]) < float(zoom["right"])
+    assert float(zoom["bottom"]) < float(ap.attrs["lat"]) < float(zoom["top"])
+
+
+def test_geojson_goes_by_url_when_open_files_is_off(fake_josm: Callable[..., FakeJosm], tmp_path: Path) -> None:
+    josm = fake_josm(answers=OPEN_FILES_OFF)
+    path = tmp_path / "findings.geojson"
+    path.write_text('{"type": "FeatureCollection", "features": []}\n')
+    sent = send_file(path, None, base=josm.url)
+    assert sent.method == "import"  # load_data takes OSM XML only
+    assert josm.requests[2].split("&url=")[1].endswith("/findings.geojson")  # JOSM's GeoJSON URL pattern
+    assert josm.fetched == [path.read_bytes()]

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import json
+from importlib import resources
 from pathlib import Path
 
+import jsonschema
 from typer.testing import CliRunner
 
 from osmag_wifi_spec.tools.main import app
@@ -36,7 +38,8 @@ def test_json_shape(samples: Path, runner: CliRunner) -> None:
     bad, good = doc["files"]
     assert good["counts"] == {"error": 0, "warning": 0, "info": 0} and good["readable"] is True
     (finding,) = bad["findings"]
-    assert set(finding) == {"code", "severity", "element", "line", "message", "hint"}
+    assert set(finding) == {"code", "severity", "element", "line", "message", "hint", "lat", "lon"}
+    assert 31.0 < finding["lat"] < 31.3 and 121.4 < finding["lon"] < 121.7  # the sample building, in Shanghai
     assert finding["code"] == "RSSI_OUT_OF_RANGE" and finding["element"].startswith("node/")
     assert isinstance(finding["line"], int) and doc["counts"]["error"] == 1
 
@@ -95,3 +98,70 @@ def test_unreadable_file_gets_one_error_line(samples: Path, runner: CliRunner, m
     result = runner.invoke(app, ["validate", str(samples / "building.osm")])
     assert result.exit_code == 2
     assert result.stderr.strip() == f"Error: {samples / 'building.osm'}: cannot read: Permission denied"
+
+
+def test_ignore_and_select_take_comma_lists(samples: Path, runner: CliRunner) -> None:
+    path = str(samples / "invalid" / "missing_parent.osm")
+    assert runner.invoke(app, ["validate", "--ignore", "SIBLINGS_OVERLAP,PARENT_MISSING", path]).exit_code == 0
+    only = runner.invoke(app, ["validate", "--select", "RSSI_INVALID, WAY_DUPLICATE", path])
+    assert only.exit_code == 0 and "PARENT_MISSING" not in only.stdout
+    assert runner.invoke(app, ["validate", "--select", "WAY_DUPLICATE", "--select", "PARENT_MISSING",
+                               path]).exit_code == 1
+    bad = runner.invoke(app, ["validate", "--select", "PARENT_MISSING,NOPE", path])
+    assert bad.exit_code == 2 and "NOPE" in bad.output
+
+
+def test_a_baseline_leaves_out_what_a_saved_report_has(tmp_path: Path, runner: CliRunner) -> None:
+    kit = two_rooms()
+    kit.area("X1", [(1, 1), (2, 1), (2, 2), (1, 2)], parent="Nowhere")
+    path = kit.write(tmp_path / "m.osm")
+    saved = tmp_path / "old.json"
+    assert runner.invoke(app, ["validate", str(path), "-f", "json", "-o", str(saved)]).exit_code == 1
+    again = runner.invoke(app, ["validate", str(path), "--baseline", str(saved)])
+    assert again.exit_code == 0, again.output
+    assert "1 finding of" in again.stdout and "0 errors" in again.stdout
+    kit.area("X2", [(6, 1), (7, 1), (7, 2), (6, 2)], parent="Elsewhere")  # a new mistake
+    kit.write(path)
+    new = runner.invoke(app, ["validate", str(path), "--baseline", str(saved), "-f", "json"])
+    assert new.exit_code == 1
+    doc = json.loads(new.stdout)
+    assert [f["message"] for f in doc["files"][0]["findings"]] == [
+        "osmAG:parent='Elsewhere' of area X2 names no area"]
+    assert doc["baseline"] == {"path": str(saved), "known": 1}
+    schema = json.loads(resources.files("osmag_wifi_spec.spec").joinpath(
+        "schemas/output/validate.schema.json").read_text("utf-8"))
+    jsonschema.Draft202012Validator(schema).validate(doc)
+
+
+def test_a_baseline_that_is_no_report_is_one_error_line(tmp_path: Path, runner: CliRunner) -> None:
+    path = two_rooms().write(tmp_path / "m.osm")
+    other = tmp_path / "other.json"
+    other.write_text('{"files": [{"path": "m.osm"}]}')
+    result = runner.invoke(app, ["validate", str(path), "--baseline", str(other)])
+    assert result.exit_code == 2
+    assert result.stderr.strip() == (f"Error: {other}: files[0] has no \"path\" and \"findings\" "
+                                     "(give a report saved with osmag-tool validate --format json)")
+
+
+def test_geojson_places_each_finding_for_a_map_layer(tmp_path: Path, runner: CliRunner) -> None:
+    kit = two_rooms()
+    ap = kit.ap((30, 40), 1, {"5G": ["02:00:00:00:00:01"]})
+    path = kit.write(tmp_path / "m.osm")
+    out = tmp_path / "findings.geojson"
+    result = runner.invoke(app, ["validate", str(path), "-f", "geojson", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    doc = json.loads(out.read_text())
+    (feature,) = doc["features"]
+    assert feature["geometry"]["type"] == "Point"
+    lon, lat = feature["geometry"]["coordinates"]
+    assert abs(lat - float(ap.attrs["lat"])) < 1e-7 and abs(lon - float(ap.attrs["lon"])) < 1e-7
+    assert feature["properties"]["code"] == "AP_OUTSIDE_AREAS" and feature["properties"]["element"] == ap.ref
+    assert runner.invoke(app, ["validate", str(path), "-f", "geojson", "-o", str(out)]).exit_code == 2  # no overwrite
+
+
+def test_josm_needs_a_geojson_file(tmp_path: Path, runner: CliRunner) -> None:
+    path = two_rooms().write(tmp_path / "m.osm")
+    result = runner.invoke(app, ["validate", str(path), "--josm"])
+    assert result.exit_code == 2 and "FINDINGS.geojson" in result.output
+    assert runner.invoke(app, ["validate", str(path), "--josm", "-f", "json", "-o",
+                               str(tmp_path / "f.geojson")]).exit_code == 2

@@ -102,10 +102,10 @@ def test_fingerprints_inside_their_level(tmp_path: Path) -> None:
 def test_aps_the_localizer_leaves_out_for_their_distance_are_reported(tmp_path: Path) -> None:
     kit = two_rooms()
     kit.ap((3, 3), 1, {"5G": ["02:00:00:00:00:aa"]})
-    kit.ap((30, 400), 1, {"5G": ["02:00:00:00:00:bb"]})  # outside the rooms, but near: an AP in a courtyard
-    assert codes(kit, tmp_path) == []
-    kit.ap((3, -2000), 1, {"5G": ["02:00:00:00:00:cc"]})  # a flipped sign of y, say
-    assert codes(kit, tmp_path) == ["AP_OUTSIDE"]
+    kit.ap((30, 400), 1, {"5G": ["02:00:00:00:00:bb"]})  # outside the rooms, within the localizer's reach
+    assert codes(kit, tmp_path) == ["AP_OUTSIDE_AREAS"]
+    kit.ap((3, -2000), 1, {"5G": ["02:00:00:00:00:cc"]})  # a flipped sign of y, say: one finding, the worse
+    assert codes(kit, tmp_path) == ["AP_OUTSIDE", "AP_OUTSIDE_AREAS"]
 
 
 def test_model_tags_on_the_root(tmp_path: Path) -> None:
