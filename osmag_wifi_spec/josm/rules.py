@@ -427,12 +427,7 @@ def _wifi_nodes() -> Iterator[Check]:
     for name, schema_name in _SCHEMAS.items():
         kind = k[name]
         schema = load_schema(schema_name)
-        const = schema["properties"]["osmAG:node:type"]["const"]
-        others = [a for a, c in type_spec.value_aliases.items() if c == const]
-        if others:
-            yield Check("WIFI_SCHEMA", tuple(f'node["osmAG:node:type"={string(o)}]' for o in others),
-                        "{0.key}={0.value}", (kind.example({"osmAG:node:type": others[0]}),),
-                        (kind.example(),), hint=f"must be {const}")
+        # An alias of the node type (osmAG:node:type=ap) is VALUE_ALIAS, with its Fix, and nothing else.
         for key in schema["required"]:
             if key == "osmAG:node:type":
                 continue

@@ -74,7 +74,8 @@ class Change(StrEnum):
 
 
 #: Kinds that change the file; the others are reported but leave the tag as it was.
-CHANGING = (Change.RENAMED, Change.VALUE_RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED, Change.REMOVED, Change.LEVEL_ADDED)
+CHANGING = (Change.RENAMED, Change.VALUE_RENAMED, Change.REPLACED, Change.LOWERCASED, Change.DROPPED, Change.REMOVED,
+            Change.LEVEL_ADDED)
 
 
 @dataclass(frozen=True)

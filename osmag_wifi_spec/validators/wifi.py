@@ -110,7 +110,11 @@ def _check_schema_and_spelling(nodes: list[Fingerprint] | list[AccessPoint], sch
     for node in nodes:
         # Fingerprint tags exclude the reading triplets, checked in bulk below;
         # patternProperties subschemas apply per value, so the verdict is the same.
-        out += [Finding.of(_code(v.key), v.message, node.element) for v in ts.violations(node.tags)]
+        tags = node.tags
+        kind = tags.get("osmAG:node:type")
+        if kind is not None and (canonical := key_table().canonical_value("osmAG:node:type", kind)) != kind:
+            tags = {**tags, "osmAG:node:type": canonical}  # an alias value is VALUE_ALIAS alone, not a schema error
+        out += [Finding.of(_code(v.key), v.message, node.element) for v in ts.violations(tags)]
         out += spelling_findings(node)
     fps = [n for n in nodes if isinstance(n, Fingerprint)]
     if fps:

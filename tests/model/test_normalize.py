@@ -220,7 +220,7 @@ def test_the_model_reads_the_same_wifi_data_after_normalizing(osm_file: Callable
 
 
 def test_wifi_nodes_get_the_level_their_osmag_key_says() -> None:
-    fp = [("osmAG:WiFi:Fingerprint:Floor", "02"), ("osmAG:node:type", "Fingerprint")]
+    fp = [("osmAG:WiFi:Fingerprint:Floor", "02"), ("osmAG:node:type", "fingerprint")]
     assert normalize_tags(fp).tags == [("level", "2"), *fp]
     fix = [("osmAG:node:type", "fix"), ("osmAG:WiFi:Fix:level", "-1")]
     assert normalize_tags(fix).tags == [*fix, ("level", "-1")]
@@ -325,3 +325,15 @@ def test_normalizing_is_idempotent_and_loses_no_value(tags: list[tuple[str, str]
     keys = [k for k, _ in tags]
     if keys == sorted(keys):
         assert [k for k, _ in once.tags] == sorted(k for k, _ in once.tags)
+
+
+def test_alias_values_get_their_canonical_value_reported_as_key_renames_are() -> None:
+    ap = [("osmAG:WiFi:AP:level", "1"), ("osmAG:node:type", "ap"), ("level", "1")]
+    r = normalize_tags(ap)
+    assert ("osmAG:node:type", "AP") in r.tags and ("osmAG:node:type", "ap") not in r.tags
+    assert kinds(ap) == {"values_renamed": 1}
+    area = [("osmAG:type", "area"), ("osmAG:areatype", "stair")]
+    assert normalize_tags(area, node=False).tags == [("osmAG:type", "area"), ("osmAG:areaType", "stairs")]
+    assert kinds(area) == {"keys_renamed": 1, "values_renamed": 1}
+    # A value the table has no alias for stays, whatever its case.
+    assert normalize_tags([("osmAG:areaType", "Office")], node=False).changed is False

@@ -51,7 +51,7 @@ def test_json_report(osm_file: Callable[..., Path], runner: CliRunner, tmp_path:
     data = json.loads(result.stdout)
     assert data["input"] == str(src) and data["output"] == str(out) and data["written"] is True
     assert data["changed"] is True and data["objects"] == 3 and data["objects_changed"] == 1
-    assert data["counts"] == {"keys_renamed": 2, "deprecated_replaced": 0, "bssids_lowercased": 2,
+    assert data["counts"] == {"keys_renamed": 2, "values_renamed": 0, "deprecated_replaced": 0, "bssids_lowercased": 2,
                               "duplicates_dropped": 1, "levels_added": 1, "conflicts_kept": 0, "deprecated_removed": 0,
                               "bssids_not_mac": 0, "level_conflicts_kept": 0}
     assert data["examples"]["bssids_lowercased"] == ["node/1"] and data["examples"]["conflicts_kept"] == []

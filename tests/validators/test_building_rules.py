@@ -110,3 +110,11 @@ def test_a_map_without_wifi_nodes_needs_no_root_node(tmp_path: Path) -> None:
     kit.ap((3, 3), 1, {"5G": [MAC]})
     assert [(f.code, f.severity) for f in findings(kit, tmp_path) if f.code == "ROOT_MISSING"] == [
         ("ROOT_MISSING", Severity.ERROR)]
+
+
+def test_an_alias_node_type_is_one_finding(tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.node((3, 3), [("osmAG:node:type", "ap"), ("osmAG:WiFi:AP:level", "1"), ("osmAG:WiFi:BSSID:5G:0", MAC)],
+             shared=False)
+    [f] = findings(kit, tmp_path)
+    assert (f.code, f.message) == ("VALUE_ALIAS", "osmAG:node:type='ap' is spelled 'AP' canonically")
