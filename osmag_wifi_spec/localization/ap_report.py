@@ -27,9 +27,12 @@ class TruthComparison:
     """Placed APs against true AP nodes, for the chosen method and the plain and wall-aware ones."""
 
     method: Method
+    #: True APs compared with: those not known beforehand.
     n_truth: int
     by_method: dict[str, Evaluation]
     not_placed: list[AccessPoint]
+    #: True APs left out of the comparison: known (``--known``, or surveyed in the map), so not placed again.
+    n_known: int = 0
 
     def to_json(self) -> dict[str, Any]:
         """The ``truth`` and ``truth_not_placed`` keys of ``localize-aps --format json``."""
@@ -46,8 +49,16 @@ class TruthComparison:
 
         missing, method = self.not_placed, self.method
         placed = self.by_method[method.value].points
-        lines = [f"  against the truth: {len(placed)} of {plural(self.n_truth, 'true AP')} placed"
-                 + (f" (not placed: {', '.join(str(a.id) for a in missing[:8])})" if missing else "")]
+        found = len({p.id for p in placed})
+        notes = [f"{plural(self.n_known, 'known AP')} left out, not placed again"] if self.n_known else []
+        if len(placed) > found:
+            # One radio's BSSIDs split into two groups: each placed, both matched to the one true AP.
+            notes.append(f"{plural(len(placed) - found, 'more estimate')} matched a true AP already placed")
+        if missing:
+            notes.append(f"not placed: {', '.join(str(a.id) for a in missing[:8])}"
+                         + (f" and {len(missing) - 8} more" if len(missing) > 8 else ""))
+        lines = [f"  against the truth: {found} of {plural(self.n_truth, 'true AP')} placed"
+                 + (f" ({'; '.join(notes)})" if notes else "")]
         if not any(ev.points for ev in self.by_method.values()):
             return lines  # no figures to show: not a table of dashes
         lines.append("  method      mean    std     median  p95     max     (m)   level    within sigma")
@@ -75,11 +86,14 @@ def compare_with_truth(m: OsmAgMap, model: PropagationModel, result: APResult, t
     frame = m.require_frame()
     by_method: dict[str, Evaluation] = {}
     missing: list[AccessPoint] = []
+    fixed = {b.lower() for b in known_bssids}
+    # A known AP is kept, not placed: comparing it would only list it as not placed.
+    unknown = [ap for ap in truth if not {b.lower() for b in ap.all_bssids()} & fixed]
     for other in dict.fromkeys([result.method, Method.wall_aware, Method.plain]):
         res = result if other is result.method else localize_aps(m, model, known_bssids=known_bssids, method=other,
                                                                   walls=walls)
-        by_method[other.value], missing = compare_aps(res.estimates, truth, frame)
-    return TruthComparison(result.method, len(truth), by_method, missing)
+        by_method[other.value], missing = compare_aps(res.estimates, unknown, frame)
+    return TruthComparison(result.method, len(unknown), by_method, missing, n_known=len(truth) - len(unknown))
 
 
 def ap_data_sizes(m: OsmAgMap) -> dict[str, Any]:

@@ -236,9 +236,56 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
     return WrittenAPs(added, updated, removed)
 
 
+#: The tag that marks an AP whose position a mapper surveyed (or placed by hand from a plan).
+SURVEYED_TAG = ("osmAG:WiFi:AP:source", "surveyed")
+#: The published dataset's flag for APs of known position (used to fit the model).
+LEARN_KEY = "osmAG:WiFi:AP:learn"
+
+
+def is_surveyed(ap: AccessPoint) -> bool:
+    """Whether the AP's position is known: ``osmAG:WiFi:AP:source=surveyed``, or the dataset's ``AP:learn`` flag."""
+    return ap.tags.get(SURVEYED_TAG[0]) == SURVEYED_TAG[1] or LEARN_KEY in ap.tags
+
+
+@dataclass(frozen=True)
+class KnownAccessPoints:
+    """The APs of known position a map holds (see :func:`surveyed_access_points`)."""
+
+    aps: list[AccessPoint]
+    #: AP nodes in the map, placed on Earth.
+    total: int
+    #: Whether they were picked by their tag; False: the map marks none, so all but estimated ones count.
+    marked: bool
+
+    def summary(self) -> str:
+        """How many were found and by what, for one line of a command's output."""
+        if self.marked:
+            return (f"{len(self.aps):,} of {self.total:,} AP nodes surveyed "
+                    f"({SURVEYED_TAG[0]}={SURVEYED_TAG[1]} or {LEARN_KEY})")
+        estimated = self.total - len(self.aps)
+        but = f", leaving out {estimated:,} {SURVEYED_TAG[0]}=estimated" if estimated else ""
+        return (f"{len(self.aps):,} AP nodes taken as known: none is marked {SURVEYED_TAG[0]}={SURVEYED_TAG[1]}"
+                f"{but}")
+
+
+def surveyed_access_points(m: OsmAgMap) -> KnownAccessPoints:
+    """The APs of ``m`` whose positions are known, to fit a model or to keep while placing the others.
+
+    Those marked surveyed (:func:`is_surveyed`) when the map marks any; else
+    every AP not marked ``osmAG:WiFi:AP:source=estimated``, so that a file of
+    known APs cut out by hand still works and a map of computed positions
+    gives none.
+    """
+    marked = [ap for ap in m.access_points if is_surveyed(ap)]
+    if marked:
+        return KnownAccessPoints(marked, len(m.access_points), True)
+    unmarked = [ap for ap in m.access_points if ap.tags.get(SURVEYED_TAG[0]) != "estimated"]
+    return KnownAccessPoints(unmarked, len(m.access_points), False)
+
+
 def fixed_bssids(m: OsmAgMap, known: Sequence[AccessPoint]) -> list[str]:
     """BSSIDs whose APs are not to be placed: those of ``known`` (another file) and of APs a mapper surveyed."""
-    surveyed = [ap for ap in m.access_points if ap.tags.get("osmAG:WiFi:AP:source") == "surveyed"]
+    surveyed = [ap for ap in m.access_points if is_surveyed(ap)]
     return [b for ap in [*known, *surveyed] for b in ap.all_bssids()]
 
 

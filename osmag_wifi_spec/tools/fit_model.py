@@ -16,7 +16,8 @@ if TYPE_CHECKING:
 
 def fit_model(
     survey: MapFile,
-    aps: Annotated[Path, typer.Option("--aps", help="APs of known position (AP nodes), e.g. placed by hand.",
+    aps: Annotated[Path, typer.Option("--aps", help="A map with APs of known position: those tagged "
+                                            "osmAG:WiFi:AP:source=surveyed, else all but estimated ones.",
                                       show_default=False, readable=False)],
     output: Output,
     format: Format = OutputFormat.text,
@@ -40,15 +41,20 @@ def fit_model(
     from osmag_wifi_spec.errors import InsufficientDataError, ModelRangeError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.localization.fitting import fit_model as run
-    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model, surveyed_access_points
     from osmag_wifi_spec.tools.common import load_map, warn_about
+    from osmag_wifi_spec.tools.runtime import is_quiet
 
     check_writable(output, overwrite=overwrite, inputs=[survey, aps])
     m = load_map(survey, written=True, needs="fingerprint", warn=False)
     aps_map = load_map(aps, needs="AP", warn=False)
-    known = aps_map.access_points
+    found = surveyed_access_points(aps_map)
+    known = found.aps
     if not known:
-        raise OsmAgModelError("has no AP nodes", path=aps, hint="give the APs whose positions you know")
+        raise OsmAgModelError(f"has no AP of known position ({found.summary()})", path=aps,
+                              hint="give the APs whose positions you know, or tag them osmAG:WiFi:AP:source=surveyed")
+    if not is_quiet():
+        typer.echo(f"{aps}: {found.summary()}", err=True)
     if not m.fingerprints:
         raise OsmAgModelError("has no fingerprint nodes", path=survey,
                               hint="give a survey (import-fingerprints, or simulate)")

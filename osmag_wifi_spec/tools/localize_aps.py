@@ -15,7 +15,8 @@ def localize_aps(
     survey: MapFile,
     output: Output,
     known: Annotated[Path | None, typer.Option(
-        "--known", help="APs whose positions you know (AP nodes): kept as they are, not placed again.",
+        "--known", help="A map with APs whose positions you know (tagged osmAG:WiFi:AP:source=surveyed, else all "
+        "but estimated ones): kept as they are, not placed again.",
         show_default=False, readable=False)] = None,
     truth: Annotated[Path | None, typer.Option(
         "--truth", help="True AP nodes to compare with: per-AP and summary errors for this method, plain "
@@ -54,7 +55,12 @@ def localize_aps(
     from osmag_wifi_spec.localization.aps import progress_steps
     from osmag_wifi_spec.localization.propagation import PropagationModel
     from osmag_wifi_spec.model.walls import build_walls
-    from osmag_wifi_spec.model.wifi_edit import fixed_bssids, keep_off_openstreetmap, merge_access_points
+    from osmag_wifi_spec.model.wifi_edit import (
+        fixed_bssids,
+        keep_off_openstreetmap,
+        merge_access_points,
+        surveyed_access_points,
+    )
     from osmag_wifi_spec.tools.common import load_map, open_in_josm, progress, warn_about
     from osmag_wifi_spec.tools.runtime import is_quiet
 
@@ -65,9 +71,14 @@ def localize_aps(
         raise OsmAgModelError("has no fingerprint nodes to place APs from", path=survey,
                               hint="give a survey (import-fingerprints, or simulate)")
     known_map = load_map(known, needs="AP", warn=False) if known is not None else None
-    known_aps = known_map.access_points if known_map is not None else []
-    if known is not None and not known_aps:
-        raise OsmAgModelError("has no AP nodes", path=known, hint="give the AP nodes whose positions you know")
+    found = surveyed_access_points(known_map) if known_map is not None else None
+    known_aps = found.aps if found is not None else []
+    if found is not None and not known_aps:
+        raise OsmAgModelError(f"has no AP of known position ({found.summary()})", path=known,
+                              hint="give the AP nodes whose positions you know, or tag them "
+                              "osmAG:WiFi:AP:source=surveyed")
+    if found is not None and not is_quiet():
+        typer.echo(f"{known}: {found.summary()}", err=True)
     truth_map = load_map(truth, needs="AP", warn=False) if truth is not None else None
     truth_aps = truth_map.access_points if truth_map is not None else []
     if truth is not None and not truth_aps:

@@ -76,7 +76,7 @@ def validate(
     option is wrong (an unknown code, a baseline that is no validate report).
     """
     from osmag_wifi_spec.errors import OsmAgError
-    from osmag_wifi_spec.tools.runtime import EXIT_FINDINGS, EXIT_INPUT, EXIT_OK
+    from osmag_wifi_spec.tools.runtime import EXIT_FINDINGS, EXIT_INPUT, EXIT_OK, is_quiet
     from osmag_wifi_spec.validators import Report, baseline_for, validate_path
     from osmag_wifi_spec.validators.reporters import REPORTER_BY_NAME, findings_bounds
 
@@ -114,7 +114,8 @@ def validate(
         from osmag_wifi_spec.io.atomic import write_bytes_atomic
 
         write_bytes_atomic(output, text.encode(), overwrite=overwrite)
-        typer.echo(f"Wrote {output}", err=True)
+        if not is_quiet():
+            typer.echo(f"Wrote {output}", err=True)
         if josm:
             from osmag_wifi_spec.tools.common import open_in_josm
 

@@ -27,7 +27,7 @@
       <text key="osmAG:WiFi:AP:height" text="Height above the floor (m)"/>
       <text key="osmAG:WiFi:AP:sigma_m" text="Position uncertainty, 1 sigma (m)"/>
       <text key="osmAG:WiFi:AP:evidence" text="Readings the position comes from"/>
-      <combo key="osmAG:WiFi:AP:source" text="Position source" values="surveyed,estimated" values_searchable="true"/>
+      <combo key="osmAG:WiFi:AP:source" text="Position source (surveyed: a known position, for fit-model and localize-aps)" values="surveyed,estimated" values_searchable="true"/>
       <check key="osmAG:WiFi:AP:learn" text="Known position, used to fit the model" disable_off="true"/>
       <text key="level" text="Level (an integer)" auto_increment="-1,+1"/>
       <text key="osmAG:WiFi:BSSID:2G4:0" text="First 2.4 GHz BSSID"/>
