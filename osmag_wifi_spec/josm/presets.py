@@ -35,6 +35,8 @@ LABELS = {
     "osmAG:to": "To area (name)",
     "level": "Level (an integer)",
     "height": "Storey height",
+    "osmAG:passage_type": "Passage type (handle: a door with a handle)",
+    "osmAG:passage_status": "Open or closed",
     "osmAG:WiFi:AP:level": "Level (an integer)",
     "osmAG:WiFi:AP:height": "Height above the floor",
     "osmAG:WiFi:AP:sigma_m": "Position uncertainty, 1 sigma",

@@ -18,6 +18,8 @@
       <text key="osmAG:from" text="From area (name)"/>
       <text key="osmAG:to" text="To area (name)"/>
       <text key="level" text="Level (an integer)" auto_increment="-1,+1"/>
+      <text key="osmAG:passage_type" text="Passage type (handle: a door with a handle)"/>
+      <combo key="osmAG:passage_status" text="Open or closed" values="open,closed" values_searchable="true"/>
     </item>
     <separator/>
     <item name="WiFi access point" type="node" preset_name_label="true" icon="presets/tower/antenna.svg" name_template="?{ 'AP L{osmAG:WiFi:AP:level} · 5G {osmAG:WiFi:BSSID:5G:0}' | 'AP L{osmAG:WiFi:AP:level} · 2G4 {osmAG:WiFi:BSSID:2G4:0}' | 'AP L{osmAG:WiFi:AP:level} · 6G {osmAG:WiFi:BSSID:6G:0}' | 'AP L{osmAG:WiFi:AP:level}' | 'AP L{level}' | 'AP' }">
