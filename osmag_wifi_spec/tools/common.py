@@ -86,16 +86,19 @@ def warn_about(*maps: OsmAgMap | None) -> None:
 
 
 @contextlib.contextmanager
-def progress(label: str, total: int | None, *, quiet: bool = False) -> Iterator[Callable[..., None]]:
+def progress(label: str, total: int | None, *, quiet: bool = False,
+             unit: Literal["steps", "bytes"] = "steps") -> Iterator[Callable[..., None]]:
     """A progress bar on stderr (nothing when quiet or not a terminal); yields ``advance(steps=1)``.
 
     With ``total=None`` (work of unknown length) it counts steps and time instead.
+    ``unit="bytes"`` counts in kB and MB ("12.3/23.0 MB"), not in raw bytes.
     """
     if quiet or not sys.stderr.isatty():
         yield lambda steps=1: None
         return
     from rich.progress import (
         BarColumn,
+        DownloadColumn,
         MofNCompleteColumn,
         Progress,
         TextColumn,
@@ -103,9 +106,13 @@ def progress(label: str, total: int | None, *, quiet: bool = False) -> Iterator[
         TimeRemainingColumn,
     )
 
-    columns = ((MofNCompleteColumn(), TimeRemainingColumn()) if total is not None
+    done = DownloadColumn() if unit == "bytes" else MofNCompleteColumn()
+    columns = ((done, TimeRemainingColumn()) if total is not None
                else (TextColumn("{task.completed} done"), TimeElapsedColumn()))
-    with Progress(TextColumn(label), BarColumn(), *columns, transient=True) as bar:
+    from rich.console import Console
+
+    # rich's default console is stdout: the bar would mix into data piped on, and hide when stdout is a file.
+    with Progress(TextColumn(label), BarColumn(), *columns, transient=True, console=Console(stderr=True)) as bar:
         task = bar.add_task(label, total=total)
         yield lambda steps=1: bar.advance(task, steps)
 

@@ -157,12 +157,12 @@ def _read(scans: Path, poses: Path, frame: LocalFrame, scan_format: ScanFormat |
 
     logger = logging.getLogger(__name__)
     try:
-        with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet()) as advance:
+        with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet(), unit="bytes") as advance:
             log = read_scans(scans, format=scan_format, scan_time_ns=scan_time_ns, strict=strict, progress=advance)
         if scan_time_ns is not None and log.format is not ScanFormat.iw:
             raise typer.BadParameter(f"{scans} is {log.format.value}, whose scans carry their own times; "
                                      "--scan-time is for iw output", param_hint="--scan-time")
-        with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet()) as advance:
+        with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet(), unit="bytes") as advance:
             trajectory = poses_on_map(read_poses(poses, strict=strict, progress=advance), frame, strict=strict)
     except NoRowsError as exc:  # every row bad: list the first ones, as when some are
         _warn(logger, Path(exc.path or ""), exc.bad_rows)
