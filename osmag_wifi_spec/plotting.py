@@ -84,7 +84,9 @@ DEFAULT_DPI = 110
 MAX_PANELS_PER_ROW = 3
 FORMATS = ("png", "svg", "pdf")
 
-MISSING_MATPLOTLIB = "plot needs matplotlib: pip install 'osmag-wifi[plot]'"
+# osmag-wifi is on no package index: the extra installs from a clone (or a built wheel), matplotlib alone from PyPI.
+MISSING_MATPLOTLIB = ("plot needs matplotlib: pip install matplotlib, or from a clone of osmag-wifi "
+                      "pip install -e '.[plot]'")
 
 
 class PlotDependencyError(OsmAgError):

@@ -13,6 +13,9 @@ from osmag_wifi_spec.spec.bands import channel_table
 from osmag_wifi_spec.spec.keys import raw_spec
 from osmag_wifi_spec.spec.schemas import SCHEMA_NAMES, load_schema
 
+#: The description of the schemas' shared ``number`` definition.
+_GENERIC_NUMBER = "a decimal number (such as -57.5)"
+
 
 def _cell(text: str) -> str:
     return text.replace("|", "\\|").replace("\n", " ")
@@ -96,6 +99,9 @@ def render_markdown() -> str:
         names = [schema_of[obj]] if obj in schema_of else []
         for row in rows:
             value = _value_rule(row["key"], names) if names else ""
+            if "example" in row:
+                # The schemas' shared number rule names one example for every key: give this key's own.
+                value = value.replace(_GENERIC_NUMBER, f"a decimal number (such as {row['example']})")
             if row.get("values") and not value:
                 value = " or ".join(f"`{v}`" for v in row["values"])
             aliases = ", ".join(f"`{a}`" for a in row.get("aliases", []))

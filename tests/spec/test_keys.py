@@ -46,3 +46,13 @@ def test_canonical_keys_avoid_josm_uncommon_character_warning() -> None:
     # ...while the dataset's dotted band flag does trip it, hence its deprecation.
     assert JOSM_UNCOMMON_CHARACTER.search("osmAG:WIFI:Frequency:2.4G")
     assert key_table().resolve("osmAG:WIFI:Frequency:2.4G").status is KeyStatus.DEPRECATED
+
+
+def test_each_decimal_key_of_the_spec_page_has_its_own_example() -> None:
+    from osmag_wifi_spec.spec.render import render_markdown
+
+    rows = [line for line in render_markdown().splitlines() if "a decimal number (such as" in line]
+    examples = [line.split("(such as ", 1)[1].split(")", 1)[0] for line in rows]
+    assert len(rows) >= 7 and len(set(examples)) == len(examples), examples
+    yaw = next(line for line in rows if line.startswith("| `osmAG:WiFi:Yaw`"))
+    assert "| rad |" in yaw and "-57.5" not in yaw

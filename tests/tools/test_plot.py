@@ -259,7 +259,8 @@ def test_missing_matplotlib_names_the_extra(
     out = tmp_path / "x.png"
     result = _plot(runner, str(building), "-o", str(out))
     assert result.exit_code == 2, result.output
-    assert result.stderr == "Error: plot needs matplotlib: pip install 'osmag-wifi[plot]'\n"
+    assert result.stderr == ("Error: plot needs matplotlib: pip install matplotlib, or from a clone of osmag-wifi "
+                             "pip install -e '.[plot]'\n")
     assert not out.exists()
 
 
