@@ -164,6 +164,8 @@ class EvaluationReport:
     k: int
     evaluation: Evaluation
     calibrations: tuple[Calibration, ...] = ()
+    #: What the timing depends on (``48 APs, candidates every 1 m``), printed beside it.
+    setup: str = ""
 
     def to_json(self) -> dict[str, Any]:
         """The report as in ``evaluate --format json`` (the same keys for every method)."""
@@ -183,7 +185,8 @@ class EvaluationReport:
         lines.append("  " + "".join(f"{c:<8.2f}" if c is not None else "-       " for c in cols)
                      + "      " + _percent(m["floor_accuracy"], 1).ljust(9) + _percent(m["within_sigma"], 0))
         if m["latency_ms_median"] is not None:
-            lines.append(f"  median time per fix {m['latency_ms_median']:.2f} ms")
+            lines.append(f"  median time per fix {m['latency_ms_median']:.2f} ms"
+                         + (f" ({self.setup})" if self.setup else ""))
         if self.calibrations:
             lines.append("  calibrated per fold: " + "; ".join(
                 f"{name} {_span([getattr(c, name) for c in self.calibrations])}"

@@ -95,11 +95,25 @@ def evaluate(
     except PlanError as exc:
         raise typer.BadParameter(exc.message, param_hint=exc.option) from None
     _warn_no_level(result, test or fingerprints)
-    report = EvaluationReport(plan.method, plan.cv, str(source), test_name, model, k, result, tuple(calibrations))
+    report = EvaluationReport(plan.method, plan.cv, str(source), test_name, model, k, result, tuple(calibrations),
+                              setup=_setup(locator))
     if format is OutputFormat.json:
         typer.echo(json.dumps(report.to_json(), indent=2))
     else:
         typer.echo("\n".join(report.text_lines()))
+
+
+def _setup(locator: object) -> str:
+    """What a fix's time depends on, for the line that prints it."""
+    from osmag_wifi_spec.localization.knn import KnnLocator
+    from osmag_wifi_spec.localization.localizer import Localizer
+    from osmag_wifi_spec.words import plural
+
+    if isinstance(locator, Localizer):
+        return f"{plural(len(locator.aps), 'AP')}, candidates every {locator.grid_m:g} m, {locator.model.source} model"
+    if isinstance(locator, KnnLocator):
+        return f"{plural(len(locator), 'fingerprint')} searched"
+    return ""
 
 
 def _plan(method: Method, map_file: Path | None, test: Path | None, fingerprints: Path | None,
