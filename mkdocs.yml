@@ -17,6 +17,7 @@ nav:
   - Home: index.md
   - User guide:
       - 1. The map - validate and normalize: guide/map.md
+      - 1b. A real building, finding by finding: guide/real-building.md
       - 2. JOSM: guide/josm.md
       - 3. Importing a survey: guide/survey.md
       - 4. The model and the access points: guide/aps.md
