@@ -118,3 +118,18 @@ def test_an_alias_node_type_is_one_finding(tmp_path: Path) -> None:
              shared=False)
     [f] = findings(kit, tmp_path)
     assert (f.code, f.message) == ("VALUE_ALIAS", "osmAG:node:type='ap' is spelled 'AP' canonically")
+
+
+def test_the_osmag_standards_own_kind_of_file_validates(tmp_path: Path) -> None:
+    # As the standard's example: no root, no WiFi, furniture in rooms, a passage of the standard's vocabulary.
+    kit = MapKit(root=False)
+    two_rooms(kit)
+    kit.way([(1, 1), (2, 1), (2, 2), (1, 2), (1, 1)], [
+        ("osmAG:furniture_name", "oven_1"), ("osmAG:furniture_type", "oven"), ("osmAG:parent", "A1"),
+        ("osmAG:furniture_status", "closed")])
+    door = next(el for el in kit.doc.elements("way") if el.get("name") == "D1")
+    door.set_tag("osmAG:passage_type", "handle")
+    door.set_tag("osmAG:passage_status", "closed")
+    report = validate_path(kit.write(tmp_path / "m.osm"))
+    assert [(f.code, f.severity) for f in report.findings] == [("ROOT_MISSING", Severity.WARNING)]
+    assert report.errors == 0
