@@ -50,7 +50,8 @@ def _subschemas(schema: Any, where: str = "#") -> Iterator[tuple[str, dict[str, 
 
 
 def test_every_command_with_json_output_has_a_schema() -> None:
-    assert set(_schema_names()) == _json_commands()
+    # validate's GeoJSON has a schema of its own, beside validate's.
+    assert {n.removesuffix("-geojson") for n in _schema_names()} == _json_commands()
 
 
 @pytest.mark.parametrize("name", _schema_names())
@@ -59,7 +60,8 @@ def test_output_schemas_are_valid_2020_12_and_describe_every_field(name: str) ->
     assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema"
     assert schema["$id"].endswith(f"/output/{name}.schema.json")
     jsonschema.Draft202012Validator.check_schema(schema)
-    assert schema["title"] == f"{name} --format json" and schema["description"]
+    command, geojson, _ = name.partition("-geojson")
+    assert schema["title"] == f"{command} --format {'geojson' if geojson else 'json'}" and schema["description"]
     for where, sub in _subschemas(schema):
         for field, prop in sub.get("properties", {}).items():
             assert prop.get("description"), f"{name}: {where}/properties/{field} has no description"
@@ -95,6 +97,7 @@ def chain(tmp_path_factory: pytest.TempPathFactory, samples: Path) -> dict[str, 
 CASES = [
     ("validate", ["validate", "{sample}", "{invalid}/duplicate_way.osm", "{invalid}/alias_key.osm"]),
     ("validate", ["validate", "{out}/missing.osm"]),
+    ("validate-geojson", ["validate", "{sample}", "{invalid}/rssi_out_of_range.osm", "{invalid}/missing_parent.osm"]),
     ("info", ["info", "{sample}"]),
     ("info", ["info", "{bare}"]),
     ("normalize", ["normalize", "{invalid}/alias_key.osm", "-o", "{out}/normalized.osm"]),
@@ -132,14 +135,16 @@ def outputs(chain: dict[str, Path], samples: Path) -> dict[str, Any]:
     """Each case's JSON document, by its id (each command runs once)."""
     names = {"sample": samples / "building.osm", "samples": samples, "invalid": samples / "invalid", **chain}
     documents = {}
-    for case, (_, args) in zip(IDS, CASES, strict=True):
+    for case, (name, args) in zip(IDS, CASES, strict=True):
         out = chain["dir"] / case
         out.mkdir()
         filled = [a.format(**names, out=out) for a in args]
-        result = CliRunner().invoke(app, [*filled, "--format", "json"])
+        result = CliRunner().invoke(app, [*filled, "--format", "geojson" if name.endswith("-geojson") else "json"])
         # validate exits 1 on errors and 2 on an unreadable file; its JSON is printed all the same.
         assert result.exit_code in ((0, 1, 2) if args[0] == "validate" else (0,)), (filled, result.output)
         documents[case] = json.loads(result.stdout)
+        if name.endswith("-geojson"):
+            assert documents[case]["features"], (filled, "no finding placed: the case shows nothing")
     return documents
 
 
