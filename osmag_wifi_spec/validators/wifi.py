@@ -46,7 +46,8 @@ def check_wifi(m: OsmAgMap) -> list[Finding]:
     out: list[Finding] = []
     for el in m.unknown_wifi_nodes:
         value = el.get("osmAG:node:type")
-        out.append(Finding.of("WIFI_TYPE_UNKNOWN", f"osmAG:node:type={value!r} is not fingerprint, AP (access point) or fix", el))
+        out.append(Finding.of("WIFI_TYPE_UNKNOWN",
+                              f"osmAG:node:type={value!r} is not fingerprint, AP (access point) or fix", el))
     fix_schema = tag_schema("fix-node")
     for el in m.fixes:
         tags = {key_table().canonical_key(k): v for k, v in el.tags}
