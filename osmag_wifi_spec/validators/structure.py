@@ -101,7 +101,7 @@ def _check_positions(m: OsmAgMap) -> list[Finding]:
         if used:
             what = f"; {', '.join(used[:3])}{' and more' if len(used) > 3 else ''} lose their geometry"
         else:
-            what = f"; the {kind} node is left out" if kind else ""
+            what = f"; the {'access point' if kind == 'AP' else kind} node is left out" if kind else ""
         out.append(Finding.of("NODE_POSITION_INVALID", f"node position ({position_text(n)}) is not on Earth{what}", n))
     return out
 
