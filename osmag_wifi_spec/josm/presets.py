@@ -37,6 +37,9 @@ LABELS = {
     "height": "Storey height",
     "osmAG:passage_type": "Passage type (handle: a door with a handle)",
     "osmAG:passage_status": "Open or closed",
+    "osmAG:furniture_name": "Name",
+    "osmAG:furniture_type": "Type (oven, storage...)",
+    "osmAG:furniture_status": "Open or closed",
     "osmAG:WiFi:AP:level": "Level (an integer)",
     "osmAG:WiFi:AP:height": "Height above the floor",
     "osmAG:WiFi:AP:sigma_m": "Position uncertainty, 1 sigma",
@@ -207,6 +210,14 @@ def render() -> str:
     _e(passage, "key", key="osmAG:type", value="passage")
     _e(passage, "text", key="name", text=LABELS["name"])
     _fields(passage, "passage", skip=("osmAG:type",))
+
+    furniture = _e(group, "item", name="Furniture", type="way,closedway", preset_name_label="true",
+                   icon="presets/shop/furniture.svg")
+    _e(furniture, "label", text=_sentence(objects["furniture"]))
+    _fields(furniture, "furniture", skip=())
+    for field in furniture.iter(f"{{{NAMESPACE}}}text"):
+        if field.get("key") == "osmAG:furniture_type":
+            field.set("match", "key")  # no osmAG:type to match on: JOSM names such a way Furniture by this key
 
     _e(group, "separator")
     ap = _e(group, "item", name="WiFi access point", type="node", preset_name_label="true",

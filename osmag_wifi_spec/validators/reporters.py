@@ -79,33 +79,54 @@ def render_json(reports: Sequence[Report], *, baseline: str | None = None) -> st
 
 
 def render_geojson(reports: Sequence[Report], *, baseline: str | None = None) -> str:
-    """The findings that have a place as GeoJSON points (RFC 7946), one feature each, for a map layer.
+    """The findings that have a place as GeoJSON points (RFC 7946), one feature per spot, for a map layer.
 
-    JOSM opens the file as a layer beside the map: each point carries the
-    finding's code, severity, message and hint as tags, and ``file``,
-    ``element`` and ``line`` to find the object. Findings without a place
-    (about a whole file) are counted in the collection's ``unplaced`` member.
+    JOSM opens the file as a layer beside the map and makes one node of all
+    points at one position (joining their tags with ``;``), and the levels of
+    an osmAG map share positions: so the findings of one spot are one
+    feature. Its first finding's code, severity, message, hint, file, element
+    and line are plain properties (JOSM shows them as tags), the next ones the
+    same keys with ``:2``, ``:3``...; ``findings`` counts them, and the first
+    is the worst. Values are cut to the 255 characters a JOSM tag holds.
+    Findings without a place (about a whole file) are counted in the
+    collection's ``unplaced`` member.
     """
-    features = []
+    spots: dict[tuple[float, float], list[dict[str, Any]]] = {}
     unplaced = 0
     for r in reports:
         for f in r.findings:
             if f.lat is None or f.lon is None:
                 unplaced += 1
                 continue
-            props = {"code": f.code, "severity": f.severity.value, "message": f.message, "hint": f.hint,
-                     "file": r.path, "element": f.element, "line": f.line}
-            features.append({
-                "type": "Feature",
-                "geometry": {"type": "Point", "coordinates": [f.lon, f.lat]},
-                # JOSM turns every property into a tag: leave out the empty ones.
-                "properties": {k: v for k, v in props.items() if v is not None},
-            })
+            spots.setdefault((f.lon, f.lat), []).append(
+                {"code": f.code, "severity": f.severity.value, "message": f.message, "hint": f.hint,
+                 "file": r.path, "element": f.element, "line": f.line})
+    features = []
+    for (lon, lat), found in spots.items():
+        found.sort(key=lambda x: _SEVERITY_ORDER.index(x["severity"]))  # the worst first: its severity is the spot's
+        props: dict[str, Any] = {"findings": len(found)}
+        for i, one in enumerate(found, 1):
+            suffix = "" if i == 1 else f":{i}"
+            # JOSM turns every property into a tag: leave out the empty ones.
+            props |= {k + suffix: _tag_value(v) for k, v in one.items() if v is not None}
+        features.append({"type": "Feature", "geometry": {"type": "Point", "coordinates": [lon, lat]},
+                         "properties": props})
     doc: dict[str, Any] = {"type": "FeatureCollection", "spec_version": spec_version(), "unplaced": unplaced,
                            "features": features}
     if baseline is not None:
         doc["baseline"] = {"path": baseline, "known": sum(r.known or 0 for r in reports)}
     return json.dumps(doc, indent=1, ensure_ascii=False) + "\n"
+
+
+_SEVERITY_ORDER = [s.value for s in Severity]  # error, warning, info: the worst first
+#: The longest tag value JOSM and the OSM API take.
+_MAX_TAG = 255
+
+
+def _tag_value(v: Any) -> Any:
+    if isinstance(v, str) and len(v) > _MAX_TAG:
+        return v[:_MAX_TAG - 1] + "…"
+    return v
 
 
 def findings_bounds(reports: Sequence[Report]) -> tuple[float, float, float, float] | None:

@@ -156,6 +156,7 @@ def test_geojson_places_each_finding_for_a_map_layer(tmp_path: Path, runner: Cli
     lon, lat = feature["geometry"]["coordinates"]
     assert abs(lat - float(ap.attrs["lat"])) < 1e-7 and abs(lon - float(ap.attrs["lon"])) < 1e-7
     assert feature["properties"]["code"] == "AP_OUTSIDE_AREAS" and feature["properties"]["element"] == ap.ref
+    assert feature["properties"]["findings"] == 1
     assert runner.invoke(app, ["validate", str(path), "-f", "geojson", "-o", str(out)]).exit_code == 2  # no overwrite
 
 
@@ -165,3 +166,20 @@ def test_josm_needs_a_geojson_file(tmp_path: Path, runner: CliRunner) -> None:
     assert result.exit_code == 2 and "FINDINGS.geojson" in result.output
     assert runner.invoke(app, ["validate", str(path), "--josm", "-f", "json", "-o",
                                str(tmp_path / "f.geojson")]).exit_code == 2
+
+
+def test_geojson_gives_one_point_per_spot_as_josm_merges_them(tmp_path: Path, runner: CliRunner) -> None:
+    kit = two_rooms()
+    node = kit.node((3, 3), [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", "1"),
+                             ("osmAG:WIFI:Frequency:2.4G", "2.4G"), ("osmAG:WiFi:BSSID:5G:0", "02:AB:00:00:00:01")],
+                    shared=False)
+    out = tmp_path / "findings.geojson"
+    result = runner.invoke(app, ["validate", str(kit.write(tmp_path / "m.osm")), "-f", "geojson", "-o", str(out)])
+    assert result.exit_code == 0, result.output
+    (feature,) = json.loads(out.read_text())["features"]
+    props = feature["properties"]
+    assert props["findings"] == 2
+    assert (props["code"], props["severity"], props["code:2"], props["severity:2"]) == (
+        "KEY_DEPRECATED", "warning", "BSSID_CASE", "info")  # the worst first
+    assert props["element"] == props["element:2"] == node.ref
+    assert all(len(v) <= 255 for v in props.values() if isinstance(v, str))

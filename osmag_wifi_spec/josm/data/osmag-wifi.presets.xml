@@ -21,6 +21,13 @@
       <text key="osmAG:passage_type" text="Passage type (handle: a door with a handle)"/>
       <combo key="osmAG:passage_status" text="Open or closed" values="open,closed" values_searchable="true"/>
     </item>
+    <item name="Furniture" type="way,closedway" preset_name_label="true" icon="presets/shop/furniture.svg">
+      <label text="Way tagged osmAG:furniture_type or osmAG:furniture_name and no osmAG:type: furniture of the osmAG standard, standing in its osmAG:parent area."/>
+      <text key="osmAG:furniture_name" text="Name"/>
+      <text key="osmAG:furniture_type" text="Type (oven, storage...)" match="key"/>
+      <combo key="osmAG:furniture_status" text="Open or closed" values="open,closed" values_searchable="true"/>
+      <text key="osmAG:parent" text="Parent area (name)"/>
+    </item>
     <separator/>
     <item name="WiFi access point" type="node" preset_name_label="true" icon="presets/tower/antenna.svg" name_template="?{ 'AP L{osmAG:WiFi:AP:level} · 5G {osmAG:WiFi:BSSID:5G:0}' | 'AP L{osmAG:WiFi:AP:level} · 2G4 {osmAG:WiFi:BSSID:2G4:0}' | 'AP L{osmAG:WiFi:AP:level} · 6G {osmAG:WiFi:BSSID:6G:0}' | 'AP L{osmAG:WiFi:AP:level}' | 'AP L{level}' | 'AP' }">
       <label text="Node tagged osmAG:node:type=AP: one physical access point, with every BSSID it sends."/>
