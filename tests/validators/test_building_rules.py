@@ -133,3 +133,19 @@ def test_the_osmag_standards_own_kind_of_file_validates(tmp_path: Path) -> None:
     report = validate_path(kit.write(tmp_path / "m.osm"))
     assert [(f.code, f.severity) for f in report.findings] == [("ROOT_MISSING", Severity.WARNING)]
     assert report.errors == 0
+
+
+def test_a_door_into_a_stairwell_named_on_every_level_is_no_level_mismatch(tmp_path: Path) -> None:
+    # As on the real map: the stairwell has one name on both levels, its door is on the passage's level.
+    kit = MapKit()
+    two_rooms(kit, level=1)
+    two_rooms(kit, level=2)
+    for level in (1, 2):
+        kit.area("ST", [(0, 5), (2, 5), (2, 7), (0, 7)], level=level, area_type="stairs")
+        kit.passage(f"door{level}", (0.5, 5), (1.5, 5), f"A{level}", "ST", level=level)
+    # The other tooling's vertical passage: the same stairwell twice, on the upper level.
+    flight = kit.passage("flight", (0.5, 6), (1.5, 6), "ST", "ST", level=2)
+    assert findings(kit, tmp_path) == []
+    flight.set_tag("level", "3")  # on neither of the levels it joins
+    [f] = findings(kit, tmp_path)
+    assert (f.code, f.element) == ("PASSAGE_LEVEL_MISMATCH", flight.ref)
