@@ -98,7 +98,8 @@ def render_geojson(reports: Sequence[Report], *, baseline: str | None = None) ->
             if f.lat is None or f.lon is None:
                 unplaced += 1
                 continue
-            spots.setdefault((f.lon, f.lat), []).append(
+            # JOSM counts positions equal to 1e-7 degrees (about 1 cm).
+            spots.setdefault((round(f.lon, 7), round(f.lat, 7)), []).append(
                 {"code": f.code, "severity": f.severity.value, "message": f.message, "hint": f.hint,
                  "file": r.path, "element": f.element, "line": f.line})
     features = []
