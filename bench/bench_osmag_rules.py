@@ -14,6 +14,7 @@ base map (../shared/data/shanghaitech/base_map.osm).
 
 from __future__ import annotations
 
+import os
 import sys
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -56,7 +57,7 @@ def main() -> None:
             if resolved is not None and resolved.level == p.level:
                 own_level[resolved.area_type or "untyped"] += 1
 
-    print(f"{path}")
+    print(os.path.relpath(path))
     print(f"  vertical transport on one level: theirs {len(one_level)} ({', '.join(one_level)}), "
           f"ours VERTICAL_ONE_LEVEL {codes['VERTICAL_ONE_LEVEL']}")
     print(f"  passage level differs from an area's: theirs {len(theirs)}, "

@@ -35,7 +35,22 @@ def _command_outputs(tmp_path: Path) -> list[Path]:
     result = CliRunner().invoke(app, ["localize-scan", str(SAMPLES / "scan.json"), "--map",
                                       str(SAMPLES / "building.osm"), "--osm", str(fix)])
     assert result.exit_code == 0, result.output
-    return [fix]
+    return [fix, _findings_layer(tmp_path)]
+
+
+def _findings_layer(tmp_path: Path) -> Path:
+    """validate --format geojson of a map with many findings, stacked levels and APs with several each."""
+    from typer.testing import CliRunner
+
+    from osmag_wifi_spec.tools.main import app
+
+    real = REAL_DATA / "AP_MAP.osm"
+    maps = [real] if real.is_file() else sorted((SAMPLES / "invalid").glob("*.osm"))
+    out = tmp_path / "findings.geojson"
+    result = CliRunner().invoke(app, ["validate", *map(str, maps), "-f", "geojson", "-o", str(out)])
+    assert result.exit_code in (1, 2), result.output  # findings (and, among the samples, unreadable files)
+    assert out.stat().st_size > 1000
+    return out
 
 
 def _offline_outputs(tmp_path: Path) -> list[tuple[Path, Path]]:
@@ -124,6 +139,8 @@ def test_written_files_load_in_josm_without_new_errors(josm_installed: None, tmp
     assert results[known_bad].errors["Errors: Duplicated ways"] == 1
     for path in created:
         assert results[path].errors == {}, (path.name, results[path].errors)
+        # One point per spot: JOSM would merge points at one position, joining their tags.
+        assert results[path].findings["Warnings: Nodes at same position"] == 0, path.name
     for before, after in pairs:
         new = results[after].new_errors_over(results[before])
         assert not new, f"{after.name}: JOSM errors not in the input: {dict(new)}"
