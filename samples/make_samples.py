@@ -337,6 +337,16 @@ def _outside(doc: OsmDocument) -> None:
     fp.set_position(float(fp.attrs["lat"]) - 0.0003, float(fp.attrs["lon"]))
 
 
+def _ap_outside(doc: OsmDocument) -> None:
+    ap = _first(doc, _wifi("AP"))
+    ap.set_position(float(ap.attrs["lat"]) - 0.0003, float(ap.attrs["lon"]))  # about 33 m south, off the building
+
+
+def _stairs_one_level(doc: OsmDocument) -> None:
+    # The stairwell's upper floor tagged as a room: the flight leads into no stairwell.
+    _set(doc, lambda e: e.get("name") == "B-ST-1" and e.get("level") == "2", "osmAG:areaType", "room")
+
+
 def _alias(doc: OsmDocument) -> None:
     w = _first(doc, _area("B-F2-R1"))
     value = w.get("osmAG:areaType") or "room"
@@ -389,6 +399,8 @@ DEFECTS: dict[str, tuple[str, Callable[[OsmDocument], None]]] = {
     "ap_unknown_level.osm": ("WIFI_LEVEL_UNKNOWN", lambda d: _set(d, _wifi("AP"), "osmAG:WiFi:AP:level", "7")),
     "wifi_level_mismatch.osm": ("WIFI_LEVEL_MISMATCH", lambda d: _set(d, _wifi("AP"), "level", "2")),
     "fingerprint_outside.osm": ("FINGERPRINT_OUTSIDE", _outside),
+    "ap_outside_areas.osm": ("AP_OUTSIDE_AREAS", _ap_outside),
+    "stairs_one_level.osm": ("VERTICAL_ONE_LEVEL", _stairs_one_level),
     "bad_model.osm": ("MODEL_INVALID",
                       lambda d: _set(d, lambda e: e.get("name") == "root", "osmAG:WiFi:model:n", "-2")),
     "unknown_wifi_type.osm": ("WIFI_TYPE_UNKNOWN", lambda d: _set(d, _wifi("AP"), "osmAG:node:type", "router")),

@@ -299,8 +299,10 @@ def _self_intersection(m: OsmAgMap, a: Area) -> Finding:
 def _vertical_one_level(m: OsmAgMap) -> list[Finding]:
     """VERTICAL_ONE_LEVEL: a stairwell or lift mapped on one level only, by name, as osmAG-from-cad checks it."""
     out: list[Finding] = []
-    # A stair flight (a passage across levels) joins stairwells of two names as well.
-    joined = {a.id for p in m.passages if _is_vertical(p) for a in (p.from_area, p.to_area) if a is not None}
+    # A stair flight (a passage across levels) joins stairwells of two names as well; one into a room does not.
+    joined = {a.id for p in m.passages if _is_vertical(p)
+              and all(x is not None and x.area_type in VERTICAL_AREA_TYPES for x in (p.from_area, p.to_area))
+              for a in (p.from_area, p.to_area) if a is not None}
     for name, group in m.areas_by_name.items():
         vertical = [a for a in group if a.area_type in VERTICAL_AREA_TYPES]
         levels = {a.level for a in vertical}
