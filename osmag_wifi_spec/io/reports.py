@@ -10,7 +10,7 @@ from osmag_wifi_spec.errors import OsmAgParseError
 from osmag_wifi_spec.io.files import read_input_bytes
 from osmag_wifi_spec.io.json_text import load_json
 
-_HINT = "give a report saved with osmag-tool validate --format json"
+_HINT = "give a report osmag-tool validate wrote as JSON"
 
 #: One finding as a baseline knows it: code, element, message (see ``Finding.key``).
 FindingKey = tuple[str, str | None, str]

@@ -57,6 +57,9 @@ class TruthComparison:
         if missing:
             notes.append(f"not placed: {', '.join(str(a.id) for a in missing[:8])}"
                          + (f" and {len(missing) - 8} more" if len(missing) > 8 else ""))
+        if not self.n_truth and self.n_known:
+            return [f"  against the truth: {'the' if self.n_known == 1 else 'all'} {plural(self.n_known, 'true AP')} "
+                    f"{'is' if self.n_known == 1 else 'are'} known, kept and not placed again"]
         lines = [f"  against the truth: {found} of {plural(self.n_truth, 'true AP')} placed"
                  + (f" ({'; '.join(notes)})" if notes else "")]
         if not any(ev.points for ev in self.by_method.values()):
@@ -118,6 +121,8 @@ class APReport:
     seconds: float
     size: dict[str, Any]
     truth: TruthComparison | None = field(default=None)
+    #: Where the known APs came from and how many there were (``--known``), for the text.
+    known: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The report as in ``localize-aps --format json``."""
@@ -139,6 +144,8 @@ class APReport:
         lines = [f"{self.survey} -> {self.output}: {plural(len(result.estimates), 'AP')} placed ({merge.added} added, "
                  f"{merge.updated} updated" + (f", {kept} known kept" if kept else "")
                  + f"), {len(result.skipped)} skipped; {result.method.value}, {self.seconds:.1f} s"]
+        if self.known is not None:
+            lines.append(f"  known APs: {self.known}")
         if result.skipped:
             shown = ", ".join(f"{g.all[0]} ({n})" for g, n in result.skipped[:5])
             more = f" and {len(result.skipped) - 5} more" if len(result.skipped) > 5 else ""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import TYPE_CHECKING, Annotated
 
@@ -43,18 +44,17 @@ def fit_model(
     from osmag_wifi_spec.localization.fitting import fit_model as run
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model, surveyed_access_points
     from osmag_wifi_spec.tools.common import load_map, warn_about
-    from osmag_wifi_spec.tools.runtime import is_quiet
 
     check_writable(output, overwrite=overwrite, inputs=[survey, aps])
     m = load_map(survey, written=True, needs="fingerprint", warn=False)
     aps_map = load_map(aps, needs="AP", warn=False)
     found = surveyed_access_points(aps_map)
     known = found.aps
+    if not found.total:
+        raise OsmAgModelError("has no AP nodes", path=aps, hint="give the APs whose positions you know")
     if not known:
         raise OsmAgModelError(f"has no AP of known position ({found.summary()})", path=aps,
                               hint="give the APs whose positions you know, or tag them osmAG:WiFi:AP:source=surveyed")
-    if not is_quiet():
-        typer.echo(f"{aps}: {found.summary()}", err=True)
     if not m.fingerprints:
         raise OsmAgModelError("has no fingerprint nodes", path=survey,
                               hint="give a survey (import-fingerprints, or simulate)")
@@ -76,6 +76,7 @@ def fit_model(
     if not allow_upload:
         keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
+    logging.getLogger(__name__).info("%s: %s", aps, found.summary())
     if format is OutputFormat.json:
         typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
                                **result.to_json()}, indent=2))

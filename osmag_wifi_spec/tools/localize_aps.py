@@ -73,12 +73,12 @@ def localize_aps(
     known_map = load_map(known, needs="AP", warn=False) if known is not None else None
     found = surveyed_access_points(known_map) if known_map is not None else None
     known_aps = found.aps if found is not None else []
+    if found is not None and not found.total:
+        raise OsmAgModelError("has no AP nodes", path=known, hint="give the AP nodes whose positions you know")
     if found is not None and not known_aps:
         raise OsmAgModelError(f"has no AP of known position ({found.summary()})", path=known,
                               hint="give the AP nodes whose positions you know, or tag them "
                               "osmAG:WiFi:AP:source=surveyed")
-    if found is not None and not is_quiet():
-        typer.echo(f"{known}: {found.summary()}", err=True)
     truth_map = load_map(truth, needs="AP", warn=False) if truth is not None else None
     truth_aps = truth_map.access_points if truth_map is not None else []
     if truth is not None and not truth_aps:
@@ -102,7 +102,7 @@ def localize_aps(
         open_in_josm(output, m.document)
     report = APReport(str(survey), str(output), frame, result, merged, seconds, ap_data_sizes(m),
                       compare_with_truth(m, model, result, truth_aps, known_bssids=known_bssids, walls=walls)
-                      if truth_aps else None)
+                      if truth_aps else None, known=f"{known}: {found.summary()}" if found is not None else None)
     if format is OutputFormat.json:
         typer.echo(json.dumps(report.to_json(), indent=2))
     else:

@@ -165,7 +165,7 @@ def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     items = _preset_items()
     every_index = {"WiFi access point: BSSIDs 0-15 per band", "WiFi fingerprint: readings 0-127",
                    "Map origin (root): per-band model"}
-    assert set(items) == {"Area", "Passage (door)", "WiFi access point", "WiFi fingerprint", "WiFi fix",
+    assert set(items) == {"Area", "Passage (door)", "Furniture", "WiFi access point", "WiFi fingerprint", "WiFi fix",
                           "Map origin (root)", *every_index}
     t = key_table()
     for name, item in items.items():
@@ -184,7 +184,13 @@ def test_presets_use_canonical_keys_and_the_spec_values() -> None:
     assert area.find("p:combo[@key='osmAG:areaType']", ns).get("values") == "room,corridor,structure,stairs,elevator"
     assert area.find("p:text[@key='level']", ns).get("auto_increment") == "-1,+1"
     passage = items["Passage (door)"]
-    assert {f.get("key") for f in passage} >= {"osmAG:type", "osmAG:from", "osmAG:to", "level"}
+    assert {f.get("key") for f in passage} >= {"osmAG:type", "osmAG:from", "osmAG:to", "level",
+                                               "osmAG:passage_type", "osmAG:passage_status"}
+    # The osmAG standard's furniture: no osmAG:type, so JOSM knows it by its type key.
+    furniture = items["Furniture"]
+    assert furniture.find("p:text[@key='osmAG:furniture_type']", ns).get("match") == "key"
+    assert {f.get("key") for f in furniture} - {None} == {"osmAG:furniture_name", "osmAG:furniture_type",
+                                                 "osmAG:furniture_status", "osmAG:parent"}
     ap = items["WiFi access point"]
     assert ap.find("p:key", ns).attrib == {"key": "osmAG:node:type", "value": "AP"}
     assert {f.get("key") for f in ap} >= {"osmAG:WiFi:AP:level", "osmAG:WiFi:BSSID:5G:0", "osmAG:WiFi:BSSID:2G4:0"}

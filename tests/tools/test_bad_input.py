@@ -222,5 +222,5 @@ def test_singular_counts_and_no_table_of_dashes(samples: Path, runner: CliRunner
     result = run(runner, "localize-aps", samples / "building.osm", "-o", tmp_path / "aps.osm",
                  "--truth", samples / "building.osm")
     assert result.exit_code == 0, result.output
-    assert "against the truth: 0 of 3 true APs placed" in result.stdout
+    assert "against the truth: all 3 true APs are known, kept and not placed again" in result.stdout
     assert not re.search(r"^  method |--|^    node ", result.stdout, re.M), result.stdout

@@ -43,7 +43,7 @@ def test_localize_aps_keeps_the_surveyed_aps_and_compares_the_others(samples: Pa
     result = runner.invoke(app, ["localize-aps", str(survey), "-o", str(out), "--known", str(known),
                                  "--truth", str(samples / "building.osm")])
     assert result.exit_code == 0, result.output
-    assert f"{known}: 1 of 3 AP nodes surveyed" in result.stderr
+    assert f"  known APs: {known}: 1 of 3 AP nodes surveyed" in result.stdout
     assert "2 APs placed" in result.stdout and "1 known kept" in result.stdout
     assert "against the truth: 2 of 2 true APs placed (1 known AP left out, not placed again)" in result.stdout
     assert "not placed:" not in result.stdout
@@ -59,10 +59,11 @@ def test_a_map_of_estimated_aps_has_no_known_ones(samples: Path, tmp_path: Path,
 
 
 def test_fit_model_says_how_many_known_aps_it_found(samples: Path, tmp_path: Path, runner: CliRunner) -> None:
-    result = runner.invoke(app, ["fit-model", str(samples / "building.osm"), "--aps", str(samples / "building.osm"),
-                                 "-o", str(tmp_path / "fitted.osm")])
+    result = runner.invoke(app, ["-v", "fit-model", str(samples / "building.osm"), "--aps",
+                                 str(samples / "building.osm"), "-o", str(tmp_path / "fitted.osm")])
     assert result.exit_code == 0, result.output
-    assert "3 of 3 AP nodes surveyed" in result.stderr
+    assert "INFO: " in result.stderr and "3 of 3 AP nodes surveyed" in result.stderr
+    assert "links to 3 known APs" in result.stdout
 
 
 def test_a_true_ap_two_estimates_match_counts_once() -> None:

@@ -140,7 +140,7 @@ def test_a_baseline_that_is_no_report_is_one_error_line(tmp_path: Path, runner: 
     result = runner.invoke(app, ["validate", str(path), "--baseline", str(other)])
     assert result.exit_code == 2
     assert result.stderr.strip() == (f"Error: {other}: files[0] has no \"path\" and \"findings\" "
-                                     "(give a report saved with osmag-tool validate --format json)")
+                                     "(give a report osmag-tool validate wrote as JSON)")
 
 
 def test_geojson_places_each_finding_for_a_map_layer(tmp_path: Path, runner: CliRunner) -> None:
