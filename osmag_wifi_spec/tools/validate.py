@@ -76,6 +76,7 @@ def validate(
     option is wrong (an unknown code, a baseline that is no validate report).
     """
     from osmag_wifi_spec.errors import OsmAgError
+    from osmag_wifi_spec.tools.common import progress
     from osmag_wifi_spec.tools.runtime import EXIT_FINDINGS, EXIT_INPUT, EXIT_OK, is_quiet
     from osmag_wifi_spec.validators import Report, baseline_for, validate_path
     from osmag_wifi_spec.validators.reporters import REPORTER_BY_NAME, findings_bounds
@@ -95,18 +96,22 @@ def validate(
 
         known = read_baseline(baseline)
     reports: list[Report] = []
-    for path in maps:
-        try:
-            report = validate_path(path)
-        except OsmAgError as exc:
-            typer.echo(f"Error: {exc}", err=True)
-            reports.append(Report(path=str(path), fatal=str(exc)))
-            continue
-        report.findings = [f for f in report.findings
-                           if f.code not in ignored and (not selected or f.code in selected)]
-        if baseline is not None:
-            report.known = report.drop_known(baseline_for(report.path, known))
-        reports.append(report)
+    # A bar for several files (a few seconds each for a large survey); one file shows none.
+    with progress("validating", len(maps), quiet=is_quiet() or len(maps) < 2) as advance:
+        for path in maps:
+            try:
+                report = validate_path(path)
+            except OsmAgError as exc:
+                typer.echo(f"Error: {exc}", err=True)
+                reports.append(Report(path=str(path), fatal=str(exc)))
+                advance()
+                continue
+            report.findings = [f for f in report.findings
+                               if f.code not in ignored and (not selected or f.code in selected)]
+            if baseline is not None:
+                report.known = report.drop_known(baseline_for(report.path, known))
+            reports.append(report)
+            advance()
     text = REPORTER_BY_NAME[fmt.value](reports, baseline=str(baseline) if baseline is not None else None)
     if output is None:
         typer.echo(text, nl=False)
