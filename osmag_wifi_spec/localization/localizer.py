@@ -35,6 +35,8 @@ import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -58,15 +60,43 @@ FloatArray = npt.NDArray[np.float64]
 DEFAULT_GRID_M = 1.0
 #: Degrees of freedom of the Student-t likelihood: heavy tails for outlier readings.
 STUDENT_NU = 4.0
+#: Readings whose likelihood factors are multiplied before one log is taken (see ``_loglik``).
+_LOG_BLOCK = 12
 
 
 @dataclass(frozen=True)
 class Reading:
-    """One BSSID heard in one scan."""
+    """One BSSID heard in one scan: its MAC address, RSSI (dBm) and frequency (MHz, optional).
+
+    Examples
+    --------
+    >>> Reading("5c:c0:a0:c0:15:12", -57, 5180)
+    Reading(bssid='5c:c0:a0:c0:15:12', rssi=-57.0, freq=5180.0)
+    >>> Reading("5c:c0:a0:c0:15:12", "-57", 5180)
+    Traceback (most recent call last):
+    ...
+    TypeError: Reading rssi must be a number (dBm), not the str '-57'; convert it with float()
+    """
 
     bssid: str
     rssi: float
     freq: float | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.bssid, str):
+            raise TypeError(f"Reading bssid must be a str such as '5c:c0:a0:c0:15:12', not the "
+                            f"{type(self.bssid).__name__} {self.bssid!r}")
+        object.__setattr__(self, "rssi", _number("rssi", self.rssi, "dBm"))
+        if self.freq is not None:
+            object.__setattr__(self, "freq", _number("freq", self.freq, "MHz"))
+
+
+def _number(name: str, value: object, unit: str) -> float:
+    """``value`` as a float; a TypeError naming the field for anything but a real number."""
+    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
+        raise TypeError(f"Reading {name} must be a number ({unit}), not the {type(value).__name__} {value!r}"
+                        + ("; convert it with float()" if isinstance(value, str) else ""))
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -189,8 +219,8 @@ def average_scan(scan: Scan) -> tuple[dict[str, float], dict[str, float], int]:
             if r.freq is not None:
                 freq_of[b] = r.freq
         for b, values in seen.items():
-            per_bssid[b].append(float(np.mean(values)))
-    return {b: float(np.mean(v)) for b, v in per_bssid.items()}, freq_of, dropped
+            per_bssid[b].append(math.fsum(values) / len(values))
+    return {b: math.fsum(v) / len(v) for b, v in per_bssid.items()}, freq_of, dropped
 
 
 def _no_fix_reason(scan: Scan, unknown: int, dropped: int) -> tuple[str, str]:
@@ -259,11 +289,14 @@ class Localizer:
         self._cand_xy, self._cand_level = _candidates(self.walls, grid_m)
         self._cand_z = np.array([self._elevation(int(lv)) for lv in self._cand_level]) + rx_height_m
         self._levels = np.unique(self._cand_level)
+        self._level_index = np.searchsorted(self._levels, self._cand_level)
         self._links = LinkGeometry(m, self.walls, self._ap_xy, self._ap_level, self._ap_z)
+        # Per AP, (distance, walls, floors) to every candidate: the same on every band.
+        self._geometry: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
         self._pred: dict[tuple[int, str], npt.NDArray[np.float32]] = {}
+        self._band_of_freq: dict[float, str] = {}
         if warm:
-            for i in range(len(self.aps)):
-                self._prediction(i, "5G")
+            self.warm()
 
     # -- public ---------------------------------------------------------------------
 
@@ -286,6 +319,30 @@ class Localizer:
             raise NoFixError(reason, hint=hint)
         loglik = self._loglik(obs)
         return self._fix(obs, loglik, unknown, dropped)
+
+    def warm(self) -> None:
+        """Compute now every AP's predicted RSSI on each band it has, so that no fix waits for them."""
+        for i, a in enumerate(self.aps):
+            for band in sorted(a.bssids) or ["5G"]:
+                self._prediction(i, band)
+
+    @classmethod
+    def from_file(cls, path: str | Path, *, warm: bool = True, **options: Any) -> Localizer:
+        """A localizer on the AP map in ``path`` (as :func:`~osmag_wifi_spec.model.osmag.read_map` reads it).
+
+        ``warm`` computes the predictions at load, so the first fix is as fast as the
+        others; ``options`` go to the constructor (``model``, ``grid_m``, ``rx_height_m``).
+
+        Raises
+        ------
+        OsmAgFileError, OsmAgParseError
+            If the file cannot be read.
+        OsmAgModelError
+            If it is no AP map (see the class).
+        """
+        from osmag_wifi_spec.model.osmag import read_map
+
+        return cls(read_map(path), warm=warm, **options)
 
     def tuned(self, rx_offset: float, sigma_slope: float, fix_sigma_scale: float) -> Localizer:
         """A localizer with other receiver and noise settings, sharing this one's geometry and predictions."""
@@ -312,7 +369,7 @@ class Localizer:
                 unknown += 1
                 continue
             f = freq_of.get(b)
-            band = str(band_of(f)) if f is not None else ""
+            band = self._band(f) if f is not None else ""
             band = band or self._ap_band(ap, b)
             key = (ap, band)
             best[key] = max(best.get(key, -math.inf), rssi)  # virtual interfaces: strongest
@@ -320,6 +377,12 @@ class Localizer:
         obs = [_Observation(ap, band, rssi + offset) for (ap, band), rssi in best.items()]
         obs.sort(key=lambda o: -o.rssi)
         return obs, unknown, dropped
+
+    def _band(self, freq: float) -> str:
+        band = self._band_of_freq.get(freq)
+        if band is None:
+            band = self._band_of_freq[freq] = str(band_of(freq))
+        return band
 
     def _ap_band(self, ap: int, bssid: str) -> str:
         for band, macs in self.aps[ap].bssids.items():
@@ -332,27 +395,43 @@ class Localizer:
         hit = self._pred.get(key)
         if hit is not None:
             return hit
-        n = len(self._cand_xy)
-        dist, _, walls, floors = self._links.links(np.full(n, ap), self._cand_xy, self._cand_level, self._cand_z)
-        pred = self.model.rssi(dist, walls, floors, band if band in self.model.bands else None)
+        geometry = self._geometry.get(ap)
+        if geometry is None:
+            n = len(self._cand_xy)
+            dist, _, walls, floors = self._links.links(np.full(n, ap), self._cand_xy, self._cand_level, self._cand_z)
+            geometry = self._geometry[ap] = (dist, walls, floors)
+        pred = self.model.rssi(*geometry, band if band in self.model.bands else None)
         out = pred.astype(np.float32)
         self._pred[key] = out
         return out
 
     def _loglik(self, obs: Sequence[_Observation]) -> FloatArray:
+        """Log-likelihood (up to a constant) of the readings at every candidate."""
         ll = np.zeros(len(self._cand_xy))
         nu = STUDENT_NU
         strongest = max(o.rssi for o in obs)
-        for o in obs:
-            # The t distribution's scale, so that its standard deviation is the reading's sigma.
-            scale = self.model.for_band(o.band).reading_sigma(o.rssi, strongest) * math.sqrt((nu - 2.0) / nu)
-            z = (o.rssi - self._prediction(o.ap, o.band)) / scale
-            ll -= 0.5 * (nu + 1.0) * np.log1p(z * z / nu)
+        rssi = np.array([o.rssi for o in obs])
+        # The t distribution's scale, so that its standard deviation is the reading's sigma; as 1 / (nu scale^2).
+        scale = np.array([self.model.for_band(o.band).reading_sigma(o.rssi, strongest) for o in obs])
+        inv = 1.0 / (nu * (scale * math.sqrt((nu - 2.0) / nu)) ** 2)
+        # The sum of log1p over readings as the log of a product of a few at a time: one log per block instead
+        # of one per reading.
+        for lo in range(0, len(obs), _LOG_BLOCK):
+            block = range(lo, min(lo + _LOG_BLOCK, len(obs)))
+            pred = np.stack([self._prediction(obs[i].ap, obs[i].band) for i in block])
+            d = rssi[lo:block.stop, None] - pred
+            factors = 1.0 + d * d * inv[lo:block.stop, None]
+            part = np.log(np.prod(factors, axis=0))
+            if not np.isfinite(part).all():  # beyond float range only with absurd model values: sum the logs
+                part = np.log(factors).sum(axis=0)
+            ll -= part
+        ll *= 0.5 * (nu + 1.0)
         return ll
 
     def _fix(self, obs: Sequence[_Observation], ll: FloatArray, unknown: int, dropped: int) -> Fix:
         post = np.exp(ll - ll.max())
-        mass = {int(lv): float(post[self._cand_level == lv].sum()) for lv in self._levels}
+        per_level = np.bincount(self._level_index, weights=post, minlength=len(self._levels))
+        mass = {int(lv): float(m) for lv, m in zip(self._levels, per_level, strict=True)}
         total = sum(mass.values())
         level = max(mass, key=lambda k: mass[k])
         sel = self._cand_level == level

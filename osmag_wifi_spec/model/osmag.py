@@ -16,6 +16,7 @@ from collections import defaultdict
 from dataclasses import dataclass, field
 from functools import cached_property
 from itertools import chain
+from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
@@ -597,3 +598,18 @@ def _levels(areas: list[Area]) -> dict[int, Level]:
         h = statistics.median(heights[n]) if tagged else DEFAULT_STOREY_HEIGHT_M
         previous = out[n] = Level(n, h, elevation, tagged)
     return out
+
+
+def read_map(path: str | Path, *, warn: bool = True) -> OsmAgMap:
+    """Read an osmAG map: .osm XML losslessly (it can be edited and written back), PBF/O5M/OPL read-only.
+
+    Raises
+    ------
+    OsmAgFileError
+        If the file is missing or unreadable.
+    OsmAgParseError
+        If it is not OSM data (with the line).
+    """
+    from osmag_wifi_spec.io import read_map_document
+
+    return OsmAgMap.from_document(read_map_document(path), warn=warn)

@@ -121,3 +121,48 @@ def test_real_data_accuracy(real_data: Path) -> None:
     assert m["failed"] == 0 and m["floor_accuracy"] >= 0.97
     assert m["mean_m"] < 4.9 and m["p95_m"] < 11.0
     assert 0.53 <= m["within_sigma"] <= 0.73
+
+
+def test_loglik_is_the_sum_of_student_t_terms(localizer: Localizer, sample_map: OsmAgMap) -> None:
+    # The blocked product must give what one log1p per reading gives (the Tracker reads it).
+    from osmag_wifi_spec.localization.localizer import _Observation
+
+    rng = np.random.default_rng(1)
+    # More readings than one block, some far off every prediction.
+    obs = [_Observation(int(rng.integers(len(localizer.aps))), str(rng.choice(["5G", "2G4"])),
+                        float(rng.uniform(-100, -20))) for _ in range(30)]
+    nu, strongest = 4.0, max(o.rssi for o in obs)
+    want = np.zeros(localizer.candidates)
+    for o in obs:
+        scale = localizer.model.for_band(o.band).reading_sigma(o.rssi, strongest) * np.sqrt((nu - 2) / nu)
+        z = (o.rssi - localizer.predicted_rssi(o.ap, o.band)) / scale
+        want -= 0.5 * (nu + 1) * np.log1p(z * z / nu)
+    # The predictions are float32; the reference subtracts in float32, the localizer in float64.
+    np.testing.assert_allclose(localizer._loglik(obs), want, rtol=1e-6, atol=1e-3)
+
+
+def test_a_warm_localizer_gives_the_same_fixes(sample_map: OsmAgMap, samples: Path) -> None:
+    cold, warm = Localizer(sample_map), Localizer.from_file(samples / "building.osm")
+    for fp in sample_map.fingerprints[:5]:
+        a, b = cold.locate(scan_of(fp)), warm.locate(scan_of(fp))
+        assert (a.x, a.y, a.level) == pytest.approx((b.x, b.y, b.level))
+
+
+def test_the_package_exports_the_localizer(samples: Path) -> None:
+    import osmag_wifi_spec
+
+    assert osmag_wifi_spec.Localizer is Localizer
+    assert osmag_wifi_spec.read_map(samples / "building.osm").access_points
+    with pytest.raises(AttributeError):
+        _ = osmag_wifi_spec.NoSuchThing  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("02:5a:00:00:01:10", "-57", 5180), "rssi must be a number .dBm., not the str '-57'; convert it"),
+    (("02:5a:00:00:01:10", -57, "5180"), "freq must be a number .MHz."),
+    ((0x25A, -57, 5180), "bssid must be a str"),
+    (("02:5a:00:00:01:10", True, 5180), "rssi must be a number"),
+])
+def test_a_reading_of_the_wrong_types_is_refused(args: tuple[object, object, object], message: str) -> None:
+    with pytest.raises(TypeError, match=message):
+        Reading(*args)  # type: ignore[arg-type]
