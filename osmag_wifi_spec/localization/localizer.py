@@ -61,7 +61,7 @@ DEFAULT_GRID_M = 1.0
 #: Degrees of freedom of the Student-t likelihood: heavy tails for outlier readings.
 STUDENT_NU = 4.0
 #: Readings whose likelihood factors are multiplied before one log is taken (see ``_loglik``).
-_LOG_BLOCK = 12
+_LOG_BLOCK = 8
 
 
 @dataclass(frozen=True)
@@ -410,10 +410,11 @@ class Localizer:
         ll = np.zeros(len(self._cand_xy))
         nu = STUDENT_NU
         strongest = max(o.rssi for o in obs)
-        rssi = np.array([o.rssi for o in obs])
+        # In float32, as the predictions are: half the memory traffic of float64.
+        rssi = np.array([o.rssi for o in obs], dtype=np.float32)
         # The t distribution's scale, so that its standard deviation is the reading's sigma; as 1 / (nu scale^2).
         scale = np.array([self.model.for_band(o.band).reading_sigma(o.rssi, strongest) for o in obs])
-        inv = 1.0 / (nu * (scale * math.sqrt((nu - 2.0) / nu)) ** 2)
+        inv = (1.0 / (nu * (scale * math.sqrt((nu - 2.0) / nu)) ** 2)).astype(np.float32)
         # The sum of log1p over readings as the log of a product of a few at a time: one log per block instead
         # of one per reading.
         for lo in range(0, len(obs), _LOG_BLOCK):
@@ -421,8 +422,9 @@ class Localizer:
             pred = np.stack([self._prediction(obs[i].ap, obs[i].band) for i in block])
             d = rssi[lo:block.stop, None] - pred
             factors = 1.0 + d * d * inv[lo:block.stop, None]
-            part = np.log(np.prod(factors, axis=0))
-            if not np.isfinite(part).all():  # beyond float range only with absurd model values: sum the logs
+            with np.errstate(over="ignore"):
+                part = np.log(np.prod(factors, axis=0))
+            if not np.isfinite(part).all():  # a product beyond float32 (readings far off the model): sum the logs
                 part = np.log(factors).sum(axis=0)
             ll -= part
         ll *= 0.5 * (nu + 1.0)
