@@ -40,9 +40,14 @@ def read_scan_file(path: str | Path) -> list[ScanSample]:
             f"{size / 1e6:.0f} MB is too large for a scan file (at most {MAX_SCAN_BYTES // 10**6} MB)",
             path=p, hint="a scan file holds the scans of one spot; import surveys with import-fingerprints",
         )
-    doc = json_text.load_json(read_input_bytes(p), path=p, hint="a scan file is one JSON object with a readings list",
+    return parse_scan_text(read_input_bytes(p), path=p)
+
+
+def parse_scan_text(data: bytes, *, path: Path) -> list[ScanSample]:
+    """The samples of a scan file's bytes (see :func:`read_scan_file`; ``path`` names it in messages)."""
+    doc = json_text.load_json(data, path=path, hint="a scan file is one JSON object with a readings list",
                               number_hints=SCAN_NUMBER_HINTS)
-    return parse_scan(doc, path=p)
+    return parse_scan(doc, path=path)
 
 
 #: Scan files beyond this size are refused: one spot's scans take kilobytes.

@@ -30,13 +30,14 @@ virtual interface of that radio and is used.
 from __future__ import annotations
 
 import copy
+import itertools
 import logging
 import math
 from collections import defaultdict
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -51,6 +52,9 @@ from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls, grid_points
 from osmag_wifi_spec.model.wifi import AP_OUTSIDE_LIMIT_M, AccessPoint
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM, band_of
+
+if TYPE_CHECKING:
+    from osmag_wifi_spec.io.scans import ScanLog
 
 log = logging.getLogger(__name__)
 
@@ -173,6 +177,17 @@ class _Observation:
     ap: int
     band: str
     rssi: float
+
+
+def scans_of_log(log: ScanLog) -> list[Scan]:
+    """One single-sample :class:`Scan` per scan of a scan file, in file order."""
+    order = np.argsort(log.reading_scan, kind="stable")
+    bounds = np.searchsorted(log.reading_scan[order], np.arange(len(log) + 1))
+    bssids, rssi, freq = log.bssids, log.rssi[order].tolist(), log.freq[order].tolist()
+    names = [bssids[b] for b in log.bssid_id[order].tolist()]
+    return [Scan.of(Reading(names[j], rssi[j], None if math.isnan(freq[j]) else freq[j])
+                    for j in range(int(lo), int(hi)))
+            for lo, hi in itertools.pairwise(bounds.tolist())]
 
 
 def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:

@@ -14,6 +14,7 @@ import typer
 
 if TYPE_CHECKING:  # commands import this module for number_in at --help time: keep it light
     from osmag_wifi_spec.io.osm_xml import OsmDocument
+    from osmag_wifi_spec.io.scans import BadRow
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
 
@@ -152,3 +153,26 @@ def _bounds(doc: OsmDocument) -> tuple[float, float, float, float] | None:
         return None
     pad = 0.0001  # a few metres, so that the data does not touch the window's edge
     return min(lon) - pad, min(lat) - pad, max(lon) + pad, max(lat) + pad
+
+
+#: Bad rows listed one by one on stderr, per file; the rest are counted.
+SHOWN_BAD_ROWS = 5
+
+
+def warn_bad_rows(path: Path, rows: tuple[BadRow, ...]) -> None:
+    """A warning per bad row of an input file, for the first few; a count of the rest."""
+    import logging
+
+    from osmag_wifi_spec.words import plural
+
+    logger = logging.getLogger(__name__)
+    for r in rows[:SHOWN_BAD_ROWS]:
+        logger.warning("%s (%s)", r, "reading dropped" if r.skipped == "reading" else "row skipped")
+    hidden = rows[SHOWN_BAD_ROWS:]
+    if hidden:
+        dropped = sum(r.skipped == "reading" for r in hidden)
+        # Worded as each line above is: rows are skipped, readings dropped.
+        parts = [f"{plural(n, f'more bad {what}')} {done}"
+                 for n, what, done in ((len(hidden) - dropped, "row", "skipped"), (dropped, "reading", "dropped"))
+                 if n]
+        logger.warning("%s: %s", path, " and ".join(parts))

@@ -3,23 +3,18 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Any
+from typing import TYPE_CHECKING, Annotated
 
 import typer
 
 from osmag_wifi_spec.defaults import DEFAULT_MAX_SPEED, DEFAULT_RADIUS_M, DEFAULT_WINDOW_S, ScanFormat
-from osmag_wifi_spec.tools.common import number_in
+from osmag_wifi_spec.tools.common import number_in, warn_bad_rows
 from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, OutputFormat, Overwrite, SendToJosm
-from osmag_wifi_spec.words import plural
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.poses import Poses
-    from osmag_wifi_spec.io.scans import BadRow, ScanLog
+    from osmag_wifi_spec.io.scans import ScanLog
     from osmag_wifi_spec.model.frame import LocalFrame
-
-#: Bad rows listed one by one on stderr, per file; the rest are counted.
-SHOWN_BAD_ROWS = 5
-
 
 def import_fingerprints(
     map_file: MapFile,
@@ -147,15 +142,12 @@ def _scan_time_ns(scan_time: float | None) -> int | None:
 def _read(scans: Path, poses: Path, frame: LocalFrame, scan_format: ScanFormat | None, scan_time_ns: int | None,
           strict: bool) -> tuple[ScanLog, Poses]:
     """Read the scans and the trajectory (on the map's frame), with a progress bar each; warn of bad rows."""
-    import logging
-
     from osmag_wifi_spec.io.poses import read_poses
     from osmag_wifi_spec.io.scans import NoRowsError, read_scans
     from osmag_wifi_spec.model.survey_join import poses_on_map
     from osmag_wifi_spec.tools.common import progress
     from osmag_wifi_spec.tools.runtime import is_quiet
 
-    logger = logging.getLogger(__name__)
     try:
         with progress(f"reading {scans.name}", _size(scans), quiet=is_quiet()) as advance:
             log = read_scans(scans, format=scan_format, scan_time_ns=scan_time_ns, strict=strict, progress=advance)
@@ -165,24 +157,11 @@ def _read(scans: Path, poses: Path, frame: LocalFrame, scan_format: ScanFormat |
         with progress(f"reading {poses.name}", _size(poses), quiet=is_quiet()) as advance:
             trajectory = poses_on_map(read_poses(poses, strict=strict, progress=advance), frame, strict=strict)
     except NoRowsError as exc:  # every row bad: list the first ones, as when some are
-        _warn(logger, Path(exc.path or ""), exc.bad_rows)
+        warn_bad_rows(Path(exc.path or ""), exc.bad_rows)
         raise
     for path, rows in ((scans, log.bad_rows), (poses, trajectory.bad_rows)):
-        _warn(logger, path, rows)
+        warn_bad_rows(path, rows)
     return log, trajectory
-
-
-def _warn(logger: Any, path: Path, rows: tuple[BadRow, ...]) -> None:
-    for r in rows[:SHOWN_BAD_ROWS]:
-        logger.warning("%s (%s)", r, "reading dropped" if r.skipped == "reading" else "row skipped")
-    hidden = rows[SHOWN_BAD_ROWS:]
-    if hidden:
-        dropped = sum(r.skipped == "reading" for r in hidden)
-        # Worded as each line above is: rows are skipped, readings dropped.
-        parts = [f"{plural(n, f'more bad {what}')} {done}"
-                 for n, what, done in ((len(hidden) - dropped, "row", "skipped"), (dropped, "reading", "dropped"))
-                 if n]
-        logger.warning("%s: %s", path, " and ".join(parts))
 
 
 def _size(path: Path) -> int | None:

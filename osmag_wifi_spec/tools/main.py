@@ -42,6 +42,7 @@ COMMANDS: tuple[tuple[str, str, str | None], ...] = (
     ("localize-aps", "localize_aps", "localize_aps"),
     ("calibrate", "calibrate", "calibrate"),
     ("import-fingerprints", "import_fingerprints", "import_fingerprints"),
+    ("export-fingerprints", "export_fingerprints", "export_fingerprints"),
     ("compact", "compact", "compact"),
     ("info", "info", "info"),
     ("spec", "spec", "spec"),

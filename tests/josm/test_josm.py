@@ -62,11 +62,12 @@ def _import_output(tmp_path: Path) -> tuple[Path, Path]:
     from typer.testing import CliRunner
 
     from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.recording import export_recording
     from osmag_wifi_spec.tools.main import app
-    from tests.surveykit import export_survey, strip_fingerprints
+    from tests.surveykit import strip_fingerprints
 
     scans, poses = tmp_path / "survey.jsonl", tmp_path / "poses.csv"
-    export_survey(OsmAgMap.from_document(read_osm(SAMPLES / "building.osm")), scans, poses)
+    export_recording(OsmAgMap.from_document(read_osm(SAMPLES / "building.osm")), scans, poses)
     bare, imported = strip_fingerprints(SAMPLES / "building.osm", tmp_path / "bare.osm"), tmp_path / "imported.osm"
     result = CliRunner().invoke(app, ["import-fingerprints", str(bare), "--scans", str(scans), "--poses", str(poses),
                                       "-o", str(imported)])

@@ -13,10 +13,11 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.recording import export_recording, timed_fingerprints
 from osmag_wifi_spec.model.wifi import Fingerprint
 from osmag_wifi_spec.tools.main import app
 from osmag_wifi_spec.validators import validate_path
-from tests.surveykit import export_survey, strip_fingerprints, timed
+from tests.surveykit import strip_fingerprints
 
 S = 10**9
 T0 = 1_753_940_907 * S
@@ -349,7 +350,7 @@ def test_real_fingerprints_survive_export_and_import(real_data: Path, runner: Cl
     source = real_data / "FingerprintedAreas.osm"
     original = OsmAgMap.from_document(read_osm(source))
     scans, poses = tmp_path / "scans.jsonl", tmp_path / "poses.csv"
-    assert export_survey(original, scans, poses) == 66
+    assert len(export_recording(original, scans, poses)) == 66
     bare = strip_fingerprints(source, tmp_path / "bare.osm")
     out = tmp_path / "imported.osm"
     result = runner.invoke(app, ["import-fingerprints", str(bare), "--scans", str(scans), "--poses", str(poses),
@@ -360,7 +361,7 @@ def test_real_fingerprints_survive_export_and_import(real_data: Path, runner: Cl
     assert result.stderr.count("dBm is outside -120..0 dBm") == 2 and result.stderr.count("(reading dropped)") == 2
     back = {fp.tags["time_start_ns"]: fp for fp in OsmAgMap.from_document(read_osm(out)).fingerprints}
     assert len(back) == 66
-    for fp in timed(original):
+    for fp in timed_fingerprints(original):
         new = back[fp.tags["time_start_ns"]]
         assert math.hypot(new.x - fp.x, new.y - fp.y) < 1e-3
         heard = fp.rssi <= 0

@@ -15,8 +15,9 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.recording import export_recording
 from osmag_wifi_spec.tools.main import app
-from tests.surveykit import export_survey, strip_fingerprints
+from tests.surveykit import strip_fingerprints
 
 OUTPUT = resources.files("osmag_wifi_spec.spec").joinpath("schemas/output")
 #: Commands whose --format json prints a document (spec prints the tag schemas themselves).
@@ -85,7 +86,7 @@ def chain(tmp_path_factory: pytest.TempPathFactory, samples: Path) -> dict[str, 
         result = CliRunner().invoke(app, args)
         assert result.exit_code == 0, (args[0], result.output)
     scans, poses = d / "scans.jsonl", d / "poses.csv"
-    export_survey(OsmAgMap.from_document(read_osm(samples / "building.osm")), scans, poses)
+    export_recording(OsmAgMap.from_document(read_osm(samples / "building.osm")), scans, poses)
     strip_fingerprints(samples / "building.osm", d / "bare.osm")
     return {name: d / f"{name}.osm" for name in ("survey", "fitted", "apmap", "truth", "bare")} | {
         "scans": scans, "poses": poses, "dir": d}

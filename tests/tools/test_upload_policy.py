@@ -9,11 +9,12 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.recording import export_recording
 from osmag_wifi_spec.model.wifi_edit import holds_wifi_data, keep_off_openstreetmap
 from osmag_wifi_spec.tools.main import app
 from tests.conftest import SAMPLES
 from tests.mapkit import two_rooms
-from tests.surveykit import export_survey, strip_fingerprints
+from tests.surveykit import strip_fingerprints
 
 #: Every command that writes a map back, with the outputs it writes ({open}: the sample without upload='never').
 COMMANDS = {
@@ -36,7 +37,7 @@ def inputs(tmp_path: Path) -> dict[str, str]:
     assert " upload='never'" in text
     open_map = tmp_path / "open.osm"
     open_map.write_text(text.replace(" upload='never'", "", 1), encoding="utf-8")
-    export_survey(OsmAgMap.from_document(read_osm(open_map)), tmp_path / "scans.jsonl", tmp_path / "poses.csv")
+    export_recording(OsmAgMap.from_document(read_osm(open_map)), tmp_path / "scans.jsonl", tmp_path / "poses.csv")
     bare = strip_fingerprints(open_map, tmp_path / "bare.osm")
     assert read_osm(bare).upload is None
     return {"open": str(open_map), "bare": str(bare), "tmp": str(tmp_path)}

@@ -32,6 +32,7 @@ from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.scans import iw, jsonl, wigle
 from osmag_wifi_spec.io.scans.log import (
     IW_STALE_MS,
+    UNTIMED,
     BadRow,
     NoRowsError,
     Reading,
@@ -40,7 +41,7 @@ from osmag_wifi_spec.io.scans.log import (
     Ticker,
     count_skipped,
 )
-from osmag_wifi_spec.io.scans.text import csv_header, csv_problem, csv_rows, read_text_file
+from osmag_wifi_spec.io.scans.text import csv_header, csv_problem, csv_rows, read_text_file, read_text_stream
 from osmag_wifi_spec.io.scans.values import (
     BSSID_RE,
     FREQ_MAX_MHZ,
@@ -59,6 +60,7 @@ __all__ = [
     "FREQ_MIN_MHZ",
     "IW_STALE_MS",
     "MAX_TIME_NS",
+    "UNTIMED",
     "BadRow",
     "NoRowsError",
     "Reading",
@@ -71,8 +73,10 @@ __all__ = [
     "csv_rows",
     "detect_scan_format",
     "freq_problem",
+    "is_single_scan",
     "read_scans",
     "read_text_file",
+    "read_text_stream",
     "rssi_problem",
     "seconds_to_ns",
     "time_ns_of",
@@ -88,7 +92,8 @@ _NMCLI_TERSE = re.compile(r"[0-9A-Fa-f]{2}(\\:[0-9A-Fa-f]{2}){5}")
 
 
 def read_scans(path: str | Path, *, format: ScanFormat | None = None, scan_time_ns: int | None = None,
-               strict: bool = False, progress: Callable[[int], None] | None = None) -> ScanLog:
+               strict: bool = False, progress: Callable[[int], None] | None = None, untimed: bool = False,
+               text: str | None = None) -> ScanLog:
     """Read a survey's scan file.
 
     Parameters
@@ -104,6 +109,11 @@ def read_scans(path: str | Path, *, format: ScanFormat | None = None, scan_time_
     progress
         Called now and then with the number of characters read since the last call
         (a progress bar's ``advance``; the total is about the file size).
+    untimed
+        Accept scans without a time (they get :data:`UNTIMED`), as localization needs none;
+        an iw dump without timestamp lines is then one scan.
+    text
+        The file's text, already read (standard input); ``path`` then only names it in messages.
 
     Raises
     ------
@@ -123,11 +133,14 @@ def read_scans(path: str | Path, *, format: ScanFormat | None = None, scan_time_
     ('jsonl', [5], [('aa:bb:cc:dd:ee:01', -50.0, None)])
     """
     p = Path(path)
-    text = read_text_file(p, "scan file")
+    if text is None:
+        text = read_text_file(p, "scan file")
     if not text.strip():
         raise OsmAgParseError("the scan file is empty", path=p, hint="give the scans of the survey")
     fmt = format or detect_scan_format(text, path=p)
-    builder = ScanBuilder(p, fmt, strict, Ticker(progress))
+    builder = ScanBuilder(p, fmt, strict, Ticker(progress), untimed=untimed)
+    if untimed and scan_time_ns is None:
+        scan_time_ns = UNTIMED
     PARSERS[fmt](text, builder, scan_time_ns)
     builder.tick.done()
     return builder.build()
@@ -179,6 +192,12 @@ def _refuse_nmcli(lines: list[tuple[int, str]], path: Path | None) -> None:
             "this is nmcli output: its SIGNAL is a 0-100 quality, not an RSSI in dBm, so it cannot be imported",
             path=path, line=terse[0] if terse is not None and "SIGNAL" not in tokens else no,
             hint="record the scans with iw dev <if> scan, which prints the signal in dBm")
+
+
+def is_single_scan(text: str) -> bool:
+    """Whether ``text`` is the one-scan JSON form (``{"readings": ...}`` or ``{"scans": ...}``), not JSON lines."""
+    head = text.lstrip()
+    return head.startswith("{") and (head.rstrip() == "{" or _is_one_json_object(text))
 
 
 def _is_one_json_object(text: str) -> bool:

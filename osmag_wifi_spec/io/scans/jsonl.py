@@ -11,7 +11,7 @@ from typing import Any
 
 from osmag_wifi_spec.errors import clip
 from osmag_wifi_spec.io import json_text
-from osmag_wifi_spec.io.scans.log import Reading, ScanBuilder
+from osmag_wifi_spec.io.scans.log import UNTIMED, Reading, ScanBuilder
 from osmag_wifi_spec.io.scans.values import (
     BSSID_RE,
     MAX_TIME_NS,
@@ -38,7 +38,7 @@ def parse(text: str, out: ScanBuilder, _scan_time: int | None) -> None:
         except json.JSONDecodeError as exc:
             out.bad_row(no, f"malformed JSON: {exc.msg}")
             continue
-        problem, time_ns, readings, dropped = _check_scan(doc)
+        problem, time_ns, readings, dropped = _check_scan(doc, out.untimed)
         if problem:
             out.bad_row(no, problem)
             continue
@@ -48,7 +48,7 @@ def parse(text: str, out: ScanBuilder, _scan_time: int | None) -> None:
             out.add_scan(time_ns, no, readings)
 
 
-def _check_scan(doc: Any) -> tuple[str, int, list[Reading], list[str]]:
+def _check_scan(doc: Any, untimed: bool = False) -> tuple[str, int, list[Reading], list[str]]:
     """(problem or '', time, readings, why readings were dropped) of one decoded JSON line.
 
     A row that is malformed is a problem; a reading whose RSSI or frequency is a number
@@ -59,10 +59,12 @@ def _check_scan(doc: Any) -> tuple[str, int, list[Reading], list[str]]:
     if "scans" in doc:  # the scan-file form, whose samples a survey would lose
         return "a line is one scan: give its readings list, not scans (one line per scan)", 0, [], []
     t = doc.get("timestamp_ns")
-    if t is None:
+    if t is None and not untimed:
         return "the scan has no timestamp_ns (Unix time in nanoseconds)", 0, [], []
-    if not isinstance(t, int) or isinstance(t, bool) or not 0 <= t < MAX_TIME_NS:
+    if t is not None and (not isinstance(t, int) or isinstance(t, bool) or not 0 <= t < MAX_TIME_NS):
         return f"timestamp_ns {clip(repr(t))} is not a Unix time in nanoseconds (a whole number, 0 or more)", 0, [], []
+    if t is None:
+        t = UNTIMED
     rs = doc.get("readings")
     if not isinstance(rs, list):
         return "the scan has no readings list", 0, [], []

@@ -20,6 +20,8 @@ from osmag_wifi_spec.words import plural
 
 #: ``iw`` readings last seen longer ago than this (ms) are cached entries from earlier scans.
 IW_STALE_MS = 10_000
+#: The time of a scan that has none (allowed when read for localization only).
+UNTIMED = -1
 
 Reading = tuple[str, float, float | None]
 
@@ -130,8 +132,10 @@ class Ticker:
 class ScanBuilder:
     """Collects scans and bad rows while a file is parsed; each format's ``parse`` fills one."""
 
-    def __init__(self, path: Path, fmt: ScanFormat, strict: bool, tick: Ticker) -> None:
+    def __init__(self, path: Path, fmt: ScanFormat, strict: bool, tick: Ticker, *, untimed: bool = False) -> None:
         self.path, self.format, self.strict, self.tick = path, fmt, strict, tick
+        #: Whether a scan may come without a time (it gets :data:`UNTIMED`): scans to localize need none.
+        self.untimed = untimed
         self.times: list[int] = []
         self.lines: list[int] = []
         self.r_scan: list[int] = []
