@@ -2,13 +2,19 @@
 
 from __future__ import annotations
 
+import csv
+import io
 import json
 from pathlib import Path
+from typing import Any
 
+import jsonschema
+import numpy as np
 import pytest
 from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
+from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.tools.main import app
 from osmag_wifi_spec.validators import validate_path
 
@@ -129,3 +135,74 @@ def test_evaluate_warns_of_test_scans_without_a_level(samples: Path, runner: Cli
     assert result.exit_code == 0, result.output
     assert f"1 test fingerprint(s) have no level tag within -999..999, such as node {fp.id}" in result.stderr
     assert "34 scans" in result.stdout, "it is still located: the level is the truth, not an input"
+
+
+# -- many scans in one call ------------------------------------------------------------------------------
+
+AP1, AP2, AP3 = "02:5a:00:00:01:10", "02:5a:00:00:02:10", "02:5a:00:00:03:10"
+
+
+def _line(*readings: tuple[str, float, int], t: int | None = None) -> str:
+    doc: dict[str, object] = {"readings": [{"bssid": b, "rssi": r, "freq": f} for b, r, f in readings]}
+    if t is not None:
+        doc = {"timestamp_ns": t, **doc}
+    return json.dumps(doc) + "\n"
+
+
+def _schema() -> Any:
+    from tests.tools.test_json_output import _schema as schema
+
+    return jsonschema.Draft202012Validator(schema("localize-scan"))
+
+
+def test_json_lines_give_one_fix_per_scan(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    scans = tmp_path / "scans.jsonl"
+    scans.write_text(_line((AP1, -40, 5180), t=5) + "\n" + _line((AP2, -40, 5745))
+                     + _line(("aa:bb:cc:dd:ee:ff", -50, 5180)) + "not json\n" + _line((AP3, -41, 5220), t=9))
+    result = runner.invoke(app, ["localize-scan", str(scans), "--map", str(samples / "building.osm"), "-f", "json"])
+    assert result.exit_code == 1, "one scan heard no AP of the map"
+    rows = [json.loads(line) for line in result.stdout.splitlines()]
+    assert [r["line"] for r in rows] == [1, 3, 4, 6], "in file order, by line; the bad line skipped"
+    assert [r.get("timestamp_ns") for r in rows] == [5, None, None, 9]
+    assert "error" in rows[2] and "lat" not in rows[2] and "none of the 1 BSSIDs" in rows[2]["error"]
+    aps = {ap.bssids["5G"][0]: ap for ap in OsmAgMap.from_document(read_osm(samples / "building.osm")).access_points}
+    for r, bssid in zip([rows[0], rows[1], rows[3]], [AP1, AP2, AP3], strict=True):
+        assert np.hypot(r["x"] - aps[bssid].x, r["y"] - aps[bssid].y) < 5.0, "a strong reading: near its AP"
+    validator = _schema()
+    assert all(validator.is_valid(r) for r in rows), [list(validator.iter_errors(r)) for r in rows]
+    assert f"{scans}:5: malformed JSON" in result.stderr and f"{scans}:4: no fix: none of the 1" in result.stderr
+
+
+def test_stdin_and_csv(samples: Path, runner: CliRunner) -> None:
+    text = _line((AP1, -40, 5180), t=5) + _line((AP2, -40, 5745))
+    result = runner.invoke(app, ["localize-scan", "-", "--map", str(samples / "building.osm"), "-f", "csv"],
+                           input=text)
+    assert result.exit_code == 0, result.output
+    rows = list(csv.DictReader(io.StringIO(result.stdout)))
+    assert [(r["scan"], r["line"], r["timestamp_ns"], r["error"]) for r in rows] == [
+        ("<stdin>", "1", "5", ""), ("<stdin>", "2", "", "")]
+    assert all(float(r["sigma_m"]) > 0 and r["level"] == "1" and r["aps_used"] for r in rows)
+    text_out = runner.invoke(app, ["localize-scan", "-", "--map", str(samples / "building.osm")], input=text)
+    assert text_out.stdout.startswith("<stdin>:1: level 1 (") and "\n<stdin>:2: level 1 (" in text_out.stdout
+    one = runner.invoke(app, ["localize-scan", "-", "--map", str(samples / "building.osm"), "-f", "json"],
+                        input=(samples / "scan.json").read_text())
+    assert one.exit_code == 0 and json.loads(one.stdout)["scan"] == "-", "a single JSON object, as from a file"
+
+
+def test_iw_and_wigle_files(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    iw = tmp_path / "scan.txt"
+    iw.write_text("".join(f"BSS {b}(on wlan0)\n\tfreq: {f}\n\tsignal: {r}.00 dBm\n\tlast seen: 100 ms ago\n"
+                          for b, r, f in ((AP1, -40, 5180), (AP2, -70, 5745))))
+    wigle = tmp_path / "wigle.csv"
+    wigle.write_text("WigleWifi-1.6,appRelease=2.70\nMAC,SSID,AuthMode,FirstSeen,Channel,Frequency,RSSI,Type\n"
+                     f"{AP1},lab,[ESS],2025-07-31 05:48:27,36,5180,-40,WIFI\n"
+                     f"{AP2},lab,[ESS],2025-07-31 05:48:27,149,5745,-70,WIFI\n"
+                     f"{AP2},lab,[ESS],2025-07-31 05:48:40,149,5745,-40,WIFI\n")
+    for path, n in ((iw, 1), (wigle, 2)):
+        result = runner.invoke(app, ["localize-scan", str(path), "--map", str(samples / "building.osm"), "-f", "json"])
+        assert result.exit_code == 0, result.output
+        assert len(result.stdout.splitlines()) == n
+    osm = tmp_path / "fixes.osm"
+    runner.invoke(app, ["localize-scan", str(wigle), "--map", str(samples / "building.osm"), "--osm", str(osm)])
+    assert sum(el.get("osmAG:node:type") == "fix" for el in read_osm(osm).elements("node")) == 2
+    assert validate_path(osm).findings == []
