@@ -29,6 +29,7 @@ import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.errors import InsufficientDataError
+from osmag_wifi_spec.io.recording import Recording
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.model.osmag import Area, OsmAgMap
 from osmag_wifi_spec.model.placement import NodePlacer
@@ -65,14 +66,26 @@ CORRELATED_SHARE = 0.7
 CORRELATION_M = 5.0
 
 
+#: The simulated robot stands this long (s) at each survey position while it scans ...
+SCAN_S = 1.0
+#: ... drives this fast (m/s) in a straight line to the next one ...
+SPEED_M_S = 0.8
+#: ... and takes this long (s) to change levels (a lift).
+LEVEL_CHANGE_S = 60.0
+#: Unix time (s) at which a simulated survey starts.
+START_S = 1_760_000_000
+
+
 @dataclass(frozen=True)
 class SimulatedFingerprint:
-    """One simulated scan: where, on which level, and the readings (bssid, rssi, freq)."""
+    """One simulated scan: where, on which level, the readings (bssid, rssi, freq), and when (Unix ns)."""
 
     x: float
     y: float
     level: int
     readings: tuple[tuple[str, float, int], ...]
+    time_start_ns: int = 0
+    time_end_ns: int = 0
 
 
 @dataclass(frozen=True)
@@ -185,6 +198,26 @@ class SimulatedSurvey:
     radios: list[Radio]
     #: Survey positions driven to; those that heard no AP gave no fingerprint.
     positions: int
+    #: The positions in the order driven (local metres), their levels, and when the robot stood at each (Unix ns).
+    path_xy: FloatArray | None = None
+    path_level: npt.NDArray[np.int64] | None = None
+    path_start_ns: npt.NDArray[np.int64] | None = None
+    path_end_ns: npt.NDArray[np.int64] | None = None
+
+
+def drive_times(xy: FloatArray, level: npt.NDArray[np.int64]) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """When the robot arrives at and leaves each position, driven in order (see :data:`SCAN_S` and the rest).
+
+    Examples
+    --------
+    >>> start, end = drive_times(np.array([[0.0, 0.0], [4.0, 0.0]]), np.array([1, 1]))
+    >>> ((start - START_S * 10**9) / 1e9).tolist(), ((end - start) / 1e9).tolist()
+    ([0.0, 6.0], [1.0, 1.0])
+    """
+    step = np.hypot(*np.diff(xy, axis=0).T) / SPEED_M_S + np.where(np.diff(level) != 0, LEVEL_CHANGE_S, 0.0)
+    start_s = np.r_[0.0, np.cumsum(step + SCAN_S)]
+    start = START_S * 10**9 + np.round(start_s * 1e9).astype(np.int64)
+    return start, start + round(SCAN_S * 1e9)
 
 
 def simulate_survey(
@@ -261,13 +294,33 @@ def simulate_survey(
     rssi_all = np.concatenate(heard_rssi) if heard_rssi else np.zeros(0)
     order = np.argsort(fp_all, kind="stable")
     bounds = np.searchsorted(fp_all[order], np.arange(len(pos) + 1))
+    start, end = drive_times(pos, lvl)
     out = []
     for k in range(len(pos)):
         idx = order[bounds[k]:bounds[k + 1]].tolist()
         if idx:  # a scan that heard nothing is not a fingerprint
             readings = tuple((heard_bssid[i], float(rssi_all[i]), heard_freq[i]) for i in idx)
-            out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings))
-    return SimulatedSurvey(out, radios, len(pos))
+            out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings,
+                                            int(start[k]), int(end[k])))
+    return SimulatedSurvey(out, radios, len(pos), pos, lvl, start, end)
+
+
+def survey_recording(m: OsmAgMap, survey: SimulatedSurvey) -> Recording:
+    """The raw recording of a simulated survey: a scan at each fingerprint's start, and the path driven.
+
+    The trajectory holds two poses per position, as the robot arrives and as it leaves.
+    """
+    assert survey.path_xy is not None and survey.path_level is not None
+    assert survey.path_start_ns is not None and survey.path_end_ns is not None
+    n = len(survey.path_xy)
+    level = np.repeat(survey.path_level, 2)
+    return Recording(
+        scan_time_ns=np.array([fp.time_start_ns for fp in survey.fingerprints], dtype=np.int64),
+        readings=[[(b, r, float(f)) for b, r, f in fp.readings] for fp in survey.fingerprints],
+        time_ns=np.column_stack([survey.path_start_ns, survey.path_end_ns]).ravel(),
+        xy=np.repeat(survey.path_xy, 2, axis=0), z=np.array([m.elevation(int(v)) for v in level]),
+        level=level, yaw=np.full(2 * n, np.nan),
+    )
 
 
 def record_radios(aps: Sequence[AccessPoint], survey: SimulatedSurvey) -> None:
@@ -295,7 +348,9 @@ def apply_survey(m: OsmAgMap, survey: SimulatedSurvey) -> tuple[int, int]:
     doc.remove_all(aps + fingerprints)
     placer = NodePlacer.for_map(m)  # off the positions other nodes hold (a door's node)
     for fp in survey.fingerprints:
-        add_fingerprint(doc, frame, fp.x, fp.y, fp.level, fp.readings, placer=placer)
+        times = [("time_start_ns", str(fp.time_start_ns)), ("time_end_ns", str(fp.time_end_ns))]
+        add_fingerprint(doc, frame, fp.x, fp.y, fp.level, fp.readings, times if fp.time_start_ns else (),
+                        placer=placer)
     return len(aps), len(fingerprints)
 
 

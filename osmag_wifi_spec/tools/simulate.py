@@ -35,6 +35,10 @@ def simulate(
     truth_out: Annotated[Path | None, typer.Option(
         "--truth-out", help="Also write the APs as simulated: --aps with every BSSID the simulation gave them, "
         "on both bands (to compare an AP map with).", show_default=False)] = None,
+    recording: Annotated[Path | None, typer.Option(
+        "--recording", help="Also write the survey as a robot records it, to this folder: scans.jsonl (a scan "
+        "per fingerprint, timed) and poses.csv (the path driven), for import-fingerprints.", show_default=False,
+        file_okay=False)] = None,
     overwrite: Overwrite = False,
     allow_upload: AllowUpload = False,
 ) -> None:
@@ -46,6 +50,11 @@ def simulate(
     cut-off, and several BSSIDs per radio on 5 and 2.4 GHz. The output is MAP
     plus fingerprint nodes; it holds no AP, so the truth stays in --aps. Both
     outputs get upload='never' on <osm> (see --allow-upload).
+
+    The robot stands 1 s at each position while it scans and drives 0.8 m/s
+    between them (60 s for a change of level), so fingerprints carry
+    time_start_ns and time_end_ns from 2025-10-09 on, and --recording writes
+    what import-fingerprints reads back.
     """
     from osmag_wifi_spec.errors import InsufficientDataError, OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import (
@@ -57,7 +66,10 @@ def simulate(
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
-    for path in (output, truth_out):
+    recorded: tuple[Path, ...] = (recording / "scans.jsonl", recording / "poses.csv") if recording is not None else ()
+    if recording is not None:
+        _make_folder(recording)
+    for path in (output, truth_out, *recorded):
         if path is not None:
             # Both, before the work and before either is written.
             check_writable(path, overwrite=overwrite, inputs=[map_file, aps])
@@ -94,9 +106,18 @@ def simulate(
         if not allow_upload:
             keep_off_openstreetmap(truth_map.document)
         outputs[truth_out] = truth_map.document.to_bytes()
-    write_files_atomic(outputs, overwrite=overwrite)  # both renamed only once both are staged
+    if recording is not None:
+        from osmag_wifi_spec.io.recording import poses_csv, scans_jsonl
+        from osmag_wifi_spec.localization.simulate import survey_recording
+
+        raw = survey_recording(m, survey)
+        outputs[recorded[0]] = scans_jsonl(raw).encode("utf-8")
+        outputs[recorded[1]] = poses_csv(raw).encode("utf-8")
+    write_files_atomic(outputs, overwrite=overwrite)  # all renamed only once all are staged
     typer.echo("\n".join(_summary(output, survey, len(truth), sigma, seed, points, removed_aps, removed_fps,
                                   truth_out)))
+    if recording is not None:
+        typer.echo(f"  wrote the recording to {recorded[0]} and {recorded[1]}")
 
 
 def _summary(output: Path, survey: SimulatedSurvey, n_aps: int, sigma: float, seed: int, points: int,
@@ -121,6 +142,18 @@ def _summary(output: Path, survey: SimulatedSurvey, n_aps: int, sigma: float, se
     if truth_out is not None:
         lines.append(f"  wrote the simulated APs to {truth_out}")
     return lines
+
+
+def _make_folder(folder: Path) -> None:
+    """The --recording folder, made if missing (its parent must exist)."""
+    from osmag_wifi_spec.errors import OsmAgFileError
+
+    try:
+        folder.mkdir(exist_ok=True)
+    except FileNotFoundError:
+        raise OsmAgFileError(f"folder {folder.parent} does not exist (create it first)", path=folder) from None
+    except OSError as exc:
+        raise OsmAgFileError(f"cannot make the folder: {exc.strerror or exc}", path=folder) from None
 
 
 def _levels(text: str | None) -> set[int] | None:
