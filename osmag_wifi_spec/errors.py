@@ -15,7 +15,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from pathlib import Path
-from typing import Self
+from typing import Any, Self
 
 #: Where a hint names the argument in ``param``: the CLI puts its flag there.
 FLAG = "{flag}"
@@ -141,6 +141,18 @@ class BadRowError(OsmAgParseError):
 
 class OsmAgParameterError(OsmAgError, ValueError):
     """An argument of a call is out of its range; ``param`` names it (a command words its flag)."""
+
+
+class SurveyOutsideError(OsmAgModelError):
+    """Too many of a survey's fingerprints fall outside every area of their level.
+
+    ``cause`` says why it is likely: ``frame`` (the trajectory in its own frame), ``transform``
+    (the transform given does not fit) or ``level`` (the level numbers differ).
+    """
+
+    def __init__(self, message: str, *, cause: str, **kwargs: Any) -> None:
+        super().__init__(message, **kwargs)
+        self.cause = cause
 
 
 class NoFixError(OsmAgError):

@@ -290,3 +290,78 @@ def _int(text: str) -> int | None:
         return int(text.strip())
     except ValueError:
         return None
+
+
+@dataclass(frozen=True, eq=False)
+class ControlPoints:
+    """Trajectory positions paired with their known map positions (``map_xy`` or ``latlon``)."""
+
+    path: Path
+    line: npt.NDArray[np.int64]
+    #: In the trajectory's own frame (m).
+    xy: FloatArray
+    map_xy: FloatArray | None
+    latlon: FloatArray | None
+
+    def __len__(self) -> int:
+        return len(self.xy)
+
+
+def read_control_points(path: str | Path) -> ControlPoints:
+    r"""Read a control-point CSV: a header with ``x, y`` (trajectory) and ``map_x, map_y`` or ``lat, lon``.
+
+    Raises
+    ------
+    OsmAgFileError
+        If the file is missing or unreadable.
+    OsmAgParseError
+        If the header lacks the columns, a row is not numbers (with its line), or fewer than two rows are given.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> p = pathlib.Path(tempfile.mkdtemp()) / "control.csv"
+    >>> _ = p.write_text("x,y,map_x,map_y\n0,0,5,5\n1,0,5,6\n")
+    >>> read_control_points(p).map_xy.tolist()
+    [[5.0, 5.0], [5.0, 6.0]]
+    """
+    p = Path(path)
+    lines = read_text_file(p, "control-point file").splitlines()
+    first = next(((i, s) for i, s in enumerate(lines, 1) if s.strip() and not s.lstrip().startswith("#")), None)
+    hint = "start it with a header: x,y,map_x,map_y (map metres) or x,y,lat,lon"
+    if first is None:
+        raise OsmAgParseError("the control-point file is empty", path=p, hint=hint)
+    no, head = first
+    header = csv_header(head, path=p, line=no)
+    col = {name: i for i, name in reversed(list(enumerate(header)))}
+    target = ("map_x", "map_y") if {"map_x", "map_y"} <= set(col) else ("lat", "lon") if {"lat", "lon"} <= set(col) \
+        else None
+    if not {"x", "y"} <= set(col) or target is None:
+        raise OsmAgParseError("the control-point header needs x, y and map_x, map_y or lat, lon", path=p, line=no,
+                              hint=hint)
+    wanted = ("x", "y", *target)
+    rows: list[list[float]] = []
+    nos: list[int] = []
+    for line_no, row in csv_rows("\n".join(lines[no:]), no):
+        if isinstance(row, csv.Error):
+            raise OsmAgParseError(csv_problem(row), path=p, line=line_no)
+        if not row or not "".join(row).strip() or row[0].lstrip().startswith("#"):
+            continue
+        values = [_number(row[col[c]]) if col[c] < len(row) else None for c in wanted]
+        bad = next((c for c, v in zip(wanted, values, strict=True) if v is None), None)
+        if bad is not None:
+            text = row[col[bad]].strip() if col[bad] < len(row) else ""
+            raise OsmAgParseError(f"{bad} {clip(text, quote=True)} is not a finite number", path=p, line=line_no,
+                                  hint="give each pair as numbers: trajectory x, y and its map position")
+        rows.append([float(v) for v in values if v is not None])
+        nos.append(line_no)
+    if len(rows) < 2:
+        raise OsmAgParseError(f"{len(rows)} control point pair(s): a fit needs two or more", path=p,
+                              hint="give two or more trajectory points whose map positions are known, far apart")
+    v = np.array(rows, dtype=np.float64)
+    if target == ("lat", "lon") and not on_earth(v[:, 2], v[:, 3]).all():
+        k = int(np.flatnonzero(~on_earth(v[:, 2], v[:, 3]))[0])
+        raise OsmAgParseError(f"lat, lon {v[k, 2]:g}, {v[k, 3]:g} is not a position on Earth", path=p, line=nos[k])
+    return ControlPoints(p, np.array(nos, dtype=np.int64), v[:, :2].copy(),
+                         v[:, 2:].copy() if target == ("map_x", "map_y") else None,
+                         v[:, 2:].copy() if target == ("lat", "lon") else None)

@@ -42,6 +42,7 @@ from osmag_wifi_spec.errors import (
 )
 from osmag_wifi_spec.io.poses import Poses
 from osmag_wifi_spec.io.scans import MAX_TIME_NS, BadRow, NoRowsError, ScanLog
+from osmag_wifi_spec.model.alignment import Transform2D
 from osmag_wifi_spec.model.frame import LocalFrame, on_earth
 
 FloatArray = npt.NDArray[np.float64]
@@ -361,6 +362,21 @@ def _check_level_source(track: Track, levels: Mapping[int, float], opts: JoinOpt
     if not levels:
         raise OsmAgModelError("the map has no levels to match the trajectory's z with",
                               hint=f"pass {FLAG}, or add a level column", param="level")
+
+
+def pose_levels(track: Track, levels: Mapping[int, float], options: JoinOptions | None = None
+                ) -> tuple[IntArray, npt.NDArray[np.bool_]]:
+    """The level of each pose of ``track``, by the rules scans follow, and whether it is known (rule 5)."""
+    opts = options or JoinOptions()
+    _check_level_source(track, levels, opts)
+    tp = (track.time_ns - track.time_ns[0]).astype(np.float64)
+    return _levels(tp, tp, track, levels, opts)
+
+
+def transformed(track: Track, transform: Transform2D) -> Track:
+    """``track`` moved from its own frame into the map's: positions transformed, headings turned."""
+    yaw = None if track.yaw is None else track.yaw + transform.yaw
+    return replace(track, xy=transform.apply(track.xy), yaw=yaw)
 
 
 def _levels(ts: FloatArray, tp: FloatArray, track: Track, levels: Mapping[int, float],

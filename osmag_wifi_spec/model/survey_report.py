@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 from osmag_wifi_spec.io.poses import Poses
 from osmag_wifi_spec.io.scans import ScanLog, count_skipped
+from osmag_wifi_spec.model.survey_frame import SurveyFrame
 from osmag_wifi_spec.model.survey_join import JoinOptions, SurveyFingerprints
 from osmag_wifi_spec.words import plural
 
@@ -28,6 +29,7 @@ class ImportReport:
     fingerprints: SurveyFingerprints
     nudged: int
     seconds: float
+    frame: SurveyFrame = field(default_factory=SurveyFrame)
 
     def to_json(self) -> dict[str, Any]:
         """The report as in ``import-fingerprints --format json``."""
@@ -43,6 +45,7 @@ class ImportReport:
             "bad_readings": bad_readings,
             "bad_row_examples": [str(r) for r in (*log.bad_rows, *trajectory.bad_rows)][:20],
             "stale_readings": log.stale, "nudged": self.nudged, "seconds": round(self.seconds, 3),
+            "transform": self.frame.to_json(),
         }
 
     def text(self) -> str:

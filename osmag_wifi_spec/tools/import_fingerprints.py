@@ -14,7 +14,9 @@ from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, 
 if TYPE_CHECKING:
     from osmag_wifi_spec.io.poses import Poses
     from osmag_wifi_spec.io.scans import ScanLog
+    from osmag_wifi_spec.model.alignment import Transform2D
     from osmag_wifi_spec.model.frame import LocalFrame
+
 
 def import_fingerprints(
     map_file: MapFile,
@@ -45,6 +47,21 @@ def import_fingerprints(
     level: Annotated[int | None, typer.Option(
         "--level", help="Put every fingerprint on this level (default: the trajectory's level column, "
         "else its z against the map's level heights).", show_default=False)] = None,
+    transform: Annotated[str | None, typer.Option(
+        "--transform", help="The trajectory is in its own frame: move it into the map's by x,y,yaw[,scale] "
+        "(map = scale * R(yaw) * p + (x, y); metres, degrees counter-clockwise).", show_default=False)] = None,
+    control_points: Annotated[Path | None, typer.Option(
+        "--control-points", help="The trajectory is in its own frame: fit the transform to this CSV of "
+        "trajectory x,y against map_x,map_y (local metres) or lat,lon, two or more pairs.", show_default=False,
+        readable=False)] = None,
+    similarity: Annotated[bool, typer.Option(
+        "--similarity", help="With --control-points: fit a scale too (a trajectory in other units).")] = False,
+    align: Annotated[bool, typer.Option(
+        "--align", help="The trajectory is in its own frame: find the rotation and shift that keep it inside "
+        "the walkable areas of its levels, crossing walls only through passages.")] = False,
+    allow_outside: Annotated[bool, typer.Option(
+        "--allow-outside", help="Import even when more than 10 %% of the fingerprints fall outside every area "
+        "of their level.")] = False,
     strict: Annotated[bool, typer.Option(
         "--strict", help="Stop at the first bad row (exit 2) instead of skipping and counting it.")] = False,
     format: Format = OutputFormat.text,
@@ -73,15 +90,29 @@ def import_fingerprints(
     '# timestamp_ns: N' (or '# t: SECONDS') before each dump, or by
     --scan-time for a single dump.
 
+    A trajectory in its own frame (SLAM odometry, x, y only) is moved into the
+    map's local frame by --transform, by the least-squares fit to
+    --control-points (residual printed), or by --align: a search over every
+    rotation and shift for the one under which the trajectory runs inside the
+    walkable areas of its levels (then refined); when a distinct second answer
+    fits nearly as well (a symmetric building), both are printed. The transform
+    used is stored on the root node (osmAG:WiFi:survey:transform). When more than
+    10 % of the fingerprints fall outside every area of their level, nothing is
+    written and the likely cause is named (exit 1), unless --allow-outside.
+
     Unreadable rows are reported with file and line, skipped and counted;
     with --strict the first one stops the import. Exit codes: 0 written;
-    2 unreadable input, a bad row with --strict, or no usable scan.
+    1 fingerprints outside the map; 2 unreadable input, a bad row with
+    --strict, or no usable scan.
     """
     import json
     import time
 
-    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParameterError
+    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParameterError, SurveyOutsideError
     from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.io.poses import read_control_points
+    from osmag_wifi_spec.model.alignment import LevelAreas
+    from osmag_wifi_spec.model.survey_frame import check_inside, locate_track
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, track_from_poses
     from osmag_wifi_spec.model.survey_report import ImportReport
     from osmag_wifi_spec.model.wifi_edit import add_fingerprints, keep_off_openstreetmap
@@ -99,32 +130,78 @@ def import_fingerprints(
     if level is not None and m.levels and level not in m.levels:
         raise typer.BadParameter(f"{level} is not a level of {map_file} ({_join(sorted(m.levels))})",
                                  param_hint="--level")
+    given = _transform(transform, control_points, align)
+    control = read_control_points(control_points) if control_points is not None else None
     log, trajectory = _read(scans, poses, frame, scan_format, scan_time_ns, strict)
+    if trajectory.latlon is not None and (given is not None or control is not None or align):
+        raise typer.BadParameter(f"{poses} gives lat, lon: it is on the map already, so it takes no transform",
+                                 param_hint="--transform, --control-points or --align")
     try:
         options = JoinOptions(window_s=window, radius_m=radius, max_speed=max_speed, level=level)
     except OsmAgParameterError as exc:
         raise typer.BadParameter(exc.message, param_hint=flag_of(exc.param or "")) from None
+    areas = LevelAreas(m)
+    levels = {n: lv.elevation_m for n, lv in m.levels.items()}
     try:
-        fps = join_survey(log, track_from_poses(trajectory, frame), options=options,
-                          levels={n: lv.elevation_m for n, lv in m.levels.items()})
+        with progress("aligning the trajectory", 180 if align else None, quiet=is_quiet() or not align) as advance:
+            track, survey_frame = locate_track(m, track_from_poses(trajectory, frame), frame, options=options,
+                                               transform=given, control=control, similarity=similarity,
+                                               align=align, areas=areas, progress=advance)
+        fps = join_survey(log, track, options=options, levels=levels)
     except OsmAgModelError as exc:
-        exc.with_path(poses)
+        exc.with_path(control_points if control_points is not None and "control point" in exc.message else poses)
         raise
+    for text in survey_frame.lines():
+        typer.echo(text, err=True)
     unknown = sorted(set(fps.levels) - set(m.levels)) if m.levels else []
     if unknown and trajectory.level is not None:
         line = int(trajectory.line[trajectory.level == unknown[0]][0])
         raise OsmAgModelError(f"level {unknown[0]} is not a level of the map ({_join(sorted(m.levels))})",
                               path=poses, line=line, hint="fix the level column, or pass --level N")
+    if not allow_outside:
+        try:
+            check_inside(areas, fps, survey_frame, levels=m.levels)
+        except SurveyOutsideError as exc:
+            raise exc.with_path(poses).with_hint(_OUTSIDE_HINTS[exc.cause]) from None
     with progress("adding fingerprints", len(fps), quiet=is_quiet()) as advance:
         nudged = add_fingerprints(m, fps, progress=advance)
+    root = m.root
+    assert root is not None  # require_frame found it
+    for key, value in survey_frame.tags():
+        root.set_tag(key, value)
     if not allow_upload:
         keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if josm:
         open_in_josm(output, m.document)
     report = ImportReport(str(map_file), str(output), str(scans), str(poses), log, trajectory, options, fps,
-                          nudged, time.perf_counter() - start)
+                          nudged, time.perf_counter() - start, survey_frame)
     typer.echo(json.dumps(report.to_json(), indent=2) if format is OutputFormat.json else report.text())
+
+
+#: The hint of the outside check, by its likely cause, with the flags that fix it.
+_OUTSIDE_HINTS = {
+    "frame": "pass --align, --transform x,y,yaw or --control-points FILE to place the trajectory; or "
+             "--allow-outside to import it anyway",
+    "transform": "check the transform, or try --align; or --allow-outside to import anyway",
+    "level": "fix the level column, or pass --level N; or --allow-outside to import anyway",
+}
+
+
+def _transform(text: str | None, control_points: Path | None, align: bool) -> Transform2D | None:
+    """--transform as a transform; a usage error for two of --transform, --control-points and --align."""
+    from osmag_wifi_spec.errors import OsmAgParameterError
+    from osmag_wifi_spec.model.alignment import Transform2D
+
+    if sum((text is not None, control_points is not None, align)) > 1:
+        raise typer.BadParameter("give one of them: each places the trajectory on its own",
+                                 param_hint="--transform, --control-points and --align")
+    if text is None:
+        return None
+    try:
+        return Transform2D.parse(text)
+    except OsmAgParameterError as exc:
+        raise typer.BadParameter(exc.message, param_hint="--transform") from None
 
 
 def _scan_time_ns(scan_time: float | None) -> int | None:

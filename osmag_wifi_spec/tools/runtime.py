@@ -32,7 +32,7 @@ from typing import Any, TypeVar
 
 import typer
 
-from osmag_wifi_spec.errors import NoFixError, OsmAgError, clip
+from osmag_wifi_spec.errors import NoFixError, OsmAgError, SurveyOutsideError, clip
 
 EXIT_OK, EXIT_FINDINGS, EXIT_INPUT, EXIT_INTERNAL = 0, 1, 2, 3
 #: 128 + the signal's number, as a shell reports a process the signal ended.
@@ -101,6 +101,7 @@ def _sigterm_raises() -> Iterator[None]:
 #: Exit code of each kind of expected error: the first class of an error's MRO listed here wins.
 EXIT_CODES: dict[type[OsmAgError], int] = {
     NoFixError: EXIT_FINDINGS,  # localize-scan ran and found no position
+    SurveyOutsideError: EXIT_FINDINGS,  # import-fingerprints joined the survey, and it lies off the map
     OsmAgError: EXIT_INPUT,
 }
 
@@ -116,6 +117,7 @@ FLAGS: dict[str, str] = {
     "scan_time_ns": "--scan-time SECONDS",
     "folds": "--cv",
     "k": "--k",
+    "allow_outside": "--allow-outside",
 }
 
 
