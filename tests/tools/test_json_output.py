@@ -113,6 +113,8 @@ CASES = [
     ("compact", ["compact", "{apmap}", "-o", "{out}/compact.osm"]),
     ("import-fingerprints", ["import-fingerprints", "{bare}", "--scans", "{scans}", "--poses", "{poses}",
                              "-o", "{out}/imported.osm"]),
+    ("import-fingerprints", ["import-fingerprints", "{bare}", "--scans", "{scans}", "--poses", "{poses}",
+                             "-o", "{out}/imported.osm", "--align"]),
 ]
 
 

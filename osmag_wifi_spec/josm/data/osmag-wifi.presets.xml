@@ -64,6 +64,8 @@
       <key key="name" value="root"/>
       <text key="osmAG:WiFi:spec_version" text="WiFi spec version"/>
       <text key="osmAG:WiFi:model:method" text="How the model was fitted"/>
+      <text key="osmAG:WiFi:survey:transform" text="The 2-D transform import-fingerprints moved the survey's trajectory by, from its own frame into the map's local frame: x,y,yaw,scale (metres, degrees counter-clockwise, a factor); map = scale * R(yaw) * p + (x, y)"/>
+      <combo key="osmAG:WiFi:survey:transform_method" text="How that transform was found: given, fitted to control points, or estimated by aligning the trajectory with the map's walkable areas" values="transform,control-points,align" values_searchable="true"/>
       <text key="osmAG:WiFi:model:RSSI0" text="Model: RSSI0, dBm at 1 m"/>
       <text key="osmAG:WiFi:model:n" text="Model: n, path-loss exponent"/>
       <text key="osmAG:WiFi:model:wall_loss" text="Model: wall_loss, dB per wall"/>
