@@ -1,32 +1,46 @@
 """Speed of the robot localizer and of wall counting on the real ShanghaiTech map.
 
-    python bench/bench_localize.py [--repeat 5]
+    python bench/bench_localize.py [--repeat 5] [--scans 1000] [--only two-band]
 
-Prints map load time, per-fix latency over the 66 test scans (first pass,
+Prints, on a 48-AP two-band map with a fitted model (the paper's 48 APs, simulated
+on both bands over base_map.osm, the model fitted to that survey): map load, the
+first fix after a load with and without warm-up, the per-fix median, and one
+``localize-scan`` call on 1,000 scans in a JSON-lines file, map load included.
+Then, on the published AP map: map load, per-fix latency over the 66 test scans (first pass,
 with predictions computed on first use, and warm), the time and accuracy of
 calibrating on the other folds (``evaluate --cv``, several fold splits), wall counting for a
 48-ray scan and for 100,000 rays, and the same counts done the published
 code's way (shapely, one ray at a time) for the ratio.
+
+It runs the checkout it lives in, not an installed copy.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
+import os
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from pathlib import Path
 
-import numpy as np
-import shapely
+ROOT = Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT))  # this checkout, not the installed package
 
-from osmag_wifi_spec.io import read_map_document
-from osmag_wifi_spec.localization.calibrate import cross_validate
-from osmag_wifi_spec.localization.crossings import WallIndex
-from osmag_wifi_spec.localization.evaluate import evaluate, scan_of
-from osmag_wifi_spec.localization.localizer import Localizer
-from osmag_wifi_spec.localization.sweep import SweepCounter
-from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.walls import build_walls
+import numpy as np  # noqa: E402
+import shapely  # noqa: E402
+
+from osmag_wifi_spec.io import read_map_document  # noqa: E402
+from osmag_wifi_spec.localization.calibrate import cross_validate  # noqa: E402
+from osmag_wifi_spec.localization.crossings import WallIndex  # noqa: E402
+from osmag_wifi_spec.localization.evaluate import evaluate, scan_of  # noqa: E402
+from osmag_wifi_spec.localization.localizer import Localizer  # noqa: E402
+from osmag_wifi_spec.localization.sweep import SweepCounter  # noqa: E402
+from osmag_wifi_spec.model.osmag import OsmAgMap  # noqa: E402
+from osmag_wifi_spec.model.walls import build_walls  # noqa: E402
 
 DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "shanghaitech"
 PUBLISHED_FIX_S = 0.52  # the published code, measured on the same files (issue notes)
@@ -41,12 +55,84 @@ def best_of(fn, repeat: int) -> float:  # type: ignore[no-untyped-def]
     return min(times)
 
 
+def two_band_map(folder: Path, scans: int) -> tuple[Path, list[list[dict[str, object]]]]:
+    """An AP map of the 48 APs on both bands with a fitted model, and the readings of ``scans`` simulated scans."""
+    from osmag_wifi_spec.localization.fitting import fit_model
+    from osmag_wifi_spec.localization.simulate import apply_survey, record_radios, simulate_survey
+    from osmag_wifi_spec.model.osmag import read_map
+
+    base, truth = read_map(DATA / "base_map.osm"), read_map(DATA / "AP_MAP.osm")
+    survey = simulate_survey(base, truth.access_points, points=max(scans, 800), seed=1)
+    record_radios(truth.access_points, survey)  # both bands on every AP node
+    apply_survey(base, survey)
+    fitted = fit_model(OsmAgMap.from_document(base.document), truth.access_points).model()
+    root = truth.root
+    assert root is not None
+    for key, value in fitted.to_tags():
+        root.set_tag(key, value)
+    path = folder / "two_band_ap_map.osm"
+    truth.document.write(path, overwrite=True)
+    readings = [[{"bssid": b, "rssi": r, "freq": f} for b, r, f in fp.readings] for fp in survey.fingerprints]
+    return path, readings[:scans]
+
+
+def bench_two_band(args: argparse.Namespace) -> None:
+    """The targets of the localizer on a 48-AP two-band map with a fitted model."""
+    from osmag_wifi_spec import Localizer, Reading, Scan
+
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        ap_map, readings = two_band_map(folder, args.scans)
+        scans = [Scan.of(Reading(str(r["bssid"]), float(r["rssi"]), float(r["freq"])) for r in rs)  # type: ignore[arg-type]
+                 for rs in readings]
+        per_scan = statistics.mean(len(rs) for rs in readings)
+        print(f"48-AP two-band map with a fitted model; {len(scans)} simulated scans, {per_scan:.0f} readings each:")
+        for warm in (False, True):
+            loads, firsts = [], []
+            for _ in range(args.repeat):
+                t = time.perf_counter()
+                loc = Localizer.from_file(ap_map, warm=warm)
+                t1 = time.perf_counter()
+                loc.locate(scans[0])
+                loads.append(t1 - t)
+                firsts.append(time.perf_counter() - t1)
+            print(f"  warm={warm}: map load {min(loads):.3f} s (best of {args.repeat}, median "
+                  f"{statistics.median(loads):.3f} s), first fix after it {min(firsts) * 1e3:.1f} ms (median "
+                  f"{statistics.median(firsts) * 1e3:.1f} ms); {loc.candidates} candidates")
+        times = []
+        for s in scans:
+            t = time.perf_counter()
+            loc.locate(s)
+            times.append(time.perf_counter() - t)
+        print(f"  per fix (warm): median {statistics.median(times) * 1e3:.2f} ms, p95 "
+              f"{np.percentile(times, 95) * 1e3:.2f} ms over {len(scans)} scans (target 5 ms)")
+        lines = folder / "scans.jsonl"
+        lines.write_text("".join(json.dumps({"readings": rs}) + "\n" for rs in readings))
+        env = {**os.environ, "PYTHONPATH": str(ROOT)}
+        command = [sys.executable, "-m", "osmag_wifi_spec", "-q", "localize-scan", str(lines), "--map", str(ap_map),
+                   "-f", "json"]
+        walls = []
+        for _ in range(max(1, args.repeat // 2)):
+            t = time.perf_counter()
+            done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
+            walls.append(time.perf_counter() - t)
+        fixes = sum("\"lat\"" in line for line in done.stdout.splitlines())
+        print(f"  osmag-tool localize-scan on {len(scans)} scans (JSON lines), one call: {min(walls):.2f} s best, "
+              f"{statistics.median(walls):.2f} s median, start-up and map load included; {fixes} fixes "
+              f"(exit {done.returncode}; target 5 s)")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--scans", type=int, default=1000, help="simulated scans for the two-band part")
+    ap.add_argument("--only", choices=["two-band"], help="run only that part")
     args = ap.parse_args()
     if not (DATA / "AP_MAP.osm").is_file():
         raise SystemExit(f"needs the real data in {DATA}")
+    bench_two_band(args)
+    if args.only:
+        return
 
     def load() -> Localizer:
         return Localizer(OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm")))
