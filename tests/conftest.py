@@ -41,6 +41,12 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
         raise pytest.UsageError("tests that need JOSM or the real data without its marker:\n  " + "\n  ".join(unmarked))
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _own_cache(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """The localizer's on-disk cache in a folder of the test session, never the user's."""
+    os.environ["OSMAG_WIFI_CACHE"] = str(tmp_path_factory.mktemp("cache"))
+
+
 @pytest.fixture
 def runner() -> CliRunner:
     return CliRunner()

@@ -335,11 +335,47 @@ class Localizer:
         loglik = self._loglik(obs)
         return self._fix(obs, loglik, unknown, dropped)
 
-    def warm(self) -> None:
-        """Compute now every AP's predicted RSSI on each band it has, so that no fix waits for them."""
+    def warm(self, *, cache: bool = True) -> None:
+        """Compute now every AP's predicted RSSI on each band it has, so that no fix waits for them.
+
+        With ``cache``, the geometry of the links (seconds of work on a large map) is read from
+        the on-disk cache when this map, grid and version computed it before, and stored there
+        otherwise (:mod:`osmag_wifi_spec.io.cache`; the predictions themselves are recomputed,
+        so a changed model needs no new entry).
+        """
+        from osmag_wifi_spec.io.cache import load_arrays, save_arrays
+
+        key = self._geometry_key() if cache else None
+        if key is not None and len(self._geometry) < len(self.aps):
+            stored = load_arrays(key)
+            if stored is not None and stored["dist"].shape == (len(self.aps), len(self._cand_xy)):
+                for i in range(len(self.aps)):
+                    self._geometry.setdefault(i, (stored["dist"][i], stored["walls"][i].astype(np.float64),
+                                                  stored["floors"][i].astype(np.float64)))
+        computed = len(self._geometry) < len(self.aps)
         for i, a in enumerate(self.aps):
             for band in sorted(a.bssids) or ["5G"]:
                 self._prediction(i, band)
+        if key is not None and computed:
+            rows = [self._geometry[i] for i in range(len(self.aps))]
+            save_arrays(key, {"dist": np.stack([r[0] for r in rows]),
+                              "walls": np.stack([r[1] for r in rows]).astype(np.float32),
+                              "floors": np.stack([r[2] for r in rows]).astype(np.int16)})
+
+    def _geometry_key(self) -> str:
+        """A name for this localizer's link geometry: a hash of all it is computed from."""
+        import hashlib
+
+        from osmag_wifi_spec import __version__
+
+        h = hashlib.sha256(f"localizer-geometry-1 {__version__} {self.grid_m!r} {self.rx_height_m!r}".encode())
+        for a in (self._cand_xy, self._cand_level, self._cand_z, self._ap_xy, self._ap_level, self._ap_z):
+            h.update(np.ascontiguousarray(a).tobytes())
+        for lv in sorted(self.walls.levels):
+            w = self.walls.levels[lv]
+            h.update(f"{lv} {w.elevation_m!r} {w.height_m!r}".encode())
+            h.update(np.ascontiguousarray(w.segments).tobytes())
+        return h.hexdigest()[:32]
 
     @classmethod
     def from_file(cls, path: str | Path, *, warm: bool = True, **options: Any) -> Localizer:

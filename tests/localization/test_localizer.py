@@ -166,3 +166,39 @@ def test_the_package_exports_the_localizer(samples: Path) -> None:
 def test_a_reading_of_the_wrong_types_is_refused(args: tuple[object, object, object], message: str) -> None:
     with pytest.raises(TypeError, match=message):
         Reading(*args)  # type: ignore[arg-type]
+
+
+def test_the_link_geometry_is_cached_on_disk(sample_map: OsmAgMap, tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "cache"))
+    first = Localizer(sample_map, warm=True)
+    assert len(list((tmp_path / "cache").glob("*.npz"))) == 1
+    # A second localizer on the same map reads it: its links are never counted again.
+    monkeypatch.setattr("osmag_wifi_spec.localization.links.LinkGeometry.links",
+                        lambda *a, **k: pytest.fail("geometry recomputed"))
+    second = Localizer(sample_map, warm=True)
+    for fp in sample_map.fingerprints[:5]:
+        a, b = first.locate(scan_of(fp)), second.locate(scan_of(fp))
+        assert (a.x, a.y, a.level, a.sigma_m) == (b.x, b.y, b.level, b.sigma_m)
+    monkeypatch.undo()
+    # Another grid is another entry; with the cache off nothing is written.
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "cache"))
+    Localizer(sample_map, warm=True, grid_m=2.0)
+    assert len(list((tmp_path / "cache").glob("*.npz"))) == 2
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", "off")
+    Localizer(sample_map, warm=True, grid_m=3.0)
+    assert len(list((tmp_path / "cache").glob("*.npz"))) == 2
+
+
+def test_an_unreadable_cache_only_costs_time(sample_map: OsmAgMap, tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(cache))
+    Localizer(sample_map, warm=True)
+    (entry,) = cache.glob("*.npz")
+    entry.write_bytes(b"not an npz file")
+    fix = Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0]))
+    assert fix.level == sample_map.fingerprints[0].level
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "a-file"))
+    (tmp_path / "a-file").write_text("")
+    assert Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0])).level == fix.level
