@@ -82,23 +82,27 @@ def bench_two_band(args: argparse.Namespace) -> None:
 
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
+        os.environ["OSMAG_WIFI_CACHE"] = str(folder / "cache")  # starts empty: the first warm load fills it
         ap_map, readings = two_band_map(folder, args.scans)
         scans = [Scan.of(Reading(str(r["bssid"]), float(r["rssi"]), float(r["freq"])) for r in rs)  # type: ignore[arg-type]
                  for rs in readings]
         per_scan = statistics.mean(len(rs) for rs in readings)
         print(f"48-AP two-band map with a fitted model; {len(scans)} simulated scans, {per_scan:.0f} readings each:")
-        for warm in (False, True):
+        for warm, what in ((False, "no warm-up (predictions on first use)"),
+                           (True, "warm-up, link geometry computed (empty cache)"),
+                           (True, "warm-up, link geometry from the on-disk cache")):
             loads, firsts = [], []
-            for _ in range(args.repeat):
+            for _ in range(1 if "empty" in what else args.repeat):
                 t = time.perf_counter()
                 loc = Localizer.from_file(ap_map, warm=warm)
                 t1 = time.perf_counter()
                 loc.locate(scans[0])
                 loads.append(t1 - t)
                 firsts.append(time.perf_counter() - t1)
-            print(f"  warm={warm}: map load {min(loads):.3f} s (best of {args.repeat}, median "
+            print(f"  {what}: map load {min(loads):.3f} s (best of {len(loads)}, median "
                   f"{statistics.median(loads):.3f} s), first fix after it {min(firsts) * 1e3:.1f} ms (median "
-                  f"{statistics.median(firsts) * 1e3:.1f} ms); {loc.candidates} candidates")
+                  f"{statistics.median(firsts) * 1e3:.1f} ms); {loc.candidates} candidates (targets: load 1 s, "
+                  "first fix 100 ms)")
         times = []
         for s in scans:
             t = time.perf_counter()
@@ -111,15 +115,17 @@ def bench_two_band(args: argparse.Namespace) -> None:
         env = {**os.environ, "PYTHONPATH": str(ROOT)}
         command = [sys.executable, "-m", "osmag_wifi_spec", "-q", "localize-scan", str(lines), "--map", str(ap_map),
                    "-f", "json"]
-        walls = []
-        for _ in range(max(1, args.repeat // 2)):
-            t = time.perf_counter()
-            done = subprocess.run(command, env=env, capture_output=True, text=True, check=False)
-            walls.append(time.perf_counter() - t)
-        fixes = sum("\"lat\"" in line for line in done.stdout.splitlines())
-        print(f"  osmag-tool localize-scan on {len(scans)} scans (JSON lines), one call: {min(walls):.2f} s best, "
-              f"{statistics.median(walls):.2f} s median, start-up and map load included; {fixes} fixes "
-              f"(exit {done.returncode}; target 5 s)")
+        for what, cache in (("geometry cache off", "off"), ("geometry cached", str(folder / "cache"))):
+            walls = []
+            for _ in range(max(1, args.repeat // 2)):
+                t = time.perf_counter()
+                done = subprocess.run(command, env={**env, "OSMAG_WIFI_CACHE": cache}, capture_output=True,
+                                      text=True, check=False)
+                walls.append(time.perf_counter() - t)
+            fixes = sum("\"lat\"" in line for line in done.stdout.splitlines())
+            print(f"  osmag-tool localize-scan on {len(scans)} scans (JSON lines), one call, {what}: "
+                  f"{min(walls):.2f} s best, {statistics.median(walls):.2f} s median, start-up and map load "
+                  f"included; {fixes} fixes (exit {done.returncode}; target 5 s)")
 
 
 def main() -> None:

@@ -343,15 +343,11 @@ class Localizer:
         otherwise (:mod:`osmag_wifi_spec.io.cache`; the predictions themselves are recomputed,
         so a changed model needs no new entry).
         """
-        from osmag_wifi_spec.io.cache import load_arrays, save_arrays
+        from osmag_wifi_spec.io.cache import save_arrays
 
         key = self._geometry_key() if cache else None
-        if key is not None and len(self._geometry) < len(self.aps):
-            stored = load_arrays(key)
-            if stored is not None and stored["dist"].shape == (len(self.aps), len(self._cand_xy)):
-                for i in range(len(self.aps)):
-                    self._geometry.setdefault(i, (stored["dist"][i], stored["walls"][i].astype(np.float64),
-                                                  stored["floors"][i].astype(np.float64)))
+        if key is not None:
+            self.load_cached_geometry(key)
         computed = len(self._geometry) < len(self.aps)
         for i, a in enumerate(self.aps):
             for band in sorted(a.bssids) or ["5G"]:
@@ -361,6 +357,20 @@ class Localizer:
             save_arrays(key, {"dist": np.stack([r[0] for r in rows]),
                               "walls": np.stack([r[1] for r in rows]).astype(np.float32),
                               "floors": np.stack([r[2] for r in rows]).astype(np.int16)})
+
+    def load_cached_geometry(self, key: str | None = None) -> bool:
+        """Take the link geometry from the on-disk cache if this map's is there (see :meth:`warm`); whether it was."""
+        from osmag_wifi_spec.io.cache import load_arrays
+
+        if len(self._geometry) == len(self.aps):
+            return True
+        stored = load_arrays(key or self._geometry_key())
+        if stored is None or stored["dist"].shape != (len(self.aps), len(self._cand_xy)):
+            return False
+        for i in range(len(self.aps)):
+            self._geometry.setdefault(i, (stored["dist"][i], stored["walls"][i].astype(np.float64),
+                                          stored["floors"][i].astype(np.float64)))
+        return True
 
     def _geometry_key(self) -> str:
         """A name for this localizer's link geometry: a hash of all it is computed from."""

@@ -82,6 +82,8 @@ def localize_scan(
     labels = [name if line is None else f"{name}:{line}" for line in lines]
     ap_map = load_map(map_file, needs="AP")
     localizer = Localizer(ap_map, warm=len(scans) > 1)  # many scans hear every AP: predict them all once
+    if len(scans) == 1:
+        localizer.load_cached_geometry()  # one scan: only the APs it hears, unless a warm run left them all
     results = _locate_all(localizer, scans)
     if single and isinstance(results[0], NoFixError):
         results[0].with_path(scan)
