@@ -121,15 +121,17 @@ def locate_track(m: OsmAgMap, track: Track, frame: LocalFrame, *, options: JoinO
 
 def check_inside(areas: LevelAreas, fps: SurveyFingerprints, frame: SurveyFrame, *,
                  levels: Mapping[int, object]) -> float:
-    """The share of ``fps`` outside every area of their level; an error when above the limit.
+    """The share of ``fps`` outside every area of their level (of those on levels with areas); an error above the limit.
 
     Raises
     ------
     SurveyOutsideError
         Naming the likely cause: the trajectory in its own frame, a wrong transform, or level numbers.
     """
-    xy = np.column_stack([fps.x, fps.y])
-    outside = ~areas.inside_any(xy, fps.level)
+    # As validate counts FINGERPRINT_OUTSIDE: only on levels that have areas.
+    mapped = np.isin(fps.level, list(areas.any))
+    xy = np.column_stack([fps.x, fps.y])[mapped]
+    outside = ~areas.inside_any(xy, fps.level[mapped])
     share = float(outside.mean()) if len(outside) else 0.0
     if share <= MAX_OUTSIDE_SHARE:
         return share
