@@ -82,8 +82,7 @@ class SurveyFrame:
             if a.second is not None:
                 word = "ambiguous: a second answer fits nearly as well" if a.ambiguous else "next best answer"
                 out.append(f"  {word}: {a.second.transform.describe()}, score {a.second.score:.3f}, "
-                           f"{a.second.inside:.0%} inside (give --transform {a.second.transform.to_tag()} to "
-                           "use it)")
+                           f"{a.second.inside:.0%} inside (as a transform: {a.second.transform.to_tag()})")
         return out
 
 

@@ -117,17 +117,27 @@ def _read(scan: Path, scan_format: ScanFormat | None,
     """SCAN's name, and the line (None for the single-scan JSON form), scan and time (or None) of each scan."""
     import sys
 
+    from osmag_wifi_spec.errors import OsmAgParseError
+    from osmag_wifi_spec.io.files import read_input_bytes
     from osmag_wifi_spec.io.scan_json import parse_scan_text
-    from osmag_wifi_spec.io.scans import UNTIMED, is_single_scan, read_scans, read_text_file, read_text_stream
+    from osmag_wifi_spec.io.scans import UNTIMED, is_single_scan, read_scans
     from osmag_wifi_spec.localization.localizer import Reading, Scan, scans_of_log
     from osmag_wifi_spec.tools.common import warn_bad_rows
 
     name = "<stdin>" if stdin else str(scan)
-    text = read_text_stream(sys.stdin.buffer, name, "scans") if stdin else read_text_file(scan, "scan file")
-    if scan_format is None and is_single_scan(text):
-        samples = parse_scan_text(text.encode("utf-8"), path=Path(name))
+    data = sys.stdin.buffer.read() if stdin else read_input_bytes(scan)
+    try:
+        text: str | None = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = None
+    if scan_format is None and (is_single_scan(text) if text is not None else data.lstrip().startswith(b"{")):
+        # The one-scan form; its parser gives the line and column of what is wrong (bad UTF-8 too).
+        samples = parse_scan_text(data, path=Path(name))
         one = Scan(tuple(tuple(Reading(b, r, f) for b, r, f in s.readings) for s in samples))
         return str(scan), [None], [one], [samples[0].timestamp_ns]
+    if text is None:
+        raise OsmAgParseError("not UTF-8 text", path=name, hint="give the scans as UTF-8 text")
+    text = text.replace("\r\n", "\n").replace("\r", "\n")
     log = read_scans(Path(name), format=scan_format, untimed=True, text=text)
     warn_bad_rows(Path(name), log.bad_rows)
     times = [None if t == UNTIMED else t for t in log.time_ns.tolist()]

@@ -41,7 +41,7 @@ from osmag_wifi_spec.io.scans.log import (
     Ticker,
     count_skipped,
 )
-from osmag_wifi_spec.io.scans.text import csv_header, csv_problem, csv_rows, read_text_file, read_text_stream
+from osmag_wifi_spec.io.scans.text import csv_header, csv_problem, csv_rows, read_text_file
 from osmag_wifi_spec.io.scans.values import (
     BSSID_RE,
     FREQ_MAX_MHZ,
@@ -76,7 +76,6 @@ __all__ = [
     "is_single_scan",
     "read_scans",
     "read_text_file",
-    "read_text_stream",
     "rssi_problem",
     "seconds_to_ns",
     "time_ns_of",
@@ -195,9 +194,21 @@ def _refuse_nmcli(lines: list[tuple[int, str]], path: Path | None) -> None:
 
 
 def is_single_scan(text: str) -> bool:
-    """Whether ``text`` is the one-scan JSON form (``{"readings": ...}`` or ``{"scans": ...}``), not JSON lines."""
+    """Whether ``text`` is the one-scan JSON form (``{"readings": ...}`` or ``{"scans": ...}``), not JSON lines.
+
+    A text starting with ``{`` whose first line is no JSON value of its own (a pretty-printed
+    object, or a broken one) counts as the one-scan form too, so that its parser says what is wrong.
+    """
     head = text.lstrip()
-    return head.startswith("{") and (head.rstrip() == "{" or _is_one_json_object(text))
+    if not head.startswith("{"):
+        return False
+    if _is_one_json_object(text):
+        return True
+    try:
+        json_text.loads(head.split("\n", 1)[0])
+    except ValueError:
+        return True
+    return False
 
 
 def _is_one_json_object(text: str) -> bool:

@@ -6,7 +6,6 @@ import csv
 import io
 from collections.abc import Iterator
 from pathlib import Path
-from typing import BinaryIO
 
 from osmag_wifi_spec.errors import OsmAgParseError
 from osmag_wifi_spec.io.files import read_input_bytes
@@ -20,14 +19,6 @@ def read_text_file(path: str | Path, what: str) -> str:
         return read_input_bytes(p).decode("utf-8-sig").replace("\r\n", "\n").replace("\r", "\n")
     except UnicodeDecodeError:
         raise OsmAgParseError("not UTF-8 text", path=p, hint=f"give the {what} as a UTF-8 text file") from None
-
-
-def read_text_stream(stream: BinaryIO, name: str, what: str) -> str:
-    """The text of a stream (standard input) as :func:`read_text_file` gives a file's; ``name`` is for messages."""
-    try:
-        return stream.read().decode("utf-8-sig").replace("\r\n", "\n").replace("\r", "\n")
-    except UnicodeDecodeError:
-        raise OsmAgParseError("not UTF-8 text", path=name, hint=f"give the {what} as UTF-8 text") from None
 
 
 def csv_header(text: str, *, path: Path, line: int) -> list[str]:
