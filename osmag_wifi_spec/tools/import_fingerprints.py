@@ -60,7 +60,7 @@ def import_fingerprints(
         "--align", help="The trajectory is in its own frame: find the rotation and shift that keep it inside "
         "the walkable areas of its levels, crossing walls only through passages.")] = False,
     allow_outside: Annotated[bool, typer.Option(
-        "--allow-outside", help="Import even when more than 10 %% of the fingerprints fall outside every area "
+        "--allow-outside", help="Import even when more than 10 % of the fingerprints fall outside every area "
         "of their level.")] = False,
     strict: Annotated[bool, typer.Option(
         "--strict", help="Stop at the first bad row (exit 2) instead of skipping and counting it.")] = False,
@@ -111,7 +111,7 @@ def import_fingerprints(
     from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParameterError, SurveyOutsideError
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.poses import read_control_points
-    from osmag_wifi_spec.model.alignment import LevelAreas
+    from osmag_wifi_spec.model.alignment import COARSE_STEP_DEG, LevelAreas
     from osmag_wifi_spec.model.survey_frame import check_inside, locate_track
     from osmag_wifi_spec.model.survey_join import JoinOptions, join_survey, track_from_poses
     from osmag_wifi_spec.model.survey_report import ImportReport
@@ -143,7 +143,8 @@ def import_fingerprints(
     areas = LevelAreas(m)
     levels = {n: lv.elevation_m for n, lv in m.levels.items()}
     try:
-        with progress("aligning the trajectory", 180 if align else None, quiet=is_quiet() or not align) as advance:
+        turns = round(360 / COARSE_STEP_DEG)  # the alignment's progress: one step per rotation tried
+        with progress("aligning the trajectory", turns, quiet=is_quiet() or not align) as advance:
             track, survey_frame = locate_track(m, track_from_poses(trajectory, frame), frame, options=options,
                                                transform=given, control=control, similarity=similarity,
                                                align=align, areas=areas, progress=advance)
