@@ -135,3 +135,27 @@ def test_a_real_trajectory_in_another_frame_is_aligned_back(real_data: Path, run
     assert _errors(source, s["out"]) < 0.5
     assert found["inside"] == 1.0 and not found["ambiguous"]
     assert read_map(s["out"]).root.get("osmAG:WiFi:survey:transform_method") == "align"  # type: ignore[union-attr]
+
+
+def test_fingerprints_in_the_areas_of_another_level_blame_the_level_numbers(runner: CliRunner,
+                                                                            tmp_path: Path) -> None:
+    from tests.mapkit import MapKit
+
+    kit = MapKit()
+    kit.area("A", [(0, 0), (10, 0), (10, 10), (0, 10)], level=1)
+    kit.area("B", [(20, 0), (30, 0), (30, 10), (20, 10)], level=2)
+    kit.doc.write(tmp_path / "map.osm")
+    t0 = 1_760_000_000 * 10**9
+    (tmp_path / "poses.csv").write_text("timestamp_ns,x,y,level\n" + "".join(
+        f"{t0 + k * 10**9},{21 + k},5,1\n" for k in range(8)))
+    (tmp_path / "scans.jsonl").write_text("".join(
+        json.dumps({"timestamp_ns": t0 + k * 10**9 + 5 * 10**8,
+                    "readings": [{"bssid": "02:5a:00:00:00:01", "rssi": -50, "freq": 5180}]}) + "\n"
+        for k in range(7)))
+    s = {"map": tmp_path / "map.osm", "scans": tmp_path / "scans.jsonl", "poses": tmp_path / "poses.csv",
+         "out": tmp_path / "out.osm"}
+    result = _run(runner, s)
+    assert result.exit_code == 1, result.output
+    assert "7 of them lie in areas of another level" in result.stderr
+    assert "fix the level column, or pass --level N" in result.stderr
+    assert _run(runner, s, "--level", "2").exit_code == 0
