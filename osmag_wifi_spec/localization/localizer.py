@@ -305,6 +305,9 @@ class Localizer:
         self._cand_z = np.array([self._elevation(int(lv)) for lv in self._cand_level]) + rx_height_m
         self._levels = np.unique(self._cand_level)
         self._level_index = np.searchsorted(self._levels, self._cand_level)
+        # Each level's candidates, for the fix on the chosen level: no mask over all candidates per scan.
+        self._level_rows = {int(lv): np.flatnonzero(self._cand_level == lv) for lv in self._levels}
+        self._level_xy = {lv: self._cand_xy[rows] for lv, rows in self._level_rows.items()}
         self._links = LinkGeometry(m, self.walls, self._ap_xy, self._ap_level, self._ap_z)
         # Per AP, (distance, walls, floors) to every candidate: the same on every band.
         self._geometry: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
@@ -497,9 +500,9 @@ class Localizer:
         mass = {int(lv): float(m) for lv, m in zip(self._levels, per_level, strict=True)}
         total = sum(mass.values())
         level = max(mass, key=lambda k: mass[k])
-        sel = self._cand_level == level
-        w = post[sel] / post[sel].sum()
-        xy = self._cand_xy[sel]
+        rows, xy = self._level_rows[level], self._level_xy[level]
+        w = post[rows]
+        w /= w.sum()
         mean = w @ xy
         d = xy - mean
         cov = (d * w[:, None]).T @ d
@@ -507,7 +510,7 @@ class Localizer:
         cov = (cov + np.eye(2) * (self.grid_m ** 2 / 12.0)) * self.model.fix_sigma_scale ** 2
         x, y = float(mean[0]), float(mean[1])
         lat, lon = self.frame.to_latlon(x, y)
-        best = np.flatnonzero(sel)[int(np.argmin(np.hypot(xy[:, 0] - x, xy[:, 1] - y)))]
+        best = rows[int(np.argmin(np.hypot(xy[:, 0] - x, xy[:, 1] - y)))]
         res = [o.rssi - float(self._prediction(o.ap, o.band)[best]) for o in obs]
         aps = tuple(dict.fromkeys(self.aps[o.ap].id for o in obs))
         return Fix(
