@@ -10,7 +10,9 @@ localizer searches globally instead, and cheaply:
 2. For each access point heard, the model predicts its RSSI at every
    candidate: log-distance in 3-D (AP near the ceiling, receiver at robot
    height), walls from an angular sweep around the AP, floors between
-   levels.  Predictions are computed once per AP and band, then cached.
+   levels.  The geometry (distance, walls, floors) is computed once per AP and
+   shared by its bands, the predictions once per AP and band; :meth:`Localizer.warm`
+   does it for all at load, and keeps the geometry in an on-disk cache for the next load.
 3. A scan's readings, shifted by the model's calibrated ``rx_offset``, give
    a robust (Student-t) likelihood over all candidates of all levels; a
    reading's spread grows with how far it lies below the scan's strongest
