@@ -75,11 +75,18 @@ def test_a_known_transform_puts_the_survey_back_and_is_stored(samples: Path, run
     assert Transform2D.parse(root.get("osmAG:WiFi:survey:transform") or "").to_tag() == back.to_tag()
     doc = json.loads(result.stdout)
     assert doc["transform"]["method"] == "transform" and doc["transform"]["yaw_deg"] == pytest.approx(-30.0)
-    codes = {f.code for f in validate_path(s["out"]).findings}
-    assert not any("KEY" in c and "UNKNOWN" in c for c in codes), codes
-    # The yaws turn with the trajectory.
+    # The spec knows the keys: validate checks the stored value, and finds nothing wrong with it.
+    assert not [f for f in validate_path(s["out"]).findings if "survey:transform" in f.message]
+    text = s["out"].read_text()
+    broken = tmp_path / "broken.osm"
+    broken.write_text(text.replace(f"v='{back.to_tag()}'", "v='12,north,30,1'"))
+    assert [f.code for f in validate_path(broken).findings if "survey:transform" in f.message] == ["MODEL_INVALID"]
+    # The yaws turn with the trajectory: moved by 30° and back, they are the map's again.
+    want = {fp.tags["time_start_ns"]: float(fp.tags["osmAG:WiFi:Yaw"])
+            for fp in timed_fingerprints(read_map(samples / "building.osm"))}
     for fp in read_map(s["out"]).fingerprints:
-        assert -math.pi <= float(fp.tags["osmAG:WiFi:Yaw"]) % (2 * math.pi) <= 2 * math.pi
+        turn = float(fp.tags["osmAG:WiFi:Yaw"]) - want[fp.tags["time_start_ns"]]
+        assert abs(math.remainder(turn, 2 * math.pi)) < 1e-9
 
 
 @pytest.mark.parametrize("target", ["map", "latlon"])
