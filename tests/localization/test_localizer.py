@@ -121,3 +121,84 @@ def test_real_data_accuracy(real_data: Path) -> None:
     assert m["failed"] == 0 and m["floor_accuracy"] >= 0.97
     assert m["mean_m"] < 4.9 and m["p95_m"] < 11.0
     assert 0.53 <= m["within_sigma"] <= 0.73
+
+
+def test_loglik_is_the_sum_of_student_t_terms(localizer: Localizer, sample_map: OsmAgMap) -> None:
+    # The blocked product must give what one log1p per reading gives (the Tracker reads it).
+    from osmag_wifi_spec.localization.localizer import _Observation
+
+    rng = np.random.default_rng(1)
+    # More readings than one block, some far off every prediction.
+    obs = [_Observation(int(rng.integers(len(localizer.aps))), str(rng.choice(["5G", "2G4"])),
+                        float(rng.uniform(-100, -20))) for _ in range(30)]
+    nu, strongest = 4.0, max(o.rssi for o in obs)
+    want = np.zeros(localizer.candidates)
+    for o in obs:
+        scale = localizer.model.for_band(o.band).reading_sigma(o.rssi, strongest) * np.sqrt((nu - 2) / nu)
+        z = (o.rssi - localizer.predicted_rssi(o.ap, o.band)) / scale
+        want -= 0.5 * (nu + 1) * np.log1p(z * z / nu)
+    # The predictions are float32; the reference subtracts in float32, the localizer in float64.
+    np.testing.assert_allclose(localizer._loglik(obs), want, rtol=1e-6, atol=1e-3)
+
+
+def test_a_warm_localizer_gives_the_same_fixes(sample_map: OsmAgMap, samples: Path) -> None:
+    cold, warm = Localizer(sample_map), Localizer.from_file(samples / "building.osm")
+    for fp in sample_map.fingerprints[:5]:
+        a, b = cold.locate(scan_of(fp)), warm.locate(scan_of(fp))
+        assert (a.x, a.y, a.level) == pytest.approx((b.x, b.y, b.level))
+
+
+def test_the_package_exports_the_localizer(samples: Path) -> None:
+    import osmag_wifi_spec
+
+    assert osmag_wifi_spec.Localizer is Localizer
+    assert osmag_wifi_spec.read_map(samples / "building.osm").access_points
+    with pytest.raises(AttributeError):
+        _ = osmag_wifi_spec.NoSuchThing  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (("02:5a:00:00:01:10", "-57", 5180), "rssi must be a number .dBm., not the str '-57'; convert it"),
+    (("02:5a:00:00:01:10", -57, "5180"), "freq must be a number .MHz."),
+    ((0x25A, -57, 5180), "bssid must be a str"),
+    (("02:5a:00:00:01:10", True, 5180), "rssi must be a number"),
+])
+def test_a_reading_of_the_wrong_types_is_refused(args: tuple[object, object, object], message: str) -> None:
+    with pytest.raises(TypeError, match=message):
+        Reading(*args)  # type: ignore[arg-type]
+
+
+def test_the_link_geometry_is_cached_on_disk(sample_map: OsmAgMap, tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "cache"))
+    first = Localizer(sample_map, warm=True)
+    assert len(list((tmp_path / "cache").glob("*.npz"))) == 1
+    # A second localizer on the same map reads it: its links are never counted again.
+    monkeypatch.setattr("osmag_wifi_spec.localization.links.LinkGeometry.links",
+                        lambda *a, **k: pytest.fail("geometry recomputed"))
+    second = Localizer(sample_map, warm=True)
+    for fp in sample_map.fingerprints[:5]:
+        a, b = first.locate(scan_of(fp)), second.locate(scan_of(fp))
+        assert (a.x, a.y, a.level, a.sigma_m) == (b.x, b.y, b.level, b.sigma_m)
+    monkeypatch.undo()
+    # Another grid is another entry; with the cache off nothing is written.
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "cache"))
+    Localizer(sample_map, warm=True, grid_m=2.0)
+    assert len(list((tmp_path / "cache").glob("*.npz"))) == 2
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", "off")
+    Localizer(sample_map, warm=True, grid_m=3.0)
+    assert len(list((tmp_path / "cache").glob("*.npz"))) == 2
+
+
+def test_an_unreadable_cache_only_costs_time(sample_map: OsmAgMap, tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(cache))
+    Localizer(sample_map, warm=True)
+    (entry,) = cache.glob("*.npz")
+    entry.write_bytes(b"not an npz file")
+    fix = Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0]))
+    assert fix.level == sample_map.fingerprints[0].level
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "a-file"))
+    (tmp_path / "a-file").write_text("")
+    assert Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0])).level == fix.level

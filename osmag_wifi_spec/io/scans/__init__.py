@@ -32,6 +32,7 @@ from osmag_wifi_spec.io import json_text
 from osmag_wifi_spec.io.scans import iw, jsonl, wigle
 from osmag_wifi_spec.io.scans.log import (
     IW_STALE_MS,
+    UNTIMED,
     BadRow,
     NoRowsError,
     Reading,
@@ -59,6 +60,7 @@ __all__ = [
     "FREQ_MIN_MHZ",
     "IW_STALE_MS",
     "MAX_TIME_NS",
+    "UNTIMED",
     "BadRow",
     "NoRowsError",
     "Reading",
@@ -71,6 +73,7 @@ __all__ = [
     "csv_rows",
     "detect_scan_format",
     "freq_problem",
+    "is_single_scan",
     "read_scans",
     "read_text_file",
     "rssi_problem",
@@ -88,7 +91,8 @@ _NMCLI_TERSE = re.compile(r"[0-9A-Fa-f]{2}(\\:[0-9A-Fa-f]{2}){5}")
 
 
 def read_scans(path: str | Path, *, format: ScanFormat | None = None, scan_time_ns: int | None = None,
-               strict: bool = False, progress: Callable[[int], None] | None = None) -> ScanLog:
+               strict: bool = False, progress: Callable[[int], None] | None = None, untimed: bool = False,
+               text: str | None = None) -> ScanLog:
     """Read a survey's scan file.
 
     Parameters
@@ -104,6 +108,11 @@ def read_scans(path: str | Path, *, format: ScanFormat | None = None, scan_time_
     progress
         Called now and then with the number of characters read since the last call
         (a progress bar's ``advance``; the total is about the file size).
+    untimed
+        Accept scans without a time (they get :data:`UNTIMED`), as localization needs none;
+        an iw dump without timestamp lines is then one scan.
+    text
+        The file's text, already read (standard input); ``path`` then only names it in messages.
 
     Raises
     ------
@@ -123,11 +132,14 @@ def read_scans(path: str | Path, *, format: ScanFormat | None = None, scan_time_
     ('jsonl', [5], [('aa:bb:cc:dd:ee:01', -50.0, None)])
     """
     p = Path(path)
-    text = read_text_file(p, "scan file")
+    if text is None:
+        text = read_text_file(p, "scan file")
     if not text.strip():
         raise OsmAgParseError("the scan file is empty", path=p, hint="give the scans of the survey")
     fmt = format or detect_scan_format(text, path=p)
-    builder = ScanBuilder(p, fmt, strict, Ticker(progress))
+    builder = ScanBuilder(p, fmt, strict, Ticker(progress), untimed=untimed)
+    if untimed and scan_time_ns is None:
+        scan_time_ns = UNTIMED
     PARSERS[fmt](text, builder, scan_time_ns)
     builder.tick.done()
     return builder.build()
@@ -179,6 +191,24 @@ def _refuse_nmcli(lines: list[tuple[int, str]], path: Path | None) -> None:
             "this is nmcli output: its SIGNAL is a 0-100 quality, not an RSSI in dBm, so it cannot be imported",
             path=path, line=terse[0] if terse is not None and "SIGNAL" not in tokens else no,
             hint="record the scans with iw dev <if> scan, which prints the signal in dBm")
+
+
+def is_single_scan(text: str) -> bool:
+    """Whether ``text`` is the one-scan JSON form (``{"readings": ...}`` or ``{"scans": ...}``), not JSON lines.
+
+    A text starting with ``{`` whose first line is no JSON value of its own (a pretty-printed
+    object, or a broken one) counts as the one-scan form too, so that its parser says what is wrong.
+    """
+    head = text.lstrip()
+    if not head.startswith("{"):
+        return False
+    if _is_one_json_object(text):
+        return True
+    try:
+        json_text.loads(head.split("\n", 1)[0])
+    except ValueError:
+        return True
+    return False
 
 
 def _is_one_json_object(text: str) -> bool:
