@@ -172,6 +172,35 @@ def cross_validate(
     return out, chosen
 
 
+def calibrations_per_fold(
+    localizer: Localizer,
+    scans: Sequence[Fingerprint],
+    folds: int | None = None,
+    *,
+    seed: int = 0,
+    progress: Callable[[], None] | None = None,
+) -> tuple[npt.NDArray[np.int64], list[Calibration]]:
+    """The fold of each scan (as :func:`cross_validate` deals them) and each fold's calibration on the others.
+
+    For localizers that use more than one scan at a time (tracking), which
+    then locate each fold's scans with its calibration.
+
+    Raises
+    ------
+    OsmAgParameterError, CalibrationError
+        As :func:`cross_validate`.
+    """
+    n = len(scans)
+    if folds is None:
+        fold = np.arange(n)
+    elif not 2 <= folds <= n:
+        raise OsmAgParameterError(f"{folds} folds for {n} scans: give 2 to {n}", param="folds")
+    else:
+        fold = np.random.default_rng(seed).permutation(n) % folds
+    runs = _Runs(localizer, scans, progress)
+    return fold, [_search(runs, fold != k, OFFSETS, SLOPES) for k in np.unique(fold)]
+
+
 def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
             slopes: Sequence[float]) -> Calibration:
     """The calibration the scans where ``mask`` holds give."""

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Collection, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
 
@@ -164,12 +164,17 @@ class EvaluationReport:
     k: int
     evaluation: Evaluation
     calibrations: tuple[Calibration, ...] = ()
+    #: Walks tracked (``mode`` track, smoothed or not); None when each scan was located alone.
+    walks: int | None = None
+    smoothed: bool = False
 
     def to_json(self) -> dict[str, Any]:
         """The report as in ``evaluate --format json`` (the same keys for every method)."""
         extra: dict[str, object] = {"k": self.k, "cv": self.cv} if self.method is EvalMethod.knn else {}
         if self.calibrations:
             extra = {"cv": self.cv, "calibrations": [c.to_json() for c in self.calibrations]}
+        if self.walks is not None:
+            extra |= {"mode": "track", "walks": self.walks, "smoothed": self.smoothed}
         return {"method": self.method.value, "map": self.source, "test": self.test_name, "model": self.model,
                 **extra, **self.evaluation.metrics(), "points": [p.to_json() for p in self.evaluation.points]}
 
@@ -177,6 +182,8 @@ class EvaluationReport:
         """The report for people: a header, the Table I statistics, the calibrations."""
         m = self.evaluation.metrics()
         detail = f"knn, k={self.k}" if self.method is EvalMethod.knn else self.method.value
+        if self.walks is not None:
+            detail += f", tracked over {self.walks} walks" + (", smoothed" if self.smoothed else "")
         lines = [f"{self.test_name} on {self.source} ({detail}): {m['n']} scans, {m['failed']} failed",
                  "  mean    std     RMSE    median  p95     max     (m)   floor    within sigma"]
         cols = [m[k] for k in ("mean_m", "std_m", "rmse_m", "median_m", "p95_m", "max_m")]
@@ -226,3 +233,66 @@ def compare_aps(
 
 def _round(v: float | None) -> float | None:
     return None if v is None else round(float(v), 3)
+
+
+def evaluate_walks(
+    localizer: Localizer, walks: Sequence[Sequence[Fingerprint]], *, smooth: bool = False,
+    max_speed: float | None = None, only: Collection[int] | None = None,
+    progress: Callable[[], None] | None = None,
+) -> Evaluation:
+    """Track each walk from its readings and scan times alone and compare each fix with its node position.
+
+    ``smooth`` scores the forward-backward fixes, else the causal ones.
+    ``only`` keeps the points of the fingerprints with these ids (a fold);
+    every scan of a walk is tracked.
+    """
+    from osmag_wifi_spec.localization.tracking import DEFAULT_MAX_SPEED, MotionModel, Tracker
+    from osmag_wifi_spec.localization.walks import time_ns
+
+    motion = MotionModel(localizer)
+    out = Evaluation()
+    for walk in walks:
+        tracker = Tracker(localizer, max_speed=max_speed or DEFAULT_MAX_SPEED, motion=motion)
+        t0 = time_ns(walk[0]) or 0
+        fixes = []
+        for fp in walk:
+            start = time.perf_counter()
+            fixes.append(tracker.update(scan_of(fp), ((time_ns(fp) or 0) - t0) / 1e9))
+            out.latencies_s.append(time.perf_counter() - start)
+            if progress is not None:
+                progress()
+        if smooth:
+            fixes = tracker.smooth()
+        for fp, fix in zip(walk, fixes, strict=True):
+            if only is not None and fp.id not in only:
+                continue
+            out.points.append(PointResult(
+                fp.id, math.hypot(fix.x - fp.x, fix.y - fp.y), fp.level, fix.level, fix.sigma_m,
+                fix.x, fix.y, fp.x, fp.y,
+            ))
+    return out
+
+
+def evaluate_walks_cv(
+    folds: int | None, localizer: Localizer, tests: Sequence[Fingerprint], walks: Sequence[Sequence[Fingerprint]],
+    *, smooth: bool = False, max_speed: float | None = None, progress: Callable[[], None] | None = None,
+) -> tuple[Evaluation, list[Calibration]]:
+    """Track the walks once per fold, calibrated on the other folds, scoring that fold's scans.
+
+    The tracker reads the other folds' scans of a walk too (their readings
+    and times, never their positions): a robot hears every scan it takes.
+    """
+    from osmag_wifi_spec.localization.calibrate import calibrations_per_fold
+
+    fold, calibrations = calibrations_per_fold(localizer, tests, folds, progress=progress)
+    fold_of = {fp.id: int(k) for fp, k in zip(tests, fold, strict=True)}
+    out = Evaluation()
+    for k, cal in zip(np.unique(fold), calibrations, strict=True):
+        tuned = localizer.tuned(cal.rx_offset, cal.sigma_slope, cal.fix_sigma_scale)
+        in_fold = {fp.id for fp in tests if fold_of[fp.id] == int(k)}
+        part = evaluate_walks(tuned, walks, smooth=smooth, max_speed=max_speed, only=in_fold)
+        out.points += part.points
+        out.latencies_s += part.latencies_s
+    order = {fp.id: i for i, fp in enumerate(tests)}
+    out.points.sort(key=lambda p: order.get(p.id, 0))
+    return out, calibrations

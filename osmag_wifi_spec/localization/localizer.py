@@ -145,6 +145,16 @@ class _Observation:
     rssi: float
 
 
+@dataclass(frozen=True)
+class Evidence:
+    """What one scan says about every candidate position: its readings and their log-likelihood."""
+
+    observations: tuple[_Observation, ...]
+    loglik: FloatArray
+    unknown: int
+    dropped: int
+
+
 def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:
     """The map's APs that have a finite position near the map and a level.
 
@@ -287,6 +297,29 @@ class Localizer:
         loglik = self._loglik(obs)
         return self._fix(obs, loglik, unknown, dropped)
 
+    def evidence(self, scan: Scan) -> Evidence:
+        """The scan's log-likelihood over every candidate, for filters that fuse scans (tracking).
+
+        A scan with no reading of a map AP gives a flat log-likelihood and no observations.
+        """
+        obs, unknown, dropped = self._observations(scan)
+        loglik = self._loglik(obs) if obs else np.zeros(len(self._cand_xy))
+        return Evidence(tuple(obs), loglik, unknown, dropped)
+
+    def fix_of(self, evidence: Evidence, log_posterior: FloatArray) -> Fix:
+        """The fix a posterior over the candidates gives, with the residuals of ``evidence``'s readings."""
+        return self._fix(evidence.observations, log_posterior, evidence.unknown, evidence.dropped)
+
+    @property
+    def candidate_xy(self) -> FloatArray:
+        """(N, 2) local metres of the candidate positions."""
+        return self._cand_xy
+
+    @property
+    def candidate_level(self) -> npt.NDArray[np.int64]:
+        """Level of each candidate position."""
+        return self._cand_level
+
     def tuned(self, rx_offset: float, sigma_slope: float, fix_sigma_scale: float) -> Localizer:
         """A localizer with other receiver and noise settings, sharing this one's geometry and predictions."""
         out = copy.copy(self)
@@ -366,7 +399,7 @@ class Localizer:
         x, y = float(mean[0]), float(mean[1])
         lat, lon = self.frame.to_latlon(x, y)
         best = np.flatnonzero(sel)[int(np.argmin(np.hypot(xy[:, 0] - x, xy[:, 1] - y)))]
-        res = [o.rssi - float(self._prediction(o.ap, o.band)[best]) for o in obs]
+        res = [o.rssi - float(self._prediction(o.ap, o.band)[best]) for o in obs] or [math.nan]
         aps = tuple(dict.fromkeys(self.aps[o.ap].id for o in obs))
         return Fix(
             x=x, y=y, lat=float(lat), lon=float(lon), level=level,

@@ -14,7 +14,8 @@ from osmag_wifi_spec.tools.evaluate_plan import EvaluationPlan, PlanError
 from osmag_wifi_spec.tools.options import Format, OutputFormat
 
 if TYPE_CHECKING:
-    from osmag_wifi_spec.localization.evaluate import Evaluation, Locator
+    from osmag_wifi_spec.localization.calibrate import Calibration
+    from osmag_wifi_spec.localization.evaluate import Evaluation, EvaluationReport, Locator
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.wifi import Fingerprint
 
@@ -40,6 +41,15 @@ def evaluate(
         "the localizer's receiver offset and noise settings are calibrated (as by osmag-tool calibrate) on the "
         "test scans of the other folds.",
         show_default=False)] = None,
+    track: Annotated[bool, typer.Option(
+        "--track", help="ap: track the test scans as walks (sorted by time_start_ns, split at gaps over "
+        "--max-gap) instead of locating each alone.")] = False,
+    smooth: Annotated[bool, typer.Option(
+        "--smooth", help="With --track: score the smoothed fixes (each given the whole walk).")] = False,
+    max_gap: Annotated[float, typer.Option(
+        "--max-gap", min=0.0, help="With --track: a new walk starts after a gap longer than this (s).")] = 60.0,
+    max_speed: Annotated[float, typer.Option(
+        "--max-speed", min=0.01, help="With --track: top speed of the receiver (m/s).")] = 2.0,
 ) -> None:
     """Localize every fingerprint of the test file from its readings alone, and compare with its position.
 
@@ -47,10 +57,7 @@ def evaluate(
     statistics of the paper's Table I (metres, 2-D) and the floor accuracy.
     The JSON keys are the same for every method.
     """
-    import json
-
     from osmag_wifi_spec.errors import CalibrationError, OsmAgModelError
-    from osmag_wifi_spec.localization.calibrate import Calibration
     from osmag_wifi_spec.localization.evaluate import (
         EvaluationReport,
         evaluate_calibrated_cv,
@@ -64,11 +71,20 @@ def evaluate(
 
     try:
         plan = _plan(method, map_file, test, fingerprints, cv)
+        if smooth and not track:
+            raise PlanError("--smooth smooths tracks: give --track too", "--smooth")
         tests = load_map(test, needs="fingerprint", warn=False) if test is not None else None
         if tests is not None and not tests.fingerprints:
             raise OsmAgModelError("the test file has no fingerprint nodes", path=test,
                                   hint="give a file with osmAG:node:type=fingerprint nodes")
         locator, test_fps, model, source = _locator(plan, tests, map_file, fingerprints, k)
+        if track:
+            assert test is not None  # the plan tracks test scans only
+            tracked, fold_cals, walks = _tracked(plan, locator, test, test_fps, smooth, max_gap, max_speed)
+            report = EvaluationReport(plan.method, plan.cv, str(source), _track_name(test, plan), model, k, tracked,
+                                      tuple(fold_cals), walks=walks, smoothed=smooth)
+            _print(report, format)
+            return
         calibrations: list[Calibration] = []
         result: Evaluation
         if tests is None:
@@ -96,10 +112,52 @@ def evaluate(
         raise typer.BadParameter(exc.message, param_hint=exc.option) from None
     _warn_no_level(result, test or fingerprints)
     report = EvaluationReport(plan.method, plan.cv, str(source), test_name, model, k, result, tuple(calibrations))
+    _print(report, format)
+
+
+def _print(report: EvaluationReport, format: OutputFormat) -> None:
+    import json
+
     if format is OutputFormat.json:
         typer.echo(json.dumps(report.to_json(), indent=2))
     else:
         typer.echo("\n".join(report.text_lines()))
+
+
+def _track_name(test: Path, plan: EvaluationPlan) -> str:
+    return f"{test} ({plan.cv_name}, calibrated on the other folds)" if plan.cv is not None else str(test)
+
+
+def _tracked(plan: EvaluationPlan, locator: Locator, test: Path, test_fps: list[Fingerprint], smooth: bool,
+             max_gap: float, max_speed: float) -> tuple[Evaluation, list[Calibration], int]:
+    """Track the test scans as walks: the evaluation, the calibrations of --cv, and the number of walks."""
+    from osmag_wifi_spec.errors import CalibrationError, InsufficientDataError
+    from osmag_wifi_spec.localization.evaluate import evaluate_walks, evaluate_walks_cv
+    from osmag_wifi_spec.localization.localizer import Localizer
+    from osmag_wifi_spec.localization.walks import split_walks
+    from osmag_wifi_spec.tools.common import progress
+    from osmag_wifi_spec.tools.runtime import is_quiet
+
+    if not isinstance(locator, Localizer):
+        raise PlanError("--track works with --method ap", "--track")
+    try:
+        walks = split_walks(test_fps, max_gap)
+    except InsufficientDataError as exc:
+        hint = "give test scans with time_start_ns tags, or evaluate without --track"
+        raise exc.with_path(test).with_hint(hint) from None
+    calibrations: list[Calibration] = []
+    if plan.cv is not None:
+        with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
+            plan.check_folds(len(test_fps), "test scans")
+            try:
+                result, calibrations = evaluate_walks_cv(plan.folds, locator, test_fps, walks, smooth=smooth,
+                                                         max_speed=max_speed, progress=advance)
+            except CalibrationError as exc:
+                raise exc.with_path(test).with_hint("give more test scans, or fewer folds") from None
+    else:
+        with progress("tracking", len(test_fps), quiet=is_quiet()) as advance:
+            result = evaluate_walks(locator, walks, smooth=smooth, max_speed=max_speed, progress=advance)
+    return result, calibrations, len(walks)
 
 
 def _plan(method: Method, map_file: Path | None, test: Path | None, fingerprints: Path | None,

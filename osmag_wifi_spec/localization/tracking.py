@@ -1,0 +1,368 @@
+"""Tracking: follow a moving receiver over a sequence of scans on the osmAG.
+
+A grid filter (a hidden Markov model) on the :class:`Localizer`'s candidate
+positions.  The belief over the candidates is carried from scan to scan:
+
+1. **Motion** spreads it along the map.  A sparse kernel links each candidate
+   to the candidates within :data:`STEP_M` that a straight line reaches
+   without crossing a wall (passages open walls, so doors are crossed), and
+   candidates of ``stairs`` and ``elevator`` areas to those of the same
+   shaft one level up or down: the only way between levels.  Applying it
+   ``m`` times diffuses the belief along the corridors and rooms; ``m``
+   grows with the time since the last scan so that the spread's RMS is the
+   distance a receiver moving at up to ``max_speed`` covers
+   (uniform speeds give an RMS of ``max_speed * dt / sqrt(3)``), up to
+   :data:`MAX_STEPS` applications.
+2. **Recovery**: a share ``mix`` of the predicted belief is spread evenly
+   over every candidate (a jump anywhere), so the next scan's own
+   likelihood, that is its global single-scan posterior, comes through and a
+   lost or kidnapped track comes back.  Beyond the longest diffusion the
+   share grows towards an even spread: after a long gap the scan decides.
+3. **Update**: the belief is multiplied by the scan's likelihood, tempered
+   by :data:`TEMPER`: a scan's readings share shadowing with the previous
+   scan's, so successive likelihoods are not independent evidence.
+
+The fix is the localizer's fix of the belief (level by mass, posterior mean,
+covariance).  :meth:`Tracker.smooth` runs the backward pass of the
+forward-backward algorithm over the stored beliefs and gives every scan's
+fix given all the scans.  Optional odometry (relative steps in its own frame)
+shifts the belief by the step rotated by an estimated heading offset, and
+narrows the diffusion to the odometry's drift.
+
+The transition is never a dense candidate-by-candidate matrix: one sparse
+kernel with about ``pi * STEP_M**2 / grid**2`` entries a row.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, fields
+from itertools import pairwise
+
+import numpy as np
+import numpy.typing as npt
+import scipy.sparse as sp
+import shapely
+from scipy.spatial import cKDTree
+
+from osmag_wifi_spec.errors import OsmAgParameterError
+from osmag_wifi_spec.localization.localizer import Evidence, Fix, Localizer, Scan
+from osmag_wifi_spec.model.osmag import VERTICAL_AREA_TYPES
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Default top speed of the receiver (m/s): a brisk walk.
+DEFAULT_MAX_SPEED = 2.0
+#: Reach of one application of the motion kernel (m).
+STEP_M = 3.0
+#: Most kernel applications per scan; longer gaps spread the rest evenly.
+MAX_STEPS = 40
+#: Share of the belief spread evenly over all candidates at each scan.
+DEFAULT_MIX = 0.02
+#: Power applied to each scan's likelihood (correlated shadowing between scans).
+TEMPER = 0.5
+#: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
+ODOMETRY_DRIFT = 0.15
+#: Headings tried for the unknown rotation between the odometry frame and the map.
+HEADINGS = 36
+
+
+@dataclass(frozen=True)
+class TrackFix(Fix):
+    """A :class:`Fix` of one scan of a track, with the scan's time ``t`` (s)."""
+
+    t: float = 0.0
+
+    @classmethod
+    def at(cls, fix: Fix, t: float) -> TrackFix:
+        """``fix`` at time ``t``."""
+        return cls(**{f.name: getattr(fix, f.name) for f in fields(Fix)}, t=t)
+
+
+@dataclass(frozen=True)
+class Odometry:
+    """A relative step since the previous scan, in the odometry's own frame (m)."""
+
+    dx: float
+    dy: float
+
+
+class MotionModel:
+    """The sparse motion kernel on a localizer's candidates (build once per map)."""
+
+    def __init__(self, localizer: Localizer, step_m: float = STEP_M) -> None:
+        xy, level = localizer.candidate_xy, localizer.candidate_level
+        n = len(xy)
+        self.step_m = step_m
+        pairs = [_level_pairs(localizer, lv, step_m) for lv in np.unique(level)]
+        pairs.append(_vertical_pairs(localizer, step_m))
+        pairs.append(_passage_pairs(localizer, step_m))
+        ij = np.unique(np.sort(np.vstack(pairs), axis=1), axis=0)
+        deg = np.bincount(ij.ravel(), minlength=n)
+        # Metropolis weights: symmetric and rows summing to one, so the belief
+        # has no drift towards well-linked candidates (doors, open floor).
+        w = 1.0 / np.maximum(deg[ij[:, 0]], deg[ij[:, 1]])
+        off = sp.coo_matrix((np.concatenate([w, w]), (np.concatenate([ij[:, 0], ij[:, 1]]),
+                                                       np.concatenate([ij[:, 1], ij[:, 0]]))), shape=(n, n))
+        stay = 1.0 - np.asarray(off.sum(axis=1)).ravel()
+        #: P[i, j] = P(j | i), symmetric: forward and backward passes both multiply by it.
+        self.p = sp.csr_matrix(off + sp.diags(stay), dtype=np.float32)
+        self.pt = self.p
+        self.n = n
+        #: Mean squared displacement per application (m²), measured over MAX_STEPS from spread-out
+        #: starts: rooms and corridors confine the spread below the kernel's own step.
+        self.step_ms = _confined_step(self.p, xy)
+
+    def steps(self, rms_m: float) -> tuple[int, float]:
+        """Kernel applications for a spread of RMS ``rms_m``, and the share left to spread evenly."""
+        want = rms_m * rms_m / self.step_ms
+        m = int(min(round(want), MAX_STEPS))
+        rest = 0.0 if want <= MAX_STEPS else 1.0 - MAX_STEPS / want
+        return m, rest
+
+
+@dataclass
+class _Step:
+    t: float
+    evidence: Evidence
+    lik: npt.NDArray[np.float32]
+    m: int
+    jump: float
+    shift: npt.NDArray[np.int64] | None
+    filtered: npt.NDArray[np.float32]
+
+
+class Tracker:
+    """Follow one receiver over scans in time order.  Call :meth:`update` per scan.
+
+    Parameters
+    ----------
+    localizer
+        The single-scan localizer whose candidates, likelihood and fixes the tracker uses.
+    max_speed
+        Top speed of the receiver (m/s).
+    mix
+        Share of the belief spread over all candidates at each scan (recovery).
+    motion
+        A motion model to share between trackers on the same localizer.
+    """
+
+    def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
+                 temper: float = TEMPER, motion: MotionModel | None = None) -> None:
+        if not (math.isfinite(max_speed) and max_speed > 0):
+            raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
+        if not 0.0 <= mix < 1.0:
+            raise OsmAgParameterError(f"mix {mix:g}: give 0 to below 1", param="mix")
+        self.localizer = localizer
+        self.max_speed = max_speed
+        self.mix = mix
+        self.temper = temper
+        self.motion = motion if motion is not None else MotionModel(localizer)
+        self._steps: list[_Step] = []
+        self._belief: npt.NDArray[np.float32] | None = None
+        self._odo: list[tuple[float, float, float, float]] = []  # odometry step and fix step
+        self._heading: float | None = None
+        self._tree: cKDTree | None = None
+
+    @property
+    def heading_offset(self) -> float | None:
+        """The estimated rotation (rad) from the odometry frame to the map, once odometry was given."""
+        return self._heading
+
+    def reset(self) -> None:
+        """Forget the track: the next scan starts a new one."""
+        self._steps.clear()
+        self._belief = None
+        self._odo.clear()
+        self._heading = None
+
+    def update(self, scan: Scan, t: float, odometry: Odometry | None = None) -> TrackFix:
+        """The fix of ``scan``, taken at ``t`` seconds, from this and the earlier scans only.
+
+        Times must not go backwards.  A scan without a reading of a map AP
+        moves the belief and gives the prediction as its fix.
+        """
+        loc = self.localizer
+        ev = loc.evidence(scan)
+        lik = np.exp(self.temper * (ev.loglik - ev.loglik.max())).astype(np.float32)
+        n = self.motion.n
+        if self._belief is None:
+            m, jump, shift = 0, 1.0, None
+            prior = np.full(n, 1.0 / n, dtype=np.float32)
+        else:
+            dt = t - self._steps[-1].t
+            if dt < 0:
+                raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._steps[-1].t:g} s",
+                                          param="t")
+            shift = None
+            rms = self.max_speed * dt / math.sqrt(3.0)
+            if odometry is not None:
+                shift = self._odometry_shift(odometry)
+                if shift is not None:
+                    rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), loc.grid_m)
+            m, rest = self.motion.steps(rms)
+            jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
+            prior = self._predict(self._belief, m, jump, shift)
+        post = prior * lik
+        total = float(post.sum())
+        post = post / total if total > 0 and math.isfinite(total) else lik / lik.sum()
+        self._belief = post.astype(np.float32)
+        self._steps.append(_Step(t, ev, lik, m, jump, shift, self._belief))
+        fix = TrackFix.at(loc.fix_of(ev, _log(self._belief)), t)
+        if odometry is not None:
+            self._learn_heading(odometry, fix)
+        return fix
+
+    def smooth(self) -> list[TrackFix]:
+        """The fixes of every scan so far given all of them (forward-backward)."""
+        if not self._steps:
+            return []
+        n = self.motion.n
+        beta = np.ones(n, dtype=np.float32)
+        out: list[TrackFix] = []
+        for k in range(len(self._steps) - 1, -1, -1):
+            s = self._steps[k]
+            post = s.filtered * beta
+            post /= post.sum()
+            out.append(TrackFix.at(self.localizer.fix_of(s.evidence, _log(post)), s.t))
+            if k == 0:
+                break
+            # beta_{k-1} = T_k (lik_k * beta_k), T_k the transition into step k
+            v = s.lik * beta
+            back = v if s.shift is None else _unshift(v, s.shift)
+            for _ in range(s.m):
+                back = self.motion.p @ back
+            beta = ((1.0 - s.jump) * back + s.jump * float(v.mean())).astype(np.float32)
+            beta /= beta.max()
+        out.reverse()
+        return out
+
+    # -- steps ----------------------------------------------------------------------
+
+    def _predict(self, belief: npt.NDArray[np.float32], m: int, jump: float,
+                 shift: npt.NDArray[np.int64] | None) -> npt.NDArray[np.float32]:
+        b = belief if shift is None else np.bincount(shift, weights=belief, minlength=len(belief)).astype(np.float32)
+        for _ in range(m):
+            b = self.motion.pt @ b
+        return ((1.0 - jump) * b + jump / len(b)).astype(np.float32)
+
+    def _odometry_shift(self, odo: Odometry) -> npt.NDArray[np.int64] | None:
+        """Where each candidate goes by the odometry step in the map, once the heading is known."""
+        if self._heading is None:
+            return None
+        c, s = math.cos(self._heading), math.sin(self._heading)
+        d = np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
+        loc = self.localizer
+        if self._tree is None:
+            self._tree = cKDTree(np.column_stack([loc.candidate_xy, loc.candidate_level * 1e4]))
+        target = np.column_stack([loc.candidate_xy + d, loc.candidate_level * 1e4])
+        _, j = self._tree.query(target)
+        return np.asarray(j, dtype=np.int64)
+
+    def _learn_heading(self, odo: Odometry, fix: TrackFix) -> None:
+        """Estimate the odometry's rotation from its steps against the fixes' steps (2-D Procrustes)."""
+        if len(self._steps) < 2:
+            self._last_fix = (fix.x, fix.y)
+            return
+        px, py = getattr(self, "_last_fix", (fix.x, fix.y))
+        self._last_fix = (fix.x, fix.y)
+        self._odo.append((odo.dx, odo.dy, fix.x - px, fix.y - py))
+        a = np.array(self._odo)
+        travelled = float(np.hypot(a[:, 0], a[:, 1]).sum())
+        if len(a) < 3 or travelled < 5.0:
+            return
+        # The rotation that best maps odometry steps onto fix steps.
+        cross = float(np.sum(a[:, 0] * a[:, 3] - a[:, 1] * a[:, 2]))
+        dot = float(np.sum(a[:, 0] * a[:, 2] + a[:, 1] * a[:, 3]))
+        self._heading = math.atan2(cross, dot)
+
+
+def _confined_step(p: sp.csr_matrix, xy: FloatArray, probes: int = 64) -> float:
+    """Mean squared displacement per kernel application after :data:`MAX_STEPS` applications."""
+    n = len(xy)
+    start = np.linspace(0, n - 1, min(probes, n)).astype(np.int64)
+    b = sp.csr_matrix((np.ones(len(start), dtype=np.float32), (start, np.arange(len(start)))),
+                      shape=(n, len(start))).toarray()
+    for _ in range(MAX_STEPS):
+        b = p @ b
+    d2 = (xy[:, None, :] - xy[start][None, :, :]) ** 2
+    return float(np.mean((b * d2.sum(axis=2)).sum(axis=0))) / MAX_STEPS
+
+
+def _log(p: npt.NDArray[np.float32]) -> FloatArray:
+    with np.errstate(divide="ignore"):
+        return np.log(p.astype(np.float64))
+
+
+def _unshift(v: npt.NDArray[np.float32], shift: npt.NDArray[np.int64]) -> npt.NDArray[np.float32]:
+    """The adjoint of moving each candidate's mass to ``shift``: each candidate reads its target's value."""
+    out: npt.NDArray[np.float32] = v[shift]
+    return out
+
+
+def _level_pairs(localizer: Localizer, level: int, step_m: float) -> npt.NDArray[np.int64]:
+    """Candidate pairs of one level within ``step_m`` whose straight line crosses no wall."""
+    idx = np.flatnonzero(localizer.candidate_level == level)
+    xy = localizer.candidate_xy[idx]
+    pairs = cKDTree(xy).query_pairs(step_m + 1e-9, output_type="ndarray")
+    if len(pairs) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    lw = localizer.walls.levels.get(int(level))
+    if lw is not None and len(lw.segments):
+        lines = shapely.linestrings(np.stack([xy[pairs[:, 0]], xy[pairs[:, 1]]], axis=1))
+        hit = lw.tree.query(lines, predicate="intersects")[0]
+        keep = np.ones(len(pairs), dtype=bool)
+        keep[hit] = False
+        pairs = pairs[keep]
+    out: npt.NDArray[np.int64] = idx[pairs]
+    return out
+
+
+def _passage_pairs(localizer: Localizer, step_m: float) -> npt.NDArray[np.int64]:
+    """Pairs of candidates near each passage, on its levels: a door links the two sides it joins.
+
+    Grid lines through a door narrower than the grid often clip its jambs,
+    so each passage links the candidates within ``step_m`` of its middle.
+    """
+    xy, level = localizer.candidate_xy, localizer.candidate_level
+    tree = cKDTree(xy)
+    out = [np.zeros((0, 2), dtype=np.int64)]
+    for p in localizer.map.passages:
+        if len(p.xy) != 2 or not np.isfinite(p.xy).all():
+            continue
+        levels = {a.level for a in (p.from_area, p.to_area) if a is not None and a.level is not None}
+        if p.level is not None:
+            levels.add(p.level)
+        mid = p.xy.mean(axis=0)
+        reach = max(step_m, float(np.hypot(*(p.xy[1] - p.xy[0]))) / 2.0)
+        near = np.asarray(tree.query_ball_point(mid, reach), dtype=np.int64)
+        near = near[np.isin(level[near], list(levels))]
+        if len(near) > 1:
+            i, j = np.triu_indices(len(near), 1)
+            out.append(np.column_stack([near[i], near[j]]))
+    return np.vstack(out)
+
+
+def _vertical_pairs(localizer: Localizer, step_m: float) -> npt.NDArray[np.int64]:
+    """Pairs of candidates in stairs or elevator areas on adjacent levels, within ``step_m`` in plan."""
+    xy, level = localizer.candidate_xy, localizer.candidate_level
+    vertical = np.zeros(len(xy), dtype=bool)
+    levels = sorted(int(v) for v in np.unique(level))
+    for lv in levels:
+        polys = [a.valid_polygon for a in localizer.map.areas_on(lv)
+                 if a.area_type in VERTICAL_AREA_TYPES and a.valid_polygon is not None]
+        if polys:
+            sel = level == lv
+            shaft = shapely.union_all(polys)
+            vertical[sel] = shapely.contains_xy(shaft, xy[sel, 0], xy[sel, 1])
+    out = [np.zeros((0, 2), dtype=np.int64)]
+    for lo, hi in pairwise(levels):
+        a = np.flatnonzero(vertical & (level == lo))
+        b = np.flatnonzero(vertical & (level == hi))
+        if len(a) == 0 or len(b) == 0:
+            continue
+        near = cKDTree(xy[a]).query_ball_tree(cKDTree(xy[b]), step_m + 1e-9)
+        ij = [(int(a[i]), int(b[j])) for i, js in enumerate(near) for j in js]
+        if ij:
+            out.append(np.array(ij, dtype=np.int64))
+    return np.vstack(out)
