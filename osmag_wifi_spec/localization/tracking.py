@@ -63,8 +63,10 @@ DEFAULT_MIX = 0.02
 TEMPER = 0.5
 #: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
 ODOMETRY_DRIFT = 0.15
-#: Headings tried for the unknown rotation between the odometry frame and the map.
-HEADINGS = 36
+#: The least spread after an odometry shift (m): the odometry's drift and the grid's rounding.
+ODOMETRY_MIN_SPREAD_M = 1.5
+#: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
+MIN_HEADING_SPREAD_M = 3.0
 
 
 @dataclass(frozen=True)
@@ -128,7 +130,7 @@ class _Step:
     lik: npt.NDArray[np.float32]
     m: int
     jump: float
-    shift: npt.NDArray[np.int64] | None
+    shift: _Shift | None
     filtered: npt.NDArray[np.float32]
 
 
@@ -160,9 +162,9 @@ class Tracker:
         self.motion = motion if motion is not None else MotionModel(localizer)
         self._steps: list[_Step] = []
         self._belief: npt.NDArray[np.float32] | None = None
-        self._odo: list[tuple[float, float, float, float]] = []  # odometry step and fix step
+        self._odo_path: list[tuple[float, float]] = []  # the odometry's positions, in its frame
+        self._fix_path: list[tuple[float, float]] = []
         self._heading: float | None = None
-        self._tree: cKDTree | None = None
 
     @property
     def heading_offset(self) -> float | None:
@@ -173,7 +175,8 @@ class Tracker:
         """Forget the track: the next scan starts a new one."""
         self._steps.clear()
         self._belief = None
-        self._odo.clear()
+        self._odo_path.clear()
+        self._fix_path.clear()
         self._heading = None
 
     def update(self, scan: Scan, t: float, odometry: Odometry | None = None) -> TrackFix:
@@ -199,7 +202,7 @@ class Tracker:
             if odometry is not None:
                 shift = self._odometry_shift(odometry)
                 if shift is not None:
-                    rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), loc.grid_m)
+                    rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), ODOMETRY_MIN_SPREAD_M)
             m, rest = self.motion.steps(rms)
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
             prior = self._predict(self._belief, m, jump, shift)
@@ -229,7 +232,7 @@ class Tracker:
                 break
             # beta_{k-1} = T_k (lik_k * beta_k), T_k the transition into step k
             v = s.lik * beta
-            back = v if s.shift is None else _unshift(v, s.shift)
+            back = v if s.shift is None else s.shift.backward(v)
             for _ in range(s.m):
                 back = self.motion.p @ back
             beta = ((1.0 - s.jump) * back + s.jump * float(v.mean())).astype(np.float32)
@@ -240,64 +243,104 @@ class Tracker:
     # -- steps ----------------------------------------------------------------------
 
     def _predict(self, belief: npt.NDArray[np.float32], m: int, jump: float,
-                 shift: npt.NDArray[np.int64] | None) -> npt.NDArray[np.float32]:
-        b = belief if shift is None else np.bincount(shift, weights=belief, minlength=len(belief)).astype(np.float32)
+                 shift: _Shift | None) -> npt.NDArray[np.float32]:
+        b = belief if shift is None else shift.forward(belief)
         for _ in range(m):
             b = self.motion.pt @ b
         return ((1.0 - jump) * b + jump / len(b)).astype(np.float32)
 
-    def _odometry_shift(self, odo: Odometry) -> npt.NDArray[np.int64] | None:
-        """Where each candidate goes by the odometry step in the map, once the heading is known."""
+    def _odometry_shift(self, odo: Odometry) -> _Shift | None:
+        """Where each candidate's mass goes by the odometry step in the map, once the heading is known."""
         if self._heading is None:
             return None
         c, s = math.cos(self._heading), math.sin(self._heading)
         d = np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
-        loc = self.localizer
-        if self._tree is None:
-            self._tree = cKDTree(np.column_stack([loc.candidate_xy, loc.candidate_level * 1e4]))
-        target = np.column_stack([loc.candidate_xy + d, loc.candidate_level * 1e4])
-        _, j = self._tree.query(target)
-        return np.asarray(j, dtype=np.int64)
+        return _Shift.of(self.localizer, d)
 
     def _learn_heading(self, odo: Odometry, fix: TrackFix) -> None:
-        """Estimate the odometry's rotation from its steps against the fixes' steps (2-D Procrustes)."""
-        if len(self._steps) < 2:
-            self._last_fix = (fix.x, fix.y)
+        """Estimate the odometry's rotation: the odometry path against the fixes' path (2-D Procrustes).
+
+        Whole paths, not single steps: a step is shorter than a fix's error,
+        a path of several steps is not.
+        """
+        last = self._odo_path[-1] if self._odo_path else (0.0, 0.0)
+        self._odo_path.append((last[0] + odo.dx, last[1] + odo.dy))
+        self._fix_path.append((fix.x, fix.y))
+        o = np.array(self._odo_path)
+        f = np.array(self._fix_path)
+        o = o - o.mean(axis=0)
+        f = f - f.mean(axis=0)
+        if len(o) < 3 or math.sqrt(float(np.mean(np.sum(o * o, axis=1)))) < MIN_HEADING_SPREAD_M:
             return
-        px, py = getattr(self, "_last_fix", (fix.x, fix.y))
-        self._last_fix = (fix.x, fix.y)
-        self._odo.append((odo.dx, odo.dy, fix.x - px, fix.y - py))
-        a = np.array(self._odo)
-        travelled = float(np.hypot(a[:, 0], a[:, 1]).sum())
-        if len(a) < 3 or travelled < 5.0:
-            return
-        # The rotation that best maps odometry steps onto fix steps.
-        cross = float(np.sum(a[:, 0] * a[:, 3] - a[:, 1] * a[:, 2]))
-        dot = float(np.sum(a[:, 0] * a[:, 2] + a[:, 1] * a[:, 3]))
+        cross = float(np.sum(o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
+        dot = float(np.sum(o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
         self._heading = math.atan2(cross, dot)
+
+
+@dataclass(frozen=True)
+class _Shift:
+    """Each candidate's mass moved by a step: split between the grid cells around its target (bilinear).
+
+    Rounding to the nearest candidate instead would lose up to half a cell
+    every step, always the same way.
+    """
+
+    source: npt.NDArray[np.int64]
+    target: npt.NDArray[np.int64]
+    weight: npt.NDArray[np.float32]
+
+    @classmethod
+    def of(cls, loc: Localizer, d: FloatArray) -> _Shift:
+        xy, level, g = loc.candidate_xy, loc.candidate_level, loc.grid_m
+        key = {(int(i), int(j), int(v)): k for k, (i, j, v) in
+               enumerate(zip(np.round(xy[:, 0] / g), np.round(xy[:, 1] / g), level, strict=True))}
+        p = (xy + d) / g
+        f = np.floor(p)
+        u = p - f
+        src, dst, wts = [], [], []
+        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            w = (u[:, 0] if dx else 1 - u[:, 0]) * (u[:, 1] if dy else 1 - u[:, 1])
+            idx = np.array([key.get((int(a) + dx, int(b) + dy, int(v)), -1)
+                            for a, b, v in zip(f[:, 0], f[:, 1], level, strict=True)])
+            ok = (idx >= 0) & (w > 0)
+            src.append(np.flatnonzero(ok))
+            dst.append(idx[ok])
+            wts.append(w[ok])
+        source, target, weight = np.concatenate(src), np.concatenate(dst), np.concatenate(wts)
+        total = np.bincount(source, weights=weight, minlength=len(xy))
+        # Mass whose target is off the map stays where it is (a wall stops the robot).
+        stuck = np.flatnonzero(total == 0)
+        source = np.concatenate([source, stuck])
+        target = np.concatenate([target, stuck])
+        weight = np.concatenate([weight / np.maximum(total[source[:len(weight)]], 1e-12), np.ones(len(stuck))])
+        return cls(source, target, weight.astype(np.float32))
+
+    def forward(self, b: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        out: npt.NDArray[np.float32] = np.bincount(self.target, weights=b[self.source] * self.weight,
+                                                   minlength=len(b)).astype(np.float32)
+        return out
+
+    def backward(self, v: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        out: npt.NDArray[np.float32] = np.bincount(self.source, weights=v[self.target] * self.weight,
+                                                   minlength=len(v)).astype(np.float32)
+        return out
 
 
 def _confined_step(p: sp.csr_matrix, xy: FloatArray, probes: int = 64) -> float:
     """Mean squared displacement per kernel application after :data:`MAX_STEPS` applications."""
     n = len(xy)
     start = np.linspace(0, n - 1, min(probes, n)).astype(np.int64)
-    b = sp.csr_matrix((np.ones(len(start), dtype=np.float32), (start, np.arange(len(start)))),
-                      shape=(n, len(start))).toarray()
+    b = np.zeros((n, len(start)), dtype=np.float32)
+    b[start, np.arange(len(start))] = 1.0
     for _ in range(MAX_STEPS):
         b = p @ b
-    d2 = (xy[:, None, :] - xy[start][None, :, :]) ** 2
-    return float(np.mean((b * d2.sum(axis=2)).sum(axis=0))) / MAX_STEPS
+    d2 = ((xy[:, None, :] - xy[start][None, :, :]) ** 2).sum(axis=2)
+    return float(np.mean((b * d2).sum(axis=0))) / MAX_STEPS
 
 
 def _log(p: npt.NDArray[np.float32]) -> FloatArray:
     with np.errstate(divide="ignore"):
         return np.log(p.astype(np.float64))
-
-
-def _unshift(v: npt.NDArray[np.float32], shift: npt.NDArray[np.int64]) -> npt.NDArray[np.float32]:
-    """The adjoint of moving each candidate's mass to ``shift``: each candidate reads its target's value."""
-    out: npt.NDArray[np.float32] = v[shift]
-    return out
 
 
 def _level_pairs(localizer: Localizer, level: int, step_m: float) -> npt.NDArray[np.int64]:

@@ -1,0 +1,242 @@
+"""Tracking against single-scan localization: real walks and simulated walks, accuracy and speed.
+
+    python bench/bench_track.py [--seeds 0 1 2] [--quick]
+
+Prints, for the issue's targets:
+
+* real data: the 66 FingerprintedAreas.osm scans tracked as the walks their
+  ``time_start_ns`` give (gaps over 60 s), uncalibrated and calibrated on the
+  other folds (6 folds), causal and smoothed, against each scan located alone;
+* simulated walks through the real building: the survey simulator's readings
+  along its robot path (0.7 m/s, a scan every 2 s, 40 scans a walk) from the
+  48 APs of AP_MAP.osm, located on an AP map of those APs with the paper's
+  model (so the physics differ from the simulation's), on several seeds and
+  in a second world with other physics (8 dB shadowing); causal without and
+  with odometry (true steps with 5 % noise, rotated by an unknown heading),
+  and smoothed;
+* the median time of one update on the real AP map, the share of errors
+  within sigma_m, and a kidnapping test (the receiver jumps mid-walk; scans
+  until the track is back within 3 m).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from osmag_wifi_spec.io import read_map_document
+from osmag_wifi_spec.localization.evaluate import Evaluation, evaluate, evaluate_walks, evaluate_walks_cv, scan_of
+from osmag_wifi_spec.localization.calibrate import cross_validate
+from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
+from osmag_wifi_spec.localization import simulate
+from osmag_wifi_spec.localization.tracking import MotionModel, Odometry, Tracker
+from osmag_wifi_spec.localization.walks import split_walks
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.wifi import in_frame
+
+DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "shanghaitech"
+SPEED = 0.7
+PERIOD_S = 2.0
+WALK = 40
+SKIP = 5  # the issue's simulated targets count errors after the first 5 scans of a walk
+
+
+def stats(e: list[float] | np.ndarray) -> str:
+    a = np.asarray(e, dtype=float)
+    return f"mean {a.mean():5.2f}  p95 {np.percentile(a, 95):5.2f}"
+
+
+def row(name: str, ev: Evaluation) -> None:
+    m = ev.metrics()
+    print(f"  {name:<34} mean {m['mean_m']:5.2f}  p95 {m['p95_m']:5.2f}  level {m['floor_accuracy']:.1%}"
+          f"  within sigma {m['within_sigma']:.0%}")
+
+
+def real(ap_map: OsmAgMap) -> Localizer:
+    loc = Localizer(ap_map)
+    tests = in_frame(OsmAgMap.from_document(read_map_document(DATA / "FingerprintedAreas.osm")).fingerprints,
+                     loc.frame)
+    walks = split_walks(tests)
+    print(f"real data: {len(tests)} scans, walks of {[len(w) for w in walks]}")
+    row("single scan, uncalibrated", evaluate(loc, tests))
+    row("track causal, uncalibrated", evaluate_walks(loc, walks))
+    row("track smoothed, uncalibrated", evaluate_walks(loc, walks, smooth=True))
+    row("single scan, 6-fold calibrated", cross_validate(loc, tests, 6)[0])
+    row("track causal, 6-fold calibrated", evaluate_walks_cv(6, loc, tests, walks)[0])
+    row("track smoothed, 6-fold calibrated", evaluate_walks_cv(6, loc, tests, walks, smooth=True)[0])
+    return loc
+
+
+@dataclass
+class SimWalk:
+    xy: np.ndarray
+    level: np.ndarray
+    scans: list[Scan]
+
+
+#: The worlds simulated: the simulator's own physics, and one with stronger walls, floors and shadowing.
+WORLDS = {
+    "simulator's physics, 6 dB": (None, 6.0),
+    "other physics (n 2.8, walls 9 dB, floors 20 dB), 8 dB": (
+        {"5G": simulate.TruthBand(-38.0, 2.8, 9.0, 20.0, simulate.TRUTH["5G"].channels),
+         "2G4": simulate.TruthBand(-33.0, 2.6, 7.0, 17.0, simulate.TRUTH["2G4"].channels)}, 8.0),
+}
+
+
+def world_ap_map(seed: int, sigma: float, tmp: Path) -> OsmAgMap:
+    """The AP map the pipeline places from a simulated survey of 1500 scans (localize-aps)."""
+    base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
+    truth = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False).access_points
+    survey = simulate.simulate_survey(base, truth, points=1500, sigma=sigma, seed=seed)
+    simulate.apply_survey(base, survey)
+    (tmp / "survey.osm").write_bytes(base.document.to_bytes())
+    subprocess.run([sys.executable, "-m", "osmag_wifi_spec", "-q", "localize-aps", str(tmp / "survey.osm"),
+                    "-o", str(tmp / "aps.osm"), "--overwrite"], check=True, stdout=subprocess.DEVNULL)
+    return OsmAgMap.from_document(read_map_document(tmp / "aps.osm"), warn=False)
+
+
+def sim_walks(base: OsmAgMap, aps_map: OsmAgMap, seed: int, sigma: float, count: int) -> list[SimWalk]:
+    """Walks of WALK scans along the simulator's robot path, a scan every SPEED * PERIOD_S metres."""
+    path = simulate.survey_path(base)
+    # survey_path samples every metre; ask for one point per step of the walk.
+    n = int(len(path) / (SPEED * PERIOD_S))
+    # The same seed draws the same world (radios, wall losses, shadowing fields) at other positions.
+    survey = simulate.simulate_survey(base, aps_map.access_points, points=n, sigma=sigma, seed=seed)
+    fps = survey.fingerprints
+    xy = np.array([[f.x, f.y] for f in fps])
+    lv = np.array([f.level for f in fps])
+    # A walk is a run along the path without jumps (the path moves between areas).
+    jump = (np.hypot(*np.diff(xy, axis=0).T) > 2.5 * SPEED * PERIOD_S) | (np.diff(lv) != 0)
+    starts = np.concatenate(([0], np.flatnonzero(jump) + 1, [len(fps)]))
+    runs = [(a, b) for a, b in zip(starts[:-1], starts[1:], strict=True) if b - a >= WALK]
+    rng = np.random.default_rng(seed)
+    picked = rng.choice(len(runs), min(count, len(runs)), replace=False)
+    out = []
+    for r in picked:
+        a, b = runs[int(r)]
+        a = int(rng.integers(a, b - WALK + 1))
+        sel = range(a, a + WALK)
+        out.append(SimWalk(xy[a:a + WALK], lv[a:a + WALK],
+                           [Scan.of(Reading(bs, rs, float(fr)) for bs, rs, fr in fps[i].readings) for i in sel]))
+    return out
+
+
+def track(loc: Localizer, motion: MotionModel, w: SimWalk, *, odometry: bool = False, seed: int = 0,
+          kidnap: int | None = None) -> tuple[list, list]:
+    """Causal and smoothed fixes of one simulated walk."""
+    rng = np.random.default_rng(seed)
+    heading = rng.uniform(-math.pi, math.pi)
+    c, s = math.cos(heading), math.sin(heading)
+    tr = Tracker(loc, motion=motion)
+    causal = []
+    for k, scan in enumerate(w.scans):
+        odo = None
+        if odometry and k > 0:
+            d = (w.xy[k] - w.xy[k - 1]) * (1 + rng.normal(0, 0.05)) + rng.normal(0, 0.05, 2)
+            odo = Odometry(c * d[0] + s * d[1], -s * d[0] + c * d[1])  # the map step in a rotated frame
+        causal.append(tr.update(scan, k * PERIOD_S, odo))
+    return causal, tr.smooth()
+
+
+def errors(fixes: list, w: SimWalk, skip: int = SKIP) -> tuple[list[float], list[bool], list[bool]]:
+    e = [math.hypot(f.x - x, f.y - y) for f, (x, y) in zip(fixes, w.xy, strict=True)][skip:]
+    lv = [f.level == v for f, v in zip(fixes, w.level, strict=True)][skip:]
+    within = [f.sigma_m >= x for f, x in zip(fixes[skip:], e, strict=True)]
+    return e, lv, within
+
+
+def located_alone(loc: Localizer, scans: list[Scan]) -> list:
+    """Each scan located alone; a scan hearing no AP of the map keeps the previous fix (as a robot would)."""
+    out: list = []
+    for s in scans:
+        try:
+            out.append(loc.locate(s))
+        except NoFixError:
+            out.append(out[-1] if out else loc.locate(next(x for x in scans if loc.evidence(x).observations)))
+    return out
+
+
+def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int) -> Localizer:
+    default = simulate.TRUTH
+    loc = None
+    for world, (physics, sigma) in WORLDS.items():
+        simulate.TRUTH = physics or default
+        print(f"simulated walks, {world}: {walks} walks of {WALK} scans a seed, errors after the first {SKIP}:")
+        for seed in seeds:
+            with tempfile.TemporaryDirectory() as tmp:
+                loc = Localizer(world_ap_map(seed, sigma, Path(tmp)))
+            motion = MotionModel(loc)
+            ws = sim_walks(base, truth_map, seed, sigma, walks)
+            res: dict[str, tuple[list[float], list[bool], list[bool]]] = {}
+            for name in ("single", "causal", "smoothed", "odometry"):
+                res[name] = ([], [], [])
+            for i, w in enumerate(ws):
+                single = located_alone(loc, w.scans)
+                causal, smoothed = track(loc, motion, w, seed=seed * 100 + i)
+                odo, _ = track(loc, motion, w, odometry=True, seed=seed * 100 + i)
+                for name, fixes in (("single", single), ("causal", causal), ("smoothed", smoothed),
+                                    ("odometry", odo)):
+                    e, lv, wi = errors(fixes, w)
+                    for acc, v in zip(res[name], (e, lv, wi), strict=True):
+                        acc.extend(v)  # type: ignore[arg-type]
+            print(f"  seed {seed}:")
+            for name, (e, lv, wi) in res.items():
+                print(f"    {name:<9} {stats(e)}  level {np.mean(lv):6.1%}  within sigma {np.mean(wi):4.0%}")
+    simulate.TRUTH = default
+    assert loc is not None
+    return loc
+
+
+def speed_and_kidnap(loc: Localizer, sim_loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
+    """Update time on the real AP map; kidnapping on the last simulated world's AP map."""
+    motion = MotionModel(loc)
+    ws = sim_walks(base, aps_map, 7, 6.0, 6)
+    # Updates on the real AP map, with simulated scans of the same APs every 2 s.
+    times = []
+    for w in ws:
+        tr = Tracker(loc, motion=motion)
+        for k, scan in enumerate(w.scans):
+            t = time.perf_counter()
+            tr.update(scan, k * PERIOD_S)
+            times.append(time.perf_counter() - t)
+    print(f"one update on the real AP map ({loc.candidates} candidates), a scan every {PERIOD_S:g} s: median "
+          f"{statistics.median(times) * 1000:.2f} ms over {len(times)} updates")
+    sim_motion = MotionModel(sim_loc)
+    # Kidnapping: the second half of one walk is spliced onto the first half of another.
+    back = []
+    for a, b in zip(ws[::2], ws[1::2], strict=False):
+        half = WALK // 2
+        spliced = SimWalk(np.vstack([a.xy[:half], b.xy[half:]]), np.concatenate([a.level[:half], b.level[half:]]),
+                          a.scans[:half] + b.scans[half:])
+        causal, _ = track(sim_loc, sim_motion, spliced)
+        e = [math.hypot(f.x - x, f.y - y) for f, (x, y) in zip(causal, spliced.xy, strict=True)][half:]
+        back.append(next((k + 1 for k, v in enumerate(e) if v <= 3.0), None))
+    print(f"kidnapping (teleport mid-walk): scans until within 3 m: {back}")
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument("--walks", type=int, default=10, help="simulated walks per seed")
+    ap.add_argument("--skip-real", action="store_true")
+    args = ap.parse_args()
+    if not (DATA / "AP_MAP.osm").is_file():
+        raise SystemExit(f"needs the real data in {DATA}")
+    ap_map = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False)
+    base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
+    loc = Localizer(ap_map) if args.skip_real else real(ap_map)
+    sim_loc = simulated(base, ap_map, args.seeds, args.walks)
+    speed_and_kidnap(loc, sim_loc, base, ap_map)
+
+
+if __name__ == "__main__":
+    main()
