@@ -47,7 +47,8 @@ DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "shan
 SPEED = 0.7
 PERIOD_S = 2.0
 WALK = 40
-SKIP = 5  # the issue's simulated targets count errors after the first 5 scans of a walk
+SKIP = 5
+NAMES = ("single", "causal", "smoothed", "odometry")  # the issue's simulated targets count errors after the first 5 scans of a walk
 
 
 def stats(e: list[float] | np.ndarray) -> str:
@@ -177,7 +178,7 @@ def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int)
             motion = MotionModel(loc)
             ws = sim_walks(base, truth_map, seed, sigma, walks)
             res: dict[str, tuple[list[float], list[bool], list[bool]]] = {}
-            for name in ("single", "causal", "smoothed", "odometry"):
+            for name in NAMES:
                 res[name] = ([], [], [])
             for i, w in enumerate(ws):
                 single = located_alone(loc, w.scans)

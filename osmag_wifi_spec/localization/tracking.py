@@ -36,6 +36,7 @@ kernel with about ``pi * STEP_M**2 / grid**2`` entries a row.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 from itertools import pairwise
 
@@ -165,6 +166,7 @@ class Tracker:
         self._odo_path: list[tuple[float, float]] = []  # the odometry's positions, in its frame
         self._fix_path: list[tuple[float, float]] = []
         self._heading: float | None = None
+        self._cells: _Cells | None = None
 
     @property
     def heading_offset(self) -> float | None:
@@ -255,7 +257,9 @@ class Tracker:
             return None
         c, s = math.cos(self._heading), math.sin(self._heading)
         d = np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
-        return _Shift.of(self.localizer, d)
+        if self._cells is None:
+            self._cells = _Cells(self.localizer)
+        return _Shift.of(self._cells, d)
 
     def _learn_heading(self, odo: Odometry, fix: TrackFix) -> None:
         """Estimate the odometry's rotation: the odometry path against the fixes' path (2-D Procrustes).
@@ -277,6 +281,27 @@ class Tracker:
         self._heading = math.atan2(cross, dot)
 
 
+class _Cells:
+    """Candidate index by grid cell and level, for moving mass by a step without a search."""
+
+    def __init__(self, localizer: Localizer) -> None:
+        self.xy, self.grid_m = localizer.candidate_xy, localizer.grid_m
+        ij = np.round(self.xy / self.grid_m).astype(np.int64)
+        self.lo = ij.min(axis=0)
+        ij -= self.lo
+        self.levels, self.lv = np.unique(localizer.candidate_level, return_inverse=True)
+        self.table = np.full((len(self.levels), *(ij.max(axis=0) + 1)), -1, dtype=np.int64)
+        self.table[self.lv, ij[:, 0], ij[:, 1]] = np.arange(len(self.xy))
+
+    def at(self, i: npt.NDArray[np.int64], j: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """The candidate in cell (i, j) (grid units) on each candidate's own level, or -1."""
+        i, j = i - self.lo[0], j - self.lo[1]
+        ok = (i >= 0) & (j >= 0) & (i < self.table.shape[1]) & (j < self.table.shape[2])
+        out = np.full(len(i), -1, dtype=np.int64)
+        out[ok] = self.table[self.lv[ok], i[ok], j[ok]]
+        return out
+
+
 @dataclass(frozen=True)
 class _Shift:
     """Each candidate's mass moved by a step: split between the grid cells around its target (bilinear).
@@ -290,23 +315,20 @@ class _Shift:
     weight: npt.NDArray[np.float32]
 
     @classmethod
-    def of(cls, loc: Localizer, d: FloatArray) -> _Shift:
-        xy, level, g = loc.candidate_xy, loc.candidate_level, loc.grid_m
-        key = {(int(i), int(j), int(v)): k for k, (i, j, v) in
-               enumerate(zip(np.round(xy[:, 0] / g), np.round(xy[:, 1] / g), level, strict=True))}
-        p = (xy + d) / g
+    def of(cls, cells: _Cells, d: FloatArray) -> _Shift:
+        p = (cells.xy + d) / cells.grid_m
         f = np.floor(p)
         u = p - f
         src, dst, wts = [], [], []
         for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
             w = (u[:, 0] if dx else 1 - u[:, 0]) * (u[:, 1] if dy else 1 - u[:, 1])
-            idx = np.array([key.get((int(a) + dx, int(b) + dy, int(v)), -1)
-                            for a, b, v in zip(f[:, 0], f[:, 1], level, strict=True)])
+            idx = cells.at(f[:, 0].astype(np.int64) + dx, f[:, 1].astype(np.int64) + dy)
             ok = (idx >= 0) & (w > 0)
             src.append(np.flatnonzero(ok))
             dst.append(idx[ok])
             wts.append(w[ok])
         source, target, weight = np.concatenate(src), np.concatenate(dst), np.concatenate(wts)
+        xy = cells.xy
         total = np.bincount(source, weights=weight, minlength=len(xy))
         # Mass whose target is off the map stays where it is (a wall stops the robot).
         stuck = np.flatnonzero(total == 0)
@@ -409,3 +431,108 @@ def _vertical_pairs(localizer: Localizer, step_m: float) -> npt.NDArray[np.int64
         if ij:
             out.append(np.array(ij, dtype=np.int64))
     return np.vstack(out)
+
+
+@dataclass(frozen=True)
+class TimedScans:
+    """Scans in time order, one per time: what :func:`track_scans` needs, and what it did to get there."""
+
+    time_ns: npt.NDArray[np.int64]
+    scans: tuple[Scan, ...]
+    #: Whether the input was out of time order, and how many scans shared a time with another (merged).
+    was_sorted: bool
+    merged: int
+
+    @classmethod
+    def of(cls, time_ns: npt.ArrayLike, scans: Sequence[Scan]) -> TimedScans:
+        """Sort by time (stable) and merge scans of the same time into one scan of several samples."""
+        t = np.asarray(time_ns, dtype=np.int64)
+        order = np.argsort(t, kind="stable")
+        was_sorted = bool(np.all(np.diff(t) >= 0))
+        times: list[int] = []
+        out: list[Scan] = []
+        for i in order:
+            if times and times[-1] == int(t[i]):
+                out[-1] = Scan(out[-1].samples + scans[int(i)].samples)
+            else:
+                times.append(int(t[i]))
+                out.append(scans[int(i)])
+        return cls(np.array(times, dtype=np.int64), tuple(out), not was_sorted, len(t) - len(times))
+
+
+@dataclass(frozen=True)
+class OdometryTrack:
+    """Odometry positions in their own frame (m) at Unix times (ns), sorted by time."""
+
+    time_ns: npt.NDArray[np.int64]
+    xy: FloatArray
+
+    def at(self, t_ns: npt.NDArray[np.int64]) -> FloatArray:
+        """Positions at the times, linearly interpolated (clamped at the ends)."""
+        t = (self.time_ns - self.time_ns[0]).astype(np.float64)
+        q = (t_ns - self.time_ns[0]).astype(np.float64)
+        return np.column_stack([np.interp(q, t, self.xy[:, 0]), np.interp(q, t, self.xy[:, 1])])
+
+    def check_overlap(self, t_ns: npt.NDArray[np.int64]) -> None:
+        """Refuse odometry that does not overlap the scans in time (it names both spans).
+
+        Raises
+        ------
+        OsmAgParameterError
+            With ``param`` "odometry".
+        """
+        lo, hi = int(self.time_ns[0]), int(self.time_ns[-1])
+        if len(t_ns) and (int(t_ns[-1]) < lo or int(t_ns[0]) > hi):
+            raise OsmAgParameterError(
+                f"the odometry ({_span(lo, hi)}) does not overlap the scans ({_span(int(t_ns[0]), int(t_ns[-1]))})",
+                param="odometry")
+
+
+def _span(lo_ns: int, hi_ns: int) -> str:
+    return f"{lo_ns / 1e9:.3f} to {hi_ns / 1e9:.3f} s Unix time"
+
+
+@dataclass(frozen=True)
+class Track:
+    """The fixes of one run of scans without a gap longer than the limit."""
+
+    time_ns: npt.NDArray[np.int64]
+    fixes: tuple[TrackFix, ...]
+    #: Scans that heard no AP of the map (their fixes are predictions).
+    blind: int
+
+
+def track_scans(
+    localizer: Localizer, scans: TimedScans, *, max_gap_s: float, max_speed: float = DEFAULT_MAX_SPEED,
+    smooth: bool = False, odometry: OdometryTrack | None = None, progress: Callable[[], None] | None = None,
+) -> list[Track]:
+    """Track time-ordered scans: a new track after each gap longer than ``max_gap_s``.
+
+    ``odometry`` gives each scan the odometry step since the previous scan
+    (steps outside the odometry's time span are left out).  ``progress`` is
+    called once per scan.
+    """
+    t = scans.time_ns
+    if odometry is not None:
+        odometry.check_overlap(t)
+    starts = np.concatenate(([0], np.flatnonzero(np.diff(t) > max_gap_s * 1e9) + 1, [len(t)]))
+    motion = MotionModel(localizer)
+    odo_xy = odometry.at(t) if odometry is not None else None
+    covered = ((t >= odometry.time_ns[0]) & (t <= odometry.time_ns[-1])) if odometry is not None else None
+    out = []
+    for a, b in pairwise(starts.tolist()):
+        tracker = Tracker(localizer, max_speed=max_speed, motion=motion)
+        fixes, blind = [], 0
+        for i in range(a, b):
+            step = None
+            if odo_xy is not None and covered is not None and i > a and covered[i] and covered[i - 1]:
+                step = Odometry(*(float(v) for v in odo_xy[i] - odo_xy[i - 1]))
+            scan = scans.scans[i]
+            fixes.append(tracker.update(scan, (int(t[i]) - int(t[a])) / 1e9, step))
+            blind += not fixes[-1].aps_used
+            if progress is not None:
+                progress()
+        if smooth:
+            fixes = tracker.smooth()
+        out.append(Track(t[a:b], tuple(fixes), blind))
+    return out

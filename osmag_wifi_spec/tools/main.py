@@ -36,6 +36,7 @@ app = typer.Typer(
 COMMANDS: tuple[tuple[str, str, str | None], ...] = (
     ("validate", "validate", "validate"),
     ("localize-scan", "localize_scan", "localize_scan"),
+    ("track", "track", "track"),
     ("evaluate", "evaluate", "evaluate"),
     ("simulate", "simulate", "simulate"),
     ("fit-model", "fit_model", "fit_model"),
