@@ -252,7 +252,7 @@ def evaluate_walks(
     motion = MotionModel(localizer)
     out = Evaluation()
     for walk in walks:
-        tracker = Tracker(localizer, max_speed=max_speed or DEFAULT_MAX_SPEED, motion=motion)
+        tracker = Tracker(localizer, max_speed=max_speed or DEFAULT_MAX_SPEED, motion=motion, history=smooth)
         t0 = time_ns(walk[0]) or 0
         fixes = []
         for fp in walk:

@@ -60,8 +60,10 @@ STEP_M = 3.0
 MAX_STEPS = 40
 #: Share of the belief spread evenly over all candidates at each scan.
 DEFAULT_MIX = 0.02
-#: Power applied to each scan's likelihood (correlated shadowing between scans).
-TEMPER = 0.5
+#: Power applied to each scan's likelihood by the filter and by the smoother: successive scans
+#: share shadowing, so they are not independent evidence (chosen on simulated walks, bench_track.py).
+TEMPER = 1.0
+SMOOTH_TEMPER = 0.7
 #: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
 ODOMETRY_DRIFT = 0.15
 #: The least spread after an odometry shift (m): the odometry's drift and the grid's rounding.
@@ -126,13 +128,13 @@ class MotionModel:
 
 @dataclass
 class _Step:
+    """One scan of the track: its time, evidence, and the motion that led to it."""
+
     t: float
     evidence: Evidence
-    lik: npt.NDArray[np.float32]
     m: int
     jump: float
     shift: _Shift | None
-    filtered: npt.NDArray[np.float32]
 
 
 class Tracker:
@@ -151,7 +153,8 @@ class Tracker:
     """
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
-                 temper: float = TEMPER, motion: MotionModel | None = None) -> None:
+                 temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
+                 history: bool = True) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
@@ -160,6 +163,9 @@ class Tracker:
         self.max_speed = max_speed
         self.mix = mix
         self.temper = temper
+        self.smooth_temper = smooth_temper
+        self.history = history
+        self._last_t: float | None = None
         self.motion = motion if motion is not None else MotionModel(localizer)
         self._steps: list[_Step] = []
         self._belief: npt.NDArray[np.float32] | None = None
@@ -177,6 +183,7 @@ class Tracker:
         """Forget the track: the next scan starts a new one."""
         self._steps.clear()
         self._belief = None
+        self._last_t = None
         self._odo_path.clear()
         self._fix_path.clear()
         self._heading = None
@@ -189,17 +196,11 @@ class Tracker:
         """
         loc = self.localizer
         ev = loc.evidence(scan)
-        lik = np.exp(self.temper * (ev.loglik - ev.loglik.max())).astype(np.float32)
-        n = self.motion.n
-        if self._belief is None:
-            m, jump, shift = 0, 1.0, None
-            prior = np.full(n, 1.0 / n, dtype=np.float32)
-        else:
-            dt = t - self._steps[-1].t
+        m, jump, shift = 0, 1.0, None
+        if self._last_t is not None:
+            dt = t - self._last_t
             if dt < 0:
-                raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._steps[-1].t:g} s",
-                                          param="t")
-            shift = None
+                raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._last_t:g} s", param="t")
             rms = self.max_speed * dt / math.sqrt(3.0)
             if odometry is not None:
                 shift = self._odometry_shift(odometry)
@@ -207,42 +208,70 @@ class Tracker:
                     rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), ODOMETRY_MIN_SPREAD_M)
             m, rest = self.motion.steps(rms)
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
-            prior = self._predict(self._belief, m, jump, shift)
-        post = prior * lik
-        total = float(post.sum())
-        post = post / total if total > 0 and math.isfinite(total) else lik / lik.sum()
-        self._belief = post.astype(np.float32)
-        self._steps.append(_Step(t, ev, lik, m, jump, shift, self._belief))
+        step = _Step(t, ev, m, jump, shift)
+        self._belief = self._filter(self._belief, step, self.temper)
+        self._last_t = t
+        if self.history:
+            self._steps.append(step)
         fix = TrackFix.at(loc.fix_of(ev, _log(self._belief)), t)
         if odometry is not None:
             self._learn_heading(odometry, fix)
         return fix
 
     def smooth(self) -> list[TrackFix]:
-        """The fixes of every scan so far given all of them (forward-backward)."""
+        """The fixes of every scan so far given all of them (forward-backward).
+
+        The smoother discounts each scan more than the filter
+        (:data:`SMOOTH_TEMPER`): with scans on both sides its prior does not
+        lag behind the receiver, so trusting the neighbours more costs nothing.
+
+        Raises
+        ------
+        OsmAgParameterError
+            If the tracker keeps no history (``history=False``).
+        """
+        if not self.history:
+            raise OsmAgParameterError("this tracker keeps no history to smooth", param="history")
         if not self._steps:
             return []
-        n = self.motion.n
-        beta = np.ones(n, dtype=np.float32)
+        filtered: list[npt.NDArray[np.float32]] = []
+        belief: npt.NDArray[np.float32] | None = None
+        for st in self._steps:
+            belief = self._filter(belief, st, self.smooth_temper)
+            filtered.append(belief)
+        beta = np.ones(self.motion.n, dtype=np.float32)
         out: list[TrackFix] = []
         for k in range(len(self._steps) - 1, -1, -1):
-            s = self._steps[k]
-            post = s.filtered * beta
+            st = self._steps[k]
+            post = filtered[k] * beta
             post /= post.sum()
-            out.append(TrackFix.at(self.localizer.fix_of(s.evidence, _log(post)), s.t))
+            out.append(TrackFix.at(self.localizer.fix_of(st.evidence, _log(post)), st.t))
             if k == 0:
                 break
-            # beta_{k-1} = T_k (lik_k * beta_k), T_k the transition into step k
-            v = s.lik * beta
-            back = v if s.shift is None else s.shift.backward(v)
-            for _ in range(s.m):
+            # beta_{k-1} = T_k (lik_k * beta_k); T_k shifts by the odometry, then diffuses, or jumps anywhere.
+            v = _likelihood(st.evidence, self.smooth_temper) * beta
+            back = v
+            for _ in range(st.m):
                 back = self.motion.p @ back
-            beta = ((1.0 - s.jump) * back + s.jump * float(v.mean())).astype(np.float32)
+            if st.shift is not None:
+                back = st.shift.backward(back)
+            beta = ((1.0 - st.jump) * back + st.jump * float(v.mean())).astype(np.float32)
             beta /= beta.max()
         out.reverse()
         return out
 
     # -- steps ----------------------------------------------------------------------
+
+    def _filter(self, belief: npt.NDArray[np.float32] | None, step: _Step,
+                temper: float) -> npt.NDArray[np.float32]:
+        """The belief after ``step``'s motion and scan."""
+        lik = _likelihood(step.evidence, temper)
+        post = lik if belief is None else self._predict(belief, step.m, step.jump, step.shift) * lik
+        total = float(post.sum())
+        # A scan that contradicts the whole belief restarts from the scan alone.
+        out: npt.NDArray[np.float32] = (post / total if total > 0 and math.isfinite(total)
+                                        else lik / lik.sum()).astype(np.float32)
+        return out
 
     def _predict(self, belief: npt.NDArray[np.float32], m: int, jump: float,
                  shift: _Shift | None) -> npt.NDArray[np.float32]:
@@ -358,6 +387,11 @@ def _confined_step(p: sp.csr_matrix, xy: FloatArray, probes: int = 64) -> float:
         b = p @ b
     d2 = ((xy[:, None, :] - xy[start][None, :, :]) ** 2).sum(axis=2)
     return float(np.mean((b * d2).sum(axis=0))) / MAX_STEPS
+
+
+def _likelihood(ev: Evidence, temper: float) -> npt.NDArray[np.float32]:
+    out: npt.NDArray[np.float32] = np.exp(temper * (ev.loglik - ev.loglik.max())).astype(np.float32)
+    return out
 
 
 def _log(p: npt.NDArray[np.float32]) -> FloatArray:
@@ -521,7 +555,7 @@ def track_scans(
     covered = ((t >= odometry.time_ns[0]) & (t <= odometry.time_ns[-1])) if odometry is not None else None
     out = []
     for a, b in pairwise(starts.tolist()):
-        tracker = Tracker(localizer, max_speed=max_speed, motion=motion)
+        tracker = Tracker(localizer, max_speed=max_speed, motion=motion, history=smooth)
         fixes, blind = [], 0
         for i in range(a, b):
             step = None
