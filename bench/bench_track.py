@@ -22,6 +22,7 @@ Prints, for the issue's targets:
 from __future__ import annotations
 
 import argparse
+import itertools
 import math
 import statistics
 import subprocess
@@ -34,10 +35,10 @@ from pathlib import Path
 import numpy as np
 
 from osmag_wifi_spec.io import read_map_document
-from osmag_wifi_spec.localization.evaluate import Evaluation, evaluate, evaluate_walks, evaluate_walks_cv, scan_of
-from osmag_wifi_spec.localization.calibrate import cross_validate
-from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
 from osmag_wifi_spec.localization import simulate
+from osmag_wifi_spec.localization.calibrate import cross_validate
+from osmag_wifi_spec.localization.evaluate import Evaluation, evaluate, evaluate_walks, evaluate_walks_cv
+from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
 from osmag_wifi_spec.localization.tracking import MotionModel, Odometry, Tracker
 from osmag_wifi_spec.localization.walks import split_walks
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -47,8 +48,8 @@ DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "shan
 SPEED = 0.7
 PERIOD_S = 2.0
 WALK = 40
-SKIP = 5
-NAMES = ("single", "causal", "smoothed", "odometry")  # the issue's simulated targets count errors after the first 5 scans of a walk
+SKIP = 5  # the issue's simulated targets count errors after the first 5 scans of a walk
+NAMES = ("single", "causal", "smoothed", "odometry")
 
 
 def stats(e: list[float] | np.ndarray) -> str:
@@ -118,7 +119,7 @@ def sim_walks(base: OsmAgMap, aps_map: OsmAgMap, seed: int, sigma: float, count:
     # A walk is a run along the path without jumps (the path moves between areas).
     jump = (np.hypot(*np.diff(xy, axis=0).T) > 2.5 * SPEED * PERIOD_S) | (np.diff(lv) != 0)
     starts = np.concatenate(([0], np.flatnonzero(jump) + 1, [len(fps)]))
-    runs = [(a, b) for a, b in zip(starts[:-1], starts[1:], strict=True) if b - a >= WALK]
+    runs = [(a, b) for a, b in itertools.pairwise(starts.tolist()) if b - a >= WALK]
     rng = np.random.default_rng(seed)
     picked = rng.choice(len(runs), min(count, len(runs)), replace=False)
     out = []

@@ -1,0 +1,204 @@
+"""The tracker on the sample building: motion along the map, fusion over scans, recovery, smoothing, odometry."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from osmag_wifi_spec.errors import OsmAgParameterError
+from osmag_wifi_spec.localization.localizer import Localizer, Reading, Scan
+from osmag_wifi_spec.localization.tracking import (
+    MotionModel,
+    Odometry,
+    OdometryTrack,
+    TimedScans,
+    Tracker,
+    track_scans,
+)
+from osmag_wifi_spec.model.osmag import OsmAgMap
+
+#: A corridor walk on level 1 of the sample (y 10 m), west to east, then back.
+CORRIDOR = [(x, 10.0) for x in np.arange(5.0, 41.0, 1.4)]
+
+
+@pytest.fixture(scope="module")
+def motion(localizer: Localizer) -> MotionModel:
+    return MotionModel(localizer)
+
+
+def _index(loc: Localizer, x: float, y: float, level: int) -> int:
+    xy, lv = loc.candidate_xy, loc.candidate_level
+    return int(np.argmin(np.hypot(xy[:, 0] - x, xy[:, 1] - y) + 1e6 * (lv != level)))
+
+
+def _scan(loc: Localizer, x: float, y: float, level: int, rng: np.random.Generator, noise_db: float) -> Scan:
+    """What the model predicts at the candidate nearest (x, y), plus noise, from each AP's first 5 GHz BSSID."""
+    i = _index(loc, x, y, level)
+    out = []
+    for k, ap in enumerate(loc.aps):
+        rssi = float(loc.predicted_rssi(k, "5G")[i]) - loc.model.rx_offset + rng.normal(0.0, noise_db)
+        if rssi > -95:
+            out.append(Reading(ap.bssids["5G"][0], min(rssi, -1.0), 5180.0))
+    return Scan.of(out)
+
+
+def _walk(loc: Localizer, seed: int, noise_db: float = 8.0) -> list[Scan]:
+    rng = np.random.default_rng(seed)
+    return [_scan(loc, x, y, 1, rng, noise_db) for x, y in CORRIDOR]
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_tracking_beats_single_scans_on_a_noisy_walk(localizer: Localizer, motion: MotionModel, seed: int) -> None:
+    scans = _walk(localizer, seed)
+    tracker = Tracker(localizer, motion=motion)
+    causal = [tracker.update(s, 2.0 * k) for k, s in enumerate(scans)]
+    single = [localizer.locate(s) for s in scans]
+
+    def mean_error(fixes: list) -> float:  # type: ignore[type-arg]
+        return float(np.mean([math.hypot(f.x - x, f.y - y) for f, (x, y) in zip(fixes, CORRIDOR, strict=True)]))
+
+    assert mean_error(causal) < mean_error(single)
+    assert mean_error(tracker.smooth()) < mean_error(single)
+    assert sum(f.level == 1 for f in causal) >= sum(f.level == 1 for f in single)
+
+
+def test_fixes_carry_their_time_and_the_fix_fields(localizer: Localizer, motion: MotionModel) -> None:
+    scans = _walk(localizer, 4)[:5]
+    tracker = Tracker(localizer, motion=motion)
+    fixes = [tracker.update(s, 10.0 + 3 * k) for k, s in enumerate(scans)]
+    assert [f.t for f in fixes] == [10.0, 13.0, 16.0, 19.0, 22.0]
+    assert [f.t for f in tracker.smooth()] == [f.t for f in fixes]
+    assert all(f.sigma_m > 0 and len(f.aps_used) > 0 for f in fixes)
+
+
+def test_time_going_back_is_refused(localizer: Localizer, motion: MotionModel) -> None:
+    tracker = Tracker(localizer, motion=motion)
+    scans = _walk(localizer, 5)
+    tracker.update(scans[0], 5.0)
+    with pytest.raises(OsmAgParameterError, match="before the previous"):
+        tracker.update(scans[1], 4.0)
+
+
+def test_a_scan_without_a_known_ap_only_moves_the_track(localizer: Localizer, motion: MotionModel) -> None:
+    tracker = Tracker(localizer, motion=motion)
+    scans = _walk(localizer, 6)
+    for k, s in enumerate(scans[:6]):
+        before = tracker.update(s, 2.0 * k)
+    blind = tracker.update(Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)]), 12.0)
+    assert blind.aps_used == () and blind.unknown_bssids == 1
+    assert math.hypot(blind.x - before.x, blind.y - before.y) < 3.0, "the prediction stays near the track"
+    assert blind.sigma_m >= before.sigma_m * 0.9
+
+
+def test_motion_does_not_cross_walls(localizer: Localizer, motion: MotionModel) -> None:
+    # Room R1 (x 3-13, y 3-8.5) and room R2 (x 13-23) share a wall at x 13 with no door.
+    i = _index(localizer, 12.0, 5.0, 1)
+    b = np.zeros(motion.n, dtype=np.float32)
+    b[i] = 1.0
+    b = motion.p @ (motion.p @ b)
+    xy = localizer.candidate_xy
+    beyond = (xy[:, 0] > 13.0) & (xy[:, 1] < 8.5) & (localizer.candidate_level == 1)
+    near = (np.abs(xy[:, 0] - 12.0) <= 1.0) & (np.abs(xy[:, 1] - 5.0) <= 1.0)
+    assert b[beyond].sum() == 0.0
+    assert b[near].sum() > 0.2, "the belief spreads within the room"
+
+
+def test_levels_change_only_through_the_stairs(localizer: Localizer, motion: MotionModel) -> None:
+    lv = localizer.candidate_level
+
+    def upstairs_after(x: float, y: float, steps: int) -> float:
+        b = np.zeros(motion.n, dtype=np.float32)
+        b[_index(localizer, x, y, 1)] = 1.0
+        for _ in range(steps):
+            b = motion.p @ b
+        return float(b[lv == 2].sum())
+
+    assert upstairs_after(40.0, 14.0, 3) > 0.05, "the stairwell (x 37-43, y 11.5-17) leads up"
+    assert upstairs_after(8.0, 5.0, 6) == 0.0, "a room far from the stairs does not"
+
+
+def test_a_kidnapped_track_comes_back(localizer: Localizer, motion: MotionModel) -> None:
+    rng = np.random.default_rng(7)
+    tracker = Tracker(localizer, motion=motion)
+    for k in range(10):
+        tracker.update(_scan(localizer, 5.0 + k, 10.0, 1, rng, 3.0), 2.0 * k)
+    # Teleported to room R6 on level 2.
+    errors = []
+    for k in range(8):
+        f = tracker.update(_scan(localizer, 20.0, 14.0, 2, rng, 3.0), 20.0 + 2.0 * k)
+        errors.append(math.hypot(f.x - 20.0, f.y - 14.0) if f.level == 2 else math.inf)
+    assert min(errors[:5]) <= 3.0, errors
+
+
+def test_smoothing_needs_the_history(localizer: Localizer, motion: MotionModel) -> None:
+    tracker = Tracker(localizer, motion=motion, history=False)
+    tracker.update(_walk(localizer, 8)[0], 0.0)
+    with pytest.raises(OsmAgParameterError, match="no history"):
+        tracker.smooth()
+
+
+def test_odometry_heading_is_estimated_and_helps(localizer: Localizer, motion: MotionModel) -> None:
+    scans = _walk(localizer, 9, noise_db=10.0)
+    heading = math.radians(70.0)
+    c, s = math.cos(heading), math.sin(heading)
+    tracker = Tracker(localizer, motion=motion)
+    plain = Tracker(localizer, motion=motion)
+    e_odo, e_plain = [], []
+    for k, scan in enumerate(scans):
+        odo = None
+        if k:
+            dx, dy = CORRIDOR[k][0] - CORRIDOR[k - 1][0], CORRIDOR[k][1] - CORRIDOR[k - 1][1]
+            odo = Odometry(c * dx + s * dy, -s * dx + c * dy)  # the map step seen in a frame turned by -70°
+        f, g = tracker.update(scan, 2.0 * k, odo), plain.update(scan, 2.0 * k)
+        e_odo.append(math.hypot(f.x - CORRIDOR[k][0], f.y - CORRIDOR[k][1]))
+        e_plain.append(math.hypot(g.x - CORRIDOR[k][0], g.y - CORRIDOR[k][1]))
+    assert tracker.heading_offset is not None
+    assert abs(math.remainder(tracker.heading_offset - heading, 2 * math.pi)) < math.radians(20)
+    assert np.mean(e_odo[10:]) < np.mean(e_plain[10:])
+
+
+def test_timed_scans_are_sorted_and_merged() -> None:
+    a, b, c = (Scan.of([Reading(f"aa:bb:cc:dd:ee:0{i}", -50.0)]) for i in range(3))
+    timed = TimedScans.of([30, 10, 30], [a, b, c])
+    assert timed.was_sorted and timed.merged == 1
+    assert timed.time_ns.tolist() == [10, 30]
+    assert timed.scans[1].samples == a.samples + c.samples
+
+
+def test_odometry_that_misses_the_scans_names_both_spans(localizer: Localizer) -> None:
+    odo = OdometryTrack(np.array([100, 200]) * 10**9, np.zeros((2, 2)))
+    scans = TimedScans.of(np.array([300, 310]) * 10**9, _walk(localizer, 10)[:2])
+    with pytest.raises(OsmAgParameterError, match=r"odometry \(100.000 to 200.000 s.*scans \(300.000 to 310.000 s"):
+        track_scans(localizer, scans, max_gap_s=60.0, odometry=odo)
+
+
+def test_a_gap_starts_a_new_track(localizer: Localizer) -> None:
+    scans = _walk(localizer, 11)[:6]
+    t = np.array([0, 2, 4, 100, 102, 104]) * 10**9
+    tracks = track_scans(localizer, TimedScans.of(t, scans), max_gap_s=60.0, smooth=True)
+    assert [len(tr.fixes) for tr in tracks] == [3, 3]
+    assert tracks[1].fixes[0].t == 0.0
+
+
+def test_real_map_kernel_is_sparse_and_the_real_walks_track(real_data, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    pytest.importorskip("scipy")
+    from osmag_wifi_spec.io import read_map_document
+    from osmag_wifi_spec.localization.evaluate import evaluate, evaluate_walks
+    from osmag_wifi_spec.localization.walks import split_walks
+    from osmag_wifi_spec.model.wifi import in_frame
+
+    loc = Localizer(OsmAgMap.from_document(read_map_document(real_data / "AP_MAP.osm"), warn=False))
+    mm = MotionModel(loc)
+    assert mm.p.nnz < 40 * mm.n, "a sparse kernel, not all pairs"
+    tests = in_frame(OsmAgMap.from_document(read_map_document(real_data / "FingerprintedAreas.osm"),
+                                            warn=False).fingerprints, loc.frame)
+    smoothed = evaluate_walks(loc, split_walks(tests), smooth=True).metrics()
+    single = evaluate(loc, tests).metrics()
+    assert smoothed["floor_accuracy"] == 1.0
+    assert smoothed["mean_m"] < single["mean_m"]
+
+
+test_real_map_kernel_is_sparse_and_the_real_walks_track = pytest.mark.realdata(
+    pytest.mark.slow(test_real_map_kernel_is_sparse_and_the_real_walks_track))
