@@ -107,6 +107,7 @@ CASES = [
     ("evaluate", ["evaluate", "--method", "knn", "--fingerprints", "{sample}", "--test", "{survey}"]),
     ("evaluate", ["evaluate", "--method", "knn", "--fingerprints", "{sample}", "--cv", "loo"]),
     ("evaluate", ["evaluate", "--map", "{sample}", "--test", "{sample}", "--cv", "2"]),
+    ("evaluate", ["evaluate", "--map", "{sample}", "--test", "{sample}", "--track", "--cv", "2"]),
     ("fit-model", ["fit-model", "{survey}", "--aps", "{sample}", "-o", "{out}/fitted.osm"]),
     ("calibrate", ["calibrate", "{sample}", "--scans", "{sample}", "-o", "{out}/calibrated.osm"]),
     ("compact", ["compact", "{apmap}", "-o", "{out}/compact.osm"]),
@@ -175,5 +176,8 @@ def test_optional_keys_appear_with_their_options(outputs: dict[str, Any]) -> Non
     assert outputs["evaluate-4"]["cv"] == "loo"
     evaluated = outputs["evaluate-5"]
     assert evaluated["cv"] == "2" and len(evaluated["calibrations"]) == 2
+    assert "mode" not in evaluated and "walks" not in evaluated
+    tracked = outputs["evaluate-6"]
+    assert tracked["mode"] == "track" and tracked["walks"] >= 1 and len(tracked["calibrations"]) == 2
     broken = {k: v for k, v in aps.items() if k != "truth_not_placed"}
     assert not jsonschema.Draft202012Validator(_schema("localize-aps")).is_valid(broken)
