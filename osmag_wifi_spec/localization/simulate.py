@@ -23,6 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 import numpy.typing as npt
@@ -196,23 +197,21 @@ def simulate_survey(
     seed: int = 0,
     levels: Collection[int] | None = None,
     walls: WallMap | None = None,
+    at: tuple[FloatArray, npt.NDArray[np.int64]] | None = None,
 ) -> SimulatedSurvey:
     """Simulate ``points`` fingerprints on map ``m`` (on ``levels``, default all) hearing ``aps``.
 
+    ``at`` gives the positions and levels instead of the robot path: the same
+    ``seed`` then gives the same world (radios, wall losses, shadowing) there.
     See the module docstring.  Raises InsufficientDataError (a ValueError) if there is nowhere to drive.
     """
     rng = np.random.default_rng(seed)
     walls = walls if walls is not None else build_walls(m)
     aps = in_frame(aps, m.require_frame())  # the APs' file may have another root node
-    path = [p for p in survey_path(m) if levels is None or p[2] in levels]
-    if not path:
-        raise InsufficientDataError("the map has no areas to drive through" + (" on those levels" if levels else ""))
-    if len(path) < points:
-        denser = survey_path(m, spacing=max(MIN_SPACING_M, len(path) / points))
-        path = [p for p in denser if levels is None or p[2] in levels]
-    chosen = np.linspace(0, len(path) - 1, min(points, len(path))).round().astype(int)
-    pos = np.array([path[i][:2] for i in chosen])
-    lvl = np.array([path[i][2] for i in chosen], dtype=np.int64)
+    if at is not None:
+        pos, lvl = at
+    else:
+        pos, lvl = _path_points(m, points, levels)
     z = np.array([m.elevation(int(v)) for v in lvl]) + DEFAULT_RX_HEIGHT_M
     radios = radios_of(aps, rng)
     # Each wall gets its own loss, a random factor of the band's mean (walls differ).
@@ -226,7 +225,9 @@ def simulate_survey(
     row_of = {i: k for k, i in enumerate(placed)}
     sd_corr, sd_white = sigma * math.sqrt(CORRELATED_SHARE), sigma * math.sqrt(1.0 - CORRELATED_SHARE)
     # The radios of one AP see much the same obstacles: they share most of their shadowing.
-    fields = {(ap, int(lv)): (_Field(rng), _Field(rng)) for ap in {r.ap for r in radios} for lv in np.unique(lvl)}
+    # Every level of the map draws its fields, so that other positions (walks) see the same world.
+    world_levels = sorted({int(v) for v in m.levels} | {int(v) for v in np.unique(lvl)})
+    fields = {(ap, lv): (_Field(rng), _Field(rng)) for ap in {r.ap for r in radios} for lv in world_levels}
     geometry: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
     heard_fp: list[npt.NDArray[np.int64]] = []
     heard_bssid: list[str] = []
@@ -268,6 +269,94 @@ def simulate_survey(
             readings = tuple((heard_bssid[i], float(rssi_all[i]), heard_freq[i]) for i in idx)
             out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings))
     return SimulatedSurvey(out, radios, len(pos))
+
+
+def _path_points(m: OsmAgMap, points: int, levels: Collection[int] | None
+                 ) -> tuple[FloatArray, npt.NDArray[np.int64]]:
+    path = [p for p in survey_path(m) if levels is None or p[2] in levels]
+    if not path:
+        raise InsufficientDataError("the map has no areas to drive through" + (" on those levels" if levels else ""))
+    if len(path) < points:
+        denser = survey_path(m, spacing=max(MIN_SPACING_M, len(path) / points))
+        path = [p for p in denser if levels is None or p[2] in levels]
+    chosen = np.linspace(0, len(path) - 1, min(points, len(path))).round().astype(int)
+    pos = np.array([path[i][:2] for i in chosen])
+    lvl = np.array([path[i][2] for i in chosen], dtype=np.int64)
+    return pos, lvl
+
+
+#: Simulated walks: walking speed (m/s), time between scans (s), scans a walk.
+WALK_SPEED, WALK_PERIOD_S, WALK_SCANS = 0.7, 2.0, 40
+#: Odometry noise of simulated walks: scale error (share of each step) and white noise per step (m).
+ODOMETRY_SCALE_NOISE, ODOMETRY_NOISE_M = 0.03, 0.05
+
+
+@dataclass(frozen=True)
+class SimulatedWalk:
+    """A walk along the robot path: per scan its time (s from the start), true position and level, readings.
+
+    ``fingerprints[k]`` is None where the scan heard no AP.  ``odometry`` is
+    the true path with drift, in a frame turned by ``heading`` (rad) and
+    starting at its origin, as a robot's odometry would report it.
+    """
+
+    time_s: FloatArray
+    xy: FloatArray
+    level: npt.NDArray[np.int64]
+    fingerprints: tuple[SimulatedFingerprint | None, ...]
+    odometry: FloatArray
+    heading: float
+
+
+def simulate_walks(
+    m: OsmAgMap, aps: Sequence[AccessPoint], count: int, *, sigma: float = 6.0, seed: int = 0,
+    levels: Collection[int] | None = None, scans: int = WALK_SCANS, speed: float = WALK_SPEED,
+    period_s: float = WALK_PERIOD_S, walls: WallMap | None = None,
+) -> list[SimulatedWalk]:
+    """``count`` walks of ``scans`` scans along the robot path, in the world of :func:`simulate_survey` with ``seed``.
+
+    A walk is a run of the path without a jump between areas, sampled every
+    ``speed * period_s`` metres; fewer walks come back when the path has
+    fewer such runs, and shorter ones when it has no run that long.  Raises InsufficientDataError if there is nowhere to drive.
+    """
+    step = speed * period_s
+    path = [p for p in survey_path(m, spacing=step) if levels is None or p[2] in levels]
+    if not path:
+        raise InsufficientDataError("the map has no areas to drive through" + (" on those levels" if levels else ""))
+    xy = np.array([p[:2] for p in path])
+    lv = np.array([p[2] for p in path], dtype=np.int64)
+    jump = (np.hypot(*np.diff(xy, axis=0).T) > 2.0 * step) | (np.diff(lv) != 0)
+    starts = np.concatenate(([0], np.flatnonzero(jump) + 1, [len(xy)]))
+    runs = list(pairwise(starts.tolist()))
+    # On a small map a walk is as long as the longest run of the path.
+    scans = min(scans, max(b - a for a, b in runs))
+    runs = [(a, b) for a, b in runs if b - a >= scans]
+    rng = np.random.default_rng([seed, 1])  # apart from the world's own draws
+    picked: list[int] = rng.choice(len(runs), min(count, len(runs)), replace=False).tolist() if runs else []
+    chosen = []
+    for r in picked:
+        a, b = runs[int(r)]
+        first = int(rng.integers(a, b - scans + 1))
+        chosen.append(np.arange(first, first + scans))
+    if not chosen:
+        return []
+    idx = np.concatenate(chosen)
+    survey = simulate_survey(m, aps, sigma=sigma, seed=seed, walls=walls, at=(xy[idx], lv[idx]))
+    heard = {(fp.x, fp.y, fp.level): fp for fp in survey.fingerprints}
+    out = []
+    for sel in chosen:
+        true = xy[sel]
+        heading = float(rng.uniform(-math.pi, math.pi))
+        steps = np.diff(true, axis=0)
+        steps = steps * (1.0 + rng.normal(0.0, ODOMETRY_SCALE_NOISE, (len(steps), 1)))
+        steps += rng.normal(0.0, ODOMETRY_NOISE_M, steps.shape)
+        c, s = math.cos(heading), math.sin(heading)
+        path_odo = np.vstack([np.zeros((1, 2)), np.cumsum(steps, axis=0)]) @ np.array([[c, -s], [s, c]])
+        out.append(SimulatedWalk(
+            np.arange(scans, dtype=np.float64) * period_s, true, lv[sel],
+            tuple(heard.get((float(x), float(y), int(v))) for (x, y), v in zip(true, lv[sel], strict=True)),
+            path_odo, heading))
+    return out
 
 
 def record_radios(aps: Sequence[AccessPoint], survey: SimulatedSurvey) -> None:

@@ -14,6 +14,8 @@ from osmag_wifi_spec.words import plural
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.localization.simulate import SimulatedSurvey
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.wifi import AccessPoint
 
 #: Indoor shadowing is 2-12 dB; the bound leaves room for stress tests and stops nonsense such as
 #: 1e300, whose readings would not fit in a tag.
@@ -35,6 +37,10 @@ def simulate(
     truth_out: Annotated[Path | None, typer.Option(
         "--truth-out", help="Also write the APs as simulated: --aps with every BSSID the simulation gave them, "
         "on both bands (to compare an AP map with).", show_default=False)] = None,
+    walks: Annotated[int, typer.Option(
+        "--walks", min=0, help="Also write this many walks beside the output, for tracking: OUT.walk-K.jsonl "
+        "(40 timed scans, 2 s apart, at 0.7 m/s along the robot path), OUT.walk-K.truth.csv (the true path) and "
+        "OUT.walk-K.odometry.csv (the path with drift, in a frame of its own).")] = 0,
     overwrite: Overwrite = False,
     allow_upload: AllowUpload = False,
 ) -> None:
@@ -88,7 +94,8 @@ def simulate(
     removed_aps, removed_fps = apply_survey(m, survey)  # the survey carries no AP truth
     if not allow_upload:
         keep_off_openstreetmap(m.document)
-    outputs = {output: m.document.to_bytes()}
+    walk_files = _walks(m, truth, walks, output, sigma, seed, wanted, overwrite) if walks else {}
+    outputs = {output: m.document.to_bytes(), **walk_files}
     if truth_out is not None:
         record_radios(truth, survey)
         if not allow_upload:
@@ -97,6 +104,36 @@ def simulate(
     write_files_atomic(outputs, overwrite=overwrite)  # both renamed only once both are staged
     typer.echo("\n".join(_summary(output, survey, len(truth), sigma, seed, points, removed_aps, removed_fps,
                                   truth_out)))
+    if walks:
+        made = len(walk_files) // 3
+        typer.echo(f"  {plural(made, 'walk')} written beside it ({output.stem}.walk-K.jsonl, .truth.csv, .odometry.csv)"
+                   + (f"; the map's paths hold {made}, not {walks}" if made < walks else ""))
+
+
+#: Simulated walks start at this Unix time (s), an hour apart.
+WALK_EPOCH_S = 1_760_000_000
+
+
+def _walks(m: OsmAgMap, truth: list[AccessPoint], count: int, output: Path, sigma: float, seed: int,
+           levels: set[int] | None, overwrite: bool) -> dict[Path, bytes]:
+    """The files of ``count`` simulated walks beside ``output``: scans, truth and odometry of each."""
+    from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.io.tracks import poses_csv, scans_jsonl
+    from osmag_wifi_spec.localization.simulate import simulate_walks
+
+    out: dict[Path, bytes] = {}
+    for k, w in enumerate(simulate_walks(m, truth, count, sigma=sigma, seed=seed, levels=levels), 1):
+        t = [int((WALK_EPOCH_S + 3600 * k + s) * 1e9) for s in w.time_s.tolist()]
+        readings = [[(b, r, float(f)) for b, r, f in fp.readings] if fp is not None else []
+                    for fp in w.fingerprints]
+        stem = f"{output.stem}.walk-{k}"
+        files = {output.with_name(f"{stem}.jsonl"): scans_jsonl(t, readings),
+                 output.with_name(f"{stem}.truth.csv"): poses_csv(t, w.xy.tolist(), w.level.tolist()),
+                 output.with_name(f"{stem}.odometry.csv"): poses_csv(t, w.odometry.tolist())}
+        for path in files:
+            check_writable(path, overwrite=overwrite)
+        out |= files
+    return out
 
 
 def _summary(output: Path, survey: SimulatedSurvey, n_aps: int, sigma: float, seed: int, points: int,

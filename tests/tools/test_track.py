@@ -162,3 +162,30 @@ def test_smooth_without_track_is_refused(samples: Path, runner: CliRunner) -> No
     sample = str(samples / "building.osm")
     result = runner.invoke(app, ["evaluate", "--map", sample, "--test", sample, "--smooth"])
     assert result.exit_code == 2 and "--track" in result.output
+
+
+def test_simulated_walks_can_be_tracked(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
+    sample = samples / "building.osm"
+    out = tmp_path / "survey.osm"
+    result = runner.invoke(app, ["simulate", str(sample), "--aps", str(sample), "-o", str(out), "-n", "200",
+                                 "--walks", "2", "--seed", "3"])
+    assert result.exit_code == 0, result.output
+    assert "2 walks written beside it" in result.stdout
+    scans, truth, odo = (tmp_path / f"survey.walk-1.{ext}" for ext in ("jsonl", "truth.csv", "odometry.csv"))
+    true_rows = list(csv.DictReader(truth.read_text().splitlines()))
+    odo_rows = list(csv.DictReader(odo.read_text().splitlines()))
+    assert len(scans.read_text().splitlines()) == len(true_rows) == len(odo_rows) >= 10
+    assert [r["timestamp_ns"] for r in odo_rows] == [r["timestamp_ns"] for r in true_rows]
+    # The odometry's steps are the true steps (turned, with drift): the same lengths, nearly.
+    true_steps = [math.dist((float(a["x"]), float(a["y"])), (float(b["x"]), float(b["y"])))
+                  for a, b in zip(true_rows, true_rows[1:], strict=False)]
+    odo_steps = [math.dist((float(a["x"]), float(a["y"])), (float(b["x"]), float(b["y"])))
+                 for a, b in zip(odo_rows, odo_rows[1:], strict=False)]
+    assert all(abs(t - o) < 0.5 for t, o in zip(true_steps, odo_steps, strict=True))
+    tracked = tmp_path / "t.csv"
+    result = _track(runner, samples, scans, tracked, "--odometry", str(odo))
+    assert result.exit_code == 0, result.output
+    rows = list(csv.DictReader(tracked.read_text().splitlines()))
+    errors = [math.dist((float(r["x"]), float(r["y"])), (float(t["x"]), float(t["y"])))
+              for r, t in zip(rows, true_rows, strict=True)]
+    assert sum(errors) / len(errors) < 5.0
