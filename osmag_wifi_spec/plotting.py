@@ -145,6 +145,8 @@ class PlotSummary:
     fingerprints: int
     arrows: int | None = None
     bssid: str | None = None
+    #: Points drawn of each path (a track, a true path): its kind and how many.
+    track_points: tuple[tuple[str, int], ...] = ()
 
     def describe(self) -> str:
         """``levels 1, 2; 48 APs, 66 fingerprints, 66 error arrows, coverage of aa:bb:..``."""
@@ -155,7 +157,43 @@ class PlotSummary:
             parts.append(f"{self.arrows} error arrow{'s' * (self.arrows != 1)}")
         if self.bssid is not None:
             parts.append(f"coverage of {self.bssid}")
+        parts += [f"{kind} of {n} point{'s' * (n != 1)}" for kind, n in self.track_points]
         return f"{word} {', '.join(map(str, self.levels))}; " + ", ".join(parts)
+
+
+@dataclass(frozen=True)
+class TrackPath:
+    """A path to draw: positions in the map's local frame (m) and their levels, in time order."""
+
+    label: str
+    xy: npt.NDArray[np.float64]
+    level: npt.NDArray[np.int64]
+    #: A dashed line (the truth) or a solid one with dots (a track).
+    truth: bool = False
+
+
+#: Colours of the track and the true path.
+TRACK_COLOUR, TRUTH_COLOUR = "#d62728", "#2b2b2b"
+
+
+def _draw_path(ax: Axes, t: TrackPath, level: int) -> None:
+    """The path's runs on ``level`` as lines (a run ends where the path leaves the level)."""
+    on = t.level == level
+    if not on.any():
+        return
+    xy = np.where(on[:, None], t.xy, np.nan)  # NaN breaks the line where the path is on another level
+    colour = TRUTH_COLOUR if t.truth else TRACK_COLOUR
+    if t.truth:
+        ax.plot(xy[:, 0], xy[:, 1], ls="--", lw=1.0, color=colour, zorder=5)
+    else:
+        ax.plot(xy[:, 0], xy[:, 1], ls="-", lw=1.2, color=colour, marker="o", ms=2.2, zorder=6)
+
+
+def _path_handles(paths: Sequence[TrackPath]) -> list[Artist]:
+    from matplotlib.lines import Line2D
+
+    return [Line2D([], [], color=TRUTH_COLOUR if t.truth else TRACK_COLOUR, ls="--" if t.truth else "-",
+                   marker=None if t.truth else "o", ms=2.2, label=t.label) for t in paths]
 
 
 def _placed_fingerprints(
@@ -228,6 +266,7 @@ def render(
     grid_m: float | None = None,
     dpi: int = DEFAULT_DPI,
     fmt: str = "png",
+    paths: Sequence[TrackPath] = (),
 ) -> tuple[bytes, PlotSummary]:
     """Draw ``m``, one panel per level, and return the image (``fmt``: png, svg or pdf) with a summary.
 
@@ -248,6 +287,9 @@ def render(
         Further fingerprints (from another file) drawn with the map's own.
     grid_m
         Spacing of the coverage grid (default: about 400 cells across the map).
+    paths
+        Tracks (``osmag-tool track`` output) and true paths, in the map's local frame, drawn as lines
+        on the panels of their levels.
 
     Raises
     ------
@@ -275,9 +317,11 @@ def render(
         _check_frame(m, walls, drawn, arrows)
 
     extra = np.array([[a.x, a.y] for a in aps] + [[e.x_true, e.y_true] for e in arrows]
-                     + [[e.x, e.y] for e in arrows if e.located], dtype=float).reshape(-1, 2)
+                     + [[e.x, e.y] for e in arrows if e.located]
+                     + [list(p) for t in paths for p, v in zip(t.xy.tolist(), t.level.tolist(), strict=True)
+                        if v in drawn], dtype=float).reshape(-1, 2)
     box = _bounds(walls, drawn, extra)
-    handles = _legend_handles(m, drawn, aps, prints, cover, errors, arrows)
+    handles = _legend_handles(m, drawn, aps, prints, cover, errors, arrows) + _path_handles(paths)
     fig, ncol, grid = _figure(len(drawn), box, dpi, colourbars=(cover is not None) + (errors is not None),
                               legend_items=len(handles), title_lines=2 if cover is not None else 0)
     cells = fig.subplots(*grid, squeeze=False, sharex=True, sharey=True).ravel()
@@ -299,6 +343,8 @@ def render(
             heard = _draw_readings(ax, cover, lv)
             rssi_image = rssi_image if rssi_image is not None else heard
         _draw_aps(ax, [a for a in aps if a.level == lv], cover)
+        for t in paths:
+            _draw_path(ax, t, lv)
         if errors is not None:
             drew = _draw_errors(ax, [e for e in arrows if _true_level(e, only) == lv], errors)
             err_image = drew if drew is not None else err_image
@@ -330,7 +376,9 @@ def render(
     buf = io.BytesIO()
     fig.savefig(buf, format=fmt, dpi=dpi, facecolor="white")
     summary = PlotSummary(drawn, len(aps), len(prints), len(arrows) if errors is not None else None,
-                          cover.bssid if cover is not None else None)
+                          cover.bssid if cover is not None else None,
+                          tuple(("true path" if t.truth else "track", int(np.isin(t.level, drawn).sum()))
+                                for t in paths))
     return buf.getvalue(), summary
 
 

@@ -317,7 +317,8 @@ def simulate_walks(
 
     A walk is a run of the path without a jump between areas, sampled every
     ``speed * period_s`` metres; fewer walks come back when the path has
-    fewer such runs, and shorter ones when it has no run that long.  Raises InsufficientDataError if there is nowhere to drive.
+    fewer such runs, and shorter ones when it has no run that long.
+    Raises InsufficientDataError if there is nowhere to drive.
     """
     step = speed * period_s
     path = [p for p in survey_path(m, spacing=step) if levels is None or p[2] in levels]

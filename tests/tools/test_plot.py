@@ -325,3 +325,27 @@ def test_a_grid_too_fine_for_the_real_ap_map_says_which_fits(real_data: Path, ru
     assert result.stderr.endswith("over level 1 would have 9,061,830 cells, more than the 1,000,000 a picture may "
                                   "have (give --grid 0.16 or more)\n"), result.stderr
     assert not out.exists()
+
+
+def test_plot_track_and_truth(building: Path, runner: CliRunner, tmp_path: Path) -> None:
+    from osmag_wifi_spec.plotting import TRACK_COLOUR, TRUTH_COLOUR
+
+    track, truth = tmp_path / "track.csv", tmp_path / "truth.csv"
+    track.write_text("timestamp_ns,track,x,y,level,lat,lon,sigma_m\n"
+                     + "".join(f"{k * 10**9},1,{5 + 2 * k:.1f},10.5,1,0,0,2.0\n" for k in range(15)))
+    truth.write_text("timestamp_ns,x,y,level\n" + "".join(f"{k * 10**9},{5 + 2 * k:.1f},9.5,1\n" for k in range(15)))
+    out = tmp_path / "track.png"
+    result = _plot(runner, str(building), "-o", str(out), "--level", "1", "--track", str(track), "--truth", str(truth))
+    assert result.exit_code == 0, result.output
+    assert "track of 15 points, true path of 15 points" in result.stdout
+    img = _image(out)
+    assert _near(img, TRACK_COLOUR) > 200 and _near(img, TRUTH_COLOUR, tol=0.1) > 100
+    on_level_2 = _plot(runner, str(building), "-o", str(tmp_path / "l2.png"), "--level", "2", "--track", str(track))
+    assert "track of 0 points" in on_level_2.stdout
+
+
+def test_plot_track_without_a_level_on_a_multi_level_map(building: Path, runner: CliRunner, tmp_path: Path) -> None:
+    track = tmp_path / "track.csv"
+    track.write_text("timestamp_ns,x,y\n0,5,10\n1000000000,6,10\n")
+    result = _plot(runner, str(building), "-o", str(tmp_path / "t.png"), "--track", str(track))
+    assert result.exit_code == 2 and "track.csv" in result.output and "level column" in result.output
