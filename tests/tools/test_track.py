@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import math
 from pathlib import Path
@@ -178,9 +179,9 @@ def test_simulated_walks_can_be_tracked(samples: Path, runner: CliRunner, tmp_pa
     assert [r["timestamp_ns"] for r in odo_rows] == [r["timestamp_ns"] for r in true_rows]
     # The odometry's steps are the true steps (turned, with drift): the same lengths, nearly.
     true_steps = [math.dist((float(a["x"]), float(a["y"])), (float(b["x"]), float(b["y"])))
-                  for a, b in zip(true_rows, true_rows[1:], strict=False)]
+                  for a, b in itertools.pairwise(true_rows)]
     odo_steps = [math.dist((float(a["x"]), float(a["y"])), (float(b["x"]), float(b["y"])))
-                 for a, b in zip(odo_rows, odo_rows[1:], strict=False)]
+                 for a, b in itertools.pairwise(odo_rows)]
     assert all(abs(t - o) < 0.5 for t, o in zip(true_steps, odo_steps, strict=True))
     tracked = tmp_path / "t.csv"
     result = _track(runner, samples, scans, tracked, "--odometry", str(odo))
