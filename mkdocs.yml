@@ -22,10 +22,12 @@ nav:
       - 4. The model and the access points: guide/aps.md
       - 5. Localizing a robot: guide/localize.md
       - 6. Looking at maps: guide/plot.md
+      - 7. Tracking a moving robot: guide/track.md
   - Results: results.md
   - Design:
       - The localizer, the walls and the sweep: design/localizer.md
       - Lossless files and JOSM's conventions: design/files.md
+      - Tracking on the osmAG: design/tracking.md
   - Reference:
       - Commands: reference/cli.md
       - Validation rules: reference/rules.md
