@@ -11,7 +11,7 @@ import math
 import time
 from collections import Counter
 from collections.abc import Callable, Collection, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
@@ -231,6 +231,17 @@ def compare_aps(
     return out, [ap for i, ap in enumerate(truth) if i not in matched]
 
 
+def _coverage_scale(points: Sequence[PointResult]) -> float:
+    """The factor that puts 63 % of these points' errors within their sigma_m (1 without any)."""
+    from osmag_wifi_spec.localization.calibrate import COVERAGE
+    from osmag_wifi_spec.spec.model_ranges import model_ranges
+
+    ratios = [p.error_m / p.sigma_m for p in points if p.error_m is not None and p.sigma_m]
+    if not ratios:
+        return 1.0
+    return float(np.clip(np.quantile(ratios, COVERAGE), *model_ranges()["fix_sigma_scale"]))
+
+
 def _round(v: float | None) -> float | None:
     return None if v is None else round(float(v), 3)
 
@@ -281,6 +292,9 @@ def evaluate_walks_cv(
 
     The tracker reads the other folds' scans of a walk too (their readings
     and times, never their positions): a robot hears every scan it takes.
+    Each fold's ``sigma_m`` is scaled so that 63 % of the other folds'
+    tracked errors fall within it (tracking fuses correlated scans, so the
+    single-scan ``fix_sigma_scale`` makes it too small).
     """
     from osmag_wifi_spec.localization.calibrate import calibrations_per_fold
 
@@ -289,10 +303,12 @@ def evaluate_walks_cv(
     out = Evaluation()
     for k, cal in zip(np.unique(fold), calibrations, strict=True):
         tuned = localizer.tuned(cal.rx_offset, cal.sigma_slope, cal.fix_sigma_scale)
-        in_fold = {fp.id for fp in tests if fold_of[fp.id] == int(k)}
-        part = evaluate_walks(tuned, walks, smooth=smooth, max_speed=max_speed, only=in_fold)
-        out.points += part.points
-        out.latencies_s += part.latencies_s
+        run = evaluate_walks(tuned, walks, smooth=smooth, max_speed=max_speed)
+        mine = [p for p in run.points if fold_of.get(p.id) == int(k)]
+        # sigma_m made honest on the other folds' tracked scans, as calibrate does for single scans.
+        scale = _coverage_scale([p for p in run.points if fold_of.get(p.id, int(k)) != int(k)])
+        out.points += [replace(p, sigma_m=None if p.sigma_m is None else p.sigma_m * scale) for p in mine]
+        out.latencies_s += run.latencies_s
     order = {fp.id: i for i, fp in enumerate(tests)}
     out.points.sort(key=lambda p: order.get(p.id, 0))
     return out, calibrations

@@ -64,6 +64,11 @@ DEFAULT_MIX = 0.02
 #: share shadowing, so they are not independent evidence (chosen on simulated walks, bench_track.py).
 TEMPER = 1.0
 SMOOTH_TEMPER = 0.7
+#: Factors on the posterior's sigma (over the localizer's own ``fix_sigma_scale``): fusing correlated
+#: scans narrows the posterior more than the errors shrink.  The ratio of the 63 % quantile of
+#: error / sigma_m of tracked fixes to that of single scans, on simulated walks (bench_track.py study).
+FILTER_SIGMA_SCALE = 1.4
+SMOOTH_SIGMA_SCALE = 1.2
 #: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
 ODOMETRY_DRIFT = 0.15
 #: The least spread after an odometry shift (m): the odometry's drift and the grid's rounding.
@@ -79,9 +84,13 @@ class TrackFix(Fix):
     t: float = 0.0
 
     @classmethod
-    def at(cls, fix: Fix, t: float) -> TrackFix:
-        """``fix`` at time ``t``."""
-        return cls(**{f.name: getattr(fix, f.name) for f in fields(Fix)}, t=t)
+    def at(cls, fix: Fix, t: float, sigma_scale: float = 1.0) -> TrackFix:
+        """``fix`` at time ``t``, its covariance scaled by ``sigma_scale`` squared."""
+        values = {f.name: getattr(fix, f.name) for f in fields(Fix)}
+        k = sigma_scale * sigma_scale
+        values["cov"] = tuple(tuple(v * k for v in row) for row in fix.cov)
+        values["sigma_m"] = fix.sigma_m * sigma_scale
+        return cls(**values, t=t)
 
 
 @dataclass(frozen=True)
@@ -213,7 +222,7 @@ class Tracker:
         self._last_t = t
         if self.history:
             self._steps.append(step)
-        fix = TrackFix.at(loc.fix_of(ev, _log(self._belief)), t)
+        fix = TrackFix.at(loc.fix_of(ev, _log(self._belief)), t, FILTER_SIGMA_SCALE)
         if odometry is not None:
             self._learn_heading(odometry, fix)
         return fix
@@ -245,7 +254,7 @@ class Tracker:
             st = self._steps[k]
             post = filtered[k] * beta
             post /= post.sum()
-            out.append(TrackFix.at(self.localizer.fix_of(st.evidence, _log(post)), st.t))
+            out.append(TrackFix.at(self.localizer.fix_of(st.evidence, _log(post)), st.t, SMOOTH_SIGMA_SCALE))
             if k == 0:
                 break
             # beta_{k-1} = T_k (lik_k * beta_k); T_k shifts by the odometry, then diffuses, or jumps anywhere.
