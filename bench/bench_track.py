@@ -1,6 +1,6 @@
 """Tracking against single-scan localization: real walks and simulated walks, accuracy and speed.
 
-    python bench/bench_track.py [--seeds 0 1 2] [--quick]
+    python bench/bench_track.py [--seeds 0 1 2] [--walks 10] [--skip-real] [--skip-sim]
 
 Prints, for the issue's targets:
 
@@ -167,15 +167,17 @@ def located_alone(loc: Localizer, scans: list[Scan]) -> list:
     return out
 
 
-def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int) -> Localizer:
+def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int) -> dict[str, Localizer]:
+    """Print the table of each world; return the AP-map localizer of each world's first seed."""
     default = simulate.TRUTH
-    loc = None
+    first: dict[str, Localizer] = {}
     for world, (physics, sigma) in WORLDS.items():
         simulate.TRUTH = physics or default
         print(f"simulated walks, {world}: {walks} walks of {WALK} scans a seed, errors after the first {SKIP}:")
         for seed in seeds:
             with tempfile.TemporaryDirectory() as tmp:
                 loc = Localizer(world_ap_map(seed, sigma, Path(tmp)))
+            first.setdefault(world, loc)
             motion = MotionModel(loc)
             ws = sim_walks(base, truth_map, seed, sigma, walks)
             res: dict[str, tuple[list[float], list[bool], list[bool]]] = {}
@@ -194,50 +196,63 @@ def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int)
             for name, (e, lv, wi) in res.items():
                 print(f"    {name:<9} {stats(e)}  level {np.mean(lv):6.1%}  within sigma {np.mean(wi):4.0%}")
     simulate.TRUTH = default
-    assert loc is not None
-    return loc
+    return first
 
 
-def speed_and_kidnap(loc: Localizer, sim_loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
-    """Update time on the real AP map; kidnapping on the last simulated world's AP map."""
+def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
+    """Median time of one update on the real AP map, scans of simulated walks every 2 s."""
     motion = MotionModel(loc)
-    ws = sim_walks(base, aps_map, 7, 6.0, 6)
-    # Updates on the real AP map, with simulated scans of the same APs every 2 s.
     times = []
-    for w in ws:
-        tr = Tracker(loc, motion=motion)
+    for w in sim_walks(base, aps_map, 7, 6.0, 6):
+        tr = Tracker(loc, motion=motion, history=False)
         for k, scan in enumerate(w.scans):
             t = time.perf_counter()
             tr.update(scan, k * PERIOD_S)
             times.append(time.perf_counter() - t)
-    print(f"one update on the real AP map ({loc.candidates} candidates), a scan every {PERIOD_S:g} s: median "
-          f"{statistics.median(times) * 1000:.2f} ms over {len(times)} updates")
-    sim_motion = MotionModel(sim_loc)
-    # Kidnapping: the second half of one walk is spliced onto the first half of another.
+    single = []
+    for w in sim_walks(base, aps_map, 7, 6.0, 2):
+        for scan in w.scans:
+            t = time.perf_counter()
+            loc.evidence(scan)
+            single.append(time.perf_counter() - t)
+    print(f"one update on the real AP map ({loc.candidates} candidates, a scan every {PERIOD_S:g} s): median "
+          f"{statistics.median(times) * 1000:.2f} ms over {len(times)} updates; the scan's likelihood alone "
+          f"{statistics.median(single) * 1000:.2f} ms")
+
+
+def kidnap(name: str, loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap, seed: int, pairs: int = 6) -> None:
+    """The second half of one walk spliced onto the first half of another: scans until back within 3 m."""
+    motion = MotionModel(loc)
+    ws = sim_walks(base, aps_map, seed, 6.0, 2 * pairs)
     back = []
+    half = WALK // 2
     for a, b in zip(ws[::2], ws[1::2], strict=False):
-        half = WALK // 2
         spliced = SimWalk(np.vstack([a.xy[:half], b.xy[half:]]), np.concatenate([a.level[:half], b.level[half:]]),
                           a.scans[:half] + b.scans[half:])
-        causal, _ = track(sim_loc, sim_motion, spliced)
+        jump = float(np.hypot(*(b.xy[half] - a.xy[half - 1])))
+        causal, _ = track(loc, motion, spliced)
         e = [math.hypot(f.x - x, f.y - y) for f, (x, y) in zip(causal, spliced.xy, strict=True)][half:]
-        back.append(next((k + 1 for k, v in enumerate(e) if v <= 3.0), None))
-    print(f"kidnapping (teleport mid-walk): scans until within 3 m: {back}")
+        back.append(f"{next((k + 1 for k, v in enumerate(e) if v <= 3.0), None)} (jump {jump:.0f} m)")
+    print(f"kidnapping, {name}: scans until within 3 m after the teleport: {', '.join(back)}")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     ap.add_argument("--walks", type=int, default=10, help="simulated walks per seed")
-    ap.add_argument("--skip-real", action="store_true")
+    ap.add_argument("--skip-real", action="store_true", help="leave out the real data's table")
+    ap.add_argument("--skip-sim", action="store_true", help="leave out the simulated walks and kidnapping")
     args = ap.parse_args()
     if not (DATA / "AP_MAP.osm").is_file():
         raise SystemExit(f"needs the real data in {DATA}")
     ap_map = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False)
     base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
     loc = Localizer(ap_map) if args.skip_real else real(ap_map)
-    sim_loc = simulated(base, ap_map, args.seeds, args.walks)
-    speed_and_kidnap(loc, sim_loc, base, ap_map)
+    if not args.skip_sim:
+        worlds = simulated(base, ap_map, args.seeds, args.walks)
+        for name, world_loc in worlds.items():
+            kidnap(name, world_loc, base, ap_map, args.seeds[0])
+    speed(loc, base, ap_map)
 
 
 if __name__ == "__main__":
