@@ -111,7 +111,9 @@ class MotionModel:
         pairs = [_level_pairs(localizer, lv, step_m) for lv in np.unique(level)]
         pairs.append(_vertical_pairs(localizer, step_m))
         pairs.append(_passage_pairs(localizer, step_m))
-        ij = np.unique(np.sort(np.vstack(pairs), axis=1), axis=0)
+        both = np.sort(np.vstack(pairs), axis=1)
+        key = np.unique(both[:, 0] * n + both[:, 1])  # each pair once (a 1-D sort: much faster than axis=0)
+        ij = np.column_stack([key // n, key % n])
         deg = np.bincount(ij.ravel(), minlength=n)
         # Metropolis weights: symmetric and rows summing to one, so the belief
         # has no drift towards well-linked candidates (doors, open floor).
