@@ -12,8 +12,8 @@ Prints, for the issue's targets:
   48 APs of AP_MAP.osm, located on an AP map of those APs with the paper's
   model (so the physics differ from the simulation's), on several seeds and
   in a second world with other physics (8 dB shadowing); causal without and
-  with odometry (true steps with 5 % noise, rotated by an unknown heading),
-  and smoothed;
+  with odometry (``simulate --walks``'s: true steps with 3 % scale error and
+  5 cm noise, rotated by an unknown heading), and smoothed;
 * the median time of one update on the real AP map, the share of errors
   within sigma_m, and a kidnapping test (the receiver jumps mid-walk; scans
   until the track is back within 3 m).
@@ -22,7 +22,6 @@ Prints, for the issue's targets:
 from __future__ import annotations
 
 import argparse
-import itertools
 import math
 import statistics
 import subprocess
@@ -83,6 +82,7 @@ class SimWalk:
     xy: np.ndarray
     level: np.ndarray
     scans: list[Scan]
+    odometry: np.ndarray
 
 
 #: The worlds simulated: the simulator's own physics, and one with stronger walls, floors and shadowing.
@@ -107,44 +107,21 @@ def world_ap_map(seed: int, sigma: float, tmp: Path) -> OsmAgMap:
 
 
 def sim_walks(base: OsmAgMap, aps_map: OsmAgMap, seed: int, sigma: float, count: int) -> list[SimWalk]:
-    """Walks of WALK scans along the simulator's robot path, a scan every SPEED * PERIOD_S metres."""
-    path = simulate.survey_path(base)
-    # survey_path samples every metre; ask for one point per step of the walk.
-    n = int(len(path) / (SPEED * PERIOD_S))
-    # The same seed draws the same world (radios, wall losses, shadowing fields) at other positions.
-    survey = simulate.simulate_survey(base, aps_map.access_points, points=n, sigma=sigma, seed=seed)
-    fps = survey.fingerprints
-    xy = np.array([[f.x, f.y] for f in fps])
-    lv = np.array([f.level for f in fps])
-    # A walk is a run along the path without jumps (the path moves between areas).
-    jump = (np.hypot(*np.diff(xy, axis=0).T) > 2.5 * SPEED * PERIOD_S) | (np.diff(lv) != 0)
-    starts = np.concatenate(([0], np.flatnonzero(jump) + 1, [len(fps)]))
-    runs = [(a, b) for a, b in itertools.pairwise(starts.tolist()) if b - a >= WALK]
-    rng = np.random.default_rng(seed)
-    picked = rng.choice(len(runs), min(count, len(runs)), replace=False)
+    """The walks ``simulate --walks`` writes (the survey's world, same seed), as scans, truth and odometry."""
     out = []
-    for r in picked:
-        a, b = runs[int(r)]
-        a = int(rng.integers(a, b - WALK + 1))
-        sel = range(a, a + WALK)
-        out.append(SimWalk(xy[a:a + WALK], lv[a:a + WALK],
-                           [Scan.of(Reading(bs, rs, float(fr)) for bs, rs, fr in fps[i].readings) for i in sel]))
+    for w in simulate.simulate_walks(base, aps_map.access_points, count, sigma=sigma, seed=seed):
+        scans = [Scan.of(Reading(bs, rs, float(fr)) for bs, rs, fr in fp.readings) if fp is not None
+                 else Scan.of([]) for fp in w.fingerprints]
+        out.append(SimWalk(w.xy, w.level, scans, w.odometry))
     return out
 
 
-def track(loc: Localizer, motion: MotionModel, w: SimWalk, *, odometry: bool = False, seed: int = 0,
-          kidnap: int | None = None) -> tuple[list, list]:
-    """Causal and smoothed fixes of one simulated walk."""
-    rng = np.random.default_rng(seed)
-    heading = rng.uniform(-math.pi, math.pi)
-    c, s = math.cos(heading), math.sin(heading)
+def track(loc: Localizer, motion: MotionModel, w: SimWalk, *, odometry: bool = False) -> tuple[list, list]:
+    """Causal and smoothed fixes of one simulated walk (with its odometry's steps, or without)."""
     tr = Tracker(loc, motion=motion)
     causal = []
     for k, scan in enumerate(w.scans):
-        odo = None
-        if odometry and k > 0:
-            d = (w.xy[k] - w.xy[k - 1]) * (1 + rng.normal(0, 0.05)) + rng.normal(0, 0.05, 2)
-            odo = Odometry(c * d[0] + s * d[1], -s * d[0] + c * d[1])  # the map step in a rotated frame
+        odo = Odometry(*(w.odometry[k] - w.odometry[k - 1]).tolist()) if odometry and k else None
         causal.append(tr.update(scan, k * PERIOD_S, odo))
     return causal, tr.smooth()
 
@@ -183,10 +160,10 @@ def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int)
             res: dict[str, tuple[list[float], list[bool], list[bool]]] = {}
             for name in NAMES:
                 res[name] = ([], [], [])
-            for i, w in enumerate(ws):
+            for w in ws:
                 single = located_alone(loc, w.scans)
-                causal, smoothed = track(loc, motion, w, seed=seed * 100 + i)
-                odo, _ = track(loc, motion, w, odometry=True, seed=seed * 100 + i)
+                causal, smoothed = track(loc, motion, w)
+                odo, _ = track(loc, motion, w, odometry=True)
                 for name, fixes in (("single", single), ("causal", causal), ("smoothed", smoothed),
                                     ("odometry", odo)):
                     e, lv, wi = errors(fixes, w)
@@ -228,7 +205,7 @@ def kidnap(name: str, loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap, seed: i
     half = WALK // 2
     for a, b in zip(ws[::2], ws[1::2], strict=False):
         spliced = SimWalk(np.vstack([a.xy[:half], b.xy[half:]]), np.concatenate([a.level[:half], b.level[half:]]),
-                          a.scans[:half] + b.scans[half:])
+                          a.scans[:half] + b.scans[half:], np.vstack([a.odometry[:half], b.odometry[half:]]))
         jump = float(np.hypot(*(b.xy[half] - a.xy[half - 1])))
         causal, _ = track(loc, motion, spliced)
         e = [math.hypot(f.x - x, f.y - y) for f, (x, y) in zip(causal, spliced.xy, strict=True)][half:]

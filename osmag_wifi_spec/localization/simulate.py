@@ -186,6 +186,8 @@ class SimulatedSurvey:
     radios: list[Radio]
     #: Survey positions driven to; those that heard no AP gave no fingerprint.
     positions: int
+    #: Levels whose shadowing fields were drawn (the survey's levels): part of the world's seed.
+    field_levels: tuple[int, ...] = ()
 
 
 def simulate_survey(
@@ -198,11 +200,13 @@ def simulate_survey(
     levels: Collection[int] | None = None,
     walls: WallMap | None = None,
     at: tuple[FloatArray, npt.NDArray[np.int64]] | None = None,
+    field_levels: Collection[int] | None = None,
 ) -> SimulatedSurvey:
     """Simulate ``points`` fingerprints on map ``m`` (on ``levels``, default all) hearing ``aps``.
 
     ``at`` gives the positions and levels instead of the robot path: the same
-    ``seed`` then gives the same world (radios, wall losses, shadowing) there.
+    ``seed`` and ``field_levels`` (a survey's :attr:`SimulatedSurvey.field_levels`)
+    then give the same world (radios, wall losses, shadowing) there.
     See the module docstring.  Raises InsufficientDataError (a ValueError) if there is nowhere to drive.
     """
     rng = np.random.default_rng(seed)
@@ -225,8 +229,10 @@ def simulate_survey(
     row_of = {i: k for k, i in enumerate(placed)}
     sd_corr, sd_white = sigma * math.sqrt(CORRELATED_SHARE), sigma * math.sqrt(1.0 - CORRELATED_SHARE)
     # The radios of one AP see much the same obstacles: they share most of their shadowing.
-    # Every level of the map draws its fields, so that other positions (walks) see the same world.
-    world_levels = sorted({int(v) for v in m.levels} | {int(v) for v in np.unique(lvl)})
+    # The levels whose shadowing is drawn are part of the world: walks elsewhere on the same levels pass them.
+    world_levels = sorted(int(v) for v in (field_levels if field_levels is not None else np.unique(lvl)))
+    if not {int(v) for v in np.unique(lvl)} <= set(world_levels):
+        raise ValueError("positions on levels whose shadowing is not drawn")
     fields = {(ap, lv): (_Field(rng), _Field(rng)) for ap in {r.ap for r in radios} for lv in world_levels}
     geometry: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
     heard_fp: list[npt.NDArray[np.int64]] = []
@@ -268,7 +274,7 @@ def simulate_survey(
         if idx:  # a scan that heard nothing is not a fingerprint
             readings = tuple((heard_bssid[i], float(rssi_all[i]), heard_freq[i]) for i in idx)
             out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings))
-    return SimulatedSurvey(out, radios, len(pos))
+    return SimulatedSurvey(out, radios, len(pos), tuple(world_levels))
 
 
 def _path_points(m: OsmAgMap, points: int, levels: Collection[int] | None
@@ -311,13 +317,15 @@ class SimulatedWalk:
 def simulate_walks(
     m: OsmAgMap, aps: Sequence[AccessPoint], count: int, *, sigma: float = 6.0, seed: int = 0,
     levels: Collection[int] | None = None, scans: int = WALK_SCANS, speed: float = WALK_SPEED,
-    period_s: float = WALK_PERIOD_S, walls: WallMap | None = None,
+    period_s: float = WALK_PERIOD_S, walls: WallMap | None = None, field_levels: Collection[int] | None = None,
 ) -> list[SimulatedWalk]:
     """``count`` walks of ``scans`` scans along the robot path, in the world of :func:`simulate_survey` with ``seed``.
 
     A walk is a run of the path without a jump between areas, sampled every
     ``speed * period_s`` metres; fewer walks come back when the path has
     fewer such runs, and shorter ones when it has no run that long.
+    ``field_levels`` are the survey's (default: every level the path visits,
+    as a survey of all levels has them).
     Raises InsufficientDataError if there is nowhere to drive.
     """
     step = speed * period_s
@@ -342,7 +350,8 @@ def simulate_walks(
     if not chosen:
         return []
     idx = np.concatenate(chosen)
-    survey = simulate_survey(m, aps, sigma=sigma, seed=seed, walls=walls, at=(xy[idx], lv[idx]))
+    world = field_levels if field_levels is not None else sorted({int(v) for v in lv})
+    survey = simulate_survey(m, aps, sigma=sigma, seed=seed, walls=walls, at=(xy[idx], lv[idx]), field_levels=world)
     heard = {(fp.x, fp.y, fp.level): fp for fp in survey.fingerprints}
     out = []
     for sel in chosen:

@@ -94,7 +94,7 @@ def simulate(
     removed_aps, removed_fps = apply_survey(m, survey)  # the survey carries no AP truth
     if not allow_upload:
         keep_off_openstreetmap(m.document)
-    walk_files = _walks(m, truth, walks, output, sigma, seed, wanted, overwrite) if walks else {}
+    walk_files = _walks(m, truth, walks, output, sigma, seed, wanted, survey.field_levels, overwrite) if walks else {}
     outputs = {output: m.document.to_bytes(), **walk_files}
     if truth_out is not None:
         record_radios(truth, survey)
@@ -115,14 +115,15 @@ WALK_EPOCH_S = 1_760_000_000
 
 
 def _walks(m: OsmAgMap, truth: list[AccessPoint], count: int, output: Path, sigma: float, seed: int,
-           levels: set[int] | None, overwrite: bool) -> dict[Path, bytes]:
+           levels: set[int] | None, field_levels: tuple[int, ...], overwrite: bool) -> dict[Path, bytes]:
     """The files of ``count`` simulated walks beside ``output``: scans, truth and odometry of each."""
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.tracks import poses_csv, scans_jsonl
     from osmag_wifi_spec.localization.simulate import simulate_walks
 
     out: dict[Path, bytes] = {}
-    for k, w in enumerate(simulate_walks(m, truth, count, sigma=sigma, seed=seed, levels=levels), 1):
+    walks = simulate_walks(m, truth, count, sigma=sigma, seed=seed, levels=levels, field_levels=field_levels)
+    for k, w in enumerate(walks, 1):
         t = [int((WALK_EPOCH_S + 3600 * k + s) * 1e9) for s in w.time_s.tolist()]
         readings = [[(b, r, float(f)) for b, r, f in fp.readings] if fp is not None else []
                     for fp in w.fingerprints]
