@@ -149,15 +149,9 @@ def cross_validate(
     CalibrationError
         If a fold's calibration scans cannot be located (both are ValueErrors).
     """
-    n = len(scans)
-    if folds is None:
-        fold = np.arange(n)
-    elif not 2 <= folds <= n:
-        raise OsmAgParameterError(f"{folds} folds for {n} scans: give 2 to {n}", param="folds")
-    else:
-        fold = np.random.default_rng(seed).permutation(n) % folds
+    fold = _deal(len(scans), folds, seed)
     runs = _Runs(localizer, scans, progress)
-    points: list[PointResult | None] = [None] * n
+    points: list[PointResult | None] = [None] * len(scans)
     chosen = []
     for k in np.unique(fold):
         cal = _search(runs, fold != k, offsets, slopes)
@@ -190,15 +184,19 @@ def calibrations_per_fold(
     OsmAgParameterError, CalibrationError
         As :func:`cross_validate`.
     """
-    n = len(scans)
-    if folds is None:
-        fold = np.arange(n)
-    elif not 2 <= folds <= n:
-        raise OsmAgParameterError(f"{folds} folds for {n} scans: give 2 to {n}", param="folds")
-    else:
-        fold = np.random.default_rng(seed).permutation(n) % folds
+    fold = _deal(len(scans), folds, seed)
     runs = _Runs(localizer, scans, progress)
     return fold, [_search(runs, fold != k, OFFSETS, SLOPES) for k in np.unique(fold)]
+
+
+def _deal(n: int, folds: int | None, seed: int) -> npt.NDArray[np.int64]:
+    """The fold of each of ``n`` scans: random folds of ``seed``, or one scan a fold (``None``)."""
+    if folds is None:
+        return np.arange(n)
+    if not 2 <= folds <= n:
+        raise OsmAgParameterError(f"{folds} folds for {n} scans: give 2 to {n}", param="folds")
+    out: npt.NDArray[np.int64] = np.random.default_rng(seed).permutation(n) % folds
+    return out
 
 
 def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
