@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 import time
 from collections import Counter
-from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Collection, Sequence
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
@@ -166,12 +166,17 @@ class EvaluationReport:
     calibrations: tuple[Calibration, ...] = ()
     #: What the timing depends on (``48 APs, candidates every 1 m``), printed beside it.
     setup: str = ""
+    #: Walks tracked (``mode`` track, smoothed or not); None when each scan was located alone.
+    walks: int | None = None
+    smoothed: bool = False
 
     def to_json(self) -> dict[str, Any]:
         """The report as in ``evaluate --format json`` (the same keys for every method)."""
         extra: dict[str, object] = {"k": self.k, "cv": self.cv} if self.method is EvalMethod.knn else {}
         if self.calibrations:
             extra = {"cv": self.cv, "calibrations": [c.to_json() for c in self.calibrations]}
+        if self.walks is not None:
+            extra |= {"mode": "track", "walks": self.walks, "smoothed": self.smoothed}
         return {"method": self.method.value, "map": self.source, "test": self.test_name, "model": self.model,
                 **extra, **self.evaluation.metrics(), "points": [p.to_json() for p in self.evaluation.points]}
 
@@ -179,6 +184,8 @@ class EvaluationReport:
         """The report for people: a header, the Table I statistics, the calibrations."""
         m = self.evaluation.metrics()
         detail = f"knn, k={self.k}" if self.method is EvalMethod.knn else self.method.value
+        if self.walks is not None:
+            detail += f", tracked over {self.walks} walks" + (", smoothed" if self.smoothed else "")
         lines = [f"{self.test_name} on {self.source} ({detail}): {m['n']} scans, {m['failed']} failed",
                  "  mean    std     RMSE    median  p95     max     (m)   floor    within sigma"]
         cols = [m[k] for k in ("mean_m", "std_m", "rmse_m", "median_m", "p95_m", "max_m")]
@@ -227,5 +234,84 @@ def compare_aps(
     return out, [ap for i, ap in enumerate(truth) if i not in matched]
 
 
+def _coverage_scale(points: Sequence[PointResult]) -> float:
+    """The factor that puts 63 % of these points' errors within their sigma_m (1 without any)."""
+    from osmag_wifi_spec.localization.calibrate import COVERAGE
+    from osmag_wifi_spec.spec.model_ranges import model_ranges
+
+    ratios = [p.error_m / p.sigma_m for p in points if p.error_m is not None and p.sigma_m]
+    if not ratios:
+        return 1.0
+    return float(np.clip(np.quantile(ratios, COVERAGE), *model_ranges()["fix_sigma_scale"]))
+
+
 def _round(v: float | None) -> float | None:
     return None if v is None else round(float(v), 3)
+
+
+def evaluate_walks(
+    localizer: Localizer, walks: Sequence[Sequence[Fingerprint]], *, smooth: bool = False,
+    max_speed: float | None = None, only: Collection[int] | None = None,
+    progress: Callable[[], None] | None = None,
+) -> Evaluation:
+    """Track each walk from its readings and scan times alone and compare each fix with its node position.
+
+    ``smooth`` scores the forward-backward fixes, else the causal ones.
+    ``only`` keeps the points of the fingerprints with these ids (a fold);
+    every scan of a walk is tracked.
+    """
+    from osmag_wifi_spec.localization.tracking import DEFAULT_MAX_SPEED, MotionModel, Tracker
+    from osmag_wifi_spec.localization.walks import time_ns
+
+    motion = MotionModel(localizer)
+    out = Evaluation()
+    for walk in walks:
+        tracker = Tracker(localizer, max_speed=max_speed or DEFAULT_MAX_SPEED, motion=motion, history=smooth)
+        t0 = time_ns(walk[0]) or 0
+        fixes = []
+        for fp in walk:
+            start = time.perf_counter()
+            fixes.append(tracker.update(scan_of(fp), ((time_ns(fp) or 0) - t0) / 1e9))
+            out.latencies_s.append(time.perf_counter() - start)
+            if progress is not None:
+                progress()
+        if smooth:
+            fixes = tracker.smooth()
+        for fp, fix in zip(walk, fixes, strict=True):
+            if only is not None and fp.id not in only:
+                continue
+            out.points.append(PointResult(
+                fp.id, math.hypot(fix.x - fp.x, fix.y - fp.y), fp.level, fix.level, fix.sigma_m,
+                fix.x, fix.y, fp.x, fp.y,
+            ))
+    return out
+
+
+def evaluate_walks_cv(
+    folds: int | None, localizer: Localizer, tests: Sequence[Fingerprint], walks: Sequence[Sequence[Fingerprint]],
+    *, smooth: bool = False, max_speed: float | None = None, progress: Callable[[], None] | None = None,
+) -> tuple[Evaluation, list[Calibration]]:
+    """Track the walks once per fold, calibrated on the other folds, scoring that fold's scans.
+
+    The tracker reads the other folds' scans of a walk too (their readings
+    and times, never their positions): a robot hears every scan it takes.
+    Each fold's ``sigma_m`` is scaled so that 63 % of the other folds'
+    tracked errors fall within it (tracking fuses correlated scans, so the
+    single-scan ``fix_sigma_scale`` makes it too small).
+    """
+    from osmag_wifi_spec.localization.calibrate import calibrations_per_fold
+
+    fold, calibrations = calibrations_per_fold(localizer, tests, folds, progress=progress)
+    fold_of = {fp.id: int(k) for fp, k in zip(tests, fold, strict=True)}
+    out = Evaluation()
+    for k, cal in zip(np.unique(fold), calibrations, strict=True):
+        tuned = localizer.tuned(cal.rx_offset, cal.sigma_slope, cal.fix_sigma_scale)
+        run = evaluate_walks(tuned, walks, smooth=smooth, max_speed=max_speed)
+        mine = [p for p in run.points if fold_of.get(p.id) == int(k)]
+        # sigma_m made honest on the other folds' tracked scans, as calibrate does for single scans.
+        scale = _coverage_scale([p for p in run.points if fold_of.get(p.id, int(k)) != int(k)])
+        out.points += [replace(p, sigma_m=None if p.sigma_m is None else p.sigma_m * scale) for p in mine]
+        out.latencies_s += run.latencies_s
+    order = {fp.id: i for i, fp in enumerate(tests)}
+    out.points.sort(key=lambda p: order.get(p.id, 0))
+    return out, calibrations

@@ -1,0 +1,583 @@
+"""Tracking: follow a moving receiver over a sequence of scans on the osmAG.
+
+A grid filter (a hidden Markov model) on the :class:`Localizer`'s candidate
+positions.  The belief over the candidates is carried from scan to scan:
+
+1. **Motion** spreads it along the map.  A sparse kernel links each candidate
+   to the candidates within :data:`STEP_M` that a straight line reaches
+   without crossing a wall (passages open walls, so doors are crossed), and
+   candidates of ``stairs`` and ``elevator`` areas to those of the same
+   shaft one level up or down: the only way between levels.  Applying it
+   ``m`` times diffuses the belief along the corridors and rooms; ``m``
+   grows with the time since the last scan so that the spread's RMS is the
+   distance a receiver moving at up to ``max_speed`` covers
+   (uniform speeds give an RMS of ``max_speed * dt / sqrt(3)``), up to
+   :data:`MAX_STEPS` applications.
+2. **Recovery**: a share ``mix`` of the predicted belief is spread evenly
+   over every candidate (a jump anywhere), so the next scan's own
+   likelihood, that is its global single-scan posterior, comes through and a
+   lost or kidnapped track comes back.  Beyond the longest diffusion the
+   share grows towards an even spread: after a long gap the scan decides.
+3. **Update**: the belief is multiplied by the scan's likelihood, tempered
+   by :data:`TEMPER`: a scan's readings share shadowing with the previous
+   scan's, so successive likelihoods are not independent evidence.
+
+The fix is the localizer's fix of the belief (level by mass, posterior mean,
+covariance).  :meth:`Tracker.smooth` runs the backward pass of the
+forward-backward algorithm over the stored beliefs and gives every scan's
+fix given all the scans.  Optional odometry (relative steps in its own frame)
+shifts the belief by the step rotated by an estimated heading offset, and
+narrows the diffusion to the odometry's drift.
+
+The transition is never a dense candidate-by-candidate matrix: one sparse
+kernel with about ``pi * STEP_M**2 / grid**2`` entries a row.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, fields
+from itertools import pairwise
+
+import numpy as np
+import numpy.typing as npt
+import scipy.sparse as sp
+import shapely
+from scipy.spatial import cKDTree
+
+from osmag_wifi_spec.errors import OsmAgParameterError
+from osmag_wifi_spec.localization.localizer import Evidence, Fix, Localizer, Scan
+from osmag_wifi_spec.model.osmag import VERTICAL_AREA_TYPES
+
+FloatArray = npt.NDArray[np.float64]
+
+#: Default top speed of the receiver (m/s): a brisk walk.
+DEFAULT_MAX_SPEED = 2.0
+#: Reach of one application of the motion kernel (m).
+STEP_M = 3.0
+#: Most kernel applications per scan; longer gaps spread the rest evenly.
+MAX_STEPS = 40
+#: Share of the belief spread evenly over all candidates at each scan.
+DEFAULT_MIX = 0.02
+#: Power applied to each scan's likelihood by the filter and by the smoother: successive scans
+#: share shadowing, so they are not independent evidence (chosen on simulated walks, bench_track.py).
+TEMPER = 1.0
+SMOOTH_TEMPER = 0.7
+#: Factors on the posterior's sigma (over the localizer's own ``fix_sigma_scale``): fusing correlated
+#: scans narrows the posterior more than the errors shrink.  The ratio of the 63 % quantile of
+#: error / sigma_m of tracked fixes to that of single scans, on simulated walks (bench_track.py study).
+FILTER_SIGMA_SCALE = 1.4
+SMOOTH_SIGMA_SCALE = 1.2
+#: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
+ODOMETRY_DRIFT = 0.15
+#: The least spread after an odometry shift (m): the odometry's drift and the grid's rounding.
+ODOMETRY_MIN_SPREAD_M = 1.5
+#: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
+MIN_HEADING_SPREAD_M = 3.0
+
+
+@dataclass(frozen=True)
+class TrackFix(Fix):
+    """A :class:`Fix` of one scan of a track, with the scan's time ``t`` (s)."""
+
+    t: float = 0.0
+
+    @classmethod
+    def at(cls, fix: Fix, t: float, sigma_scale: float = 1.0) -> TrackFix:
+        """``fix`` at time ``t``, its covariance scaled by ``sigma_scale`` squared."""
+        values = {f.name: getattr(fix, f.name) for f in fields(Fix)}
+        k = sigma_scale * sigma_scale
+        values["cov"] = tuple(tuple(v * k for v in row) for row in fix.cov)
+        values["sigma_m"] = fix.sigma_m * sigma_scale
+        return cls(**values, t=t)
+
+
+@dataclass(frozen=True)
+class Odometry:
+    """A relative step since the previous scan, in the odometry's own frame (m)."""
+
+    dx: float
+    dy: float
+
+
+class MotionModel:
+    """The sparse motion kernel on a localizer's candidates (build once per map)."""
+
+    def __init__(self, localizer: Localizer, step_m: float = STEP_M) -> None:
+        xy, level = localizer.candidate_xy, localizer.candidate_level
+        n = len(xy)
+        self.step_m = step_m
+        pairs = [_level_pairs(localizer, lv, step_m) for lv in np.unique(level)]
+        pairs.append(_vertical_pairs(localizer, step_m))
+        pairs.append(_passage_pairs(localizer, step_m))
+        both = np.sort(np.vstack(pairs), axis=1)
+        key = np.unique(both[:, 0] * n + both[:, 1])  # each pair once (a 1-D sort: much faster than axis=0)
+        ij = np.column_stack([key // n, key % n])
+        deg = np.bincount(ij.ravel(), minlength=n)
+        # Metropolis weights: symmetric and rows summing to one, so the belief
+        # has no drift towards well-linked candidates (doors, open floor).
+        w = 1.0 / np.maximum(deg[ij[:, 0]], deg[ij[:, 1]])
+        off = sp.coo_matrix((np.concatenate([w, w]), (np.concatenate([ij[:, 0], ij[:, 1]]),
+                                                       np.concatenate([ij[:, 1], ij[:, 0]]))), shape=(n, n))
+        stay = 1.0 - np.asarray(off.sum(axis=1)).ravel()
+        #: P[i, j] = P(j | i), symmetric: forward and backward passes both multiply by it.
+        self.p = sp.csr_matrix(off + sp.diags(stay), dtype=np.float32)
+        self.pt = self.p
+        self.n = n
+        #: Mean squared displacement per application (m²), measured over MAX_STEPS from spread-out
+        #: starts: rooms and corridors confine the spread below the kernel's own step.
+        self.step_ms = _confined_step(self.p, xy)
+
+    def steps(self, rms_m: float) -> tuple[int, float]:
+        """Kernel applications for a spread of RMS ``rms_m``, and the share left to spread evenly."""
+        want = rms_m * rms_m / self.step_ms
+        m = int(min(round(want), MAX_STEPS))
+        rest = 0.0 if want <= MAX_STEPS else 1.0 - MAX_STEPS / want
+        return m, rest
+
+
+@dataclass
+class _Step:
+    """One scan of the track: its time, evidence, and the motion that led to it."""
+
+    t: float
+    evidence: Evidence
+    m: int
+    jump: float
+    shift: _Shift | None
+
+
+class Tracker:
+    """Follow one receiver over scans in time order.  Call :meth:`update` per scan.
+
+    Parameters
+    ----------
+    localizer
+        The single-scan localizer whose candidates, likelihood and fixes the tracker uses.
+    max_speed
+        Top speed of the receiver (m/s).
+    mix
+        Share of the belief spread over all candidates at each scan (recovery).
+    motion
+        A motion model to share between trackers on the same localizer.
+    """
+
+    def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
+                 temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
+                 history: bool = True) -> None:
+        if not (math.isfinite(max_speed) and max_speed > 0):
+            raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
+        if not 0.0 <= mix < 1.0:
+            raise OsmAgParameterError(f"mix {mix:g}: give 0 to below 1", param="mix")
+        self.localizer = localizer
+        self.max_speed = max_speed
+        self.mix = mix
+        self.temper = temper
+        self.smooth_temper = smooth_temper
+        self.history = history
+        self._last_t: float | None = None
+        self.motion = motion if motion is not None else MotionModel(localizer)
+        self._steps: list[_Step] = []
+        self._belief: npt.NDArray[np.float32] | None = None
+        self._odo_path: list[tuple[float, float]] = []  # the odometry's positions, in its frame
+        self._fix_path: list[tuple[float, float]] = []
+        self._heading: float | None = None
+        self._cells: _Cells | None = None
+
+    @property
+    def heading_offset(self) -> float | None:
+        """The estimated rotation (rad) from the odometry frame to the map, once odometry was given."""
+        return self._heading
+
+    def reset(self) -> None:
+        """Forget the track: the next scan starts a new one."""
+        self._steps.clear()
+        self._belief = None
+        self._last_t = None
+        self._odo_path.clear()
+        self._fix_path.clear()
+        self._heading = None
+
+    def update(self, scan: Scan, t: float, odometry: Odometry | None = None) -> TrackFix:
+        """The fix of ``scan``, taken at ``t`` seconds, from this and the earlier scans only.
+
+        Times must not go backwards.  A scan without a reading of a map AP
+        moves the belief and gives the prediction as its fix.
+        """
+        loc = self.localizer
+        ev = loc.evidence(scan)
+        m, jump, shift = 0, 1.0, None
+        if self._last_t is not None:
+            dt = t - self._last_t
+            if dt < 0:
+                raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._last_t:g} s", param="t")
+            rms = self.max_speed * dt / math.sqrt(3.0)
+            if odometry is not None:
+                shift = self._odometry_shift(odometry)
+                if shift is not None:
+                    rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), ODOMETRY_MIN_SPREAD_M)
+            m, rest = self.motion.steps(rms)
+            jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
+        step = _Step(t, ev, m, jump, shift)
+        self._belief = self._filter(self._belief, step, self.temper)
+        self._last_t = t
+        if self.history:
+            self._steps.append(step)
+        fix = TrackFix.at(loc.fix_of(ev, _log(self._belief)), t, FILTER_SIGMA_SCALE)
+        if odometry is not None:
+            self._learn_heading(odometry, fix)
+        return fix
+
+    def smooth(self) -> list[TrackFix]:
+        """The fixes of every scan so far given all of them (forward-backward).
+
+        The smoother discounts each scan more than the filter
+        (:data:`SMOOTH_TEMPER`): with scans on both sides its prior does not
+        lag behind the receiver, so trusting the neighbours more costs nothing.
+
+        Raises
+        ------
+        OsmAgParameterError
+            If the tracker keeps no history (``history=False``).
+        """
+        if not self.history:
+            raise OsmAgParameterError("this tracker keeps no history to smooth", param="history")
+        if not self._steps:
+            return []
+        filtered: list[npt.NDArray[np.float32]] = []
+        belief: npt.NDArray[np.float32] | None = None
+        for st in self._steps:
+            belief = self._filter(belief, st, self.smooth_temper)
+            filtered.append(belief)
+        beta = np.ones(self.motion.n, dtype=np.float32)
+        out: list[TrackFix] = []
+        for k in range(len(self._steps) - 1, -1, -1):
+            st = self._steps[k]
+            post = filtered[k] * beta
+            post /= post.sum()
+            out.append(TrackFix.at(self.localizer.fix_of(st.evidence, _log(post)), st.t, SMOOTH_SIGMA_SCALE))
+            if k == 0:
+                break
+            # beta_{k-1} = T_k (lik_k * beta_k); T_k shifts by the odometry, then diffuses, or jumps anywhere.
+            v = _likelihood(st.evidence, self.smooth_temper) * beta
+            back = v
+            for _ in range(st.m):
+                back = self.motion.p @ back
+            if st.shift is not None:
+                back = st.shift.backward(back)
+            beta = ((1.0 - st.jump) * back + st.jump * float(v.mean())).astype(np.float32)
+            beta /= beta.max()
+        out.reverse()
+        return out
+
+    # -- steps ----------------------------------------------------------------------
+
+    def _filter(self, belief: npt.NDArray[np.float32] | None, step: _Step,
+                temper: float) -> npt.NDArray[np.float32]:
+        """The belief after ``step``'s motion and scan."""
+        lik = _likelihood(step.evidence, temper)
+        post = lik if belief is None else self._predict(belief, step.m, step.jump, step.shift) * lik
+        total = float(post.sum())
+        # A scan that contradicts the whole belief restarts from the scan alone.
+        out: npt.NDArray[np.float32] = (post / total if total > 0 and math.isfinite(total)
+                                        else lik / lik.sum()).astype(np.float32)
+        return out
+
+    def _predict(self, belief: npt.NDArray[np.float32], m: int, jump: float,
+                 shift: _Shift | None) -> npt.NDArray[np.float32]:
+        b = belief if shift is None else shift.forward(belief)
+        for _ in range(m):
+            b = self.motion.pt @ b
+        return ((1.0 - jump) * b + jump / len(b)).astype(np.float32)
+
+    def _odometry_shift(self, odo: Odometry) -> _Shift | None:
+        """Where each candidate's mass goes by the odometry step in the map, once the heading is known."""
+        if self._heading is None:
+            return None
+        c, s = math.cos(self._heading), math.sin(self._heading)
+        d = np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
+        if self._cells is None:
+            self._cells = _Cells(self.localizer)
+        return _Shift.of(self._cells, d)
+
+    def _learn_heading(self, odo: Odometry, fix: TrackFix) -> None:
+        """Estimate the odometry's rotation: the odometry path against the fixes' path (2-D Procrustes).
+
+        Whole paths, not single steps: a step is shorter than a fix's error,
+        a path of several steps is not.
+        """
+        last = self._odo_path[-1] if self._odo_path else (0.0, 0.0)
+        self._odo_path.append((last[0] + odo.dx, last[1] + odo.dy))
+        self._fix_path.append((fix.x, fix.y))
+        o = np.array(self._odo_path)
+        f = np.array(self._fix_path)
+        o = o - o.mean(axis=0)
+        f = f - f.mean(axis=0)
+        if len(o) < 3 or math.sqrt(float(np.mean(np.sum(o * o, axis=1)))) < MIN_HEADING_SPREAD_M:
+            return
+        cross = float(np.sum(o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
+        dot = float(np.sum(o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
+        self._heading = math.atan2(cross, dot)
+
+
+class _Cells:
+    """Candidate index by grid cell and level, for moving mass by a step without a search."""
+
+    def __init__(self, localizer: Localizer) -> None:
+        self.xy, self.grid_m = localizer.candidate_xy, localizer.grid_m
+        ij = np.round(self.xy / self.grid_m).astype(np.int64)
+        self.lo = ij.min(axis=0)
+        ij -= self.lo
+        self.levels, self.lv = np.unique(localizer.candidate_level, return_inverse=True)
+        self.table = np.full((len(self.levels), *(ij.max(axis=0) + 1)), -1, dtype=np.int64)
+        self.table[self.lv, ij[:, 0], ij[:, 1]] = np.arange(len(self.xy))
+
+    def at(self, i: npt.NDArray[np.int64], j: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """The candidate in cell (i, j) (grid units) on each candidate's own level, or -1."""
+        i, j = i - self.lo[0], j - self.lo[1]
+        ok = (i >= 0) & (j >= 0) & (i < self.table.shape[1]) & (j < self.table.shape[2])
+        out = np.full(len(i), -1, dtype=np.int64)
+        out[ok] = self.table[self.lv[ok], i[ok], j[ok]]
+        return out
+
+
+@dataclass(frozen=True)
+class _Shift:
+    """Each candidate's mass moved by a step: split between the grid cells around its target (bilinear).
+
+    Rounding to the nearest candidate instead would lose up to half a cell
+    every step, always the same way.
+    """
+
+    source: npt.NDArray[np.int64]
+    target: npt.NDArray[np.int64]
+    weight: npt.NDArray[np.float32]
+
+    @classmethod
+    def of(cls, cells: _Cells, d: FloatArray) -> _Shift:
+        p = (cells.xy + d) / cells.grid_m
+        f = np.floor(p)
+        u = p - f
+        src, dst, wts = [], [], []
+        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            w = (u[:, 0] if dx else 1 - u[:, 0]) * (u[:, 1] if dy else 1 - u[:, 1])
+            idx = cells.at(f[:, 0].astype(np.int64) + dx, f[:, 1].astype(np.int64) + dy)
+            ok = (idx >= 0) & (w > 0)
+            src.append(np.flatnonzero(ok))
+            dst.append(idx[ok])
+            wts.append(w[ok])
+        source, target, weight = np.concatenate(src), np.concatenate(dst), np.concatenate(wts)
+        xy = cells.xy
+        total = np.bincount(source, weights=weight, minlength=len(xy))
+        # Mass whose target is off the map stays where it is (a wall stops the robot).
+        stuck = np.flatnonzero(total == 0)
+        source = np.concatenate([source, stuck])
+        target = np.concatenate([target, stuck])
+        weight = np.concatenate([weight / np.maximum(total[source[:len(weight)]], 1e-12), np.ones(len(stuck))])
+        return cls(source, target, weight.astype(np.float32))
+
+    def forward(self, b: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        out: npt.NDArray[np.float32] = np.bincount(self.target, weights=b[self.source] * self.weight,
+                                                   minlength=len(b)).astype(np.float32)
+        return out
+
+    def backward(self, v: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+        out: npt.NDArray[np.float32] = np.bincount(self.source, weights=v[self.target] * self.weight,
+                                                   minlength=len(v)).astype(np.float32)
+        return out
+
+
+def _confined_step(p: sp.csr_matrix, xy: FloatArray, probes: int = 64) -> float:
+    """Mean squared displacement per kernel application after :data:`MAX_STEPS` applications."""
+    n = len(xy)
+    start = np.linspace(0, n - 1, min(probes, n)).astype(np.int64)
+    b = np.zeros((n, len(start)), dtype=np.float32)
+    b[start, np.arange(len(start))] = 1.0
+    for _ in range(MAX_STEPS):
+        b = p @ b
+    d2 = ((xy[:, None, :] - xy[start][None, :, :]) ** 2).sum(axis=2)
+    return float(np.mean((b * d2).sum(axis=0))) / MAX_STEPS
+
+
+def _likelihood(ev: Evidence, temper: float) -> npt.NDArray[np.float32]:
+    out: npt.NDArray[np.float32] = np.exp(temper * (ev.loglik - ev.loglik.max())).astype(np.float32)
+    return out
+
+
+def _log(p: npt.NDArray[np.float32]) -> FloatArray:
+    with np.errstate(divide="ignore"):
+        return np.log(p.astype(np.float64))
+
+
+def _level_pairs(localizer: Localizer, level: int, step_m: float) -> npt.NDArray[np.int64]:
+    """Candidate pairs of one level within ``step_m`` whose straight line crosses no wall."""
+    idx = np.flatnonzero(localizer.candidate_level == level)
+    xy = localizer.candidate_xy[idx]
+    pairs = cKDTree(xy).query_pairs(step_m + 1e-9, output_type="ndarray")
+    if len(pairs) == 0:
+        return np.zeros((0, 2), dtype=np.int64)
+    lw = localizer.walls.levels.get(int(level))
+    if lw is not None and len(lw.segments):
+        lines = shapely.linestrings(np.stack([xy[pairs[:, 0]], xy[pairs[:, 1]]], axis=1))
+        hit = lw.tree.query(lines, predicate="intersects")[0]
+        keep = np.ones(len(pairs), dtype=bool)
+        keep[hit] = False
+        pairs = pairs[keep]
+    out: npt.NDArray[np.int64] = idx[pairs]
+    return out
+
+
+def _passage_pairs(localizer: Localizer, step_m: float) -> npt.NDArray[np.int64]:
+    """Pairs of candidates near each passage, on its levels: a door links the two sides it joins.
+
+    Grid lines through a door narrower than the grid often clip its jambs,
+    so each passage links the candidates within ``step_m`` of its middle.
+    """
+    xy, level = localizer.candidate_xy, localizer.candidate_level
+    tree = cKDTree(xy)
+    out = [np.zeros((0, 2), dtype=np.int64)]
+    for p in localizer.map.passages:
+        if len(p.xy) != 2 or not np.isfinite(p.xy).all():
+            continue
+        levels = {a.level for a in (p.from_area, p.to_area) if a is not None and a.level is not None}
+        if p.level is not None:
+            levels.add(p.level)
+        mid = p.xy.mean(axis=0)
+        reach = max(step_m, float(np.hypot(*(p.xy[1] - p.xy[0]))) / 2.0)
+        near = np.asarray(tree.query_ball_point(mid, reach), dtype=np.int64)
+        near = near[np.isin(level[near], list(levels))]
+        if len(near) > 1:
+            i, j = np.triu_indices(len(near), 1)
+            out.append(np.column_stack([near[i], near[j]]))
+    return np.vstack(out)
+
+
+def _vertical_pairs(localizer: Localizer, step_m: float) -> npt.NDArray[np.int64]:
+    """Pairs of candidates in stairs or elevator areas on adjacent levels, within ``step_m`` in plan."""
+    xy, level = localizer.candidate_xy, localizer.candidate_level
+    vertical = np.zeros(len(xy), dtype=bool)
+    levels = sorted(int(v) for v in np.unique(level))
+    for lv in levels:
+        polys = [a.valid_polygon for a in localizer.map.areas_on(lv)
+                 if a.area_type in VERTICAL_AREA_TYPES and a.valid_polygon is not None]
+        if polys:
+            sel = level == lv
+            shaft = shapely.union_all(polys)
+            vertical[sel] = shapely.contains_xy(shaft, xy[sel, 0], xy[sel, 1])
+    out = [np.zeros((0, 2), dtype=np.int64)]
+    for lo, hi in pairwise(levels):
+        a = np.flatnonzero(vertical & (level == lo))
+        b = np.flatnonzero(vertical & (level == hi))
+        if len(a) == 0 or len(b) == 0:
+            continue
+        near = cKDTree(xy[a]).query_ball_tree(cKDTree(xy[b]), step_m + 1e-9)
+        ij = [(int(a[i]), int(b[j])) for i, js in enumerate(near) for j in js]
+        if ij:
+            out.append(np.array(ij, dtype=np.int64))
+    return np.vstack(out)
+
+
+@dataclass(frozen=True)
+class TimedScans:
+    """Scans in time order, one per time: what :func:`track_scans` needs, and what it did to get there."""
+
+    time_ns: npt.NDArray[np.int64]
+    scans: tuple[Scan, ...]
+    #: Whether the input was out of time order, and how many scans shared a time with another (merged).
+    was_sorted: bool
+    merged: int
+
+    @classmethod
+    def of(cls, time_ns: npt.ArrayLike, scans: Sequence[Scan]) -> TimedScans:
+        """Sort by time (stable) and merge scans of the same time into one scan of several samples."""
+        t = np.asarray(time_ns, dtype=np.int64)
+        order = np.argsort(t, kind="stable")
+        was_sorted = bool(np.all(np.diff(t) >= 0))
+        times: list[int] = []
+        out: list[Scan] = []
+        for i in order:
+            if times and times[-1] == int(t[i]):
+                out[-1] = Scan(out[-1].samples + scans[int(i)].samples)
+            else:
+                times.append(int(t[i]))
+                out.append(scans[int(i)])
+        return cls(np.array(times, dtype=np.int64), tuple(out), not was_sorted, len(t) - len(times))
+
+
+@dataclass(frozen=True)
+class OdometryTrack:
+    """Odometry positions in their own frame (m) at Unix times (ns), sorted by time."""
+
+    time_ns: npt.NDArray[np.int64]
+    xy: FloatArray
+
+    def at(self, t_ns: npt.NDArray[np.int64]) -> FloatArray:
+        """Positions at the times, linearly interpolated (clamped at the ends)."""
+        t = (self.time_ns - self.time_ns[0]).astype(np.float64)
+        q = (t_ns - self.time_ns[0]).astype(np.float64)
+        return np.column_stack([np.interp(q, t, self.xy[:, 0]), np.interp(q, t, self.xy[:, 1])])
+
+    def check_overlap(self, t_ns: npt.NDArray[np.int64]) -> None:
+        """Refuse odometry that does not overlap the scans in time (it names both spans).
+
+        Raises
+        ------
+        OsmAgParameterError
+            With ``param`` "odometry".
+        """
+        lo, hi = int(self.time_ns[0]), int(self.time_ns[-1])
+        if len(t_ns) and (int(t_ns[-1]) < lo or int(t_ns[0]) > hi):
+            raise OsmAgParameterError(
+                f"the odometry ({_span(lo, hi)}) does not overlap the scans ({_span(int(t_ns[0]), int(t_ns[-1]))})",
+                param="odometry")
+
+
+def _span(lo_ns: int, hi_ns: int) -> str:
+    return f"{lo_ns / 1e9:.3f} to {hi_ns / 1e9:.3f} s Unix time"
+
+
+@dataclass(frozen=True)
+class Track:
+    """The fixes of one run of scans without a gap longer than the limit."""
+
+    time_ns: npt.NDArray[np.int64]
+    fixes: tuple[TrackFix, ...]
+    #: Scans that heard no AP of the map (their fixes are predictions).
+    blind: int
+
+
+def track_scans(
+    localizer: Localizer, scans: TimedScans, *, max_gap_s: float, max_speed: float = DEFAULT_MAX_SPEED,
+    smooth: bool = False, odometry: OdometryTrack | None = None, progress: Callable[[], None] | None = None,
+) -> list[Track]:
+    """Track time-ordered scans: a new track after each gap longer than ``max_gap_s``.
+
+    ``odometry`` gives each scan the odometry step since the previous scan
+    (steps outside the odometry's time span are left out).  ``progress`` is
+    called once per scan.
+    """
+    t = scans.time_ns
+    if odometry is not None:
+        odometry.check_overlap(t)
+    starts = np.concatenate(([0], np.flatnonzero(np.diff(t) > max_gap_s * 1e9) + 1, [len(t)]))
+    motion = MotionModel(localizer)
+    odo_xy = odometry.at(t) if odometry is not None else None
+    covered = ((t >= odometry.time_ns[0]) & (t <= odometry.time_ns[-1])) if odometry is not None else None
+    out = []
+    for a, b in pairwise(starts.tolist()):
+        tracker = Tracker(localizer, max_speed=max_speed, motion=motion, history=smooth)
+        fixes, blind = [], 0
+        for i in range(a, b):
+            step = None
+            if odo_xy is not None and covered is not None and i > a and covered[i] and covered[i - 1]:
+                step = Odometry(*(float(v) for v in odo_xy[i] - odo_xy[i - 1]))
+            scan = scans.scans[i]
+            fixes.append(tracker.update(scan, (int(t[i]) - int(t[a])) / 1e9, step))
+            blind += not fixes[-1].aps_used
+            if progress is not None:
+                progress()
+        if smooth:
+            fixes = tracker.smooth()
+        out.append(Track(t[a:b], tuple(fixes), blind))
+    return out
