@@ -79,23 +79,11 @@ def tracks_osm(tracks: Sequence[Track], root: tuple[str, str],
     return doc
 
 
-def scans_jsonl(time_ns: Sequence[int], readings: Sequence[Sequence[tuple[str, float, float | None]]]) -> bytes:
-    """Timed scans as the JSON lines ``import-fingerprints`` and ``track`` read: one scan a line.
-
-    A scan without readings is written with none (the receiver heard nothing).
-    """
-    lines = []
-    for t, scan in zip(time_ns, readings, strict=True):
-        rs = [{"bssid": b, "rssi": r, **({} if f is None else {"freq": f})} for b, r, f in scan]
-        lines.append(json.dumps({"timestamp_ns": int(t), "readings": rs}))
-    return ("\n".join(lines) + "\n").encode()
-
-
-def poses_csv(time_ns: Sequence[int], xy: Sequence[Sequence[float]], level: Sequence[int] | None = None) -> bytes:
-    """Positions as the CSV ``import-fingerprints --poses`` and ``track --odometry`` read: t (s), x, y[, level]."""
+def odometry_csv(time_ns: Sequence[int], xy: Sequence[Sequence[float]]) -> bytes:
+    """Positions in a frame of their own, as ``track --odometry`` reads them: timestamp_ns, x, y (m)."""
     out = io.StringIO()
     w = csv.writer(out, lineterminator="\n")
-    w.writerow(["timestamp_ns", "x", "y", *(["level"] if level is not None else [])])
-    for k, (t, p) in enumerate(zip(time_ns, xy, strict=True)):
-        w.writerow([int(t), f"{p[0]:.3f}", f"{p[1]:.3f}", *([level[k]] if level is not None else [])])
+    w.writerow(["timestamp_ns", "x", "y"])
+    for t, p in zip(time_ns, xy, strict=True):
+        w.writerow([int(t), f"{p[0]:.3f}", f"{p[1]:.3f}"])
     return out.getvalue().encode()

@@ -138,20 +138,26 @@ WALK_EPOCH_S = 1_760_000_000
 def _walks(m: OsmAgMap, truth: list[AccessPoint], count: int, output: Path, sigma: float, seed: int,
            levels: set[int] | None, field_levels: tuple[int, ...], overwrite: bool) -> dict[Path, bytes]:
     """The files of ``count`` simulated walks beside ``output``: scans, truth and odometry of each."""
+    import numpy as np
+
     from osmag_wifi_spec.io.atomic import check_writable
-    from osmag_wifi_spec.io.tracks import poses_csv, scans_jsonl
+    from osmag_wifi_spec.io.recording import Recording, poses_csv, scans_jsonl
+    from osmag_wifi_spec.io.tracks import odometry_csv
     from osmag_wifi_spec.localization.simulate import simulate_walks
 
     out: dict[Path, bytes] = {}
     walks = simulate_walks(m, truth, count, sigma=sigma, seed=seed, levels=levels, field_levels=field_levels)
     for k, w in enumerate(walks, 1):
-        t = [int((WALK_EPOCH_S + 3600 * k + s) * 1e9) for s in w.time_s.tolist()]
+        t = np.array([int((WALK_EPOCH_S + 3600 * k + s) * 1e9) for s in w.time_s.tolist()], dtype=np.int64)
         readings = [[(b, r, float(f)) for b, r, f in fp.readings] if fp is not None else []
                     for fp in w.fingerprints]
+        # The truth is a recording's trajectory: the poses at the scans' times, on their levels.
+        walked = Recording(t, readings, t, w.xy, np.array([m.elevation(int(v)) for v in w.level]), w.level,
+                           np.full(len(t), np.nan))
         stem = f"{output.stem}.walk-{k}"
-        files = {output.with_name(f"{stem}.jsonl"): scans_jsonl(t, readings),
-                 output.with_name(f"{stem}.truth.csv"): poses_csv(t, w.xy.tolist(), w.level.tolist()),
-                 output.with_name(f"{stem}.odometry.csv"): poses_csv(t, w.odometry.tolist())}
+        files = {output.with_name(f"{stem}.jsonl"): scans_jsonl(walked).encode("utf-8"),
+                 output.with_name(f"{stem}.truth.csv"): poses_csv(walked).encode("utf-8"),
+                 output.with_name(f"{stem}.odometry.csv"): odometry_csv(t.tolist(), w.odometry.tolist())}
         for path in files:
             check_writable(path, overwrite=overwrite)
         out |= files
