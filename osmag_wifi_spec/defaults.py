@@ -40,10 +40,25 @@ class EvalMethod(StrEnum):
     ap = "ap"
     centroid = "centroid"
     knn = "knn"
+    horus = "horus"
+
+
+class KnnStyle(StrEnum):
+    """Distances of the KNN baseline (:mod:`osmag_wifi_spec.localization.knn` describes each)."""
+
+    union = "union"
+    scan = "scan"
+    shared = "shared"
+    powed = "powed"
+    paper = "paper"
 
 
 #: Neighbours of the weighted-KNN baseline.
 DEFAULT_K = 3
+#: The KNN distance, chosen on leave-one-walk-out of the real scans (docs/results.md).
+DEFAULT_KNN_STYLE = KnnStyle.scan
+#: Spatial blocks of ``evaluate --cv blocks`` without a number.
+DEFAULT_BLOCKS = 6
 #: Most scans a calibration uses (a larger test set is subsampled, seed 0).
 MAX_SCANS = 400
 #: The paper's log-distance model: RSSI at 1 m (dBm), path-loss exponent, loss per wall (dB).

@@ -28,10 +28,11 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.defaults import MAX_SCANS
-from osmag_wifi_spec.errors import CalibrationError, OsmAgParameterError
+from osmag_wifi_spec.errors import CalibrationError
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult, evaluate
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
+from osmag_wifi_spec.localization.splits import fold_labels
 from osmag_wifi_spec.model.wifi import Fingerprint
 from osmag_wifi_spec.spec.model_ranges import model_ranges
 
@@ -129,14 +130,17 @@ def calibrate(
 def cross_validate(
     localizer: Localizer,
     scans: Sequence[Fingerprint],
-    folds: int | None = None,
+    folds: int | npt.ArrayLike | None = None,
     *,
     seed: int = 0,
     offsets: Sequence[float] = OFFSETS,
     slopes: Sequence[float] = SLOPES,
     progress: Callable[[], None] | None = None,
 ) -> tuple[Evaluation, list[Calibration]]:
-    """Locate each fold of ``scans`` calibrated on the other folds (``None``: leave one out).
+    """Locate each fold of ``scans`` calibrated on the other folds.
+
+    ``folds`` is None to leave one out, a number of random folds (``seed``), or
+    the fold of each scan (:meth:`~osmag_wifi_spec.localization.splits.Split.labels`).
 
     The localizer learns nothing from a scan but these settings, so the
     folds share the located scans and each fold's choice is made on the
@@ -150,12 +154,7 @@ def cross_validate(
         If a fold's calibration scans cannot be located (both are ValueErrors).
     """
     n = len(scans)
-    if folds is None:
-        fold = np.arange(n)
-    elif not 2 <= folds <= n:
-        raise OsmAgParameterError(f"{folds} folds for {n} scans: give 2 to {n}", param="folds")
-    else:
-        fold = np.random.default_rng(seed).permutation(n) % folds
+    fold = fold_labels(folds, n, seed=seed)
     runs = _Runs(localizer, scans, progress)
     points: list[PointResult | None] = [None] * n
     chosen = []

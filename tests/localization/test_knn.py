@@ -94,7 +94,7 @@ def test_leave_one_out_never_finds_the_fingerprint_itself() -> None:
     five = knn.cross_validate(5)
     assert five.metrics()["n"] == 66
     assert five.metrics()["mean_m"] >= result.metrics()["mean_m"]  # fewer prints to match
-    with pytest.raises(OsmAgParameterError, match="2 to 66 folds"):
+    with pytest.raises(OsmAgParameterError, match="give 2 to 66"):
         knn.cross_validate(100)
 
 
