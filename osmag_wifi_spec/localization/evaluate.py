@@ -16,7 +16,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from osmag_wifi_spec.defaults import EvalMethod
+from osmag_wifi_spec.defaults import EvalMethod, KnnStyle
 from osmag_wifi_spec.localization.aps import APEstimate
 from osmag_wifi_spec.localization.grouping import APIndex
 from osmag_wifi_spec.localization.localizer import Fix, NoFixError, Reading, Scan
@@ -24,9 +24,11 @@ from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import AccessPoint, Fingerprint
 
 if TYPE_CHECKING:
+    import numpy.typing as npt
+
     from osmag_wifi_spec.localization.calibrate import Calibration
-    from osmag_wifi_spec.localization.knn import KnnLocator
     from osmag_wifi_spec.localization.localizer import Localizer
+    from osmag_wifi_spec.localization.radiomap import PrintMatcher
 
 
 class Locator(Protocol):
@@ -129,20 +131,23 @@ def evaluate(
 
 
 def evaluate_fingerprints_cv(
-    folds: int | None, locator: KnnLocator, *, progress: Callable[[], None] | None = None
+    folds: int | npt.ArrayLike | None, locator: PrintMatcher, *, progress: Callable[[], None] | None = None
 ) -> Evaluation:
-    """Mode knn without test scans: locate each database fingerprint with the other folds as the database.
+    """Modes knn and horus without test scans: locate each database fingerprint with the other folds as the database.
 
-    ``folds`` is None for leave-one-out.
+    ``folds`` is None for leave-one-out, a number of random folds, or the fold
+    of each of the locator's fingerprints (``locator.radio.prints``).
     """
     return locator.cross_validate(folds, progress=progress)
 
 
 def evaluate_calibrated_cv(
-    folds: int | None, localizer: Localizer, tests: Sequence[Fingerprint], *,
+    folds: int | npt.ArrayLike | None, localizer: Localizer, tests: Sequence[Fingerprint], *,
     progress: Callable[[], None] | None = None,
 ) -> tuple[Evaluation, list[Calibration]]:
     """Mode ap with cv: locate each fold of ``tests`` calibrated on the other folds, and the calibrations.
+
+    ``folds`` is as for :func:`evaluate_fingerprints_cv`, over ``tests``.
 
     Raises :class:`~osmag_wifi_spec.errors.CalibrationError` when a fold has too few scans to calibrate on.
     """
@@ -156,7 +161,7 @@ class EvaluationReport:
     """An evaluation with what it evaluated, as ``evaluate`` prints it."""
 
     method: EvalMethod
-    #: The cross-validation asked for (``loo`` or a number of folds), or None.
+    #: The cross-validation asked for (``loo``, a number of folds, ``walks``, ``blocks:K``), or None.
     cv: str | None
     source: str
     test_name: str
@@ -164,19 +169,34 @@ class EvaluationReport:
     k: int
     evaluation: Evaluation
     calibrations: tuple[Calibration, ...] = ()
+    #: The distance of method knn.
+    knn_style: KnnStyle | None = None
+    #: The folds the cross-validation made (walks found, blocks kept), or None without one.
+    folds: int | None = None
 
     def to_json(self) -> dict[str, Any]:
         """The report as in ``evaluate --format json`` (the same keys for every method)."""
-        extra: dict[str, object] = {"k": self.k, "cv": self.cv} if self.method is EvalMethod.knn else {}
+        fingerprinting = self.method in (EvalMethod.knn, EvalMethod.horus)
+        extra: dict[str, object] = {"k": self.k, "cv": self.cv} if fingerprinting else {}
+        if self.knn_style is not None:
+            extra["knn_style"] = self.knn_style.value
         if self.calibrations:
             extra = {"cv": self.cv, "calibrations": [c.to_json() for c in self.calibrations]}
+        if "cv" in extra:
+            extra["folds"] = self.folds
         return {"method": self.method.value, "map": self.source, "test": self.test_name, "model": self.model,
                 **extra, **self.evaluation.metrics(), "points": [p.to_json() for p in self.evaluation.points]}
 
     def text_lines(self) -> list[str]:
         """The report for people: a header, the Table I statistics, the calibrations."""
         m = self.evaluation.metrics()
-        detail = f"knn, k={self.k}" if self.method is EvalMethod.knn else self.method.value
+        detail = self.method.value
+        if self.knn_style is not None:
+            detail += f" {self.knn_style.value}"
+        if self.method in (EvalMethod.knn, EvalMethod.horus):
+            detail += f", k={self.k}"
+        if self.folds is not None and self.cv is not None and not self.cv.strip().isdigit():
+            detail += f", {self.folds} folds"
         lines = [f"{self.test_name} on {self.source} ({detail}): {m['n']} scans, {m['failed']} failed",
                  "  mean    std     RMSE    median  p95     max     (m)   floor    within sigma"]
         cols = [m[k] for k in ("mean_m", "std_m", "rmse_m", "median_m", "p95_m", "max_m")]

@@ -8,9 +8,9 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from osmag_wifi_spec.defaults import DEFAULT_K
+from osmag_wifi_spec.defaults import DEFAULT_BLOCKS, DEFAULT_K, DEFAULT_KNN_STYLE, KnnStyle
 from osmag_wifi_spec.defaults import EvalMethod as Method
-from osmag_wifi_spec.tools.evaluate_plan import EvaluationPlan, PlanError
+from osmag_wifi_spec.tools.evaluate_plan import FINGERPRINT_METHODS, EvaluationPlan, PlanError
 from osmag_wifi_spec.tools.options import Format, OutputFormat
 
 if TYPE_CHECKING:
@@ -29,16 +29,24 @@ def evaluate(
     format: Format = OutputFormat.text,
     method: Annotated[Method, typer.Option(
         "--method", help="ap: the AP-map localizer; centroid: power-weighted centroid of the 3 strongest APs; "
-        "knn: weighted-KNN fingerprinting on --fingerprints (baselines).")] = Method.ap,
+        "knn: weighted-KNN fingerprinting on --fingerprints; horus: the likelihood of the scan under a Gaussian "
+        "per BSSID and fingerprint (baselines).")] = Method.ap,
     fingerprints: Annotated[Path | None, typer.Option(
-        "--fingerprints", help="Fingerprint database for --method knn (fingerprint nodes with levels).",
+        "--fingerprints", help="Fingerprint database for --method knn or horus (fingerprint nodes with levels).",
         show_default=False, readable=False)] = None,
-    k: Annotated[int, typer.Option("--k", min=1, help="Neighbours of --method knn.")] = DEFAULT_K,
+    k: Annotated[int, typer.Option("--k", min=1, help="Neighbours of --method knn and horus.")] = DEFAULT_K,
+    knn_style: Annotated[KnnStyle | None, typer.Option(
+        "--knn-style", help="Distance of --method knn: union (every BSSID of the database, unheard = -100 dBm), "
+        "scan (the BSSIDs the scan heard), shared (those both heard, 20 dB for each unshared one), powed "
+        "(Torres-Sospedra's powed RSSI, Sorensen distance), paper (the published code's KNN, 5 GHz only). "
+        f"[default: {DEFAULT_KNN_STYLE.value}]", show_default=False)] = None,
     cv: Annotated[str | None, typer.Option(
         "--cv", help="Locate each fold with what the other folds teach. 'loo' leaves one out; a number K deals "
-        "the scans into K random folds (seed 0). knn, without --test: folds of --fingerprints. ap, with --test: "
-        "the localizer's receiver offset and noise settings are calibrated (as by osmag-tool calibrate) on the "
-        "test scans of the other folds.",
+        "the scans into K random folds (seed 0); 'walks' holds out one walk at a time (a new walk after a "
+        f"60 s gap in time_start_ns); 'blocks:K' holds out K spatial blocks (k-means on x, y, seed 0; "
+        f"'blocks' is {DEFAULT_BLOCKS}). knn and horus, without --test: folds of --fingerprints. ap, with "
+        "--test: the localizer's receiver offset and noise settings are calibrated (as by osmag-tool "
+        "calibrate) on the test scans of the other folds.",
         show_default=False)] = None,
 ) -> None:
     """Localize every fingerprint of the test file from its readings alone, and compare with its position.
@@ -49,7 +57,7 @@ def evaluate(
     """
     import json
 
-    from osmag_wifi_spec.errors import CalibrationError, OsmAgModelError
+    from osmag_wifi_spec.errors import CalibrationError, InsufficientDataError, OsmAgModelError
     from osmag_wifi_spec.localization.calibrate import Calibration
     from osmag_wifi_spec.localization.evaluate import (
         EvaluationReport,
@@ -57,32 +65,44 @@ def evaluate(
         evaluate_fingerprints_cv,
     )
     from osmag_wifi_spec.localization.evaluate import evaluate as run
-    from osmag_wifi_spec.localization.knn import KnnLocator
     from osmag_wifi_spec.localization.localizer import Localizer
+    from osmag_wifi_spec.localization.radiomap import PrintMatcher
     from osmag_wifi_spec.tools.common import load_map, progress
     from osmag_wifi_spec.tools.runtime import is_quiet
 
     try:
-        plan = _plan(method, map_file, test, fingerprints, cv)
+        plan = _plan(method, map_file, test, fingerprints, cv, knn_style)
+        style = knn_style or DEFAULT_KNN_STYLE
         tests = load_map(test, needs="fingerprint", warn=False) if test is not None else None
         if tests is not None and not tests.fingerprints:
             raise OsmAgModelError("the test file has no fingerprint nodes", path=test,
                                   hint="give a file with osmAG:node:type=fingerprint nodes")
-        locator, test_fps, model, source = _locator(plan, tests, map_file, fingerprints, k)
+        locator, test_fps, model, source = _locator(plan, tests, map_file, fingerprints, k, style)
         calibrations: list[Calibration] = []
         result: Evaluation
+        folds = None
         if tests is None:
-            assert isinstance(locator, KnnLocator)
+            assert isinstance(locator, PrintMatcher) and plan.split is not None and fingerprints is not None
+            plan.check_folds(len(locator), "fingerprints")
+            try:
+                labels = plan.split.labels(locator.radio.prints, locator.radio.xy)
+            except InsufficientDataError as exc:
+                raise exc.with_path(fingerprints) from None
+            folds = int(labels.max()) + 1
             with progress("cross-validating", len(locator), quiet=is_quiet()) as advance:
-                plan.check_folds(len(locator), "fingerprints")
-                result = evaluate_fingerprints_cv(plan.folds, locator, progress=advance)
+                result = evaluate_fingerprints_cv(labels, locator, progress=advance)
             test_name = f"{fingerprints} ({plan.cv_name})"
-        elif cv is not None:
-            assert isinstance(locator, Localizer)
+        elif plan.split is not None:
+            assert isinstance(locator, Localizer) and test is not None
+            plan.check_folds(len(test_fps), "test scans")
+            try:
+                labels = plan.split.labels(test_fps, [(fp.x, fp.y) for fp in test_fps])
+            except InsufficientDataError as exc:
+                raise exc.with_path(test) from None
+            folds = int(labels.max()) + 1
             with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
-                plan.check_folds(len(test_fps), "test scans")
                 try:
-                    result, calibrations = evaluate_calibrated_cv(plan.folds, locator, test_fps, progress=advance)
+                    result, calibrations = evaluate_calibrated_cv(labels, locator, test_fps, progress=advance)
                 except CalibrationError as exc:
                     assert test is not None  # the plan calibrates on test scans only
                     exc.with_path(test).with_hint("give more test scans, or fewer folds")
@@ -95,7 +115,8 @@ def evaluate(
     except PlanError as exc:
         raise typer.BadParameter(exc.message, param_hint=exc.option) from None
     _warn_no_level(result, test or fingerprints)
-    report = EvaluationReport(plan.method, plan.cv, str(source), test_name, model, k, result, tuple(calibrations))
+    report = EvaluationReport(plan.method, plan.cv, str(source), test_name, model, k, result, tuple(calibrations),
+                              knn_style=style if plan.method is Method.knn else None, folds=folds)
     if format is OutputFormat.json:
         typer.echo(json.dumps(report.to_json(), indent=2))
     else:
@@ -103,23 +124,24 @@ def evaluate(
 
 
 def _plan(method: Method, map_file: Path | None, test: Path | None, fingerprints: Path | None,
-          cv: str | None) -> EvaluationPlan:
+          cv: str | None, knn_style: KnnStyle | None) -> EvaluationPlan:
     return EvaluationPlan(method, has_map=map_file is not None, has_test=test is not None,
-                          has_fingerprints=fingerprints is not None, cv=cv)
+                          has_fingerprints=fingerprints is not None, cv=cv, has_knn_style=knn_style is not None)
 
 
 def _locator(plan: EvaluationPlan, tests: OsmAgMap | None, map_file: Path | None, fingerprints: Path | None,
-             k: int) -> tuple[Locator, list[Fingerprint], str, Path]:
+             k: int, style: KnnStyle) -> tuple[Locator, list[Fingerprint], str, Path]:
     """The locator of the plan's method, the test fingerprints in its frame, its model's name and its file."""
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.localization.baselines import CentroidLocator
+    from osmag_wifi_spec.localization.horus import HorusLocator
     from osmag_wifi_spec.localization.knn import KnnLocator
     from osmag_wifi_spec.localization.localizer import Localizer, NoFixError
     from osmag_wifi_spec.model.wifi import in_frame
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
     test_fps = tests.fingerprints if tests is not None else []
-    if plan.method is Method.knn:
+    if plan.method in FINGERPRINT_METHODS:
         assert fingerprints is not None
         db = load_map(fingerprints, needs="fingerprint", warn=False)
         if not db.fingerprints:
@@ -128,7 +150,9 @@ def _locator(plan: EvaluationPlan, tests: OsmAgMap | None, map_file: Path | None
         frame = (tests if tests is not None else db).require_frame()
         warn_about(tests, db)
         try:
-            return KnnLocator(db.fingerprints, frame, k=k), list(test_fps), "none", fingerprints
+            locator = (KnnLocator(db.fingerprints, frame, k=k, style=style) if plan.method is Method.knn
+                       else HorusLocator(db.fingerprints, frame, k=k))
+            return locator, list(test_fps), "none", fingerprints
         except NoFixError as exc:
             raise OsmAgModelError(exc.message, path=fingerprints) from None
     assert map_file is not None

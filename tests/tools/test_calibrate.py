@@ -97,7 +97,7 @@ def test_evaluate_cv_calibrates_each_fold_on_the_others(files: dict[str, str], r
         (["evaluate", "-m", "{building}", "--cv", "3"], "needs --test"),
         (["evaluate", "-m", "{building}", "-t", "{building}", "--cv", "99"], "99 folds for 34 test scans"),
         (["evaluate", "-m", "{building}", "-t", "{building}", "--cv", "3", "--method", "centroid"],
-         "--cv works with --method ap or knn"),
+         "--cv works with --method ap, knn or horus"),
     ],
 )
 def test_bad_input(files: dict[str, str], runner: CliRunner, tmp_path: Path, args: list[str], words: str) -> None:
