@@ -78,11 +78,7 @@ class Split:
         if self.kind == "walks":
             return walk_labels(fingerprints, max_gap_s)
         assert self.k is not None
-        labels = block_labels(np.asarray(xy, dtype=float).reshape(n, 2), self.k)
-        if labels.max(initial=0) < 1:
-            raise InsufficientDataError(f"the {n} scans stand at one place: there is only one block",
-                                        hint="give scans from more than one place")
-        return labels
+        return block_labels(np.asarray(xy, dtype=float).reshape(n, 2), self.k)
 
 
 def fold_labels(folds: int | npt.ArrayLike | None, n: int, *, seed: int = SPLIT_SEED) -> IntArray:
@@ -121,10 +117,17 @@ def walk_labels(fingerprints: Sequence[Fingerprint], max_gap_s: float = DEFAULT_
 def block_labels(xy: npt.NDArray[np.float64], k: int) -> IntArray:
     """``k`` spatial blocks by k-means on ``xy`` (k-means++ start, seed 0), numbered 0 .. blocks-1.
 
-    A block left empty by k-means is dropped, so there may be fewer than ``k``.
+    A block left empty by k-means is dropped, and there are never more blocks
+    than distinct places, so there may be fewer than ``k``.  Raises
+    InsufficientDataError when every scan stands at one place.
     """
     from scipy.cluster.vq import kmeans2
 
+    places = len(np.unique(xy, axis=0))
+    if places < 2:
+        raise InsufficientDataError(f"the {len(xy)} scans stand at one place: there is only one block",
+                                    hint="give scans from more than one place")
+    k = min(k, places)  # k-means++ cannot seed more centres than places
     with warnings.catch_warnings():
         # An empty cluster only means fewer blocks; the labels below renumber them.
         warnings.filterwarnings("ignore", message="One of the clusters is empty")

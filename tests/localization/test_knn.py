@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from osmag_wifi_spec.defaults import KnnStyle
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.knn import KnnLocator
 from osmag_wifi_spec.localization.localizer import NoFixError, Reading, Scan
@@ -177,3 +178,71 @@ def test_only_neighbours_on_the_voted_level_are_averaged() -> None:
     assert near_two.level == 2
     assert near_two.x == pytest.approx(9.0, abs=0.01) and 0.0 < near_two.y < 1.0  # not pulled west by level 1
     assert near_two.level_probability < 1.0
+
+
+# The distances, on a scan that hears six BSSIDs weakly: the print beside it reads them
+# 8 dB stronger and also hears six more the scan missed; a print 50 m away hears one BSSID
+# of its own.  Over the union of BSSIDs the far print reads -100 where the scan reads
+# little, so it looks nearer.
+NEAR_SIX = [f"aa:00:00:00:00:0{j}" for j in range(6)]
+NEAR_EXTRA = [f"bb:00:00:00:00:0{j}" for j in range(6)]
+
+
+def _near_and_far() -> OsmAgMap:
+    kit = MapKit()
+    two_rooms(kit)
+    kit.fingerprint((1.0, 1.0), 1, [(b, "-72", "5180") for b in NEAR_SIX] + [(b, "-65", "5180") for b in NEAR_EXTRA])
+    kit.fingerprint((51.0, 1.0), 1, [("cc:00:00:00:00:01", "-90", "5180")])
+    return OsmAgMap.from_document(kit.doc)
+
+
+@pytest.mark.parametrize(("style", "wins"), [
+    (None, "near"), (KnnStyle.scan, "near"), (KnnStyle.shared, "near"), (KnnStyle.powed, "near"),
+    (KnnStyle.union, "far"), (KnnStyle.paper, "far"),
+])
+def test_a_far_print_that_hears_little_wins_only_over_the_union(style: KnnStyle | None, wins: str) -> None:
+    kwargs = {} if style is None else {"style": style}
+    knn = KnnLocator(_near_and_far().fingerprints, FRAME, k=1, **kwargs)  # type: ignore[arg-type]
+    fix = knn.locate(_scan(*[(b, -80.0) for b in NEAR_SIX]))
+    assert (fix.x < 10.0) == (wins == "near"), fix.x
+
+
+def test_only_shared_charges_a_print_for_what_the_scan_did_not_hear() -> None:
+    kit = MapKit()
+    two_rooms(kit)
+    heard = [("aa:00:00:00:00:01", -60.0), ("aa:00:00:00:00:02", -70.0)]
+    kit.fingerprint((1.0, 1.0), 1, [(b, str(r + 5), "5180") for b, r in heard])
+    kit.fingerprint((9.0, 1.0), 1, [(b, str(r + 3), "5180") for b, r in heard]
+                    + [(f"dd:00:00:00:00:0{j}", "-50", "5180") for j in range(4)])
+    fps = OsmAgMap.from_document(kit.doc).fingerprints
+    scan = _scan(*heard)
+    # Over the scan's BSSIDs the second print is nearer (3 dB against 5 dB) ...
+    assert KnnLocator(fps, FRAME, k=1, style=KnnStyle.scan).locate(scan).x > 5.0
+    # ... but it hears four strong BSSIDs the scan did not, each 20 dB.
+    assert KnnLocator(fps, FRAME, k=1, style=KnnStyle.shared).locate(scan).x < 5.0
+
+
+def test_paper_keeps_5_ghz_readings_and_averages_neighbours_of_every_level() -> None:
+    kit = MapKit()
+    two_rooms(kit, level=1)
+    two_rooms(kit, level=2)
+    kit.fingerprint((2.0, 2.0), 1, [("aa:00:00:00:00:01", "-60", "5180"), ("aa:00:00:00:00:02", "-50", "2412")])
+    kit.fingerprint((8.0, 2.0), 2, [("aa:00:00:00:00:01", "-62", "5180"), ("aa:00:00:00:00:02", "-50", "2412")])
+    fps = OsmAgMap.from_document(kit.doc).fingerprints
+    paper = KnnLocator(fps, FRAME, k=2, style=KnnStyle.paper)
+    fix = paper.locate(Scan.of([Reading("aa:00:00:00:00:01", -61.0, 5180.0)]))
+    assert 4.0 < fix.x < 6.0  # the mean of both, across the two levels
+    voted = KnnLocator(fps, FRAME, k=2).locate(Scan.of([Reading("aa:00:00:00:00:01", -61.0, 5180.0)]))
+    assert min(abs(voted.x - 2.0), abs(voted.x - 8.0)) < 0.01  # the default places on the voted level only
+    with pytest.raises(NoFixError):
+        paper.locate(Scan.of([Reading("aa:00:00:00:00:02", -50.0, 2412.0)]))
+
+
+def test_holding_out_a_block_never_matches_a_print_of_the_block() -> None:
+    knn = KnnLocator(_grid_map().fingerprints, FRAME, k=3)
+    west = (knn.radio.xy[:, 0] < 5.0).astype(np.int64)
+    result = knn.cross_validate(west)
+    for p in result.points:
+        assert p.x is not None
+        assert (p.x >= 5.0) == (p.x_true < 5.0)  # located among the other half's prints only
+    assert result.metrics()["mean_m"] > knn.cross_validate().metrics()["mean_m"]
