@@ -55,8 +55,8 @@ class KnnStyle(StrEnum):
 
 #: Neighbours of the weighted-KNN baseline.
 DEFAULT_K = 3
-#: The KNN distance, chosen on leave-one-walk-out of the real scans (docs/results.md).
-DEFAULT_KNN_STYLE = KnnStyle.scan
+#: The KNN distance: the best on area-held-out splits of real and simulated surveys (docs/results.md).
+DEFAULT_KNN_STYLE = KnnStyle.powed
 #: Spatial blocks of ``evaluate --cv blocks`` without a number.
 DEFAULT_BLOCKS = 6
 #: Most scans a calibration uses (a larger test set is subsampled, seed 0).

@@ -86,7 +86,10 @@ def test_unknown_bssids_are_ignored_and_counted() -> None:
 
 
 def test_leave_one_out_never_finds_the_fingerprint_itself() -> None:
-    knn = KnnLocator(_grid_map().fingerprints, FRAME, k=1)
+    fps = _grid_map().fingerprints
+    default = KnnLocator(fps, FRAME, k=1).cross_validate().errors
+    assert np.all(default > 0.5) and np.median(default) < 1.5  # a neighbour, a metre or a diagonal away
+    knn = KnnLocator(fps, FRAME, k=1, style=KnnStyle.union)
     result = knn.cross_validate()
     errors = result.errors
     assert len(errors) == 66

@@ -50,7 +50,7 @@ def test_knn_style_is_reported_and_changes_the_fixes(samples: Path, runner: CliR
     b = str(samples / "building.osm")
     default = _json(runner, "--method", "knn", "--fingerprints", b, "--cv", "walks")
     union = _json(runner, "--method", "knn", "--fingerprints", b, "--cv", "walks", "--knn-style", "union")
-    assert default["knn_style"] == "scan" and union["knn_style"] == "union"
+    assert default["knn_style"] == "powed" and union["knn_style"] == "union"
     assert [p["x"] for p in default["points"]] != [p["x"] for p in union["points"]]
 
 
@@ -87,7 +87,7 @@ def test_usage_errors(samples: Path, runner: CliRunner, args: list[str], message
 def test_on_real_walks_the_default_knn_beats_union_and_paper(real_data: Path, runner: CliRunner) -> None:
     db = str(real_data / "FingerprintedAreas.osm")
     mean = {style: _json(runner, "--method", "knn", "--fingerprints", db, "--cv", "walks",
-                         "--knn-style", style)["mean_m"] for style in ("scan", "union", "paper")}
-    assert mean["scan"] < mean["paper"] < mean["union"]
+                         *(["--knn-style", style] if style else []))["mean_m"] for style in ("", "union", "paper")}
+    assert mean[""] < mean["paper"] < mean["union"]
     ap = _json(runner, "--map", str(real_data / "AP_MAP.osm"), "--test", db, "--cv", "walks")
-    assert ap["folds"] == 5 and ap["mean_m"] < mean["scan"]
+    assert ap["folds"] == 5 and ap["mean_m"] < mean[""]
