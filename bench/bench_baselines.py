@@ -21,6 +21,7 @@ surveys carry no times, so no walks; the truth is exact.
 from __future__ import annotations
 
 import argparse
+import logging
 import time
 from pathlib import Path
 
@@ -73,6 +74,8 @@ def main() -> None:
     ap.add_argument("--k", type=int, default=3)
     ap.add_argument("--seeds", type=int, nargs="*", default=[1, 2, 3], help="simulated surveys (none: skip)")
     args = ap.parse_args()
+    # The paper style leaves out prints without 5 GHz readings, once per locator: not news here.
+    logging.getLogger("osmag_wifi_spec.localization.radiomap").setLevel(logging.ERROR)
     if not (args.data / "AP_MAP.osm").is_file():
         raise SystemExit(f"needs the real data in {args.data}")
     t0 = time.perf_counter()
@@ -104,7 +107,7 @@ def main() -> None:
     print("66 real scans, mean / p95 (m) / floor right; folds per split: "
           + ", ".join(f"{s.name} {len(set(folds[s.name].values()))}" for s in SPLITS))
     width = max(len(r) for r in rows)
-    print(f"{'method':<{width}}  " + "  ".join(f"{s.name:<26}" for s in SPLITS))
+    print(f"{'method':<{width}}  " + "  ".join(f"{s.name:<33}" for s in SPLITS))
     for r, per in rows.items():
         print(f"{r:<{width}}  " + "  ".join(f"{cell(per[s.name]):<33}" for s in SPLITS))
 
