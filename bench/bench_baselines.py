@@ -99,6 +99,12 @@ def main() -> None:
         name = f"KNN {style.value}, k={args.k}" + (" (default)" if style is DEFAULT_KNN_STYLE else "")
         rows[name] = {s.name: run_prints(knn, folds[s.name]) for s in SPLITS}
         baselines.append(name)
+    # How much of the union's trouble is prints that share no BSSID with the scan.
+    union = KnnLocator(survey.fingerprints, frame, k=args.k, style=KnnStyle.union)
+    union.needs_shared_bssid = True
+    name = f"KNN union, k={args.k}, neighbours share a BSSID"
+    rows[name] = {s.name: run_prints(union, folds[s.name]) for s in SPLITS}
+    baselines.append(name)
     horus = HorusLocator(survey.fingerprints, frame, k=args.k)
     name = f"Horus-style likelihood, k={args.k}"
     rows[name] = {s.name: run_prints(horus, folds[s.name]) for s in SPLITS}

@@ -23,11 +23,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import cached_property
 
 import numpy as np
 
 from osmag_wifi_spec.defaults import DEFAULT_K
-from osmag_wifi_spec.localization.radiomap import BoolArray, FloatArray, IntArray, PrintMatcher, RadioMap, blocks
+from osmag_wifi_spec.localization.radiomap import MISSING_DBM, BoolArray, FloatArray, PrintMatcher, RadioMap, blocks
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.wifi import Fingerprint
 
@@ -55,21 +56,26 @@ class HorusLocator(PrintMatcher):
     def __init__(self, fingerprints: Sequence[Fingerprint], frame: LocalFrame, *, k: int = DEFAULT_K) -> None:
         super().__init__(RadioMap(fingerprints, frame), k)
 
-    def _scores(self, values: FloatArray, heard: BoolArray, rows: IntArray, cols: IntArray) -> FloatArray:
-        db_heard = self.radio.heard[np.ix_(rows, cols)]
-        mu = self.radio.mean[np.ix_(rows, cols)]
-        sigma = np.sqrt(self.radio.std[np.ix_(rows, cols)] ** 2 + SCAN_SIGMA_DB**2)
+    @cached_property
+    def _gaussians(self) -> tuple[FloatArray, FloatArray]:
+        """Each print's spread per BSSID (dB) and its log, built once."""
+        sigma = np.sqrt(self.radio.std**2 + SCAN_SIGMA_DB**2)
+        return sigma, np.log(sigma)
+
+    def _scores(self, values: FloatArray, heard: BoolArray, train: BoolArray | None) -> FloatArray:
+        r = self.radio
+        sigma, log_sigma = self._gaussians
         # The receiver's floor, from the prints matched against only; a quantile, as a few
         # readings lie far below the rest.
-        floor = float(np.quantile(mu[db_heard], FLOOR_QUANTILE)) if db_heard.any() else -100.0
-        log_sigma = np.log(sigma)
-        out = np.empty((len(values), len(rows)))
-        for part in blocks(len(values), len(rows), len(cols)):
+        known = r.heard if train is None else r.heard & train[:, None]
+        floor = float(np.quantile(r.mean[known], FLOOR_QUANTILE)) if known.any() else MISSING_DBM
+        out = np.empty((len(values), len(r)))
+        for part in blocks(len(values), len(r), values.shape[1]):
             q, qh = values[part, None, :], heard[part, None, :]
-            both = qh & db_heard[None]
-            z = np.where(both, (q - mu[None]) / sigma[None], np.maximum(q - floor, 0.0) / SCAN_SIGMA_DB)
-            heard_terms = np.minimum(0.5 * z * z, TERM_CAP) + np.where(both, log_sigma[None], math.log(SCAN_SIGMA_DB))
-            out[part] = np.where(qh, heard_terms, 0.0).sum(axis=2)
+            both = qh & r.heard[None]
+            z = np.where(both, (q - r.mean[None]) / sigma[None], np.maximum(q - floor, 0.0) / SCAN_SIGMA_DB)
+            terms = np.minimum(0.5 * z * z, TERM_CAP) + np.where(both, log_sigma[None], math.log(SCAN_SIGMA_DB))
+            out[part] = np.where(qh, terms, 0.0).sum(axis=2)
         return out
 
     def _weights(self, scores: FloatArray) -> FloatArray:

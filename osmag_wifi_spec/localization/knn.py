@@ -2,13 +2,16 @@
 
 A scan is matched to its ``k`` nearest fingerprints in signal space; the
 level is their weighted vote, and the position the weighted mean, in metres,
-of the neighbours on that level.  Weights are 1 / distance.  What "nearest"
+of the neighbours on that level.  Weights are 1 / distance.  Except in the
+``union`` and ``paper`` styles, which reproduce older code, only prints that
+heard at least one of the scan's BSSIDs can be neighbours.  What "nearest"
 means is the style (:class:`~osmag_wifi_spec.defaults.KnnStyle`):
 
 ``union``
     Euclidean (dB) over every BSSID of the database, one not heard reading
-    :data:`MISSING_DBM`.  A print that hears little reads -100 almost
-    everywhere, as a far-away scan does, so far prints can win.
+    :data:`MISSING_DBM` (this project's first KNN).  A print that hears little
+    reads -100 almost everywhere, as a far-away scan does, so far prints can
+    win, even prints that heard none of the scan's BSSIDs.
 ``scan``
     Euclidean over the BSSIDs the scan heard, a print that lacks one reading
     :data:`MISSING_DBM` there.  What prints hear beyond the scan is ignored.
@@ -33,6 +36,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from functools import cached_property
 
 import numpy as np
 
@@ -83,22 +87,40 @@ class KnnLocator(PrintMatcher):
         self.style = KnnStyle(style)
         band = PAPER_BAND_MHZ if self.style is KnnStyle.paper else None
         super().__init__(RadioMap(fingerprints, frame, band=band), k)
+        # Today's union and the published code rank every print, sharing a BSSID or not.
+        self.needs_shared_bssid = self.style not in (KnnStyle.union, KnnStyle.paper)
 
-    def _scores(self, values: FloatArray, heard: BoolArray, rows: IntArray, cols: IntArray) -> FloatArray:
-        db_heard = self.radio.heard[np.ix_(rows, cols)]
-        db_values = np.where(db_heard, self.radio.mean[np.ix_(rows, cols)], 0.0)
+    @cached_property
+    def _db(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The database side of the style's distance, built once: (x, x**2, row sums of x and x**2).
+
+        ``x`` is the powed readings for ``powed``, the readings with 0 where not
+        heard for ``shared``, and the readings with MISSING_DBM for the others.
+        """
+        r = self.radio
+        if self.style is KnnStyle.powed:
+            x = _powed(r.mean, r.heard)
+        elif self.style is KnnStyle.shared:
+            x = np.where(r.heard, r.mean, 0.0)
+        else:
+            x = np.where(r.heard, r.mean, MISSING_DBM)
+        x2 = x * x
+        return x, x2, x.sum(axis=1), x2.sum(axis=1)
+
+    def _scores(self, values: FloatArray, heard: BoolArray, train: BoolArray | None) -> FloatArray:
+        x, x2, x_sum, x2_sum = self._db
         style = self.style
         if style is KnnStyle.powed:
-            return _sorensen(_powed(values, heard), _powed(db_values, db_heard))
+            return _sorensen(_powed(values, heard), x, x_sum)
         if style is KnnStyle.shared:
-            return _shared(values, heard, db_values, db_heard, SHARED_PENALTY_DB)
-        q = np.where(heard, values, MISSING_DBM)
-        d = np.where(db_heard, db_values, MISSING_DBM)
+            return _shared(values, heard, self.radio.heard, x, x2, SHARED_PENALTY_DB)
         if style is KnnStyle.scan:
             h = heard.astype(float)
-            d2 = (h * q * q).sum(axis=1)[:, None] - 2.0 * (h * q) @ d.T + h @ (d * d).T
+            q = np.where(heard, values, 0.0)
+            d2 = (q * q).sum(axis=1)[:, None] - 2.0 * q @ x.T + h @ x2.T
         else:  # union and paper
-            d2 = (q * q).sum(axis=1)[:, None] + (d * d).sum(axis=1)[None, :] - 2.0 * q @ d.T
+            q = np.where(heard, values, MISSING_DBM)
+            d2 = (q * q).sum(axis=1)[:, None] + x2_sum[None, :] - 2.0 * q @ x.T
         out: FloatArray = np.sqrt(np.maximum(d2, 0.0))
         return out
 
@@ -115,10 +137,15 @@ class KnnLocator(PrintMatcher):
         return level, share, used, wl
 
 
-def _shared(qv: FloatArray, qh: BoolArray, dv: FloatArray, dh: BoolArray, penalty: float) -> FloatArray:
-    """RMS difference over the union of heard BSSIDs, each unshared one counting ``penalty`` dB."""
+def _shared(qv: FloatArray, qh: BoolArray, dh: BoolArray, dv: FloatArray, dv2: FloatArray,
+            penalty: float) -> FloatArray:
+    """RMS difference over the union of heard BSSIDs, each unshared one counting ``penalty`` dB.
+
+    ``dv`` and ``dv2`` are the prints' readings and their squares, 0 where not heard.
+    """
     a, b = qh.astype(float), dh.astype(float)
-    sq = (a * qv * qv) @ b.T - 2.0 * (a * qv) @ (b * dv).T + a @ (b * dv * dv).T
+    q = np.where(qh, qv, 0.0)
+    sq = (q * q) @ b.T - 2.0 * q @ dv.T + a @ dv2.T
     both = a @ b.T
     either = a.sum(axis=1)[:, None] + b.sum(axis=1)[None, :] - both
     total = np.maximum(sq, 0.0) + penalty**2 * (either - both)
@@ -132,10 +159,9 @@ def _powed(values: FloatArray, heard: BoolArray) -> FloatArray:
     return (positive / -POWED_MIN_DBM) ** math.e
 
 
-def _sorensen(q: FloatArray, d: FloatArray) -> FloatArray:
-    """Sørensen (Bray-Curtis) distance of every row of ``q`` to every row of ``d``, 0 .. 1."""
+def _sorensen(q: FloatArray, d: FloatArray, d_sum: FloatArray) -> FloatArray:
+    """Sørensen (Bray-Curtis) distance of every row of ``q`` to every row of ``d`` (row sums ``d_sum``), 0 .. 1."""
     out = np.empty((len(q), len(d)))
-    d_sum = d.sum(axis=1)
     for part in blocks(len(q), len(d), q.shape[1]):
         num = np.abs(q[part, None, :] - d[None, :, :]).sum(axis=2)
         den = q[part].sum(axis=1)[:, None] + d_sum[None, :]

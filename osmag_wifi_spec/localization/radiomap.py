@@ -119,6 +119,10 @@ class PrintMatcher:
 
     #: How the fix is named in reports (``model_source``).
     model_source = "none"
+    #: Only prints that heard one of the scan's BSSIDs can be neighbours.  Without it, the
+    #: prints sharing nothing tie (at the largest Sørensen distance, for one), and which of
+    #: them fill up the ``k`` would be chance.
+    needs_shared_bssid = True
 
     def __init__(self, radio: RadioMap, k: int) -> None:
         if k < 1:
@@ -136,8 +140,13 @@ class PrintMatcher:
     def __len__(self) -> int:
         return len(self.radio)
 
-    def _scores(self, values: FloatArray, heard: BoolArray, rows: IntArray, cols: IntArray) -> FloatArray:
-        """(scans x rows) dissimilarity of scans to the prints ``rows``, on the BSSID columns ``cols``."""
+    def _scores(self, values: FloatArray, heard: BoolArray, train: BoolArray | None) -> FloatArray:
+        """(scans x prints) dissimilarity of scans (rows over the database's BSSIDs) to every print.
+
+        ``train`` marks the prints a cross-validation fold may learn from (None: all).
+        The scans hear no BSSID that those prints do not, so a BSSID none of them
+        heard adds the same to every one of them, or nothing.
+        """
         raise NotImplementedError
 
     def _weights(self, scores: FloatArray) -> FloatArray:
@@ -161,10 +170,18 @@ class PrintMatcher:
     def locate(self, scan: Scan) -> Fix:
         """Locate one scan on the whole database."""
         values, heard, unknown, dropped = self.radio.query(scan)
-        rows = np.arange(len(self.radio))
-        cols = np.arange(len(self.radio.column))
-        scores = self._scores(values[None, :], heard[None, :], rows, cols)[0]
+        scores = self._matched(values[None, :], heard[None, :], None)[0]
         return self._fix(scores, values, heard, unknown, dropped)
+
+    def _matched(self, values: FloatArray, heard: BoolArray, train: BoolArray | None) -> FloatArray:
+        """:meth:`_scores`, infinite for the prints that may not be neighbours."""
+        scores = self._scores(values, heard, train)
+        if self.needs_shared_bssid:
+            shares = heard.astype(float) @ self.radio.heard.T.astype(float) > 0
+            scores = np.where(shares, scores, np.inf)
+        if train is not None:
+            scores[:, ~train] = np.inf
+        return scores
 
     def _fix(self, scores: FloatArray, values: FloatArray, heard: BoolArray, unknown: int, dropped: int) -> Fix:
         k = min(self.k, int(np.isfinite(scores).sum()))
@@ -205,34 +222,32 @@ class PrintMatcher:
         n = len(self.radio)
         fold = fold_labels(folds, n, seed=seed)
         heard, values = self.radio.heard, self.radio.mean
+        prints_hearing = heard.sum(axis=0)
         results: dict[int, PointResult] = {}
         for f in np.unique(fold):
-            test, train = np.flatnonzero(fold == f), np.flatnonzero(fold != f)
+            in_fold = fold == f
+            test = np.flatnonzero(in_fold)
             # Only BSSIDs the training prints hear are dimensions, as for a new scan.
-            cols = np.flatnonzero(heard[train].any(axis=0))
-            q_heard = heard[np.ix_(test, cols)]
-            q_values = np.where(q_heard, values[np.ix_(test, cols)], 0.0)
-            scores = np.full((len(test), n), np.inf)
-            if len(train):
-                scores[:, train] = self._scores(q_values, q_heard, train, cols)
+            seen = prints_hearing - heard[test].sum(axis=0) > 0
+            q_heard = heard[test] & seen
+            q_values = np.where(q_heard, values[test], 0.0)
+            scores = self._matched(q_values, q_heard, ~in_fold) if not in_fold.all() \
+                else np.full((len(test), n), np.inf)
             for row, i in enumerate(test.tolist()):
-                results[i] = self._held_out(i, scores[row], q_values[row], q_heard[row], cols)
+                results[i] = self._held_out(i, scores[row], q_values[row], q_heard[row])
                 if progress is not None:
                     progress()
         return Evaluation([results[i] for i in range(n)])
 
-    def _held_out(self, i: int, scores: FloatArray, values: FloatArray, heard: BoolArray,
-                  cols: IntArray) -> PointResult:
+    def _held_out(self, i: int, scores: FloatArray, values: FloatArray, heard: BoolArray) -> PointResult:
         x, y = float(self.radio.xy[i, 0]), float(self.radio.xy[i, 1])
         level, node = int(self.radio.levels[i]), int(self.radio.ids[i])
         if not heard.any():
             return PointResult(node, None, level, None, None, x_true=x, y_true=y,
                                failure="none of its BSSIDs is heard by the other fingerprints")
-        full_values, full_heard = np.zeros(len(self.radio.column)), np.zeros(len(self.radio.column), dtype=bool)
-        full_values[cols], full_heard[cols] = values, heard
         unknown = int(self.radio.heard[i].sum() - heard.sum())
         try:
-            fix = self._fix(scores, full_values, full_heard, unknown, 0)
+            fix = self._fix(scores, values, heard, unknown, 0)
         except NoFixError as exc:
             return PointResult(node, None, level, None, None, x_true=x, y_true=y, failure=exc.message)
         return PointResult(node, math.hypot(fix.x - x, fix.y - y), level, fix.level, fix.sigma_m,

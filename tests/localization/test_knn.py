@@ -184,8 +184,8 @@ def test_only_neighbours_on_the_voted_level_are_averaged() -> None:
 
 
 # The distances, on a scan that hears six BSSIDs weakly: the print beside it reads them
-# 8 dB stronger and also hears six more the scan missed; a print 50 m away hears one BSSID
-# of its own.  Over the union of BSSIDs the far print reads -100 where the scan reads
+# 8 dB stronger and also hears six more the scan missed; a print 50 m away hears one of the
+# six, at -90 dBm.  Over the union of BSSIDs the far print reads -100 where the scan reads
 # little, so it looks nearer.
 NEAR_SIX = [f"aa:00:00:00:00:0{j}" for j in range(6)]
 NEAR_EXTRA = [f"bb:00:00:00:00:0{j}" for j in range(6)]
@@ -195,7 +195,7 @@ def _near_and_far() -> OsmAgMap:
     kit = MapKit()
     two_rooms(kit)
     kit.fingerprint((1.0, 1.0), 1, [(b, "-72", "5180") for b in NEAR_SIX] + [(b, "-65", "5180") for b in NEAR_EXTRA])
-    kit.fingerprint((51.0, 1.0), 1, [("cc:00:00:00:00:01", "-90", "5180")])
+    kit.fingerprint((51.0, 1.0), 1, [(NEAR_SIX[0], "-90", "5180")])
     return OsmAgMap.from_document(kit.doc)
 
 
@@ -249,3 +249,19 @@ def test_holding_out_a_block_never_matches_a_print_of_the_block() -> None:
         assert p.x is not None
         assert (p.x >= 5.0) == (p.x_true < 5.0)  # located among the other half's prints only
     assert result.metrics()["mean_m"] > knn.cross_validate().metrics()["mean_m"]
+
+
+def test_a_print_that_shares_no_bssid_with_the_scan_is_no_neighbour() -> None:
+    kit = MapKit()
+    two_rooms(kit)
+    kit.fingerprint((1.0, 1.0), 1, [("aa:00:00:00:00:01", "-60", "5180")])
+    for y in (1.0, 4.0):
+        kit.fingerprint((9.0, y), 1, [("bb:00:00:00:00:01", "-95", "5180")])
+    fps = OsmAgMap.from_document(kit.doc).fingerprints
+    scan = _scan(("aa:00:00:00:00:01", -62.0))
+    for style in (KnnStyle.scan, KnnStyle.shared, KnnStyle.powed):
+        fix = KnnLocator(fps, FRAME, k=3, style=style).locate(scan)
+        assert fix.x == pytest.approx(1.0) and len(fix.aps_used) == 1, style
+    # The union ranks them all: the two prints that heard nothing of the scan pull the fix east.
+    union = KnnLocator(fps, FRAME, k=3, style=KnnStyle.union).locate(scan)
+    assert len(union.aps_used) == 3 and union.x > 1.5
