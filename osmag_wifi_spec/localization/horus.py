@@ -69,11 +69,15 @@ class HorusLocator(PrintMatcher):
         # readings lie far below the rest.
         known = r.heard if train is None else r.heard & train[:, None]
         floor = float(np.quantile(r.mean[known], FLOOR_QUANTILE)) if known.any() else MISSING_DBM
+        # Only the BSSIDs some scan heard add terms.
+        cols = np.flatnonzero(heard.any(axis=0))
+        values, heard = values[:, cols], heard[:, cols]
+        mu, db_heard, sigma, log_sigma = r.mean[:, cols], r.heard[:, cols], sigma[:, cols], log_sigma[:, cols]
         out = np.empty((len(values), len(r)))
-        for part in blocks(len(values), len(r), values.shape[1]):
+        for part in blocks(len(values), len(r), len(cols)):
             q, qh = values[part, None, :], heard[part, None, :]
-            both = qh & r.heard[None]
-            z = np.where(both, (q - r.mean[None]) / sigma[None], np.maximum(q - floor, 0.0) / SCAN_SIGMA_DB)
+            both = qh & db_heard[None]
+            z = np.where(both, (q - mu[None]) / sigma[None], np.maximum(q - floor, 0.0) / SCAN_SIGMA_DB)
             terms = np.minimum(0.5 * z * z, TERM_CAP) + np.where(both, log_sigma[None], math.log(SCAN_SIGMA_DB))
             out[part] = np.where(qh, terms, 0.0).sum(axis=2)
         return out

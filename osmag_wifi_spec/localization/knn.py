@@ -113,7 +113,7 @@ class KnnLocator(PrintMatcher):
         if style is KnnStyle.powed:
             return _sorensen(_powed(values, heard), x, x_sum)
         if style is KnnStyle.shared:
-            return _shared(values, heard, self.radio.heard, x, x2, SHARED_PENALTY_DB)
+            return _shared(values, heard, self.radio.heard_f, x, x2, SHARED_PENALTY_DB)
         if style is KnnStyle.scan:
             h = heard.astype(float)
             q = np.where(heard, values, 0.0)
@@ -137,13 +137,14 @@ class KnnLocator(PrintMatcher):
         return level, share, used, wl
 
 
-def _shared(qv: FloatArray, qh: BoolArray, dh: BoolArray, dv: FloatArray, dv2: FloatArray,
+def _shared(qv: FloatArray, qh: BoolArray, b: FloatArray, dv: FloatArray, dv2: FloatArray,
             penalty: float) -> FloatArray:
     """RMS difference over the union of heard BSSIDs, each unshared one counting ``penalty`` dB.
 
-    ``dv`` and ``dv2`` are the prints' readings and their squares, 0 where not heard.
+    ``b`` is 1.0 where a print heard a BSSID; ``dv`` and ``dv2`` are its readings and
+    their squares, 0 where not heard.
     """
-    a, b = qh.astype(float), dh.astype(float)
+    a = qh.astype(float)
     q = np.where(qh, qv, 0.0)
     sq = (q * q) @ b.T - 2.0 * q @ dv.T + a @ dv2.T
     both = a @ b.T
@@ -160,10 +161,17 @@ def _powed(values: FloatArray, heard: BoolArray) -> FloatArray:
 
 
 def _sorensen(q: FloatArray, d: FloatArray, d_sum: FloatArray) -> FloatArray:
-    """Sørensen (Bray-Curtis) distance of every row of ``q`` to every row of ``d`` (row sums ``d_sum``), 0 .. 1."""
+    """Sørensen (Bray-Curtis) distance of every row of ``q`` to every row of ``d`` (row sums ``d_sum``), 0 .. 1.
+
+    Where a scan reads 0, ``|q - d|`` is ``d``: only the columns some scan heard
+    are compared one by one, the rest come from the row sums.
+    """
     out = np.empty((len(q), len(d)))
-    for part in blocks(len(q), len(d), q.shape[1]):
-        num = np.abs(q[part, None, :] - d[None, :, :]).sum(axis=2)
+    cols = np.flatnonzero((q > 0).any(axis=0))
+    qc, dc = q[:, cols], d[:, cols]
+    rest = d_sum - dc.sum(axis=1)
+    for part in blocks(len(q), len(d), len(cols)):
+        num = np.abs(qc[part, None, :] - dc[None, :, :]).sum(axis=2) + rest[None, :]
         den = q[part].sum(axis=1)[:, None] + d_sum[None, :]
         out[part] = np.divide(num, den, out=np.ones_like(num), where=den > 0)
     return out

@@ -15,6 +15,7 @@ import logging
 import math
 from collections import defaultdict
 from collections.abc import Callable, Iterator, Sequence
+from functools import cached_property
 
 import numpy as np
 import numpy.typing as npt
@@ -88,6 +89,11 @@ class RadioMap:
 
     def __len__(self) -> int:
         return len(self.ids)
+
+    @cached_property
+    def heard_f(self) -> FloatArray:
+        """:attr:`heard` as 0.0 and 1.0, for matrix products."""
+        return self.heard.astype(float)
 
     def query(self, scan: Scan) -> tuple[FloatArray, BoolArray, int, int]:
         """The scan as a row (mean RSSI, heard), the BSSIDs not in the database, and the readings dropped.
@@ -177,7 +183,7 @@ class PrintMatcher:
         """:meth:`_scores`, infinite for the prints that may not be neighbours."""
         scores = self._scores(values, heard, train)
         if self.needs_shared_bssid:
-            shares = heard.astype(float) @ self.radio.heard.T.astype(float) > 0
+            shares = heard.astype(float) @ self.radio.heard_f.T > 0
             scores = np.where(shares, scores, np.inf)
         if train is not None:
             scores[:, ~train] = np.inf
