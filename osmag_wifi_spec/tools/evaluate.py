@@ -14,7 +14,12 @@ from osmag_wifi_spec.tools.evaluate_plan import FINGERPRINT_METHODS, EvaluationP
 from osmag_wifi_spec.tools.options import Format, OutputFormat
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    import numpy.typing as npt
+
     from osmag_wifi_spec.localization.evaluate import Evaluation, Locator
+    from osmag_wifi_spec.localization.splits import IntArray
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.wifi import Fingerprint
 
@@ -57,7 +62,7 @@ def evaluate(
     """
     import json
 
-    from osmag_wifi_spec.errors import CalibrationError, InsufficientDataError, OsmAgModelError
+    from osmag_wifi_spec.errors import CalibrationError, OsmAgModelError
     from osmag_wifi_spec.localization.calibrate import Calibration
     from osmag_wifi_spec.localization.evaluate import (
         EvaluationReport,
@@ -84,10 +89,7 @@ def evaluate(
         if tests is None:
             assert isinstance(locator, PrintMatcher) and plan.split is not None and fingerprints is not None
             plan.check_folds(len(locator), "fingerprints")
-            try:
-                labels = plan.split.labels(locator.radio.prints, locator.radio.xy)
-            except InsufficientDataError as exc:
-                raise exc.with_path(fingerprints) from None
+            labels = _fold_labels(plan, locator.radio.prints, locator.radio.xy, fingerprints)
             folds = int(labels.max()) + 1
             with progress("cross-validating", len(locator), quiet=is_quiet()) as advance:
                 result = evaluate_fingerprints_cv(labels, locator, progress=advance)
@@ -95,10 +97,7 @@ def evaluate(
         elif plan.split is not None:
             assert isinstance(locator, Localizer) and test is not None
             plan.check_folds(len(test_fps), "test scans")
-            try:
-                labels = plan.split.labels(test_fps, [(fp.x, fp.y) for fp in test_fps])
-            except InsufficientDataError as exc:
-                raise exc.with_path(test) from None
+            labels = _fold_labels(plan, test_fps, [(fp.x, fp.y) for fp in test_fps], test)
             folds = int(labels.max()) + 1
             with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:
                 try:
@@ -121,6 +120,17 @@ def evaluate(
         typer.echo(json.dumps(report.to_json(), indent=2))
     else:
         typer.echo("\n".join(report.text_lines()))
+
+
+def _fold_labels(plan: EvaluationPlan, prints: Sequence[Fingerprint], xy: npt.ArrayLike, path: Path) -> IntArray:
+    """The fold of each print under the plan's split; a split the scans cannot make names ``path``."""
+    from osmag_wifi_spec.errors import InsufficientDataError
+
+    assert plan.split is not None
+    try:
+        return plan.split.labels(prints, xy)
+    except InsufficientDataError as exc:
+        raise exc.with_path(path) from None
 
 
 def _plan(method: Method, map_file: Path | None, test: Path | None, fingerprints: Path | None,
