@@ -28,10 +28,11 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.defaults import MAX_SCANS
-from osmag_wifi_spec.errors import CalibrationError, OsmAgParameterError
+from osmag_wifi_spec.errors import CalibrationError
 from osmag_wifi_spec.localization.evaluate import Evaluation, PointResult, evaluate
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
+from osmag_wifi_spec.localization.splits import fold_labels
 from osmag_wifi_spec.model.wifi import Fingerprint
 from osmag_wifi_spec.spec.model_ranges import model_ranges
 
@@ -129,14 +130,17 @@ def calibrate(
 def cross_validate(
     localizer: Localizer,
     scans: Sequence[Fingerprint],
-    folds: int | None = None,
+    folds: int | npt.ArrayLike | None = None,
     *,
     seed: int = 0,
     offsets: Sequence[float] = OFFSETS,
     slopes: Sequence[float] = SLOPES,
     progress: Callable[[], None] | None = None,
 ) -> tuple[Evaluation, list[Calibration]]:
-    """Locate each fold of ``scans`` calibrated on the other folds (``None``: leave one out).
+    """Locate each fold of ``scans`` calibrated on the other folds.
+
+    ``folds`` is None to leave one out, a number of random folds (``seed``), or
+    the fold of each scan (:meth:`~osmag_wifi_spec.localization.splits.Split.labels`).
 
     The localizer learns nothing from a scan but these settings, so the
     folds share the located scans and each fold's choice is made on the
@@ -149,7 +153,7 @@ def cross_validate(
     CalibrationError
         If a fold's calibration scans cannot be located (both are ValueErrors).
     """
-    fold = _deal(len(scans), folds, seed)
+    fold = fold_labels(folds, len(scans), seed=seed)
     runs = _Runs(localizer, scans, progress)
     points: list[PointResult | None] = [None] * len(scans)
     chosen = []
@@ -169,7 +173,7 @@ def cross_validate(
 def calibrations_per_fold(
     localizer: Localizer,
     scans: Sequence[Fingerprint],
-    folds: int | None = None,
+    folds: int | npt.ArrayLike | None = None,
     *,
     seed: int = 0,
     progress: Callable[[], None] | None = None,
@@ -184,19 +188,9 @@ def calibrations_per_fold(
     OsmAgParameterError, CalibrationError
         As :func:`cross_validate`.
     """
-    fold = _deal(len(scans), folds, seed)
+    fold = fold_labels(folds, len(scans), seed=seed)
     runs = _Runs(localizer, scans, progress)
     return fold, [_search(runs, fold != k, OFFSETS, SLOPES) for k in np.unique(fold)]
-
-
-def _deal(n: int, folds: int | None, seed: int) -> npt.NDArray[np.int64]:
-    """The fold of each of ``n`` scans: random folds of ``seed``, or one scan a fold (``None``)."""
-    if folds is None:
-        return np.arange(n)
-    if not 2 <= folds <= n:
-        raise OsmAgParameterError(f"{folds} folds for {n} scans: give 2 to {n}", param="folds")
-    out: npt.NDArray[np.int64] = np.random.default_rng(seed).permutation(n) % folds
-    return out
 
 
 def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
