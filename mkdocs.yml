@@ -17,13 +17,13 @@ nav:
   - Home: index.md
   - User guide:
       - 1. The map - validate and normalize: guide/map.md
-      - 1b. A real building, finding by finding: guide/real-building.md
-      - 2. JOSM: guide/josm.md
-      - 3. Importing a survey: guide/survey.md
-      - 4. The model and the access points: guide/aps.md
-      - 5. Localizing a robot: guide/localize.md
-      - 6. Looking at maps: guide/plot.md
+      - 2. A real building, finding by finding: guide/real-building.md
+      - 3. JOSM: guide/josm.md
+      - 4. Importing a survey: guide/survey.md
+      - 5. The model and the access points: guide/aps.md
+      - 6. Localizing a robot: guide/localize.md
       - 7. Tracking a moving robot: guide/track.md
+      - 8. Looking at maps: guide/plot.md
   - Results: results.md
   - Design:
       - The localizer, the walls and the sweep: design/localizer.md
