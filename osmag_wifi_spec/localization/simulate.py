@@ -21,8 +21,9 @@ from known APs.
 from __future__ import annotations
 
 import math
-from collections.abc import Collection, Sequence
-from dataclasses import dataclass
+import re
+from collections.abc import Collection, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -58,6 +59,51 @@ TRUTH = {
 }
 #: Spread of the per-wall loss, relative to the band's mean wall loss.
 WALL_SPREAD = 0.35
+
+
+@dataclass(frozen=True)
+class Physics:
+    """The radio world a survey is simulated in: the model per band and what varies around it.
+
+    ``tx_offset_sd`` draws a transmit offset per AP (dB, shifted to zero mean
+    over the APs, so that each band's RSSI0 stays the mean AP's);
+    ``rx_offset`` is added to every reading (the surveying receiver's gain).
+    """
+
+    bands: Mapping[str, TruthBand] = field(default_factory=lambda: dict(TRUTH))
+    wall_spread: float = WALL_SPREAD
+    tx_offset_sd: float = 0.0
+    rx_offset: float = 0.0
+
+    @classmethod
+    def of(cls, *, rssi0: float | None = None, n: float | None = None, wall_loss: float | None = None,
+           floor_loss: float | None = None, **kw: float) -> Physics:
+        """The default world with the 5 GHz values given; 2.4 GHz keeps its default relation to 5 GHz.
+
+        That is: RSSI0 5 dB stronger, n 0.1 lower, wall and floor losses scaled as by default.
+        """
+        five, two = TRUTH["5G"], TRUTH["2G4"]
+        r0 = five.rssi0 if rssi0 is None else rssi0
+        nn = five.n if n is None else n
+        w = five.wall_loss if wall_loss is None else wall_loss
+        f = five.floor_loss if floor_loss is None else floor_loss
+        bands = {"5G": replace(five, rssi0=r0, n=nn, wall_loss=w, floor_loss=f),
+                 "2G4": replace(two, rssi0=r0 + two.rssi0 - five.rssi0, n=nn + two.n - five.n,
+                                wall_loss=w * two.wall_loss / five.wall_loss,
+                                floor_loss=f * two.floor_loss / five.floor_loss)}
+        return cls(bands, **kw)
+
+    def tags(self) -> list[tuple[str, str]]:
+        """The world as ``osmAG:WiFi:simulation:*`` tags (5 GHz values; 2.4 GHz follows as :meth:`of` says)."""
+        five = self.bands["5G"]
+        return [(SIMULATION_PREFIX + k, v) for k, v in (
+            ("RSSI0", f"{five.rssi0:g}"), ("n", f"{five.n:g}"), ("wall_loss", f"{five.wall_loss:g}"),
+            ("wall_spread", f"{self.wall_spread:g}"), ("floor_loss", f"{five.floor_loss:g}"),
+            ("tx_offset_sd", f"{self.tx_offset_sd:g}"), ("rx_offset", f"{self.rx_offset:g}"))]
+
+
+#: Root-node tags that record how a survey was simulated.
+SIMULATION_PREFIX = "osmAG:WiFi:simulation:"
 #: Readings below this are not heard (dBm).
 SENSITIVITY_DBM = -90.0
 #: Share of the shadowing variance that is spatially correlated, and its correlation length.
@@ -85,8 +131,16 @@ class Radio:
     freq: int
 
 
-def survey_path(m: OsmAgMap, *, spacing: float = 1.0) -> list[tuple[float, float, int]]:
-    """Points along the paths a robot drives, every ``spacing`` metres, on every level."""
+def is_corridor(a: Area) -> bool:
+    """A corridor: ``osmAG:areaType=corridor``, or a room named as one (``C1-F2-cor-1``, ``E1d-F1-COR-01``)."""
+    return a.area_type == "corridor" or bool(_CORRIDOR_NAME.search(a.name or ""))
+
+
+_CORRIDOR_NAME = re.compile(r"(?i)(?:^|[^a-z])(?:cor|corridor|hallway)(?:[^a-z]|$)")
+
+
+def survey_path(m: OsmAgMap, *, spacing: float = 1.0, corridors_only: bool = False) -> list[tuple[float, float, int]]:
+    """Points along the paths a robot drives, every ``spacing`` metres, on every level (or in its corridors)."""
     doors: dict[int, list[FloatArray]] = {}
     for p in m.passages:
         if len(p.xy) == 2 and np.isfinite(p.xy).all():
@@ -97,7 +151,7 @@ def survey_path(m: OsmAgMap, *, spacing: float = 1.0) -> list[tuple[float, float
     out: list[tuple[float, float, int]] = []
     for a in m.areas:
         poly = a.valid_polygon
-        if poly is None or a.level is None or a.area_type == "structure":
+        if poly is None or a.level is None or a.area_type == "structure" or (corridors_only and not is_corridor(a)):
             continue
         out += [(x, y, a.level) for x, y in _area_path(a, poly, doors.get(a.id, []), spacing)]
     return out
@@ -185,6 +239,8 @@ class SimulatedSurvey:
     radios: list[Radio]
     #: Survey positions driven to; those that heard no AP gave no fingerprint.
     positions: int
+    #: Transmit offset of each AP (dB, in the order of the APs given).
+    tx_offsets: tuple[float, ...] = ()
 
 
 def simulate_survey(
@@ -196,19 +252,26 @@ def simulate_survey(
     seed: int = 0,
     levels: Collection[int] | None = None,
     walls: WallMap | None = None,
+    physics: Physics | None = None,
+    corridors_only: bool = False,
 ) -> SimulatedSurvey:
     """Simulate ``points`` fingerprints on map ``m`` (on ``levels``, default all) hearing ``aps``.
 
-    See the module docstring.  Raises InsufficientDataError (a ValueError) if there is nowhere to drive.
+    ``physics`` is the radio world (default: :data:`TRUTH`); with
+    ``corridors_only`` the robot drives the corridors (:func:`is_corridor`)
+    only.  See the module docstring.  Raises InsufficientDataError (a
+    ValueError) if there is nowhere to drive.
     """
+    physics = physics if physics is not None else Physics()
     rng = np.random.default_rng(seed)
     walls = walls if walls is not None else build_walls(m)
     aps = in_frame(aps, m.require_frame())  # the APs' file may have another root node
-    path = [p for p in survey_path(m) if levels is None or p[2] in levels]
+    path = [p for p in survey_path(m, corridors_only=corridors_only) if levels is None or p[2] in levels]
     if not path:
-        raise InsufficientDataError("the map has no areas to drive through" + (" on those levels" if levels else ""))
+        raise InsufficientDataError(f"the map has no {'corridors' if corridors_only else 'areas'} to drive through"
+                                    + (" on those levels" if levels else ""))
     if len(path) < points:
-        denser = survey_path(m, spacing=max(MIN_SPACING_M, len(path) / points))
+        denser = survey_path(m, spacing=max(MIN_SPACING_M, len(path) / points), corridors_only=corridors_only)
         path = [p for p in denser if levels is None or p[2] in levels]
     chosen = np.linspace(0, len(path) - 1, min(points, len(path))).round().astype(int)
     pos = np.array([path[i][:2] for i in chosen])
@@ -216,8 +279,11 @@ def simulate_survey(
     z = np.array([m.elevation(int(v)) for v in lvl]) + DEFAULT_RX_HEIGHT_M
     radios = radios_of(aps, rng)
     # Each wall gets its own loss, a random factor of the band's mean (walls differ).
-    factor = {lv: np.clip(1.0 + rng.normal(0.0, WALL_SPREAD, len(w.segments)), 0.2, None)
+    factor = {lv: np.clip(1.0 + rng.normal(0.0, physics.wall_spread, len(w.segments)), 0.2, None)
               for lv, w in walls.levels.items()}
+    # Their own stream, so that a world without offsets simulates as before.
+    tx = np.random.default_rng([seed, 1]).normal(0.0, physics.tx_offset_sd, len(aps))
+    tx -= tx.mean() if len(tx) else 0.0
     placed = [i for i, ap in enumerate(aps) if ap.level is not None]
     ap_xy = np.array([[aps[i].x, aps[i].y] for i in placed]).reshape(-1, 2)
     ap_lv = np.array([aps[i].level for i in placed], dtype=np.int64)
@@ -239,14 +305,15 @@ def simulate_survey(
             d, _, weighted_walls, floors = links.links(np.full(len(pos), row_of[radio.ap]), pos, lvl, z)
             geometry[radio.ap] = (d, weighted_walls, floors)
         d, weighted_walls, floors = geometry[radio.ap]
-        truth = TRUTH[radio.band]
+        truth = physics.bands[radio.band]
         shadow = np.zeros(len(pos))
         for lv in np.unique(lvl):
             sel = lvl == lv
             shared, own = fields[(radio.ap, int(lv))]
             shadow[sel] = (math.sqrt(0.8) * shared(pos[sel]) + math.sqrt(0.2) * own(pos[sel])) * sd_corr
         rssi = (truth.rssi0 - 10 * truth.n * np.log10(np.maximum(d, 1.0)) - truth.wall_loss * weighted_walls
-                - truth.floor_loss * floors + shadow + rng.normal(0.0, sd_white, len(pos)))
+                - truth.floor_loss * floors + shadow + rng.normal(0.0, sd_white, len(pos))
+                + tx[radio.ap] + physics.rx_offset)
         j = np.flatnonzero(rssi >= SENSITIVITY_DBM)
         for b in radio.bssids:
             # Virtual interfaces of one radio read within about a dB of each other, in 0.5 dB steps.
@@ -267,7 +334,7 @@ def simulate_survey(
         if idx:  # a scan that heard nothing is not a fingerprint
             readings = tuple((heard_bssid[i], float(rssi_all[i]), heard_freq[i]) for i in idx)
             out.append(SimulatedFingerprint(float(pos[k, 0]), float(pos[k, 1]), int(lvl[k]), readings))
-    return SimulatedSurvey(out, radios, len(pos))
+    return SimulatedSurvey(out, radios, len(pos), tuple(tx.tolist()))
 
 
 def record_radios(aps: Sequence[AccessPoint], survey: SimulatedSurvey) -> None:
