@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections import Counter, defaultdict
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -150,11 +150,13 @@ def localize_aps(
     method: Method = Method.wall_aware,
     walls: WallMap | None = None,
     progress: Callable[[int], None] | None = None,
+    tx_offsets: Mapping[str, float] | None = None,
 ) -> APResult:
     """Place every AP the survey hears (see the module docstring).
 
     ``progress`` is called with the number of steps just done; there are
-    :func:`progress_steps` in all.
+    :func:`progress_steps` in all.  ``tx_offsets`` are transmit offsets (dB,
+    added to RSSI0) by BSSID; an AP takes the mean of its BSSIDs' offsets.
     """
     walls = walls if walls is not None else build_walls(survey)
     readings = SurveyReadings.of(survey.fingerprints)
@@ -169,6 +171,10 @@ def localize_aps(
     if not placed:
         return result
     links = _Links.of(survey, walls, model, obs.only(placed))
+    if tx_offsets:
+        offset = np.array([np.mean([tx_offsets[b] for b in groups[g].all if b in tx_offsets] or [0.0])
+                           for g in placed])
+        links.rssi0 += offset[links.ap]
     walls_at = None
     if method is Method.wall_aware:
         xy, levels = _search(links, tick)

@@ -48,6 +48,9 @@ MIN_BAND_LINKS = 50
 MIN_TERM_LINKS = 30
 #: Scale of the soft-L1 loss (dB): residuals beyond it count less and less.
 F_SCALE_DB = 4.0
+#: Transmit offsets (dB) have a zero-mean normal prior this wide, and stay within the bound.
+TX_PRIOR_DB = 5.0
+TX_BOUND_DB = 20.0
 
 
 @dataclass
@@ -89,9 +92,28 @@ def survey_links(
     walls = walls if walls is not None else build_walls(survey)
     aps = in_frame(aps, survey.require_frame())
     readings = SurveyReadings.of(survey.fingerprints)
+    owner = ap_owner(aps, readings)
+    ap_xy = np.array([[a.x, a.y] for a in aps]).reshape(-1, 2)
+    ap_lv = np.array([a.level or 0 for a in aps], dtype=np.int64)
+    ap_z = np.array([survey.elevation(int(lv)) + ap_height(a.tags) for lv, a in zip(ap_lv, aps, strict=True)])
+    return links_of(survey, walls, readings, owner, ap_xy, ap_lv, ap_z)
+
+
+def ap_owner(aps: list[AccessPoint], readings: SurveyReadings) -> npt.NDArray[np.int64]:
+    """Per BSSID of ``readings``, the index of the AP of ``aps`` it belongs to, or -1 (APs without a level: -1)."""
     index = APIndex(aps, sibling_radios(aps, readings))
     owner = np.array([-1 if (i := index.lookup(b)) is None else i for b in readings.bssids], dtype=np.int64)
     owner[np.isin(owner, [i for i, a in enumerate(aps) if a.level is None])] = -1  # nowhere to put them
+    return owner
+
+
+def links_of(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings, owner: npt.NDArray[np.int64],
+             ap_xy: FloatArray, ap_lv: npt.NDArray[np.int64], ap_z: FloatArray) -> Links:
+    """The links of APs at ``ap_xy`` on ``ap_lv`` (``ap_z`` high), BSSID ``b`` belonging to AP ``owner[b]``.
+
+    Heard links are each (fingerprint, AP, band)'s strongest reading; the links
+    not heard are every (fingerprint that heard something, AP, band the AP is heard on somewhere) left.
+    """
     who, fp_i, band_i, rssi_i = readings.strongest(owner, default_band="")
     heard = band_i != ""
     best = {(int(j), int(i), str(b)): float(r) for i, j, b, r in
@@ -99,7 +121,6 @@ def survey_links(
                 strict=True)}
     if not best:
         return Links(*(np.zeros(0, dtype=t) for t in (np.int64, np.int64, "<U3", float, float, float, float)))
-    # Links not heard: every (fingerprint that heard something, AP, band the AP is heard on somewhere).
     heard_fp = sorted({k[0] for k in best})
     ap_bands = sorted({(k[1], k[2]) for k in best})
     missing = [(j, i, b) for j in heard_fp for i, b in ap_bands if (j, i, b) not in best]
@@ -108,9 +129,6 @@ def survey_links(
     ap_i = np.array([k[1] for k in keys], dtype=np.int64)
     band = np.array([k[2] for k in keys], dtype="<U3")
     rssi = np.array([best.get(k, math.nan) for k in keys])
-    ap_xy = np.array([[a.x, a.y] for a in aps])
-    ap_lv = np.array([a.level or 0 for a in aps], dtype=np.int64)
-    ap_z = np.array([survey.elevation(int(lv)) + ap_height(a.tags) for lv, a in zip(ap_lv, aps, strict=True)])
     geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z)
     fps = survey.fingerprints
     # Per fingerprint once, then per link by index (links outnumber fingerprints a hundredfold).
@@ -192,6 +210,11 @@ class FitResult:
                 **{m.value: {band: b.to_json() for band, b in sorted(f.items())} for m, f in self.fits.items()}}
 
 
+def _param(name: str) -> str:
+    """The kind of a design slot: RSSI0, n, wall_loss, floor_loss, log_sigma or tx."""
+    return "tx" if name.startswith("tx:") else name.rsplit(":", 1)[-1]
+
+
 def _r(v: float) -> float | None:
     return None if v is None or not math.isfinite(v) else round(float(v), 3)
 
@@ -245,7 +268,7 @@ def _through_origin(x: FloatArray, y: FloatArray) -> float:
 class _Design:
     """Which parameter each link uses: RSSI0, n, sigma per band; W, F per band or shared."""
 
-    def __init__(self, links: Links) -> None:
+    def __init__(self, links: Links, tx_aps: int = 0) -> None:
         heard = links.heard
         bands = [b for b in sorted(set(links.band.tolist())) if ((links.band == b) & heard).sum() >= MIN_BAND_LINKS]
         self.bands = bands or sorted(set(links.band[heard].tolist()))
@@ -264,6 +287,10 @@ class _Design:
         self.i_r0, self.i_n = np.array([r0[b] for b in band]), np.array([n[b] for b in band])
         self.i_w, self.i_f = np.array([w[b] for b in band]), np.array([f[b] for b in band])
         self.i_s = np.array([sig[b] for b in band])
+        # A transmit offset per AP (dB, all bands), where asked for: "tx:<AP index>".
+        self.tx0 = len(self.names)
+        self.names += [f"tx:{a}" for a in range(tx_aps)]
+        self.i_tx = self.tx0 + links.ap[self.keep] if tx_aps else None
         self.wall_name = {b: self.names[w[b]] for b in self.bands}
         self.floor_name = {b: self.names[f[b]] for b in self.bands}
 
@@ -273,9 +300,9 @@ class _Design:
 
     def bounds(self) -> tuple[FloatArray, FloatArray]:
         table = {"RSSI0": (-100.0, 20.0), "n": (0.5, 8.0), "wall_loss": (0.0, 40.0), "floor_loss": (0.0, 60.0),
-                 "log_sigma": (math.log(0.5), math.log(30.0))}
-        lo = np.array([table[n.split(":")[-1]][0] for n in self.names])
-        hi = np.array([table[n.split(":")[-1]][1] for n in self.names])
+                 "log_sigma": (math.log(0.5), math.log(30.0)), "tx": (-TX_BOUND_DB, TX_BOUND_DB)}
+        lo = np.array([table[_param(n)][0] for n in self.names])
+        hi = np.array([table[_param(n)][1] for n in self.names])
         return lo, hi
 
     def start(self, guess: dict[str, BandFit]) -> FloatArray:
@@ -290,23 +317,30 @@ class _Design:
             return v if math.isfinite(v) else default[param]
 
         lo, hi = self.bounds()
-        out: FloatArray = np.clip(np.array([value(n) for n in self.names]), lo + 1e-6, hi - 1e-6)
+        out: FloatArray = np.clip(np.array([0.0 if n.startswith("tx:") else value(n) for n in self.names]),
+                                  lo + 1e-6, hi - 1e-6)
         return out
 
     def mean(self, theta: FloatArray, logd: FloatArray, links: Links) -> FloatArray:
         """Model RSSI of each link."""
         out: FloatArray = (theta[self.i_r0] - 10.0 * theta[self.i_n] * logd - theta[self.i_w] * links.walls
                            - theta[self.i_f] * links.floors)
+        if self.i_tx is not None:
+            out = out + theta[self.i_tx]
         return out
+
+    def pinned(self, theta: FloatArray) -> set[str]:
+        """Names of the parameters at a bound of the search."""
+        lo, hi = self.bounds()
+        # A loss of 0 is physics, not the search's limit: only the other bounds mean "undetermined".
+        near = [(v - a, b - v) for v, a, b in zip(theta.tolist(), lo.tolist(), hi.tolist(), strict=True)]
+        return {n for n, v, (below, above) in zip(self.names, theta.tolist(), near, strict=True)
+                if min(above, math.inf if n.endswith("_loss") else below) <= 1e-6 * max(1.0, abs(v))}
 
     def band_fits(self, theta: FloatArray, se: FloatArray, links: Links) -> dict[str, BandFit]:
         value = dict(zip(self.names, theta.tolist(), strict=True))
         err = dict(zip(self.names, se.tolist(), strict=True))
-        lo, hi = self.bounds()
-        # A loss of 0 is physics, not the search's limit: only the other bounds mean "undetermined".
-        near = [(v - a, b - v) for v, a, b in zip(theta.tolist(), lo.tolist(), hi.tolist(), strict=True)]
-        pinned = {n for n, v, (below, above) in zip(self.names, theta.tolist(), near, strict=True)
-                  if min(above, math.inf if n.endswith("_loss") else below) <= 1e-6 * max(1.0, abs(v))}
+        pinned = self.pinned(theta)
         out = {}
         for b in self.bands:
             w, f = self.wall_name[b], self.floor_name[b]
@@ -355,18 +389,46 @@ def fit_censored(links: Links, guess: dict[str, BandFit]) -> dict[str, BandFit]:
 
     The cut-off is the 0.5th percentile of the heard readings.
     """
+    return censored_fit(links, guess).bands
+
+
+@dataclass
+class CensoredFit:
+    """A censored fit: per band, and where asked for each AP's transmit offset (dB, zero mean) with its error."""
+
+    bands: dict[str, BandFit]
+    tx_offset: FloatArray
+    tx_se: FloatArray
+    #: Negative log-likelihood per link at the optimum, and the optimiser's iterations.
+    loss: float
+    iterations: int
+    theta: FloatArray
+    names: list[str]
+
+
+def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
+                 start: FloatArray | None = None, standard_errors: bool = True) -> CensoredFit:
+    """:func:`fit_censored`, with a transmit offset for each of ``tx_aps`` APs (``links.ap`` indexes them).
+
+    The offsets have a zero-mean prior (:data:`TX_PRIOR_DB`) and are then
+    shifted to zero mean, their mean going into each band's RSSI0: RSSI0 is
+    the mean AP's.  ``start`` is a previous fit's ``theta`` to start from.
+    """
     from scipy.optimize import minimize  # slow to import; only fits need it
     from scipy.special import log_ndtr
 
-    design = _Design(links)
+    design = _Design(links, tx_aps)
     lk = links.select(design.keep)
     heard = lk.heard
     logd = np.log10(np.maximum(lk.dist, MIN_DISTANCE_M))
     cutoff = float(np.percentile(lk.rssi[heard], 0.5))
-    x0 = design.start(guess)
+    x0 = start if start is not None and len(start) == len(design.names) else design.start(guess)
     lo, hi = design.bounds()
-    derivs = ((design.i_r0, np.ones(len(lk))), (design.i_n, -10.0 * logd), (design.i_w, -lk.walls),
-              (design.i_f, -lk.floors))
+    derivs = [(design.i_r0, np.ones(len(lk))), (design.i_n, -10.0 * logd), (design.i_w, -lk.walls),
+              (design.i_f, -lk.floors)]
+    if design.i_tx is not None:
+        derivs.append((design.i_tx, np.ones(len(lk))))
+    tx = slice(design.tx0, len(design.names))
 
     def nll(theta: FloatArray) -> tuple[float, FloatArray]:
         mu = design.mean(theta, logd, lk)
@@ -385,12 +447,115 @@ def fit_censored(links: Links, guess: dict[str, BandFit]) -> dict[str, BandFit]:
         grad_ls[~heard] = ratio * z
         g = np.zeros(len(theta))
         for ix, deriv in derivs:
-            np.add.at(g, ix, grad_mu * deriv)
-        np.add.at(g, design.i_s, grad_ls)
+            g += np.bincount(ix, weights=grad_mu * deriv, minlength=len(theta))
+        g += np.bincount(design.i_s, weights=grad_ls, minlength=len(theta))
+        # The offsets' prior: the gauge that defines RSSI0.
+        total += 0.5 * float(np.sum(theta[tx] ** 2)) / TX_PRIOR_DB ** 2
+        g[tx] += theta[tx] / TX_PRIOR_DB ** 2
         return total, g
 
-    fit = minimize(nll, x0, jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi, strict=True)))
-    return design.band_fits(fit.x, _numeric_se(lambda t: nll(t)[1], fit.x), lk)
+    if tx_aps:
+        # Many offsets, each tied to RSSI0: Newton's method with the exact curvature converges
+        # in a few steps where a quasi-Newton one takes hundreds.
+        x, loss, iterations, hessian = _newton(nll, _curvature(design, lk, logd, cutoff, heard), x0, lo, hi)
+        se = _se_from(hessian) if standard_errors else np.full(len(x0), math.nan)
+    else:
+        fit = minimize(nll, x0, jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi, strict=True)))
+        x, loss, iterations = fit.x, float(fit.fun), int(fit.nit)
+        se = _numeric_se(lambda t: nll(t)[1], x) if standard_errors else np.full(len(x), math.nan)
+    theta = x.copy()
+    offsets = theta[tx].copy()
+    if tx_aps:
+        shift = float(offsets.mean())
+        offsets -= shift
+        for b in design.bands:
+            theta[design.names.index(f"{b}:RSSI0")] += shift
+    return CensoredFit(design.band_fits(theta, se, lk), offsets, se[tx].copy(), loss / max(len(lk), 1),
+                       iterations, x, design.names)
+
+
+def _curvature(design: _Design, lk: Links, logd: FloatArray, cutoff: float, heard: npt.NDArray[np.bool_]
+               ) -> Callable[[FloatArray], FloatArray]:
+    """The censored likelihood's Hessian in the parameters, less the cross terms of mean and sigma.
+
+    The mean is linear in RSSI0, n, the losses and the offsets, so their block
+    is X' diag(h) X with h the second derivative per link in its mean.
+    """
+    from scipy.special import log_ndtr
+
+    cols = [(design.i_r0, np.ones(len(lk))), (design.i_n, -10.0 * logd), (design.i_w, -lk.walls),
+            (design.i_f, -lk.floors)]
+    if design.i_tx is not None:
+        cols.append((design.i_tx, np.ones(len(lk))))
+    k = len(design.names)
+    tx = slice(design.tx0, k)
+
+    def hessian(theta: FloatArray) -> FloatArray:
+        mu = design.mean(theta, logd, lk)
+        sig = np.exp(theta[design.i_s])
+        h_mu = np.empty(len(lk))
+        h_ls = np.empty(len(lk))
+        r = (lk.rssi[heard] - mu[heard]) / sig[heard]
+        h_mu[heard] = 1.0 / sig[heard] ** 2
+        h_ls[heard] = 2.0 * r * r
+        z = (cutoff - mu[~heard]) / sig[~heard]
+        ratio = np.exp(-0.5 * z * z - 0.5 * math.log(2 * math.pi) - log_ndtr(z))
+        h_mu[~heard] = ratio * (z + ratio) / sig[~heard] ** 2
+        h_ls[~heard] = np.maximum(z * ratio * (z * (z + ratio) - 1.0), 0.0)
+        out = np.zeros(k * k)
+        for a, (ia, va) in enumerate(cols):
+            for ib, vb in cols[a:]:
+                block = np.bincount(ia * k + ib, weights=h_mu * va * vb, minlength=k * k)
+                out += block
+                if ib is not ia:
+                    out += block.reshape(k, k).T.ravel()
+        h = out.reshape(k, k)
+        h[np.diag_indices(k)] += np.bincount(design.i_s, weights=h_ls, minlength=k)
+        h[tx, tx] += np.eye(k - design.tx0) / TX_PRIOR_DB ** 2
+        return h
+
+    return hessian
+
+
+def _newton(nll: Callable[[FloatArray], tuple[float, FloatArray]], hessian: Callable[[FloatArray], FloatArray],
+            x0: FloatArray, lo: FloatArray, hi: FloatArray, *, max_iter: int = 60, tol: float = 1e-7
+            ) -> tuple[FloatArray, float, int, FloatArray]:
+    """Damped Newton steps kept inside [lo, hi], each halved until the loss falls.
+
+    Returns the optimum, its loss, the iterations and the Hessian there.
+    """
+    x = np.clip(x0, lo, hi)
+    f, g = nll(x)
+    h = hessian(x)
+    it = 0
+    for it in range(1, max_iter + 1):  # noqa: B007 - the count is returned
+        damp = 1e-6 * np.maximum(np.abs(np.diag(h)), 1e-9)
+        try:
+            step = -np.linalg.solve(h + np.diag(damp), g)
+        except np.linalg.LinAlgError:
+            step = -g / np.maximum(np.abs(np.diag(h)), 1e-9)
+        t = 1.0
+        while True:
+            trial = np.clip(x + t * step, lo, hi)
+            f_new, g_new = nll(trial)
+            if f_new <= f or t < 1e-4:
+                break
+            t *= 0.5
+        done = f - f_new <= tol * max(abs(f), 1.0)
+        if f_new <= f:
+            x, f, g = trial, f_new, g_new
+            h = hessian(x)
+        if done:
+            break
+    return x, float(f), it, h
+
+
+def _se_from(hessian: FloatArray) -> FloatArray:
+    try:
+        out: FloatArray = np.sqrt(np.clip(np.diag(np.linalg.inv(hessian)), 0.0, None))
+    except np.linalg.LinAlgError:
+        out = np.full(len(hessian), math.nan)
+    return out
 
 
 def _numeric_se(grad: Callable[[FloatArray], FloatArray], theta: FloatArray) -> FloatArray:
