@@ -32,6 +32,8 @@ class FitMethod(StrEnum):
     censored = "censored"
     robust = "robust"
     two_stage = "two-stage"
+    #: Every AP placed in the same fit as the model (:mod:`~osmag_wifi_spec.localization.selfcal`).
+    joint = "joint"
 
 
 class EvalMethod(StrEnum):

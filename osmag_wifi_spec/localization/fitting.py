@@ -458,7 +458,7 @@ def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
         # Many offsets, each tied to RSSI0: Newton's method with the exact curvature converges
         # in a few steps where a quasi-Newton one takes hundreds.
         x, loss, iterations, hessian = _newton(nll, _curvature(design, lk, logd, cutoff, heard), x0, lo, hi)
-        se = _se_from(hessian) if standard_errors else np.full(len(x0), math.nan)
+        se = _gauge_se(hessian, design) if standard_errors else np.full(len(x0), math.nan)
     else:
         fit = minimize(nll, x0, jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi, strict=True)))
         x, loss, iterations = fit.x, float(fit.fun), int(fit.nit)
@@ -550,11 +550,20 @@ def _newton(nll: Callable[[FloatArray], tuple[float, FloatArray]], hessian: Call
     return x, float(f), it, h
 
 
-def _se_from(hessian: FloatArray) -> FloatArray:
+def _gauge_se(hessian: FloatArray, design: _Design) -> FloatArray:
+    """Standard errors of the parameters as reported: offsets less their mean, RSSI0s plus it."""
+    k = len(hessian)
     try:
-        out: FloatArray = np.sqrt(np.clip(np.diag(np.linalg.inv(hessian)), 0.0, None))
+        cov = np.linalg.inv(hessian)
     except np.linalg.LinAlgError:
-        out = np.full(len(hessian), math.nan)
+        return np.full(k, math.nan)
+    # Each reported value is a linear map of the fitted ones: a row of g.
+    g = np.eye(k)
+    n_tx = k - design.tx0
+    g[design.tx0:, design.tx0:] -= 1.0 / n_tx
+    for b in design.bands:
+        g[design.names.index(f"{b}:RSSI0"), design.tx0:] += 1.0 / n_tx
+    out: FloatArray = np.sqrt(np.clip(np.einsum("ij,jk,ik->i", g, cov, g), 0.0, None))
     return out
 
 

@@ -62,6 +62,9 @@ MAX_ROUNDS = 8
 #: The chain has settled when no AP moved more than this (m) and no RSSI0 more than SETTLED_DB.
 SETTLED_M = 0.3
 SETTLED_DB = 0.2
+#: A round improves on the best when its loss (per link) is this much lower; this many rounds without end a chain.
+IMPROVED = 1e-4
+STALE_ROUNDS = 2
 #: What a survey needs to identify the model without known APs.
 MIN_FINGERPRINTS = 30
 MIN_TWO_SIDED_APS = 3
@@ -84,6 +87,7 @@ class Round:
     moved_m: float
     rssi0: dict[str, float]
     n: dict[str, float]
+    iterations: int
 
 
 @dataclass
@@ -113,6 +117,11 @@ class SelfCalibration:
     iterations: int
     links: int
     censored_links: int
+    los_links: int
+    walled_links: int
+    floor_links: int
+    #: The path-loss exponents the chains started from.
+    starts: tuple[float, ...] = STARTS
     #: The start path-loss exponents whose chains disagreed after their trial rounds, with their losses.
     disagreeing_starts: list[tuple[float, float, float]] = field(default_factory=list)
     one_sided: list[APEstimate] = field(default_factory=list)
@@ -153,7 +162,8 @@ def self_calibrate(
     walls = walls if walls is not None else build_walls(survey)
     anchors = in_frame(list(anchors), survey.require_frame()) if anchors else []
     readings = SurveyReadings.of(survey.fingerprints)
-    _require_enough(survey, readings)
+    if not anchors:
+        _require_enough(survey, readings)
     anchor_owner = ap_owner(anchors, readings) if anchors else np.full(len(readings.bssids), -1, dtype=np.int64)
     known = [readings.bssids[i] for i in np.flatnonzero(anchor_owner >= 0)]
     known += [b for a in anchors for b in a.all_bssids()]
@@ -164,7 +174,7 @@ def self_calibrate(
             state.step(standard_errors=False)
             tick(1)
         chains[n] = state
-    best = min(chains.values(), key=lambda c: c.fit.loss if c.fit is not None else math.inf)
+    best = min(chains.values(), key=lambda c: c.best[0] if c.best is not None else math.inf)
     disagreeing = [(c.start, c.rounds[-1].rssi0.get("5G", math.nan), c.fit.loss) for c in chains.values()
                    if c is not best and c.fit is not None and best.fit is not None
                    and abs(c.rounds[-1].rssi0.get("5G", 0.0) - best.rounds[-1].rssi0.get("5G", 0.0)) > DISAGREE_DB]
@@ -174,14 +184,21 @@ def self_calibrate(
         tick(1)
         converged = best.settled
     tick(MAX_ROUNDS - len(best.rounds))
+    best.restore_best()
     fit = best.refit(standard_errors=standard_errors)
     assert best.estimates is not None
     est = best.estimates
+    lk = best.links
+    heard = lk.heard
     tx_bound = np.abs(fit.tx_offset) >= 0.999 * _tx_bound()
     result = SelfCalibration(
         model=best.model, bands=fit.bands, estimates=est, anchors=anchors, tx_offset=fit.tx_offset,
-        tx_se=fit.tx_se, rounds=best.rounds, converged=converged, loss=fit.loss, iterations=fit.iterations,
-        links=int(best.links.heard.sum()), censored_links=int((~best.links.heard).sum()),
+        tx_se=fit.tx_se, rounds=best.rounds, converged=converged, loss=fit.loss,
+        iterations=sum(r.iterations for r in best.rounds),
+        links=int(heard.sum()), censored_links=int((~heard).sum()),
+        los_links=int((heard & (lk.walls == 0) & (lk.floors == 0)).sum()),
+        walled_links=int((heard & (lk.walls > 0) & (lk.floors == 0)).sum()),
+        floor_links=int((heard & (lk.floors > 0)).sum()),
         disagreeing_starts=disagreeing,
         one_sided=[e for e, one in zip(est, _one_sided(best.links, _fingerprint_xy(survey), best.ap_xy,
                                                         len(anchors)), strict=True) if one],
@@ -223,6 +240,8 @@ class _Chain:
         self.fit: CensoredFit | None = None
         self.rounds: list[Round] = []
         self.settled = False
+        self.best: tuple[float, list[APEstimate], CensoredFit, PropagationModel, FloatArray, Links] | None = None
+        self.stale = 0
         self.ap_xy = np.zeros((0, 2))
         self.links = Links(*(np.zeros(0, dtype=t) for t in (np.int64, np.int64, "<U3", float, float, float, float)))
 
@@ -240,9 +259,20 @@ class _Chain:
         self.model = self._model(self.fit)
         moved = _moved(before, self.estimates)
         self.rounds.append(Round(self.start, self.fit.loss, moved, {b: f.rssi0 for b, f in self.fit.bands.items()},
-                                 {b: f.n for b, f in self.fit.bands.items()}))
+                                 {b: f.n for b, f in self.fit.bands.items()}, self.fit.iterations))
         drift = max(abs(self.model.for_band(b).rssi0 - old_model.for_band(b).rssi0) for b in self.fit.bands)
-        self.settled = moved <= SETTLED_M and drift <= SETTLED_DB
+        # The two steps weigh readings differently (robust, heard only; censored, all), so the loss need
+        # not fall every round: the best round so far is the result, and rounds without gain end the chain.
+        if self.best is None or self.fit.loss < self.best[0] - IMPROVED:
+            self.best, self.stale = (self.fit.loss, self.estimates, self.fit, self.model, self.ap_xy, self.links), 0
+        else:
+            self.stale += 1
+        self.settled = (moved <= SETTLED_M and drift <= SETTLED_DB) or self.stale >= STALE_ROUNDS
+
+    def restore_best(self) -> None:
+        """Go back to the round of the lowest loss."""
+        assert self.best is not None
+        _, self.estimates, self.fit, self.model, self.ap_xy, self.links = self.best
 
     def refit(self, *, standard_errors: bool) -> CensoredFit:
         """The last places' fit once more, with standard errors."""
@@ -306,7 +336,7 @@ def _require_enough(survey: OsmAgMap, readings: SurveyReadings) -> None:
             f"{len(used)} fingerprint(s) with readings: fitting the model without known APs needs at least "
             f"{MIN_FINGERPRINTS}, spread over the building")
     fps = survey.fingerprints
-    surveyed = sorted({fps[j].level for j in used if fps[j].level is not None})
+    surveyed = sorted({lv for j in used if (lv := fps[j].level) is not None})
     mapped = sorted(survey.levels)
     if len(mapped) > 1 and len(surveyed) < 2:
         raise InsufficientDataError(

@@ -12,42 +12,58 @@ from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, 
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.localization.fitting import BandFit, FitResult
+    from osmag_wifi_spec.localization.selfcal import SelfCalibration
+    from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.wifi import AccessPoint
 
 
 def fit_model(
     survey: MapFile,
-    aps: Annotated[Path, typer.Option("--aps", help="APs of known position (AP nodes), e.g. placed by hand.",
-                                      show_default=False, readable=False)],
     output: Output,
+    aps: Annotated[Path | None, typer.Option(
+        "--aps", help="APs of known position (AP nodes), e.g. placed by hand. Without it, the model and "
+        "every AP are fitted from the survey alone.", show_default=False, readable=False)] = None,
     format: Format = OutputFormat.text,
-    method: Annotated[FitMethod, typer.Option(
-        "--method", help="Fit stored on the root node: censored (links not heard count too), robust "
-        "(soft-L1 least squares) or two-stage (the paper's).")] = FitMethod.censored,
+    method: Annotated[FitMethod | None, typer.Option(
+        "--method", help="Fit stored on the root node: joint (every AP placed in the same fit, the --aps "
+        "held fixed; the default without --aps), censored (links not heard count too; the default with "
+        "--aps), robust (soft-L1 least squares) or two-stage (the paper's); all but joint need --aps.",
+        show_default=False)] = None,
     overwrite: Overwrite = False,
     allow_upload: AllowUpload = False,
 ) -> None:
-    """Fit RSSI0, n, wall loss and floor loss to a survey, given APs of known position.
+    """Fit RSSI0, n, wall loss and floor loss to a survey, with or without APs of known position.
 
-    Prints the paper's two-stage fit and the joint fits (per band, with standard
-    errors and the residual sigma), and writes SURVEY with the chosen fit as
-    osmAG:WiFi:model:* tags on its root node, which every later step
-    (localize-aps, localize-scan) reads. Nothing else in SURVEY changes, but for
-    upload='never' on <osm> (see --allow-upload). Exit code
-    2 when a file cannot be read, the output exists, or there are too few links to fit.
+    Without --aps (or with --method joint), the fit places every AP the survey
+    hears while it fits the model: per band RSSI0, n, wall and floor loss and
+    sigma, a transmit offset per AP, and the APs' positions and levels, by
+    alternating the two from several starts (--aps are held fixed). It prints
+    the model with standard errors, the APs placed, and how the fit converged.
+    With --aps and another --method, it prints the paper's two-stage fit and the
+    joint fits against the known APs only. Either way it writes SURVEY with the
+    chosen fit as osmAG:WiFi:model:* tags on its root node, which every later
+    step (localize-aps, localize-scan) reads. Nothing else in SURVEY changes,
+    but for upload='never' on <osm> (see --allow-upload). Exit code 2 when a
+    file cannot be read, the output exists, or the survey cannot identify the
+    model (too few fingerprints, links or APs, one level of several).
     """
     import json
 
     from osmag_wifi_spec.errors import InsufficientDataError, ModelRangeError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
-    from osmag_wifi_spec.localization.fitting import fit_model as run
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
+    if method is None:
+        method = FitMethod.censored if aps is not None else FitMethod.joint
+    if aps is None and method is not FitMethod.joint:
+        raise typer.BadParameter(f"{method.value} fits the model to known APs: give them with --aps, or use "
+                                 "--method joint", param_hint="--method")
     check_writable(output, overwrite=overwrite, inputs=[survey, aps])
     m = load_map(survey, written=True, needs="fingerprint", warn=False)
-    aps_map = load_map(aps, needs="AP", warn=False)
-    known = aps_map.access_points
-    if not known:
+    aps_map = load_map(aps, needs="AP", warn=False) if aps is not None else None
+    known = aps_map.access_points if aps_map is not None else []
+    if aps is not None and not known:
         raise OsmAgModelError("has no AP nodes", path=aps, hint="give the APs whose positions you know")
     if not m.fingerprints:
         raise OsmAgModelError("has no fingerprint nodes", path=survey,
@@ -55,26 +71,66 @@ def fit_model(
     m.require_frame()
     assert m.root is not None
     warn_about(m, aps_map)
-    try:
-        result = run(m, known)
-    except InsufficientDataError as exc:
-        exc.with_path(survey).with_hint("check that --aps holds APs this survey hears")
-        raise
-    stored = result.method_tag(method)
-    try:
-        model = result.model(method)
-    except ModelRangeError as exc:  # an unbounded fit can leave the spec's ranges
-        raise ModelRangeError(f"the {stored} fit gives no usable model: {exc.message}", path=survey,
-                              hint="try another --method, or check the survey's positions and --aps") from None
+    if method is FitMethod.joint:
+        selfcal = _self_calibrate(survey, m, known)
+        model, stored = selfcal.model, "self-calibrated"
+    else:
+        from osmag_wifi_spec.localization.fitting import fit_model as run
+
+        try:
+            result = run(m, known)
+        except InsufficientDataError as exc:
+            exc.with_path(survey).with_hint("check that --aps holds APs this survey hears")
+            raise
+        stored = result.method_tag(method)
+        try:
+            model = result.model(method)
+        except ModelRangeError as exc:  # an unbounded fit can leave the spec's ranges
+            raise ModelRangeError(f"the {stored} fit gives no usable model: {exc.message}", path=survey,
+                                  hint="try another --method, or check the survey's positions and --aps") from None
     set_model(m.document, m.root, [*model.to_tags(), ("osmAG:WiFi:model:method", stored)])
     if not allow_upload:
         keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
+    if method is FitMethod.joint:
+        from osmag_wifi_spec.localization.selfcal_report import report_json, report_lines
+
+        if format is OutputFormat.json:
+            typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
+                                   **report_json(selfcal, m.require_frame())}, indent=2))
+        else:
+            typer.echo("\n".join(report_lines(survey, output, selfcal)))
+        return
     if format is OutputFormat.json:
         typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
                                **result.to_json()}, indent=2))
         return
     _print_text(survey, output, len(known), result, stored, method)
+
+
+def _self_calibrate(survey: Path, m: OsmAgMap, known: list[AccessPoint]) -> SelfCalibration:
+    """The joint fit, with a progress bar and a warning per known AP the survey contradicts."""
+    import logging
+
+    from osmag_wifi_spec.errors import InsufficientDataError
+    from osmag_wifi_spec.localization.selfcal import progress_steps, self_calibrate
+    from osmag_wifi_spec.model.walls import build_walls
+    from osmag_wifi_spec.tools.common import progress
+    from osmag_wifi_spec.tools.runtime import is_quiet
+
+    walls = build_walls(m)
+    with progress("fitting the model and placing APs", progress_steps(), quiet=is_quiet()) as advance:
+        try:
+            out = self_calibrate(m, known, walls=walls, progress=advance)
+        except InsufficientDataError as exc:
+            exc.with_path(survey)
+            raise
+    log = logging.getLogger(__name__)
+    for c in out.contradictions:
+        log.warning("known AP node %d (level %s) lies %.1f m from where its readings put it (level %d, "
+                    "1-sigma %.1f m): check its position and level", c.anchor.id, c.anchor.level, c.distance_m,
+                    c.level, c.sigma_m)
+    return out
 
 
 def _print_text(survey: Path, output: Path, known: int, result: FitResult, stored: str, method: FitMethod) -> None:
