@@ -88,6 +88,12 @@ def set_model(doc: OsmDocument, root: OsmElement, tags: Sequence[tuple[str, str]
     root.replace_tags(sorted(new, key=lambda kv: kv[0]) if _sorted(root.tags) else new)
 
 
+def set_prefixed(root: OsmElement, prefix: str, tags: Sequence[tuple[str, str]]) -> None:
+    """Replace the root node's tags that start with ``prefix`` by ``tags`` (other tags untouched)."""
+    kept = [(k, v) for k, v in root.tags if not k.startswith(prefix)]
+    root.replace_tags(sorted([*kept, *tags], key=lambda kv: kv[0]) if _sorted(root.tags) else [*kept, *tags])
+
+
 def _sorted(tags: Sequence[tuple[str, str]]) -> bool:
     keys = [k for k, _ in tags]
     return keys == sorted(keys)

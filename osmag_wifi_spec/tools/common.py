@@ -28,7 +28,7 @@ def number_in(lo: float, hi: float, unit: str) -> Callable[[float | None], float
         if value is None:
             return None
         if not (math.isfinite(value) and lo <= value <= hi):
-            raise typer.BadParameter(f"{value:g} is not a number of {unit} from {lo:g} to {hi:g}")
+            raise typer.BadParameter(f"{value:g} is not a number {f'of {unit} ' if unit else ''}from {lo:g} to {hi:g}")
         return value
 
     return check

@@ -35,6 +35,31 @@ def simulate(
     truth_out: Annotated[Path | None, typer.Option(
         "--truth-out", help="Also write the APs as simulated: --aps with every BSSID the simulation gave them, "
         "on both bands (to compare an AP map with).", show_default=False)] = None,
+    rssi0: Annotated[float | None, typer.Option(
+        "--rssi0", callback=number_in(-100.0, 0.0, "dBm"), show_default=False,
+        help="5 GHz RSSI at 1 m (dBm; default -36). 2.4 GHz keeps its default relation to 5 GHz in this and "
+        "the next three options: RSSI0 5 dB stronger, n 0.1 lower, wall loss 3/4, floor loss 13/16.")] = None,
+    exponent: Annotated[float | None, typer.Option(
+        "--exponent", callback=number_in(1.0, 6.0, ""), show_default=False,
+        help="5 GHz path-loss exponent n (default 2.4).")] = None,
+    wall_loss: Annotated[float | None, typer.Option(
+        "--wall-loss", callback=number_in(0.0, 40.0, "dB"), show_default=False,
+        help="5 GHz mean loss per wall (dB; default 6).")] = None,
+    wall_spread: Annotated[float, typer.Option(
+        "--wall-spread", callback=number_in(0.0, 2.0, ""),
+        help="Spread of the loss from wall to wall, relative to the mean.")] = 0.35,
+    floor_loss: Annotated[float | None, typer.Option(
+        "--floor-loss", callback=number_in(0.0, 60.0, "dB"), show_default=False,
+        help="5 GHz loss per floor (dB; default 16).")] = None,
+    tx_offsets: Annotated[float, typer.Option(
+        "--tx-offsets", callback=number_in(0.0, 15.0, "dB"),
+        help="Standard deviation of a transmit offset drawn per AP (dB; zero mean over the APs).")] = 0.0,
+    rx_offset: Annotated[float, typer.Option(
+        "--rx-offset", callback=number_in(-30.0, 30.0, "dB"),
+        help="dB added to every reading: the surveying receiver's gain against the model's.")] = 0.0,
+    corridors_only: Annotated[bool, typer.Option(
+        "--corridors-only", help="Drive the corridors only (osmAG:areaType=corridor, or rooms named as "
+        "corridors, such as C1-F2-cor-1).")] = False,
     overwrite: Overwrite = False,
     allow_upload: AllowUpload = False,
 ) -> None:
@@ -43,9 +68,12 @@ def simulate(
     Survey positions follow the paths a robot drives (through each area and its
     doors, about 1 m apart, on every level). Readings come from the multi-wall
     model with a random loss per wall, spatially correlated shadowing, a -90 dBm
-    cut-off, and several BSSIDs per radio on 5 and 2.4 GHz. The output is MAP
-    plus fingerprint nodes; it holds no AP, so the truth stays in --aps. Both
-    outputs get upload='never' on <osm> (see --allow-upload).
+    cut-off, and several BSSIDs per radio on 5 and 2.4 GHz. The radio world's
+    options (--rssi0 to --rx-offset), --sigma, --seed, --points and
+    --corridors-only are recorded as osmAG:WiFi:simulation:* tags on the root
+    node. The output is MAP plus fingerprint nodes; it holds no AP, so the
+    truth stays in --aps. Both outputs get upload='never' on <osm> (see
+    --allow-upload).
     """
     from osmag_wifi_spec.errors import InsufficientDataError, OsmAgFileError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import (
@@ -53,8 +81,14 @@ def simulate(
         check_writable,
         write_files_atomic,
     )
-    from osmag_wifi_spec.localization.simulate import apply_survey, record_radios, simulate_survey
-    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap
+    from osmag_wifi_spec.localization.simulate import (
+        SIMULATION_PREFIX,
+        Physics,
+        apply_survey,
+        record_radios,
+        simulate_survey,
+    )
+    from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_prefixed
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
     for path in (output, truth_out):
@@ -79,13 +113,23 @@ def simulate(
         raise OsmAgModelError("has no AP nodes", path=aps, hint="give the AP nodes the survey should hear")
     m.require_frame()
     warn_about(m, truth_map)
+    physics = Physics.of(rssi0=rssi0, n=exponent, wall_loss=wall_loss, floor_loss=floor_loss,
+                         wall_spread=wall_spread, tx_offset_sd=tx_offsets, rx_offset=rx_offset)
     try:
-        survey = simulate_survey(m, truth, points=points, sigma=sigma, seed=seed, levels=wanted)
+        survey = simulate_survey(m, truth, points=points, sigma=sigma, seed=seed, levels=wanted, physics=physics,
+                                 corridors_only=corridors_only)
     except InsufficientDataError as exc:
-        exc.with_path(map_file).with_hint("check --levels against the map's levels"
-                                            if wanted else "the map needs areas to drive through")
+        exc.with_path(map_file).with_hint("check --levels against the map's levels" if wanted
+                                          else "map corridors as osmAG:areaType=corridor, or leave out "
+                                          "--corridors-only" if corridors_only
+                                          else "the map needs areas to drive through")
         raise
     removed_aps, removed_fps = apply_survey(m, survey)  # the survey carries no AP truth
+    assert m.root is not None  # require_frame found it
+    set_prefixed(m.root, SIMULATION_PREFIX, [
+        *physics.tags(), (SIMULATION_PREFIX + "sigma", f"{sigma:g}"), (SIMULATION_PREFIX + "seed", str(seed)),
+        (SIMULATION_PREFIX + "points", str(points)),
+        (SIMULATION_PREFIX + "survey", "corridors" if corridors_only else "all")])
     if not allow_upload:
         keep_off_openstreetmap(m.document)
     outputs = {output: m.document.to_bytes()}
