@@ -164,6 +164,10 @@ def self_calibrate(
     readings = SurveyReadings.of(survey.fingerprints)
     if not anchors:
         _require_enough(survey, readings)
+    contradictions = _contradictions(survey, walls, readings, anchors) if anchors else []
+    # A wrong anchor would bend the model for every AP: it is placed like the others instead.
+    wrong = {id(c.anchor) for c in contradictions}
+    anchors = [a for a in anchors if id(a) not in wrong]
     anchor_owner = ap_owner(anchors, readings) if anchors else np.full(len(readings.bssids), -1, dtype=np.int64)
     known = [readings.bssids[i] for i in np.flatnonzero(anchor_owner >= 0)]
     known += [b for a in anchors for b in a.all_bssids()]
@@ -210,8 +214,7 @@ def self_calibrate(
             f"only {two_sided} of the {len(est)} APs placed are heard from more than one side: where an AP "
             "is heard from one side only, its distance and the path-loss exponent trade off; survey around "
             "the APs, or give some known APs")
-    if anchors:
-        result.contradictions = _contradictions(survey, walls, best.model, anchors)
+    result.contradictions = contradictions
     return result
 
 
@@ -363,11 +366,21 @@ def _one_sided(links: Links, fp_xy: FloatArray, ap_xy: FloatArray, skip: int) ->
     return out
 
 
-def _contradictions(survey: OsmAgMap, walls: WallMap, model: PropagationModel,
+def _contradictions(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings,
                     anchors: list[AccessPoint]) -> list[Contradiction]:
-    """Anchors that lie far from where their own readings put them with the fitted model."""
-    placed = localize_aps(survey, model, walls=walls).estimates
-    readings = SurveyReadings.of(survey.fingerprints)
+    """Anchors far from where their own readings put them, by a short chain that holds no AP fixed.
+
+    Empty when the survey alone cannot identify the model.
+    """
+    chain = _Chain(survey, walls, readings, [], np.full(len(readings.bssids), -1, dtype=np.int64), [],
+                   start_model(float(np.mean(STARTS))), float(np.mean(STARTS)))
+    try:
+        for _ in range(TRIAL_ROUNDS):
+            chain.step(standard_errors=False)
+    except InsufficientDataError:
+        return []
+    chain.restore_best()
+    placed = localize_aps(survey, chain.model, walls=walls, tx_offsets=chain.tx).estimates
     owner = ap_owner(anchors, readings)
     code = {b: i for i, b in enumerate(readings.bssids)}
     out = []
