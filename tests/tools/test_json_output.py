@@ -108,6 +108,7 @@ CASES = [
     ("evaluate", ["evaluate", "--method", "knn", "--fingerprints", "{sample}", "--cv", "loo"]),
     ("evaluate", ["evaluate", "--map", "{sample}", "--test", "{sample}", "--cv", "2"]),
     ("fit-model", ["fit-model", "{survey}", "--aps", "{sample}", "-o", "{out}/fitted.osm"]),
+    ("fit-model", ["fit-model", "{survey}", "-o", "{out}/self-calibrated.osm"]),
     ("calibrate", ["calibrate", "{sample}", "--scans", "{sample}", "-o", "{out}/calibrated.osm"]),
     ("compact", ["compact", "{apmap}", "-o", "{out}/compact.osm"]),
     ("import-fingerprints", ["import-fingerprints", "{bare}", "--scans", "{scans}", "--poses", "{poses}",
