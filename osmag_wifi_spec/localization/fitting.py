@@ -107,38 +107,58 @@ def ap_owner(aps: list[AccessPoint], readings: SurveyReadings) -> npt.NDArray[np
     return owner
 
 
+#: Decides which links not heard to keep, from their (AP, band index, 3-D distance, floors), before walls are counted.
+CensoredFilter = Callable[[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray, FloatArray],
+                          npt.NDArray[np.bool_]]
+
+
 def links_of(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings, owner: npt.NDArray[np.int64],
-             ap_xy: FloatArray, ap_lv: npt.NDArray[np.int64], ap_z: FloatArray) -> Links:
+             ap_xy: FloatArray, ap_lv: npt.NDArray[np.int64], ap_z: FloatArray,
+             keep_censored: CensoredFilter | None = None) -> Links:
     """The links of APs at ``ap_xy`` on ``ap_lv`` (``ap_z`` high), BSSID ``b`` belonging to AP ``owner[b]``.
 
     Heard links are each (fingerprint, AP, band)'s strongest reading; the links
-    not heard are every (fingerprint that heard something, AP, band the AP is heard on somewhere) left.
+    not heard are every (fingerprint that heard something, AP, band the AP is
+    heard on somewhere) left, or those of them ``keep_censored`` keeps (band
+    index into :data:`LINK_BANDS`).
     """
     who, fp_i, band_i, rssi_i = readings.strongest(owner, default_band="")
     heard = band_i != ""
-    best = {(int(j), int(i), str(b)): float(r) for i, j, b, r in
-            zip(who[heard].tolist(), fp_i[heard].tolist(), band_i[heard].tolist(), rssi_i[heard].tolist(),
-                strict=True)}
-    if not best:
+    if not heard.any():
         return Links(*(np.zeros(0, dtype=t) for t in (np.int64, np.int64, "<U3", float, float, float, float)))
-    heard_fp = sorted({k[0] for k in best})
-    ap_bands = sorted({(k[1], k[2]) for k in best})
-    missing = [(j, i, b) for j in heard_fp for i, b in ap_bands if (j, i, b) not in best]
-    keys = list(best) + missing
-    fp_i = np.array([k[0] for k in keys], dtype=np.int64)
-    ap_i = np.array([k[1] for k in keys], dtype=np.int64)
-    band = np.array([k[2] for k in keys], dtype="<U3")
-    rssi = np.array([best.get(k, math.nan) for k in keys])
-    geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z)
+    who, fp_i, rssi_i = who[heard], fp_i[heard], rssi_i[heard]
+    b_i = np.searchsorted(LINK_BANDS, band_i[heard])
+    n_ap, n_b = int(ap_xy.shape[0]), len(LINK_BANDS)
+    key = (fp_i * n_ap + who) * n_b + b_i
+    # Links not heard: the product of the fingerprints and the (AP, band) pairs heard, less the heard.
+    heard_fp = np.unique(fp_i)
+    ap_band = np.unique(who * n_b + b_i)
+    every = (heard_fp[:, None] * n_ap * n_b + ap_band[None, :]).ravel()
+    missing = every[~np.isin(every, key)]
     fps = survey.fingerprints
     # Per fingerprint once, then per link by index (links outnumber fingerprints a hundredfold).
     fp_xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
     fp_lv = np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64)
-    elevation = {int(v): survey.elevation(int(v)) for v in np.unique(fp_lv[fp_i])}
+    elevation = {int(v): survey.elevation(int(v)) for v in np.unique(fp_lv[heard_fp])}
     fp_z = np.array([elevation.get(int(v), 0.0) for v in fp_lv]) + DEFAULT_RX_HEIGHT_M
-    xy, lv, z = fp_xy[fp_i], fp_lv[fp_i], fp_z[fp_i]
-    dist, _, n_walls, floors = geometry.links(ap_i, xy, lv, z)
-    return Links(fp_i, ap_i, band, rssi, dist, n_walls, floors)
+    m_fp, m_rest = np.divmod(missing, n_ap * n_b)
+    m_ap, m_b = np.divmod(m_rest, n_b)
+    if keep_censored is not None and len(missing):
+        horiz = np.hypot(*(fp_xy[m_fp] - ap_xy[m_ap]).T)
+        d3 = np.sqrt(horiz ** 2 + (fp_z[m_fp] - ap_z[m_ap]) ** 2)
+        keep = keep_censored(m_ap, m_b, d3, np.abs(fp_lv[m_fp] - ap_lv[m_ap]).astype(float))
+        m_fp, m_ap, m_b = m_fp[keep], m_ap[keep], m_b[keep]
+    fp_all = np.concatenate([fp_i, m_fp])
+    ap_all = np.concatenate([who, m_ap])
+    band = LINK_BANDS[np.concatenate([b_i, m_b])]
+    rssi = np.concatenate([rssi_i, np.full(len(m_fp), math.nan)])
+    geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z)
+    dist, _, n_walls, floors = geometry.links(ap_all, fp_xy[fp_all], fp_lv[fp_all], fp_z[fp_all])
+    return Links(fp_all, ap_all, band.astype("<U3"), rssi, dist, n_walls, floors)
+
+
+#: Band tokens of links, sorted (a link's band index points here).
+LINK_BANDS = np.array(["", "2G4", "5G", "6G"])
 
 
 @dataclass
@@ -283,10 +303,13 @@ class _Design:
         f = {b: self._slot(f"{b}:floor_loss") if b in own_f else shared_f for b in self.bands}
         sig = {b: self._slot(f"{b}:log_sigma") for b in self.bands}
         self.keep = np.isin(links.band, self.bands)
-        band = links.band[self.keep]
-        self.i_r0, self.i_n = np.array([r0[b] for b in band]), np.array([n[b] for b in band])
-        self.i_w, self.i_f = np.array([w[b] for b in band]), np.array([f[b] for b in band])
-        self.i_s = np.array([sig[b] for b in band])
+        code = np.searchsorted(self.bands, links.band[self.keep])  # per link, its band's index in self.bands
+
+        def per_link(slots: dict[str, int]) -> npt.NDArray[np.int64]:
+            out: npt.NDArray[np.int64] = np.array([slots[b] for b in self.bands], dtype=np.int64)[code]
+            return out
+
+        self.i_r0, self.i_n, self.i_w, self.i_f, self.i_s = (per_link(x) for x in (r0, n, w, f, sig))
         # A transmit offset per AP (dB, all bands), where asked for: "tx:<AP index>".
         self.tx0 = len(self.names)
         self.names += [f"tx:{a}" for a in range(tx_aps)]
@@ -399,7 +422,8 @@ class CensoredFit:
     bands: dict[str, BandFit]
     tx_offset: FloatArray
     tx_se: FloatArray
-    #: Negative log-likelihood per link at the optimum, and the optimiser's iterations.
+    #: Negative log-likelihood at the optimum per link heard (links not heard that add nothing may be left out
+    #: without changing it), and the optimiser's iterations.
     loss: float
     iterations: int
     theta: FloatArray
@@ -470,7 +494,7 @@ def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
         offsets -= shift
         for b in design.bands:
             theta[design.names.index(f"{b}:RSSI0")] += shift
-    return CensoredFit(design.band_fits(theta, se, lk), offsets, se[tx].copy(), loss / max(len(lk), 1),
+    return CensoredFit(design.band_fits(theta, se, lk), offsets, se[tx].copy(), loss / max(int(heard.sum()), 1),
                        iterations, x, design.names)
 
 

@@ -38,7 +38,9 @@ import numpy.typing as npt
 from osmag_wifi_spec.errors import InsufficientDataError
 from osmag_wifi_spec.localization.aps import APEstimate, localize_aps
 from osmag_wifi_spec.localization.fitting import (
+    LINK_BANDS,
     BandFit,
+    CensoredFilter,
     CensoredFit,
     Links,
     ap_owner,
@@ -58,13 +60,15 @@ FloatArray = npt.NDArray[np.float64]
 STARTS = (2.2, 3.2)
 #: Rounds each start runs before the better one goes on, and rounds in all at most.
 TRIAL_ROUNDS = 2
-MAX_ROUNDS = 8
+MAX_ROUNDS = 7
 #: The chain has settled when no AP moved more than this (m) and no RSSI0 more than SETTLED_DB.
 SETTLED_M = 0.3
 SETTLED_DB = 0.2
-#: A round improves on the best when its loss (per link) is this much lower; this many rounds without end a chain.
+#: A round improves on the best when its loss (per link heard) is this much lower; this many rounds without end a chain.
 IMPROVED = 1e-4
 STALE_ROUNDS = 2
+#: Links not heard are left out where the model, walls aside, puts them this many sigmas below the cut-off.
+CENSORED_SIGMAS = 5.0
 #: What a survey needs to identify the model without known APs.
 MIN_FINGERPRINTS = 30
 MIN_TWO_SIDED_APS = 3
@@ -295,13 +299,37 @@ class _Chain:
         height = [ap_height(a.tags) for a in anchors] + [DEFAULT_AP_HEIGHT_M] * len(est)
         ap_z = np.array([self.survey.elevation(int(lv)) for lv in ap_lv]).reshape(-1) + np.array(height)
         self.ap_xy = ap_xy
-        self.links = links_of(self.survey, self.walls, self.readings, owner, ap_xy, ap_lv, ap_z)
+        tx = np.zeros(len(ap_xy))
+        if self.fit is not None and len(self.fit.tx_offset) == len(ap_xy):
+            tx = self.fit.tx_offset
+        self.links = links_of(self.survey, self.walls, self.readings, owner, ap_xy, ap_lv, ap_z,
+                              keep_censored=self._audible(tx))
         guess = self.fit.bands if self.fit is not None else _guess(self.model)
         start = self.fit.theta if self.fit is not None else None
         fit = censored_fit(self.links, guess, tx_aps=len(ap_xy), start=start, standard_errors=standard_errors)
         groups = [a.all_bssids() for a in anchors] + [e.group.all for e in est]
         self.tx = {b: float(o) for bs, o in zip(groups, fit.tx_offset.tolist(), strict=True) for b in bs}
         return fit
+
+    def _audible(self, tx: FloatArray) -> CensoredFilter:
+        """Keep the links not heard that the model could have heard: walls aside, within CENSORED_SIGMAS of the cut-off.
+
+        The others add nothing to the likelihood (less than 1e-6 each), and
+        leaving them out spares counting their walls.
+        """
+        valid = self.readings.rssi[self.readings.valid]
+        cutoff = float(np.percentile(valid, 0.5)) if len(valid) else -100.0
+        params = np.array([[b.rssi0, b.n, b.floor_loss, b.sigma]
+                           for b in (self.model.for_band(str(t) or None) for t in LINK_BANDS.tolist())])
+
+        def keep(ap: npt.NDArray[np.int64], band: npt.NDArray[np.int64], dist: FloatArray,
+                 floors: FloatArray) -> npt.NDArray[np.bool_]:
+            r0, n, f, sig = params[band].T
+            loudest = r0 + tx[ap] - 10.0 * n * np.log10(np.maximum(dist, 1.0)) - f * floors
+            out: npt.NDArray[np.bool_] = loudest > cutoff - CENSORED_SIGMAS * sig
+            return out
+
+        return keep
 
     def _model(self, fit: CensoredFit) -> PropagationModel:
         bands = {b: f.band_model() for b, f in fit.bands.items()}

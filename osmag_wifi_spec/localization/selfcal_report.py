@@ -70,9 +70,9 @@ def report_lines(survey: Path, output: Path, r: SelfCalibration) -> list[str]:
     lines.append(f"  convergence: {plural(len(r.rounds), 'round', grouped=False)} from the start with n = "
                  f"{r.rounds[0].start:g} (of {', '.join(f'{s:g}' for s in r.starts)}), "
                  + ("settled" if r.converged else "not settled: the best round is kept")
-                 + f"; final loss {r.loss:.4f} per link")
+                 + f"; final loss {r.loss:.4f} per link heard")
     for n, rssi0, loss in r.disagreeing_starts:
-        lines.append(f"  the start with n = {n:g} disagreed: 5 GHz RSSI0 {rssi0:.1f} dBm, loss {loss:.4f} per link "
+        lines.append(f"  the start with n = {n:g} disagreed: 5 GHz RSSI0 {rssi0:.1f} dBm, loss {loss:.4f} per link heard "
                      "(worse, left)")
     if r.one_sided:
         lines.append(f"  heard from one side only, so their distance is less sure: "
