@@ -151,12 +151,15 @@ def localize_aps(
     walls: WallMap | None = None,
     progress: Callable[[int], None] | None = None,
     tx_offsets: Mapping[str, float] | None = None,
+    start: Mapping[str, tuple[float, float, int]] | None = None,
 ) -> APResult:
     """Place every AP the survey hears (see the module docstring).
 
     ``progress`` is called with the number of steps just done; there are
     :func:`progress_steps` in all.  ``tx_offsets`` are transmit offsets (dB,
     added to RSSI0) by BSSID; an AP takes the mean of its BSSIDs' offsets.
+    ``start`` gives, by an AP's smallest BSSID, where to refine it from (x, y,
+    level): when every AP has one, the wall-aware search is skipped.
     """
     walls = walls if walls is not None else build_walls(survey)
     readings = SurveyReadings.of(survey.fingerprints)
@@ -177,7 +180,13 @@ def localize_aps(
         links.rssi0 += offset[links.ap]
     walls_at = None
     if method is Method.wall_aware:
-        xy, levels = _search(links, tick)
+        begin = [start.get(min(groups[g].all)) for g in placed] if start is not None else [None]
+        if all(b is not None for b in begin):
+            xy = np.array([[b[0], b[1]] for b in begin if b is not None]).reshape(-1, 2)
+            levels = np.array([b[2] for b in begin if b is not None], dtype=np.int64)
+            tick(1 + len(PATTERN))
+        else:
+            xy, levels = _search(links, tick)
         xy, _, walls_at = _refine(links, xy, levels, tick)
     else:
         levels = links.strongest_levels()

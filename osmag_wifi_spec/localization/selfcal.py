@@ -67,6 +67,8 @@ SETTLED_DB = 0.2
 #: A round improves on the best when its loss (per link heard) is this much lower; this many rounds without end a chain.
 IMPROVED = 1e-4
 STALE_ROUNDS = 2
+#: Rounds of a chain that search for each AP's place afresh; later rounds refine the last places.
+SEARCH_ROUNDS = 3
 #: Links not heard are left out where the model, walls aside, puts them this many sigmas below the cut-off.
 CENSORED_SIGMAS = 5.0
 #: What a survey needs to identify the model without known APs.
@@ -254,8 +256,11 @@ class _Chain:
 
     def step(self, *, standard_errors: bool) -> None:
         before = self.estimates
+        # The search in the first rounds, where the model is still far off; then refinement from the last places.
+        warm = ({min(e.group.all): (e.x, e.y, e.level) for e in before}
+                if before is not None and len(self.rounds) >= SEARCH_ROUNDS else None)
         placed = localize_aps(self.survey, self.model, known_bssids=self.known, walls=self.walls,
-                              tx_offsets=self.tx)
+                              tx_offsets=self.tx, start=warm)
         self.estimates = placed.estimates
         if len(self.anchors) + len(self.estimates) < MIN_TWO_SIDED_APS:
             raise InsufficientDataError(
