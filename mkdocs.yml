@@ -20,6 +20,7 @@ nav:
       - 2. JOSM: guide/josm.md
       - 3. Importing a survey: guide/survey.md
       - 4. The model and the access points: guide/aps.md
+      - 4b. Without known APs: guide/selfcal.md
       - 5. Localizing a robot: guide/localize.md
       - 6. Looking at maps: guide/plot.md
   - Results: results.md
