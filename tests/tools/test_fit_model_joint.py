@@ -136,3 +136,13 @@ def test_fit_model_methods_that_need_known_aps_say_so(world: dict[str, Path], ru
                                  "--method", "robust"])
     text = " ".join(result.output.replace("│", " ").split())  # the usage box wraps the message
     assert result.exit_code == 2 and "robust fits the model to known APs: give them with --aps" in text
+
+
+def test_validate_checks_the_simulation_tags(world: dict[str, Path], runner: CliRunner, tmp_path: Path) -> None:
+    doc = read_osm(world["survey"])
+    root = OsmAgMap.from_document(doc).root
+    assert root is not None
+    root.set_tag("osmAG:WiFi:simulation:survey", "hallways")
+    doc.write(tmp_path / "bad.osm")
+    result = runner.invoke(app, ["validate", str(tmp_path / "bad.osm")])
+    assert result.exit_code == 1 and "osmAG:WiFi:simulation:survey='hallways' is not one of all, corridors" in result.output
