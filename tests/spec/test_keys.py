@@ -41,7 +41,8 @@ def test_value_aliases_and_bssid_case() -> None:
 
 def test_canonical_keys_avoid_josm_uncommon_character_warning() -> None:
     for row in raw_spec()["keys"]:
-        sample = row["key"].replace("<i>", "1").replace("<k>", "0").replace("<band>", "2G4").replace("<param>", "n")
+        sample = (row["key"].replace("<i>", "1").replace("<k>", "0").replace("<band>", "2G4").replace("<param>", "n")
+                  .replace("<setting>", "wall_spread"))
         assert not JOSM_UNCOMMON_CHARACTER.search(sample), row["key"]
     # ...while the dataset's dotted band flag does trip it, hence its deprecation.
     assert JOSM_UNCOMMON_CHARACTER.search("osmAG:WIFI:Frequency:2.4G")

@@ -34,7 +34,8 @@ def test_schemas_are_valid_2020_12(name: str) -> None:
 def _covers(schema: dict, template: str) -> bool:
     import re
 
-    sample = template.replace("<i>", "7").replace("<k>", "0").replace("<band>", "6G").replace("<param>", "RSSI0")
+    sample = (template.replace("<i>", "7").replace("<k>", "0").replace("<band>", "6G").replace("<param>", "RSSI0")
+              .replace("<setting>", "wall_spread"))
     if sample in schema.get("properties", {}):
         return True
     return any(re.search(p, sample) for p in schema.get("patternProperties", {}))
