@@ -70,7 +70,7 @@ STALE_ROUNDS = 2
 #: Rounds of a chain that search for each AP's place afresh; later rounds refine the last places.
 SEARCH_ROUNDS = 3
 #: Links not heard are left out where the model, walls aside, puts them this many sigmas below the cut-off.
-CENSORED_SIGMAS = 5.0
+CENSORED_SIGMAS = 4.0
 #: What a survey needs to identify the model without known APs.
 MIN_FINGERPRINTS = 30
 MIN_TWO_SIDED_APS = 3
@@ -188,6 +188,7 @@ def self_calibrate(
     disagreeing = [(c.start, c.rounds[-1].rssi0.get("5G", math.nan), c.fit.loss) for c in chains.values()
                    if c is not best and c.fit is not None and best.fit is not None
                    and abs(c.rounds[-1].rssi0.get("5G", 0.0) - best.rounds[-1].rssi0.get("5G", 0.0)) > DISAGREE_DB]
+    chains = {}  # the others' links are large on a large survey
     converged = best.settled
     while not converged and len(best.rounds) < MAX_ROUNDS:
         best.step(standard_errors=False)
