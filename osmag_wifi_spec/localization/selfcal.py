@@ -17,8 +17,9 @@ until no AP moves more than :data:`SETTLED_M` and the model settles.  The
 chain runs from :data:`STARTS` (path-loss exponents): a wrong start puts the
 APs at distances that suit it, so each start is followed for two rounds and
 the one with the better likelihood goes on.  Known APs (anchors) keep their
-place, enter the fit with their offsets, and are checked against where
-their own readings put them.
+place and enter the fit with their offsets; first, a short chain that holds
+no AP fixed checks each against where its own readings put it, and one that
+lies far off is placed like the others instead (see :class:`Contradiction`).
 
 Before fitting, the survey must be able to tell the model apart: enough
 fingerprints, enough APs heard from more than one side, and every level of
