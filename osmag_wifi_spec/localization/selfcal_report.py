@@ -72,8 +72,8 @@ def report_lines(survey: Path, output: Path, r: SelfCalibration) -> list[str]:
                  + ("settled" if r.converged else "not settled: the best round is kept")
                  + f"; final loss {r.loss:.4f} per link heard")
     for n, rssi0, loss in r.disagreeing_starts:
-        lines.append(f"  the start with n = {n:g} disagreed: 5 GHz RSSI0 {rssi0:.1f} dBm, loss {loss:.4f} per link heard "
-                     "(worse, left)")
+        lines.append(f"  the start with n = {n:g} disagreed: 5 GHz RSSI0 {rssi0:.1f} dBm, loss {loss:.4f} per "
+                     "link heard (worse, left)")
     if r.one_sided:
         lines.append(f"  heard from one side only, so their distance is less sure: "
                      f"{plural(len(r.one_sided), 'AP', grouped=False)} ({', '.join(sorted(map(_name, r.one_sided)))})")

@@ -128,8 +128,8 @@ def _self_calibrate(survey: Path, m: OsmAgMap, known: list[AccessPoint]) -> Self
     log = logging.getLogger(__name__)
     for c in out.contradictions:
         log.warning("known AP node %d (level %s) lies %.1f m from where its readings put it (level %d, "
-                    "1-sigma %.1f m), so the fit placed it as unknown: check its position and level", c.anchor.id, c.anchor.level, c.distance_m,
-                    c.level, c.sigma_m)
+                    "1-sigma %.1f m), so the fit placed it as unknown: check its position and level",
+                    c.anchor.id, c.anchor.level, c.distance_m, c.level, c.sigma_m)
     return out
 
 
