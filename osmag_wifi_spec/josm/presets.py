@@ -58,6 +58,7 @@ LABELS = {
     "osmAG:WiFi:model:method": "How the model was fitted",
     "osmAG:WiFi:model:<param>": "Model: {param}",
     "osmAG:WiFi:model:<band>:<param>": "{band} model: {param}",
+    "osmAG:WiFi:simulation:<setting>": "Simulation: {setting}",
 }
 #: Labels of the templated keys in the every-index forms, where the first-instance label does not fit.
 EVERY_LABELS = {
@@ -144,6 +145,8 @@ def _fields(item: etree._Element, kind: str, skip: tuple[str, ...], *, wifi_leve
             instances = [{"band": band, "k": "0"} for band in band_spellings()]
         elif "<param>" in spec.key:
             instances = [{"param": p} for p in raw_spec()["placeholders"]["param"]["pattern"].split("|")]
+        elif "<setting>" in spec.key:
+            instances = [{"setting": p} for p in raw_spec()["placeholders"]["setting"]["pattern"].split("|")]
         for params in instances:
             _field(item, spec, fill(spec.key, params), _label(spec, params))
     if wifi_level and not any(s.key == "level" for s in specs):

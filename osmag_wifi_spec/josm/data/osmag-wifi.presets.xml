@@ -74,7 +74,17 @@
       <text key="osmAG:WiFi:model:sigma_slope" text="Model: sigma_slope, sigma growth per 10 dB"/>
       <text key="osmAG:WiFi:model:fix_sigma_scale" text="Model: fix_sigma_scale, uncertainty factor"/>
       <text key="osmAG:WiFi:model:rx_offset" text="Model: rx_offset, dB added to readings"/>
-      <text key="osmAG:WiFi:simulation:&lt;setting&gt;" text="How osmag-tool simulate made this survey: RSSI0, n, wall_loss and floor_loss of the 5 GHz band (2.4 GHz keeps the default relation: RSSI0 5 dB stronger, n 0.1 lower, losses three quarters and 13/16), wall_spread (relative spread of the loss per wall), tx_offset_sd (dB, spread of the per-AP transmit offsets, zero mean), rx_offset (dB added to every reading), sigma (dB of shadowing), seed, points, survey (all or corridors)"/>
+      <text key="osmAG:WiFi:simulation:RSSI0" text="Simulation: RSSI0"/>
+      <text key="osmAG:WiFi:simulation:n" text="Simulation: n"/>
+      <text key="osmAG:WiFi:simulation:wall_loss" text="Simulation: wall_loss"/>
+      <text key="osmAG:WiFi:simulation:wall_spread" text="Simulation: wall_spread"/>
+      <text key="osmAG:WiFi:simulation:floor_loss" text="Simulation: floor_loss"/>
+      <text key="osmAG:WiFi:simulation:tx_offset_sd" text="Simulation: tx_offset_sd"/>
+      <text key="osmAG:WiFi:simulation:rx_offset" text="Simulation: rx_offset"/>
+      <text key="osmAG:WiFi:simulation:sigma" text="Simulation: sigma"/>
+      <text key="osmAG:WiFi:simulation:seed" text="Simulation: seed"/>
+      <text key="osmAG:WiFi:simulation:points" text="Simulation: points"/>
+      <text key="osmAG:WiFi:simulation:survey" text="Simulation: survey"/>
       <label text="Per-band model parameters, osmAG:WiFi:model:&lt;band&gt;:&lt;param&gt; (fit-model writes them): Presets &gt; osmAG &gt; Every index &gt; Map origin (root): per-band model"/>
     </item>
     <separator/>
