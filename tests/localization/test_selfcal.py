@@ -121,3 +121,13 @@ def test_real_building_unlike_the_paper_from_its_corridors(real_data: Path, seed
              if (i := index.lookup(e.group.all[0])) is not None]
     fitted, simulated = np.array(pairs).T
     assert np.corrcoef(fitted, simulated)[0, 1] > 0.6
+
+
+def test_a_survey_that_hears_the_aps_from_one_side_only_is_refused(samples: Path) -> None:
+    building = samples / "building.osm"
+    survey, _, _ = _survey(building, building, THICK_WALLS, points=400, seed=3)
+    # The western third only: the APs at x = 27 m and 34 m are heard from the west alone.
+    survey.document.remove_all([fp.element for fp in survey.fingerprints if fp.x > 14.0])
+    west = OsmAgMap.from_document(survey.document)
+    with pytest.raises(InsufficientDataError, match=r"^only [0-2] of the 3 APs placed are heard from more than one side"):
+        self_calibrate(west)
