@@ -450,7 +450,7 @@ def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
     from scipy.special import log_ndtr
 
     design = _Design(links, tx_aps)
-    lk = links.select(design.keep)
+    lk = links if design.keep.all() else links.select(design.keep)  # no copy of a large survey's links
     heard = lk.heard
     logd = np.log10(np.maximum(lk.dist, MIN_DISTANCE_M))
     cutoff = float(np.percentile(lk.rssi[heard], 0.5))

@@ -254,7 +254,7 @@ class _Chain:
         self.best: tuple[float, list[APEstimate], CensoredFit, PropagationModel, FloatArray, Links] | None = None
         self.stale = 0
         self.ap_xy = np.zeros((0, 2))
-        self.links = Links(*(np.zeros(0, dtype=t) for t in (np.int64, np.int64, "<U3", float, float, float, float)))
+        self.links = _no_links()
 
     def step(self, *, standard_errors: bool) -> None:
         before = self.estimates
@@ -306,6 +306,8 @@ class _Chain:
         height = [ap_height(a.tags) for a in anchors] + [DEFAULT_AP_HEIGHT_M] * len(est)
         ap_z = np.array([self.survey.elevation(int(lv)) for lv in ap_lv]).reshape(-1) + np.array(height)
         self.ap_xy = ap_xy
+        if self.best is None or self.best[5] is not self.links:
+            self.links = _no_links()  # before the next are built: at most two sets in memory
         tx = np.zeros(len(ap_xy))
         if self.fit is not None and len(self.fit.tx_offset) == len(ap_xy):
             tx = self.fit.tx_offset
@@ -342,6 +344,10 @@ class _Chain:
         bands = {b: f.band_model() for b, f in fit.bands.items()}
         main = max(fit.bands.values(), key=lambda f: f.links)
         return PropagationModel(main.band_model(), bands, source="map", links=int(self.links.heard.sum()))
+
+
+def _no_links() -> Links:
+    return Links(*(np.zeros(0, dtype=t) for t in (np.int64, np.int64, "<U3", float, float, float, float)))
 
 
 def _fingerprint_xy(survey: OsmAgMap) -> FloatArray:
