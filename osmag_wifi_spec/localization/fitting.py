@@ -153,16 +153,8 @@ def links_of(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings, owner: 
     band = LINK_BANDS[np.concatenate([b_i, m_b])]
     rssi = np.concatenate([rssi_i, np.full(len(m_fp), math.nan)])
     geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z)
-    # In slices: the wall count's working arrays grow with the links asked at once.
-    parts = [geometry.links(ap_all[k:k + LINK_CHUNK], fp_xy[fp_all[k:k + LINK_CHUNK]],
-                            fp_lv[fp_all[k:k + LINK_CHUNK]], fp_z[fp_all[k:k + LINK_CHUNK]])
-             for k in range(0, len(ap_all), LINK_CHUNK)]
-    dist, n_walls, floors = (np.concatenate([p[i] for p in parts]) for i in (0, 2, 3))
+    dist, _, n_walls, floors = geometry.links(ap_all, fp_xy[fp_all], fp_lv[fp_all], fp_z[fp_all])
     return Links(fp_all, ap_all, band.astype("<U3"), rssi, dist, n_walls, floors)
-
-
-#: Links whose walls are counted at once.
-LINK_CHUNK = 100_000
 
 
 #: Band tokens of links, sorted (a link's band index points here).
