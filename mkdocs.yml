@@ -21,9 +21,10 @@ nav:
       - 3. JOSM: guide/josm.md
       - 4. Importing a survey: guide/survey.md
       - 5. The model and the access points: guide/aps.md
-      - 6. Localizing a robot: guide/localize.md
-      - 7. Tracking a moving robot: guide/track.md
-      - 8. Looking at maps: guide/plot.md
+      - 6. Without known APs - self-calibration: guide/selfcal.md
+      - 7. Localizing a robot: guide/localize.md
+      - 8. Tracking a moving robot: guide/track.md
+      - 9. Looking at maps: guide/plot.md
   - Results: results.md
   - Design:
       - The localizer, the walls and the sweep: design/localizer.md
