@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Annotated
 import typer
 
 from osmag_wifi_spec.defaults import ScanFormat
-from osmag_wifi_spec.tools.options import Overwrite, SendToJosm
+from osmag_wifi_spec.tools.options import ApMapFile, Overwrite, SendToJosm
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.errors import NoFixError
@@ -34,8 +34,7 @@ def localize_scan(
     scan: Annotated[Path, typer.Argument(
         help="Scan file: one JSON object (readings, or scans to average), or many scans: JSON lines, a WiGLE "
         "CSV or iw scan output (detected). '-' reads standard input.", show_default=False, readable=False)],
-    map_file: Annotated[Path, typer.Option("--map", "-m", help="AP map: an osmAG map with AP nodes.",
-                                           show_default=False, readable=False)],
+    map_file: ApMapFile,
     format: Annotated[FixFormat, typer.Option(
         "--format", "-f", help="text for people; json (one object, or one line per scan of a file of many); "
         "csv (a header, then one row per scan).")] = FixFormat.text,

@@ -32,6 +32,10 @@ MapFiles = Annotated[
         readable=False,
     ),
 ]
+ApMapFile = Annotated[
+    Path,
+    typer.Option("--map", "-m", help="AP map: an osmAG map with AP nodes.", show_default=False, readable=False),
+]
 Format = Annotated[
     OutputFormat,
     typer.Option("--format", "-f", help="text for people, json for scripts (shape in the README)."),

@@ -9,7 +9,7 @@ import typer
 
 from osmag_wifi_spec.defaults import ScanFormat
 from osmag_wifi_spec.tools.common import number_in
-from osmag_wifi_spec.tools.options import Overwrite, SendToJosm
+from osmag_wifi_spec.tools.options import ApMapFile, Overwrite, SendToJosm
 from osmag_wifi_spec.words import plural
 
 if TYPE_CHECKING:
@@ -25,8 +25,7 @@ def track(
     scans: Annotated[Path, typer.Argument(
         help="Timed scans: JSON lines with timestamp_ns, a WiGLE CSV, or iw scan text (as import-fingerprints "
         "reads).", show_default=False, readable=False)],
-    map_file: Annotated[Path, typer.Option("--map", "-m", help="AP map: an osmAG map with AP nodes.",
-                                           show_default=False, readable=False)],
+    map_file: ApMapFile,
     output: Annotated[Path, typer.Option(
         "--output", "-o", help="File to write: .csv (a row per scan), .geojson (a line per track and level, a "
         "point per fix) or .osm (fix nodes and ways, for JOSM).", show_default=False)],
