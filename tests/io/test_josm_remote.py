@@ -59,13 +59,15 @@ class FakeJosm:
                             outer.fetched.append(r.read())
                     body = (text or ("OK\r\n" if code == 200 else "Remote control is not allowed to do that\r\n")
                             ).encode("utf-8")
-                    self.send_response(code)
-                    self.send_header("Content-Length", str(len(body)))
-                    self.end_headers()
-                    self.wfile.write(body)
                 finally:
+                    # Answered from here on: the client may send its next request before this thread
+                    # writes the last byte, which is no second request while one waits.
                     with outer._lock:
                         outer._at_once -= 1
+                self.send_response(code)
+                self.send_header("Content-Length", str(len(body)))
+                self.end_headers()
+                self.wfile.write(body)
 
             def log_message(self, format: str, *args: object) -> None:
                 pass
