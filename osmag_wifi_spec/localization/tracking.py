@@ -212,7 +212,7 @@ class Tracker:
             dt = t - self._last_t
             if dt < 0:
                 raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._last_t:g} s", param="t")
-            rms = self.max_speed * dt / math.sqrt(3.0)
+            rms = self.spread_rms(dt)
             if odometry is not None:
                 shift = self._odometry_shift(odometry)
                 if shift is not None:
@@ -224,7 +224,7 @@ class Tracker:
         self._last_t = t
         if self.history:
             self._steps.append(step)
-        fix = TrackFix.at(loc.fix_of(ev, _log(self._belief)), t, FILTER_SIGMA_SCALE)
+        fix = TrackFix.at(self.fix_of(ev, _log(self._belief)), t, FILTER_SIGMA_SCALE)
         if odometry is not None:
             self._learn_heading(odometry, fix)
         return fix
@@ -256,7 +256,7 @@ class Tracker:
             st = self._steps[k]
             post = filtered[k] * beta
             post /= post.sum()
-            out.append(TrackFix.at(self.localizer.fix_of(st.evidence, _log(post)), st.t, SMOOTH_SIGMA_SCALE))
+            out.append(TrackFix.at(self.fix_of(st.evidence, _log(post)), st.t, SMOOTH_SIGMA_SCALE))
             if k == 0:
                 break
             # beta_{k-1} = T_k (lik_k * beta_k); T_k shifts by the odometry, then diffuses, or jumps anywhere.
@@ -270,6 +270,18 @@ class Tracker:
             beta /= beta.max()
         out.reverse()
         return out
+
+    def spread_rms(self, dt: float) -> float:
+        """The RMS (m) the motion step spreads the belief by after ``dt`` seconds without odometry.
+
+        Speeds uniform between 0 and ``max_speed``; a study of other spreads overrides it
+        (bench/study_track.py).
+        """
+        return self.max_speed * dt / math.sqrt(3.0)
+
+    def fix_of(self, evidence: Evidence, log_posterior: FloatArray) -> Fix:
+        """The fix of a belief: the localizer's (level by mass, mean and covariance on that level)."""
+        return self.localizer.fix_of(evidence, log_posterior)
 
     # -- steps ----------------------------------------------------------------------
 

@@ -1,0 +1,150 @@
+"""Variants of the tracker against its defaults, on the real walks and on simulated walks.
+
+    python bench/study_track.py real [--variants base mode ...]
+    python bench/study_track.py sim --world 0 --seeds 3 4 [--walks 6] [--every 5]
+
+The variants (docs/results.md, "Tracking", "What did not help"):
+
+* ``mode``: the fix is the mean of the belief's main mode (the candidates within 10 m of the most
+  likely one on the level of most mass) instead of the whole level's mean;
+* ``u1``, ``u3``: the uniform-speed spread with a top speed of 1 or 3 m/s instead of 2;
+* ``diff4``, ``diff10``: a random walk at 1 m/s with a correlation time of 4 or 10 s
+  (RMS ``sqrt(tau * dt)`` m), capped by the default spread;
+* ``t085``: the causal filter's likelihood raised to the power 0.85 instead of 1.
+
+``--every 5`` keeps every fifth scan of the simulated walks (scans 10 s and about 7 m apart, as
+the real walks' median), errors after the first scan; otherwise errors after the first 5, as in
+bench_track.py.  Seeds 3 and 4 are not the bench's (0-2).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+from bench_track import DATA, WORLDS, SimWalk, errors, sim_walks, world_ap_map
+
+import osmag_wifi_spec.localization.evaluate as evaluate_module
+import osmag_wifi_spec.localization.tracking as tracking
+from osmag_wifi_spec.io import read_map_document
+from osmag_wifi_spec.localization import simulate
+from osmag_wifi_spec.localization.evaluate import evaluate_walks, evaluate_walks_cv
+from osmag_wifi_spec.localization.localizer import Evidence, Fix, Localizer
+from osmag_wifi_spec.localization.walks import split_walks
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.wifi import in_frame
+
+Default = tracking.Tracker
+
+
+def variant(mode_m: float | None = None, spread: Callable[[float, float], float] | None = None,
+            temper: float = 1.0) -> type[tracking.Tracker]:
+    class Variant(Default):  # type: ignore[misc, valid-type]
+        def __init__(self, *args, **kw) -> None:  # type: ignore[no-untyped-def]
+            kw.setdefault("temper", temper)
+            super().__init__(*args, **kw)
+
+        def spread_rms(self, dt: float) -> float:
+            return super().spread_rms(dt) if spread is None else spread(self.max_speed, dt)
+
+        def fix_of(self, evidence: Evidence, log_posterior: np.ndarray) -> Fix:
+            fix = super().fix_of(evidence, log_posterior)
+            if mode_m is None:
+                return fix
+            xy, level = self.localizer.candidate_xy, self.localizer.candidate_level
+            on = np.flatnonzero(level == fix.level)
+            best = on[int(np.argmax(log_posterior[on]))]
+            near = on[np.hypot(*(xy[on] - xy[best]).T) <= mode_m]
+            masked = np.full_like(log_posterior, -np.inf)
+            masked[near] = log_posterior[near]
+            return replace(super().fix_of(evidence, masked), level_probability=fix.level_probability)
+
+    return Variant
+
+
+def diffusion(tau: float) -> Callable[[float, float], float]:
+    return lambda top, dt: min(top * dt / math.sqrt(3.0), 1.0 * math.sqrt(tau * dt))
+
+
+VARIANTS = {
+    "base": variant(),
+    "mode": variant(mode_m=10.0),
+    "u1": variant(spread=lambda top, dt: 1.0 * dt / math.sqrt(3.0)),
+    "u3": variant(spread=lambda top, dt: 3.0 * dt / math.sqrt(3.0)),
+    "diff4": variant(spread=diffusion(4.0)),
+    "diff10": variant(spread=diffusion(10.0)),
+    "t085": variant(temper=0.85),
+}
+
+
+def use(name: str) -> None:
+    tracking.Tracker = evaluate_module.Tracker = VARIANTS[name]  # type: ignore[misc]
+
+
+def real(names: list[str]) -> None:
+    loc = Localizer(OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False))
+    tests = in_frame(OsmAgMap.from_document(read_map_document(DATA / "FingerprintedAreas.osm"),
+                                            warn=False).fingerprints, loc.frame)
+    walks = split_walks(tests)
+    for name in names:
+        use(name)
+        out = []
+        for label, ev in (("causal", evaluate_walks(loc, walks)), ("smoothed", evaluate_walks(loc, walks, smooth=True)),
+                          ("causal cv6", evaluate_walks_cv(6, loc, tests, walks)[0]),
+                          ("smoothed cv6", evaluate_walks_cv(6, loc, tests, walks, smooth=True)[0])):
+            m = ev.metrics()
+            out.append(f"{label} {m['mean_m']:.2f} / {m['p95_m']:.2f}")
+        print(f"real {name:<7} " + "  ".join(out), flush=True)
+
+
+def sim(names: list[str], world: int, seeds: list[int], walks: int, every: int, cache: Path | None) -> None:
+    base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
+    truth = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False)
+    physics, sigma = list(WORLDS.values())[world]
+    default = simulate.TRUTH
+    simulate.TRUTH = physics or default
+    period, skip = 2.0 * every, (1 if every > 1 else 5)
+    for seed in seeds:
+        tmp = (cache or Path("/tmp")) / f"study_track-w{world}-s{seed}"
+        tmp.mkdir(parents=True, exist_ok=True)
+        aps = (OsmAgMap.from_document(read_map_document(tmp / "aps.osm"), warn=False)
+               if (tmp / "aps.osm").is_file() else world_ap_map(seed, sigma, tmp))
+        loc = Localizer(aps)
+        motion = tracking.MotionModel(loc)
+        ws = [SimWalk(w.xy[::every], w.level[::every], w.scans[::every], w.odometry[::every])
+              for w in sim_walks(base, truth, seed, sigma, walks)]
+        for name in names:
+            res: dict[str, list[float]] = {"causal": [], "smoothed": []}
+            for w in ws:
+                tr = VARIANTS[name](loc, motion=motion)
+                causal = [tr.update(s, k * period) for k, s in enumerate(w.scans)]
+                for key, fixes in (("causal", causal), ("smoothed", tr.smooth())):
+                    res[key] += errors(fixes, w, skip)[0]
+            print(f"world {world} seed {seed} every {every} {name:<7} "
+                  + "  ".join(f"{k} {np.mean(v):5.2f} / {np.percentile(v, 95):5.2f}" for k, v in res.items()),
+                  flush=True)
+    simulate.TRUTH = default
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("part", choices=["real", "sim"])
+    ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
+    ap.add_argument("--world", type=int, default=0, choices=[0, 1])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4])
+    ap.add_argument("--walks", type=int, default=6)
+    ap.add_argument("--every", type=int, default=1, help="keep every n-th scan of the simulated walks")
+    ap.add_argument("--cache", type=Path, help="directory for the simulated AP maps (default /tmp)")
+    args = ap.parse_args()
+    if args.part == "real":
+        real(args.variants)
+    else:
+        sim(args.variants, args.world, args.seeds, args.walks, args.every, args.cache)
+
+
+if __name__ == "__main__":
+    main()
