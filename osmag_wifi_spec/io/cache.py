@@ -11,9 +11,12 @@ any failure to read or write it only means the work is done again.
 
 from __future__ import annotations
 
+import contextlib
 import io
 import logging
 import os
+import zipfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -44,12 +47,17 @@ def load_arrays(key: str) -> dict[str, npt.NDArray[np.generic]] | None:
         return None
     path = folder / f"{key}{_SUFFIX}"
     try:
-        with np.load(path, allow_pickle=False) as data:
+        # Opened here, so that a damaged entry's file is closed too (np.load leaves it open then).
+        with path.open("rb") as f, np.load(f, allow_pickle=False) as data:
             out = {name: data[name] for name in data.files}
         os.utime(path)  # recently used
-    except (OSError, ValueError, EOFError) as exc:
-        if not isinstance(exc, FileNotFoundError):
-            log.debug("cache entry %s unreadable: %s", path, exc)
+    except FileNotFoundError:
+        return None
+    except (OSError, ValueError, EOFError, KeyError, TypeError, AttributeError, zipfile.BadZipFile, zlib.error) as exc:
+        # A truncated or foreign entry only costs the work again; the next save replaces it.
+        log.debug("cache entry %s unreadable: %s", path, exc)
+        with contextlib.suppress(OSError):
+            path.unlink(missing_ok=True)
         return None
     return out
 

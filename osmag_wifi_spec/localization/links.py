@@ -22,6 +22,9 @@ from osmag_wifi_spec.model.walls import WallMap
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
+#: Version of how link geometry is computed (here, in .sweep and in model.walls): part of the
+#: on-disk cache's key, so bump it with any change that moves a distance, wall or floor count.
+GEOMETRY_VERSION = 2
 #: Height of an access point above its level's floor when the map gives none (ceiling mount).
 DEFAULT_AP_HEIGHT_M = 3.0
 #: Links whose walls are counted at once.

@@ -202,6 +202,10 @@ class Evidence:
     dropped: int
 
 
+#: The arrays a cache entry of link geometry holds, one row per AP and a column per candidate.
+GEOMETRY_ARRAYS = ("dist", "walls", "floors")
+
+
 def usable_access_points(m: OsmAgMap) -> list[AccessPoint]:
     """The map's APs that have a finite position near the map and a level.
 
@@ -380,7 +384,8 @@ class Localizer:
         if len(self._geometry) == len(self.aps):
             return True
         stored = load_arrays(key or self._geometry_key())
-        if stored is None or stored["dist"].shape != (len(self.aps), len(self._cand_xy)):
+        shape = (len(self.aps), len(self._cand_xy))
+        if stored is None or any(name not in stored or stored[name].shape != shape for name in GEOMETRY_ARRAYS):
             return False
         for i in range(len(self.aps)):
             self._geometry.setdefault(i, (stored["dist"][i], stored["walls"][i].astype(np.float64),
@@ -392,8 +397,10 @@ class Localizer:
         import hashlib
 
         from osmag_wifi_spec import __version__
+        from osmag_wifi_spec.localization.links import GEOMETRY_VERSION
 
-        h = hashlib.sha256(f"localizer-geometry-1 {__version__} {self.grid_m!r} {self.rx_height_m!r}".encode())
+        h = hashlib.sha256(f"localizer-geometry-{GEOMETRY_VERSION} {__version__} {self.grid_m!r} "
+                           f"{self.rx_height_m!r}".encode())
         for a in (self._cand_xy, self._cand_level, self._cand_z, self._ap_xy, self._ap_level, self._ap_z):
             h.update(np.ascontiguousarray(a).tobytes())
         for lv in sorted(self.walls.levels):

@@ -202,3 +202,22 @@ def test_an_unreadable_cache_only_costs_time(sample_map: OsmAgMap, tmp_path: Pat
     monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "a-file"))
     (tmp_path / "a-file").write_text("")
     assert Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0])).level == fix.level
+
+
+@pytest.mark.parametrize("damage", ["zip header only", "no walls array"])
+def test_a_damaged_cache_entry_is_recomputed_and_replaced(damage: str, sample_map: OsmAgMap, tmp_path: Path,
+                                                          monkeypatch: pytest.MonkeyPatch) -> None:
+    cache = tmp_path / "cache"
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", str(cache))
+    truth = Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0]))
+    (entry,) = cache.glob("*.npz")
+    if damage == "zip header only":
+        entry.write_bytes(b"PK\x03\x04garbage")
+    else:
+        with np.load(entry) as data:
+            kept = {name: data[name] for name in data.files if name != "walls"}
+        np.savez(entry, **kept)
+    fix = Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0]))
+    assert (fix.x, fix.y, fix.level) == (truth.x, truth.y, truth.level)
+    with np.load(next(cache.glob("*.npz"))) as data:
+        assert {"dist", "walls", "floors"} <= set(data.files)
