@@ -91,7 +91,7 @@ def evaluate(
         if tests is not None and not tests.fingerprints:
             raise OsmAgModelError("the test file has no fingerprint nodes", path=test,
                                   hint="give a file with osmAG:node:type=fingerprint nodes")
-        locator, test_fps, model, source = _locator(plan, tests, map_file, fingerprints, k, style)
+        locator, test_fps, model, source = _locator(plan, tests, map_file, fingerprints, k, style, test)
         if track:
             assert test is not None  # the plan tracks test scans only
             tracked, fold_cals, walks = _tracked(plan, locator, test, test_fps, smooth, max_gap, max_speed)
@@ -214,7 +214,7 @@ def _plan(method: Method, map_file: Path | None, test: Path | None, fingerprints
 
 
 def _locator(plan: EvaluationPlan, tests: OsmAgMap | None, map_file: Path | None, fingerprints: Path | None,
-             k: int, style: KnnStyle) -> tuple[Locator, list[Fingerprint], str, Path]:
+             k: int, style: KnnStyle, test: Path | None = None) -> tuple[Locator, list[Fingerprint], str, Path]:
     """The locator of the plan's method, the test fingerprints in its frame, its model's name and its file."""
     from osmag_wifi_spec.errors import OsmAgModelError
     from osmag_wifi_spec.localization.baselines import CentroidLocator
@@ -233,6 +233,7 @@ def _locator(plan: EvaluationPlan, tests: OsmAgMap | None, map_file: Path | None
                                   hint="give a survey: a map with osmAG:node:type=fingerprint nodes")
         frame = (tests if tests is not None else db).require_frame()
         warn_about(tests, db)
+        _warn_shared_prints(test_fps, db.fingerprints, test, fingerprints)
         try:
             locator = (KnnLocator(db.fingerprints, frame, k=k, style=style) if plan.method is Method.knn
                        else HorusLocator(db.fingerprints, frame, k=k))
@@ -247,6 +248,23 @@ def _locator(plan: EvaluationPlan, tests: OsmAgMap | None, map_file: Path | None
     if plan.method is Method.ap:
         return localizer, list(test_fps), localizer.model.source, map_file
     return CentroidLocator(localizer), list(test_fps), "none", map_file
+
+
+def _warn_shared_prints(tests: Sequence[Fingerprint], prints: Sequence[Fingerprint], test: Path | None,
+                        fingerprints: Path) -> None:
+    """Warn when test scans are also prints of the database: the baseline then finds each one itself."""
+    import logging
+
+    def key(fp: Fingerprint) -> tuple[object, ...]:
+        return (round(fp.x, 2), round(fp.y, 2), fp.level, tuple(sorted(zip(fp.bssids, fp.rssi.tolist(), strict=True))))
+
+    known = {key(fp) for fp in prints}
+    shared = sum(key(fp) in known for fp in tests)
+    if shared:
+        logging.getLogger(__name__).warning(
+            "%s: %d of %d test scans are also prints of %s (same place and readings), so they locate themselves "
+            "at 0 m: give test scans the database does not hold, or --cv without --test", test, shared,
+            len(tests), fingerprints)
 
 
 def _warn_no_level(result: Evaluation, name: Path | None) -> None:

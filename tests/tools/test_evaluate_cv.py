@@ -91,3 +91,12 @@ def test_on_real_walks_the_default_knn_beats_union_and_paper(real_data: Path, ru
     assert mean[""] < mean["paper"] < mean["union"]
     ap = _json(runner, "--map", str(real_data / "AP_MAP.osm"), "--test", db, "--cv", "walks")
     assert ap["folds"] == 5 and ap["mean_m"] < mean[""]
+
+
+def test_a_test_file_that_is_the_database_is_named(samples: Path, runner: CliRunner) -> None:
+    b = str(samples / "building.osm")
+    result = runner.invoke(app, ["evaluate", "--method", "knn", "--fingerprints", b, "--test", b])
+    assert result.exit_code == 0, result.output
+    assert "34 of 34 test scans are also prints of" in result.stderr and "locate themselves at 0 m" in result.stderr
+    held_out = runner.invoke(app, ["evaluate", "--method", "knn", "--fingerprints", b, "--cv", "walks"])
+    assert "also prints of" not in held_out.stderr
