@@ -131,7 +131,7 @@ class MotionModel:
 
     def steps(self, rms_m: float) -> tuple[int, float]:
         """Kernel applications for a spread of RMS ``rms_m``, and the share left to spread evenly."""
-        want = rms_m * rms_m / self.step_ms
+        want = rms_m * rms_m / max(self.step_ms, 1e-9)  # a kernel without links spreads by mixing only
         m = int(min(round(want), MAX_STEPS))
         rest = 0.0 if want <= MAX_STEPS else 1.0 - MAX_STEPS / want
         return m, rest
@@ -496,8 +496,8 @@ class TimedScans:
 
     time_ns: npt.NDArray[np.int64]
     scans: tuple[Scan, ...]
-    #: Whether the input was out of time order, and how many scans shared a time with another (merged).
-    was_sorted: bool
+    #: Whether the input was out of time order (so it was sorted), and how many scans shared a time (merged).
+    reordered: bool
     merged: int
 
     @classmethod
@@ -505,7 +505,7 @@ class TimedScans:
         """Sort by time (stable) and merge scans of the same time into one scan of several samples."""
         t = np.asarray(time_ns, dtype=np.int64)
         order = np.argsort(t, kind="stable")
-        was_sorted = bool(np.all(np.diff(t) >= 0))
+        in_order = bool(np.all(np.diff(t) >= 0))
         times: list[int] = []
         out: list[Scan] = []
         for i in order:
@@ -514,7 +514,7 @@ class TimedScans:
             else:
                 times.append(int(t[i]))
                 out.append(scans[int(i)])
-        return cls(np.array(times, dtype=np.int64), tuple(out), not was_sorted, len(t) - len(times))
+        return cls(np.array(times, dtype=np.int64), tuple(out), not in_order, len(t) - len(times))
 
 
 @dataclass(frozen=True)

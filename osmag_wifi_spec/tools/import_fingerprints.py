@@ -131,6 +131,9 @@ def import_fingerprints(
         raise typer.BadParameter(f"{level} is not a level of {map_file} ({_join(sorted(m.levels))})",
                                  param_hint="--level")
     given = _transform(transform, control_points, align)
+    if similarity and control_points is None:
+        raise typer.BadParameter("a scale is fitted to control points: give --control-points too",
+                                 param_hint="--similarity")
     control = read_control_points(control_points) if control_points is not None else None
     log, trajectory = _read(scans, poses, frame, scan_format, scan_time_ns, strict)
     if trajectory.latlon is not None and (given is not None or control is not None or align):

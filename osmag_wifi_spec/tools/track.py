@@ -76,7 +76,7 @@ def track(
                                             plural(len(log.bad_rows), "bad row"), log.bad_rows[0])
     timed = TimedScans.of(log.time_ns, [Scan.of(Reading(b, r, f) for b, r, f in log.readings(i))
                                         for i in range(len(log))])
-    if timed.was_sorted:
+    if timed.reordered:
         typer.echo(f"{scans}: the scans were not in time order; tracked sorted by time", err=True)
     if timed.merged:
         typer.echo(f"{scans}: {plural(timed.merged, 'scan')} with the time of another merged into it", err=True)

@@ -162,7 +162,7 @@ def test_odometry_heading_is_estimated_and_helps(localizer: Localizer, motion: M
 def test_timed_scans_are_sorted_and_merged() -> None:
     a, b, c = (Scan.of([Reading(f"aa:bb:cc:dd:ee:0{i}", -50.0)]) for i in range(3))
     timed = TimedScans.of([30, 10, 30], [a, b, c])
-    assert timed.was_sorted and timed.merged == 1
+    assert timed.reordered and timed.merged == 1
     assert timed.time_ns.tolist() == [10, 30]
     assert timed.scans[1].samples == a.samples + c.samples
 

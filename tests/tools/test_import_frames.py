@@ -119,6 +119,7 @@ def test_control_points_fit_the_transform_and_print_the_residual(samples: Path, 
 @pytest.mark.parametrize(("extra", "words"), [
     (["--transform", "1,2"], "is not x,y,yaw[,scale]"),
     (["--transform", "1,2,3", "--align"], "give one of"),
+    (["--similarity"], "Invalid value for --similarity"),
 ])
 def test_frame_options_are_checked(samples: Path, runner: CliRunner, tmp_path: Path, extra: list[str],
                                    words: str) -> None:
