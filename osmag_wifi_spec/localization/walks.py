@@ -23,14 +23,8 @@ TIME_KEY = "time_start_ns"
 
 
 def time_ns(fp: Fingerprint) -> int | None:
-    """The fingerprint's scan start (Unix ns), or None when it has none or it is not an integer."""
-    text = fp.tags.get(TIME_KEY)
-    if text is None:
-        return None
-    try:
-        return int(text.strip())
-    except ValueError:
-        return None
+    """The fingerprint's scan start (Unix ns), or None when it has none or it is not whole nanoseconds."""
+    return fp.time_start_ns
 
 
 def split_walks(
@@ -46,7 +40,7 @@ def split_walks(
     if untimed:
         shown = ", ".join(str(i) for i in untimed[:5]) + (" …" if len(untimed) > 5 else "")
         raise InsufficientDataError(
-            f"{plural(len(untimed), 'fingerprint')} without a {TIME_KEY} tag (node {shown}): "
+            f"{plural(len(untimed), 'fingerprint')} without a {TIME_KEY} tag in whole nanoseconds (node {shown}): "
             "walks need the time of every scan",
             hint="import the survey with its scan times, or evaluate without walks")
     if not fingerprints:

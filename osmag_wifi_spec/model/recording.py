@@ -40,14 +40,14 @@ def timed_fingerprints(m: OsmAgMap) -> list[Fingerprint]:
     if not fps:
         raise OsmAgModelError("the map has no fingerprint nodes with a position and a level", path=m.document.path,
                               hint="give a survey, such as one import-fingerprints or simulate wrote")
-    untimed = [fp for fp in fps if _time(fp) is None]
+    untimed = [fp for fp in fps if fp.time_start_ns is None]
     if untimed:
         first = untimed[0]
         raise OsmAgModelError(
             f"{plural(len(untimed), 'fingerprint')} of {len(fps)} have no time_start_ns (whole nanoseconds), "
             f"such as node {first.id}", path=m.document.path, line=first.element.line,
             hint="a recording is ordered by time: give every fingerprint its time_start_ns")
-    return sorted(fps, key=lambda fp: (_time(fp), fp.id))
+    return sorted(fps, key=lambda fp: (fp.time_start_ns, fp.id))
 
 
 def recording_of(m: OsmAgMap, fingerprints: Sequence[Fingerprint] | None = None) -> Recording:
@@ -57,7 +57,7 @@ def recording_of(m: OsmAgMap, fingerprints: Sequence[Fingerprint] | None = None)
     the next scan comes sooner), and drives straight from one to the next.
     """
     fps = list(fingerprints) if fingerprints is not None else timed_fingerprints(m)
-    t = np.array([_time(fp) for fp in fps], dtype=np.int64)
+    t = np.array([fp.time_start_ns for fp in fps], dtype=np.int64)
     levels = np.array([int(fp.level or 0) for fp in fps], dtype=np.int64)
     xy = np.array([[fp.x, fp.y] for fp in fps], dtype=np.float64).reshape(-1, 2)
     yaw = np.array([_yaw(fp) for fp in fps], dtype=np.float64)
@@ -90,11 +90,6 @@ def export_recording(m: OsmAgMap, scans: str | Path, poses: str | Path, *, overw
     recording = recording_of(m)
     write_recording(recording, Path(scans), Path(poses), overwrite=overwrite)
     return recording
-
-
-def _time(fp: Fingerprint) -> int | None:
-    text = fp.tags.get("time_start_ns", "").strip()
-    return int(text) if text.isdigit() else None
 
 
 def _yaw(fp: Fingerprint) -> float:

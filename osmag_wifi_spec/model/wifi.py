@@ -83,6 +83,12 @@ class Fingerprint(WifiNode):
     as_written: tuple[tuple[list[str], list[str]], ...] = (([], []), ([], []), ([], []))
 
     @property
+    def time_start_ns(self) -> int | None:
+        """The scan's start (Unix time, whole nanoseconds) from its ``time_start_ns`` tag, or None."""
+        text = self.tags.get("time_start_ns", "").strip()
+        return int(text) if text.isascii() and text.isdigit() else None
+
+    @property
     def raw_readings(self) -> tuple[dict[str, str], ...]:
         """Reading values as written, index -> text, for BSSID, RSSI and Freq (built anew on each call)."""
         return tuple(dict(zip(i, v, strict=True)) for i, v in self.as_written)

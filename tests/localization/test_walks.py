@@ -27,9 +27,16 @@ def test_gaps_longer_than_the_limit_start_a_new_walk_and_walks_are_time_sorted()
     assert [[int(fp.tags["time_start_ns"]) // 10**9 for fp in w] for w in walks] == [[0, 10, 30], [200, 215], [400]]
 
 
+def test_a_time_that_is_not_whole_nanoseconds_counts_as_none():
+    fps = _fps([0, 10])
+    fps[1].tags["time_start_ns"] = "-5"
+    with pytest.raises(InsufficientDataError, match=r"\(node -2\)"):
+        split_walks(fps)
+
+
 def test_a_fingerprint_without_a_time_is_named():
     fps = _fps([0, None, 10])
-    with pytest.raises(InsufficientDataError, match=r"1 fingerprint without a time_start_ns tag \(node -2\)"):
+    with pytest.raises(InsufficientDataError, match=r"1 fingerprint without a time_start_ns tag in whole nanoseconds \(node -2\)"):
         split_walks(fps)
 
 

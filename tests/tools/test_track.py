@@ -156,7 +156,7 @@ def test_evaluate_track_names_fingerprints_without_a_time(samples: Path, runner:
     sample = str(samples / "building.osm")
     result = runner.invoke(app, ["evaluate", "--map", sample, "--test", str(untimed), "--track"])
     assert result.exit_code == 2, result.output
-    assert "untimed.osm" in result.output and "without a time_start_ns tag (node" in result.output
+    assert "untimed.osm" in result.output and "without a time_start_ns tag in whole nanoseconds (node" in result.output
 
 
 def test_smooth_without_track_is_refused(samples: Path, runner: CliRunner) -> None:
