@@ -54,7 +54,7 @@ def calibrate(
     if not known:
         raise OsmAgModelError("has no fingerprint nodes", path=scans,
                               hint="give scans of known position (osmAG:node:type=fingerprint)")
-    localizer = Localizer(m)
+    localizer = Localizer(m, warm=True)  # every AP is predicted for the calibration scans: the geometry cache helps
     warn_about(m, scans_map)
     known = in_frame(known, localizer.frame)  # the scans' file may have another root node
     with progress("calibrating: settings tried", None, quiet=is_quiet()) as advance:

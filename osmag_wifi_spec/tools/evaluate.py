@@ -242,7 +242,7 @@ def _locator(plan: EvaluationPlan, tests: OsmAgMap | None, map_file: Path | None
             raise OsmAgModelError(exc.message, path=fingerprints) from None
     assert map_file is not None
     ap_map = load_map(map_file, needs="AP", warn=False)
-    localizer = Localizer(ap_map)
+    localizer = Localizer(ap_map, warm=True)  # every AP gets predicted: take its geometry from the cache
     warn_about(tests, ap_map)
     test_fps = in_frame(test_fps, localizer.frame)  # the test file may have another root node
     if plan.method is Method.ap:

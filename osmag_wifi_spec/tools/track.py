@@ -82,7 +82,7 @@ def track(
         typer.echo(f"{scans}: {plural(timed.merged, 'scan')} with the time of another merged into it", err=True)
     odo = _odometry(odometry) if odometry is not None else None
     ap_map = load_map(map_file, needs="AP")
-    localizer = Localizer(ap_map)
+    localizer = Localizer(ap_map, warm=True)  # every AP gets predicted: take its geometry from the cache
     try:
         with progress("tracking", len(timed.scans), quiet=is_quiet()) as advance:
             tracks = track_scans(localizer, timed, max_gap_s=max_gap, max_speed=max_speed, smooth=smooth,
