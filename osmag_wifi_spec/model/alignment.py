@@ -162,7 +162,7 @@ def fit_control_points(src: npt.ArrayLike, dst: npt.ArrayLike, *, similarity: bo
     Raises
     ------
     InsufficientDataError
-        With fewer than two pairs, or when the trajectory points all coincide.
+        With fewer than two pairs, or when the trajectory points or the map points all coincide.
 
     Examples
     --------
@@ -178,6 +178,9 @@ def fit_control_points(src: npt.ArrayLike, dst: npt.ArrayLike, *, similarity: bo
     var = float((a ** 2).sum()) / len(p)
     if var < 1e-12:
         raise InsufficientDataError("the control points' trajectory positions all coincide, so no rotation "
+                                    "can be fitted", hint="give pairs at least a few metres apart")
+    if float((b ** 2).sum()) / len(q) < 1e-12:
+        raise InsufficientDataError("the control points' map positions all coincide, so no rotation or scale "
                                     "can be fitted", hint="give pairs at least a few metres apart")
     cov = b.T @ a / len(p)
     u, d, vt = np.linalg.svd(cov)

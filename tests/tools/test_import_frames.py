@@ -114,6 +114,10 @@ def test_control_points_fit_the_transform_and_print_the_residual(samples: Path, 
     one.write_text("x,y,map_x,map_y\n1,2,3,4\n")
     few = _run(runner, s, "--control-points", str(one), "--overwrite")
     assert few.exit_code == 2 and f"{one}: 1 control point pair(s): a fit needs two or more" in few.stderr
+    same = tmp_path / "same.csv"
+    same.write_text("x,y,map_x,map_y\n1,2,3,4\n5,6,3,4\n")
+    flat = _run(runner, s, "--control-points", str(same), "--similarity", "--overwrite")
+    assert flat.exit_code == 2 and f"{same}: the control points' map positions all coincide" in flat.stderr
 
 
 @pytest.mark.parametrize(("extra", "words"), [
