@@ -140,17 +140,22 @@ class SweepCounter:
                          np.searchsorted(key, base + s0, side="left"))
         last = np.searchsorted(key, base + np.minimum(s1, 2 * np.pi), side="left")
         wraps = np.flatnonzero(s1 > 2 * np.pi)
-        ray1, p1 = _expand(first, last, pair)
-        ray2, p2 = _expand(np.searchsorted(key, base[wraps], side="left"),
-                           np.searchsorted(key, base[wraps] + s1[wraps] - 2 * np.pi, side="left"), pair[wraps])
-        ray, p = order[np.concatenate([ray1, ray2])], np.concatenate([p1, p2])
+        first = np.concatenate([first, np.searchsorted(key, base[wraps], side="left")])
+        last = np.concatenate([last, np.searchsorted(key, base[wraps] + s1[wraps] - 2 * np.pi, side="left")])
+        pair = np.concatenate([pair, pair[wraps]])
         # Distance along each ray to its wall: o + t u = a + s (b - a)  =>  t = (a x s) / (u x s).
-        pax, pay = ax[p], ay[p]
-        sx, sy = bx[p] - pax, by[p] - pay
-        t = np.abs((pax * sy - pay * sx) / (ux[ray] * sy - uy[ray] * sx))
-        hit = (t >= lo[ray]) & (t < hi[ray])
-        w = None if weight is None else weight[wall[p[hit]]]
-        out: FloatArray = np.bincount(ray[hit], weights=w, minlength=len(origin)).astype(float)
+        # The wall's terms once per (origin, wall) pair, repeated over its rays; the rays' in their
+        # sorted order, so each pair's rays are one contiguous run.
+        pos, runs = _runs(first, last)
+        pax, pay = ax[pair], ay[pair]
+        sx, sy = bx[pair] - pax, by[pair] - pay
+        num = np.repeat(pax * sy - pay * sx, runs)
+        ray_s = np.column_stack([ux, uy, lo, hi])[order][pos]
+        t = np.abs(num / (ray_s[:, 0] * np.repeat(sy, runs) - ray_s[:, 1] * np.repeat(sx, runs)))
+        hit = (t >= ray_s[:, 2]) & (t < ray_s[:, 3])
+        w = None if weight is None else np.repeat(weight[wall[pair]], runs)[hit]
+        out: FloatArray = np.zeros(len(origin))
+        out[order] = np.bincount(pos[hit], weights=w, minlength=len(origin))
         return out
 
     def _free_ends(self, level: int) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
@@ -176,9 +181,8 @@ _SPLIT_RAYS = 20_000
 _THREADS = min(2, os.cpu_count() or 1)
 
 
-def _expand(first: IntArray, last: IntArray, pair: IntArray) -> tuple[IntArray, IntArray]:
-    """(ray position, pair) for every ray position in each [first, last) range."""
+def _runs(first: IntArray, last: IntArray) -> tuple[IntArray, IntArray]:
+    """Every position in each range [first, last), ranges in turn, and each range's length."""
     n = np.maximum(last - first, 0)
-    idx = np.repeat(np.arange(len(n)), n)
-    pos = first[idx] + np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
-    return pos, pair[idx]
+    start = np.cumsum(n) - n
+    return np.arange(int(n.sum())) + np.repeat(first - start, n), n
