@@ -146,16 +146,37 @@ class SweepCounter:
         # Distance along each ray to its wall: o + t u = a + s (b - a)  =>  t = (a x s) / (u x s).
         # The wall's terms once per (origin, wall) pair, repeated over its rays; the rays' in their
         # sorted order, so each pair's rays are one contiguous run.
-        pos, runs = _runs(first, last)
         pax, pay = ax[pair], ay[pair]
         sx, sy = bx[pair] - pax, by[pair] - pay
-        num = np.repeat(pax * sy - pay * sx, runs)
-        ray_s = np.column_stack([ux, uy, lo, hi])[order][pos]
-        t = np.abs(num / (ray_s[:, 0] * np.repeat(sy, runs) - ray_s[:, 1] * np.repeat(sx, runs)))
-        hit = (t >= ray_s[:, 2]) & (t < ray_s[:, 3])
-        w = None if weight is None else np.repeat(weight[wall[pair]], runs)[hit]
+        num = pax * sy - pay * sx
+        w = None if weight is None else weight[wall[pair]]
+        # np.take of whole rows: several times faster than fancy indexing, column by column.
+        rays = np.take(np.column_stack([ux, uy, lo, hi]), order, axis=0)
+        # In blocks of pairs whose rays' working arrays stay in the cache; the hits in pair order, so that
+        # weighted sums add up in the same order as at once.
+        n = np.maximum(last - first, 0)
+        ends = np.cumsum(n)
+        cuts = np.searchsorted(ends, np.arange(_BLOCK_RAYS, int(ends[-1]) if len(ends) else 0, _BLOCK_RAYS))
+        hits, weights = [], []
+        for k0, k1 in zip(np.r_[0, cuts], np.r_[cuts, len(pair)], strict=True):
+            pos, runs = _runs(first[k0:k1], last[k0:k1])
+            ray = np.take(rays, pos, axis=0)
+            den = np.repeat(sy[k0:k1], runs)
+            den *= ray[:, 0]
+            cross = np.repeat(sx[k0:k1], runs)
+            cross *= ray[:, 1]
+            den -= cross
+            t = np.repeat(num[k0:k1], runs)
+            t = np.abs(np.divide(t, den, out=t), out=t)
+            hit = t >= ray[:, 2]
+            hit &= t < ray[:, 3]
+            hits.append(pos[hit])
+            if w is not None:
+                weights.append(np.repeat(w[k0:k1], runs)[hit])
         out: FloatArray = np.zeros(len(origin))
-        out[order] = np.bincount(pos[hit], weights=w, minlength=len(origin))
+        out[order] = np.bincount(np.concatenate(hits) if hits else np.zeros(0, np.int64),
+                                 weights=np.concatenate(weights) if w is not None and weights else None,
+                                 minlength=len(origin))
         return out
 
     def _free_ends(self, level: int) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
@@ -176,6 +197,8 @@ class SweepCounter:
         return tree
 
 
+#: (Ray, wall) pairs tested at once: their working arrays (about 100 bytes a pair) fit in a core's cache.
+_BLOCK_RAYS = 1 << 15
 #: Batches of at least this many rays are counted in threads.
 _SPLIT_RAYS = 20_000
 _THREADS = min(2, os.cpu_count() or 1)
