@@ -102,9 +102,13 @@ class SweepCounter:
     def _level(self, origin: IntArray, v: FloatArray, lo: FloatArray, hi: FloatArray, level: int,
                weight: FloatArray | None) -> FloatArray:
         seg = self.walls[level]
-        present = np.bincount(origin, minlength=len(self.origins)) > 0
-        used = np.flatnonzero(present)
-        o_row = np.cumsum(present)[origin] - 1
+        # One row per origin and reach: short rays (the stretches of links between levels) query a small
+        # box, so meet fewer walls.
+        bands = len(_REACH_M) + 1
+        group = origin * bands + np.searchsorted(_REACH_M, hi)
+        present = np.bincount(group, minlength=len(self.origins) * bands) > 0
+        used = np.flatnonzero(present) // bands
+        o_row = np.cumsum(present)[group] - 1
         length = np.hypot(v[:, 0], v[:, 1])
         ux, uy = v[:, 0] / np.maximum(length, 1e-300), v[:, 1] / np.maximum(length, 1e-300)
         phi = np.mod(np.arctan2(v[:, 1], v[:, 0]), 2 * np.pi)
@@ -197,6 +201,8 @@ class SweepCounter:
         return tree
 
 
+#: Reaches (m) that split an origin's rays into rows of their own.
+_REACH_M = np.array([1.0, 3.0, 10.0, 30.0])
 #: (Ray, wall) pairs tested at once: their working arrays (about 100 bytes a pair) fit in a core's cache.
 _BLOCK_RAYS = 1 << 15
 #: Batches of at least this many rays are counted in threads.
