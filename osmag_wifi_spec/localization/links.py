@@ -24,8 +24,8 @@ IntArray = npt.NDArray[np.int64]
 
 #: Height of an access point above its level's floor when the map gives none (ceiling mount).
 DEFAULT_AP_HEIGHT_M = 3.0
-#: Links whose walls are counted at once.
-LINK_CHUNK = 20_000
+#: Links whose walls are counted at once (a few heard APs to every candidate of a large map).
+LINK_CHUNK = 100_000
 #: Height of the receiver above the floor (a robot's WiFi antenna, or a phone in hand).
 DEFAULT_RX_HEIGHT_M = 1.0
 
@@ -75,7 +75,7 @@ class LinkGeometry:
         level = np.asarray(level, dtype=np.int64).ravel()
         z = np.asarray(z, dtype=float).ravel()
         if len(ap) > LINK_CHUNK:
-            # In slices: the wall count's working arrays (about 1 kB per link) grow with the links asked at once.
+            # In slices: the wall count's working arrays (a few hundred bytes per link) grow with the links asked at once.
             parts = [self.links(ap[k:k + LINK_CHUNK], xy[k:k + LINK_CHUNK], level[k:k + LINK_CHUNK],
                                 z[k:k + LINK_CHUNK]) for k in range(0, len(ap), LINK_CHUNK)]
             return tuple(np.concatenate([p[i] for p in parts]) for i in range(4))

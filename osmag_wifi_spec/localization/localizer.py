@@ -497,13 +497,24 @@ class Localizer:
             return hit
         geometry = self._geometry.get(ap)
         if geometry is None:
-            n = len(self._cand_xy)
-            dist, _, walls, floors = self._links.links(np.full(n, ap), self._cand_xy, self._cand_level, self._cand_z)
-            geometry = self._geometry[ap] = (dist, walls, floors)
+            self._compute_geometry([ap])
+            geometry = self._geometry[ap]
         pred = self.model.rssi(*geometry, band if band in self.model.bands else None)
         out = pred.astype(np.float32)
         self._pred[key] = out
         return out
+
+    def _compute_geometry(self, aps: Sequence[int]) -> None:
+        """The link geometry of those of ``aps`` that have none yet, all in one call of the wall counter."""
+        missing = [a for a in dict.fromkeys(aps) if a not in self._geometry]
+        if not missing:
+            return
+        n, k = len(self._cand_xy), len(missing)
+        dist, _, walls, floors = self._links.links(np.repeat(missing, n), np.tile(self._cand_xy, (k, 1)),
+                                                   np.tile(self._cand_level, k), np.tile(self._cand_z, k))
+        for j, a in enumerate(missing):
+            rows = slice(j * n, (j + 1) * n)
+            self._geometry[a] = (dist[rows], walls[rows], floors[rows])
 
     def _loglik(self, obs: Sequence[_Observation]) -> FloatArray:
         """Log-likelihood (up to a constant) of the readings at every candidate."""
@@ -517,6 +528,7 @@ class Localizer:
         inv = (1.0 / (nu * (scale * math.sqrt((nu - 2.0) / nu)) ** 2)).astype(np.float32)
         # The sum of log1p over readings as the log of a product of a few at a time: one log per block instead
         # of one per reading.
+        self._compute_geometry([o.ap for o in obs])
         for lo in range(0, len(obs), _LOG_BLOCK):
             block = range(lo, min(lo + _LOG_BLOCK, len(obs)))
             pred = np.stack([self._prediction(obs[i].ap, obs[i].band) for i in block])
