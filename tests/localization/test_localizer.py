@@ -202,3 +202,21 @@ def test_an_unreadable_cache_only_costs_time(sample_map: OsmAgMap, tmp_path: Pat
     monkeypatch.setenv("OSMAG_WIFI_CACHE", str(tmp_path / "a-file"))
     (tmp_path / "a-file").write_text("")
     assert Localizer(sample_map, warm=True).locate(scan_of(sample_map.fingerprints[0])).level == fix.level
+
+
+@pytest.mark.realdata
+def test_a_cold_first_fix_is_the_warm_fix(real_data: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # A cold localizer counts the walls of all a scan's heard APs at once, on the spot; a warm one
+    # counted them AP by AP at load. On a map of several levels (links through floors) the fixes
+    # must be the same to the last bit, not only close.
+    monkeypatch.setenv("OSMAG_WIFI_CACHE", "off")
+    aps = OsmAgMap.from_document(read_osm(real_data / "AP_MAP.osm"))
+    tests = OsmAgMap.from_document(read_osm(real_data / "FingerprintedAreas.osm"))
+    warm = Localizer(aps, warm=True)
+    for fp in tests.fingerprints[::11]:
+        cold = Localizer(aps, walls=warm.walls)
+        a, b = cold.locate(scan_of(fp)), warm.locate(scan_of(fp))
+        assert len(a.aps_used) > 1
+        assert (a.x, a.y, a.level, a.sigma_m, a.residual_db) == (b.x, b.y, b.level, b.sigma_m, b.residual_db)
+        for ap in {warm.aps.index(next(x for x in warm.aps if x.id == i)) for i in a.aps_used}:
+            np.testing.assert_array_equal(cold.predicted_rssi(ap, "5G"), warm.predicted_rssi(ap, "5G"))
