@@ -71,13 +71,15 @@ class SweepCounter:
         origin = np.asarray(origin, dtype=np.int64).ravel()
         level = np.asarray(level, dtype=np.int64).ravel()
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        v = xy - self.origins[origin]
+        # np.take rather than fancy indexing, here and below: the same values, several times faster.
+        v = xy - np.take(self.origins, origin, axis=0)
         dist = np.hypot(v[:, 0], v[:, 1])
         lo = np.zeros_like(dist) if r_lo is None else np.maximum(np.asarray(r_lo, dtype=float), 0.0)
         hi = dist if r_hi is None else np.asarray(r_hi, dtype=float)
         out = np.zeros(len(origin))
         jobs = []
-        for lv in np.unique(level).tolist():
+        low = int(level.min()) if len(level) else 0
+        for lv in (np.flatnonzero(np.bincount(level - low)) + low).tolist():
             seg = self.walls.get(int(lv))
             if seg is None or len(seg) == 0:
                 continue
@@ -89,7 +91,8 @@ class SweepCounter:
         def run(job: tuple[int, IntArray]) -> None:
             lv, q = job
             w = None if self.weights is None else np.asarray(self.weights[lv], dtype=float)
-            out[q] = self._level(origin[q], v[q], lo[q], hi[q], lv, w)
+            out[q] = self._level(np.take(origin, q), np.take(v, q, axis=0), np.take(dist, q), np.take(lo, q),
+                                 np.take(hi, q), lv, w)
 
         if len(jobs) > 1 and len(origin) >= _SPLIT_RAYS:
             with ThreadPoolExecutor(max_workers=_THREADS) as pool:
@@ -99,8 +102,8 @@ class SweepCounter:
                 run(job)
         return out
 
-    def _level(self, origin: IntArray, v: FloatArray, lo: FloatArray, hi: FloatArray, level: int,
-               weight: FloatArray | None) -> FloatArray:
+    def _level(self, origin: IntArray, v: FloatArray, length: FloatArray, lo: FloatArray, hi: FloatArray,
+               level: int, weight: FloatArray | None) -> FloatArray:
         seg = self.walls[level]
         # One row per origin and reach: short rays (the stretches of links between levels) query a small
         # box, so meet fewer walls.
@@ -109,7 +112,6 @@ class SweepCounter:
         present = np.bincount(group, minlength=len(self.origins) * bands) > 0
         used = np.flatnonzero(present) // bands
         o_row = np.cumsum(present)[group] - 1
-        length = np.hypot(v[:, 0], v[:, 1])
         ux, uy = v[:, 0] / np.maximum(length, 1e-300), v[:, 1] / np.maximum(length, 1e-300)
         phi = np.mod(np.arctan2(v[:, 1], v[:, 0]), 2 * np.pi)
         # Rays sorted by (origin row, direction): key = row * 8 + direction, as 2 pi < 8.
@@ -118,12 +120,12 @@ class SweepCounter:
         key = key[order]
         o = self.origins[used]
         # (origin row, wall) pairs: walls in the box that holds the origin and the ray ends (to hi).
-        ends = o[o_row] + np.column_stack([ux, uy]) * hi[:, None]
+        end_x, end_y = np.take(o[:, 0], o_row) + ux * hi, np.take(o[:, 1], o_row) + uy * hi
         lo_x, lo_y, hi_x, hi_y = o[:, 0].copy(), o[:, 1].copy(), o[:, 0].copy(), o[:, 1].copy()
-        np.minimum.at(lo_x, o_row, ends[:, 0])
-        np.minimum.at(lo_y, o_row, ends[:, 1])
-        np.maximum.at(hi_x, o_row, ends[:, 0])
-        np.maximum.at(hi_y, o_row, ends[:, 1])
+        np.minimum.at(lo_x, o_row, end_x)
+        np.minimum.at(lo_y, o_row, end_y)
+        np.maximum.at(hi_x, o_row, end_x)
+        np.maximum.at(hi_y, o_row, end_y)
         boxes = shapely.box(lo_x, lo_y, hi_x, hi_y)
         row, wall = self._tree(level).query(boxes)
         ax, ay = seg[wall, 0] - o[row, 0], seg[wall, 1] - o[row, 1]
