@@ -71,13 +71,15 @@ class SweepCounter:
         origin = np.asarray(origin, dtype=np.int64).ravel()
         level = np.asarray(level, dtype=np.int64).ravel()
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
-        v = xy - self.origins[origin]
+        # np.take rather than fancy indexing, here and below: the same values, several times faster.
+        v = xy - np.take(self.origins, origin, axis=0)
         dist = np.hypot(v[:, 0], v[:, 1])
         lo = np.zeros_like(dist) if r_lo is None else np.maximum(np.asarray(r_lo, dtype=float), 0.0)
         hi = dist if r_hi is None else np.asarray(r_hi, dtype=float)
         out = np.zeros(len(origin))
         jobs = []
-        for lv in np.unique(level).tolist():
+        low = int(level.min()) if len(level) else 0
+        for lv in (np.flatnonzero(np.bincount(level - low)) + low).tolist():
             seg = self.walls.get(int(lv))
             if seg is None or len(seg) == 0:
                 continue
@@ -89,7 +91,8 @@ class SweepCounter:
         def run(job: tuple[int, IntArray]) -> None:
             lv, q = job
             w = None if self.weights is None else np.asarray(self.weights[lv], dtype=float)
-            out[q] = self._level(origin[q], v[q], lo[q], hi[q], lv, w)
+            out[q] = self._level(np.take(origin, q), np.take(v, q, axis=0), np.take(dist, q), np.take(lo, q),
+                                 np.take(hi, q), lv, w)
 
         if len(jobs) > 1 and len(origin) >= _SPLIT_RAYS:
             with ThreadPoolExecutor(max_workers=_THREADS) as pool:
@@ -99,13 +102,16 @@ class SweepCounter:
                 run(job)
         return out
 
-    def _level(self, origin: IntArray, v: FloatArray, lo: FloatArray, hi: FloatArray, level: int,
-               weight: FloatArray | None) -> FloatArray:
+    def _level(self, origin: IntArray, v: FloatArray, length: FloatArray, lo: FloatArray, hi: FloatArray,
+               level: int, weight: FloatArray | None) -> FloatArray:
         seg = self.walls[level]
-        present = np.bincount(origin, minlength=len(self.origins)) > 0
-        used = np.flatnonzero(present)
-        o_row = np.cumsum(present)[origin] - 1
-        length = np.hypot(v[:, 0], v[:, 1])
+        # One row per origin and reach: short rays (the stretches of links between levels) query a small
+        # box, so meet fewer walls.
+        bands = len(_REACH_M) + 1
+        group = origin * bands + np.searchsorted(_REACH_M, hi)
+        present = np.bincount(group, minlength=len(self.origins) * bands) > 0
+        used = np.flatnonzero(present) // bands
+        o_row = np.cumsum(present)[group] - 1
         ux, uy = v[:, 0] / np.maximum(length, 1e-300), v[:, 1] / np.maximum(length, 1e-300)
         phi = np.mod(np.arctan2(v[:, 1], v[:, 0]), 2 * np.pi)
         # Rays sorted by (origin row, direction): key = row * 8 + direction, as 2 pi < 8.
@@ -114,12 +120,12 @@ class SweepCounter:
         key = key[order]
         o = self.origins[used]
         # (origin row, wall) pairs: walls in the box that holds the origin and the ray ends (to hi).
-        ends = o[o_row] + np.column_stack([ux, uy]) * hi[:, None]
+        end_x, end_y = np.take(o[:, 0], o_row) + ux * hi, np.take(o[:, 1], o_row) + uy * hi
         lo_x, lo_y, hi_x, hi_y = o[:, 0].copy(), o[:, 1].copy(), o[:, 0].copy(), o[:, 1].copy()
-        np.minimum.at(lo_x, o_row, ends[:, 0])
-        np.minimum.at(lo_y, o_row, ends[:, 1])
-        np.maximum.at(hi_x, o_row, ends[:, 0])
-        np.maximum.at(hi_y, o_row, ends[:, 1])
+        np.minimum.at(lo_x, o_row, end_x)
+        np.minimum.at(lo_y, o_row, end_y)
+        np.maximum.at(hi_x, o_row, end_x)
+        np.maximum.at(hi_y, o_row, end_y)
         boxes = shapely.box(lo_x, lo_y, hi_x, hi_y)
         row, wall = self._tree(level).query(boxes)
         ax, ay = seg[wall, 0] - o[row, 0], seg[wall, 1] - o[row, 1]
@@ -140,17 +146,43 @@ class SweepCounter:
                          np.searchsorted(key, base + s0, side="left"))
         last = np.searchsorted(key, base + np.minimum(s1, 2 * np.pi), side="left")
         wraps = np.flatnonzero(s1 > 2 * np.pi)
-        ray1, p1 = _expand(first, last, pair)
-        ray2, p2 = _expand(np.searchsorted(key, base[wraps], side="left"),
-                           np.searchsorted(key, base[wraps] + s1[wraps] - 2 * np.pi, side="left"), pair[wraps])
-        ray, p = order[np.concatenate([ray1, ray2])], np.concatenate([p1, p2])
+        first = np.concatenate([first, np.searchsorted(key, base[wraps], side="left")])
+        last = np.concatenate([last, np.searchsorted(key, base[wraps] + s1[wraps] - 2 * np.pi, side="left")])
+        pair = np.concatenate([pair, pair[wraps]])
         # Distance along each ray to its wall: o + t u = a + s (b - a)  =>  t = (a x s) / (u x s).
-        pax, pay = ax[p], ay[p]
-        sx, sy = bx[p] - pax, by[p] - pay
-        t = np.abs((pax * sy - pay * sx) / (ux[ray] * sy - uy[ray] * sx))
-        hit = (t >= lo[ray]) & (t < hi[ray])
-        w = None if weight is None else weight[wall[p[hit]]]
-        out: FloatArray = np.bincount(ray[hit], weights=w, minlength=len(origin)).astype(float)
+        # The wall's terms once per (origin, wall) pair, repeated over its rays; the rays' in their
+        # sorted order, so each pair's rays are one contiguous run.
+        pax, pay = ax[pair], ay[pair]
+        sx, sy = bx[pair] - pax, by[pair] - pay
+        num = pax * sy - pay * sx
+        w = None if weight is None else weight[wall[pair]]
+        # np.take of whole rows: several times faster than fancy indexing, column by column.
+        rays = np.take(np.column_stack([ux, uy, lo, hi]), order, axis=0)
+        # In blocks of pairs whose rays' working arrays stay in the cache; the hits in pair order, so that
+        # weighted sums add up in the same order as at once.
+        n = np.maximum(last - first, 0)
+        ends = np.cumsum(n)
+        cuts = np.searchsorted(ends, np.arange(_BLOCK_RAYS, int(ends[-1]) if len(ends) else 0, _BLOCK_RAYS))
+        hits, weights = [], []
+        for k0, k1 in zip(np.r_[0, cuts], np.r_[cuts, len(pair)], strict=True):
+            pos, runs = _runs(first[k0:k1], last[k0:k1])
+            ray = np.take(rays, pos, axis=0)
+            den = np.repeat(sy[k0:k1], runs)
+            den *= ray[:, 0]
+            cross = np.repeat(sx[k0:k1], runs)
+            cross *= ray[:, 1]
+            den -= cross
+            t = np.repeat(num[k0:k1], runs)
+            t = np.abs(np.divide(t, den, out=t), out=t)
+            hit = t >= ray[:, 2]
+            hit &= t < ray[:, 3]
+            hits.append(pos[hit])
+            if w is not None:
+                weights.append(np.repeat(w[k0:k1], runs)[hit])
+        out: FloatArray = np.zeros(len(origin))
+        out[order] = np.bincount(np.concatenate(hits) if hits else np.zeros(0, np.int64),
+                                 weights=np.concatenate(weights) if w is not None and weights else None,
+                                 minlength=len(origin))
         return out
 
     def _free_ends(self, level: int) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
@@ -171,14 +203,17 @@ class SweepCounter:
         return tree
 
 
+#: Reaches (m) that split an origin's rays into rows of their own.
+_REACH_M = np.array([1.0, 3.0, 10.0, 30.0])
+#: (Ray, wall) pairs tested at once: their working arrays (about 100 bytes a pair) fit in a core's cache.
+_BLOCK_RAYS = 1 << 15
 #: Batches of at least this many rays are counted in threads.
 _SPLIT_RAYS = 20_000
 _THREADS = min(2, os.cpu_count() or 1)
 
 
-def _expand(first: IntArray, last: IntArray, pair: IntArray) -> tuple[IntArray, IntArray]:
-    """(ray position, pair) for every ray position in each [first, last) range."""
+def _runs(first: IntArray, last: IntArray) -> tuple[IntArray, IntArray]:
+    """Every position in each range [first, last), ranges in turn, and each range's length."""
     n = np.maximum(last - first, 0)
-    idx = np.repeat(np.arange(len(n)), n)
-    pos = first[idx] + np.arange(int(n.sum())) - np.repeat(np.cumsum(n) - n, n)
-    return pos, pair[idx]
+    start = np.cumsum(n) - n
+    return np.arange(int(n.sum())) + np.repeat(first - start, n), n
