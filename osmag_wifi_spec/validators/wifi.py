@@ -7,9 +7,12 @@ a survey of 100k readings costs milliseconds.
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Iterator, Sequence
 from itertools import chain
+from typing import TypeVar
 
 import numpy as np
+import numpy.typing as npt
 import shapely
 
 from osmag_wifi_spec.io.osm_xml import OsmElement
@@ -28,6 +31,8 @@ from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import model_value_problem
 from osmag_wifi_spec.spec.schemas import TagSchema, tag_schema
 from osmag_wifi_spec.validators.findings import Finding, Severity
+
+_Placed = TypeVar("_Placed", bound=WifiNode)
 
 #: An AP this close to an area (metres) is in it: mounted on a wall, or placed on one by hand.
 AP_WALL_TOLERANCE_M = 0.5
@@ -80,29 +85,40 @@ def _check_far_aps(m: OsmAgMap) -> list[Finding]:
 def _check_aps_in_areas(m: OsmAgMap, far: list[Finding]) -> list[Finding]:
     """AP_OUTSIDE_AREAS: an AP in no area of its level (one far off the map is AP_OUTSIDE already)."""
     reported = {f.element for f in far}
+    aps = [ap for ap in m.access_points if ap.element.ref not in reported]
     out: list[Finding] = []
-    by_level: dict[int, list[AccessPoint]] = defaultdict(list)
-    for ap in m.access_points:
-        if ap.level is not None and ap.level in m.levels and np.isfinite(ap.x) and ap.element.ref not in reported:
-            by_level[ap.level].append(ap)
-    for level, aps in by_level.items():
+    # An AP on the wall between two areas is in both: allow the wall's thickness.
+    for level, outside, pts, polys in _outside_level_areas(m, aps, tolerance_m=AP_WALL_TOLERANCE_M):
+        near = shapely.distance(pts, shapely.union_all(polys))
+        out += [Finding.of("AP_OUTSIDE_AREAS", f"access point node lies {d:,.1f} m outside every area of "
+                           f"level {level}", ap.element) for ap, d in zip(outside, near.tolist(), strict=True)]
+    return out
+
+
+def _outside_level_areas(
+    m: OsmAgMap, nodes: Sequence[_Placed], *, tolerance_m: float = 0.0
+) -> Iterator[tuple[int, list[_Placed], npt.NDArray[np.object_], list[shapely.Polygon]]]:
+    """Per level with areas: its nodes in none of them (beyond ``tolerance_m``), their points, and the areas.
+
+    Nodes without a level of the map or without a position are left out.
+    """
+    by_level: dict[int, list[_Placed]] = defaultdict(list)
+    for node in nodes:
+        if node.level is not None and node.level in m.levels and np.isfinite(node.x):
+            by_level[node.level].append(node)
+    for level, on in by_level.items():
         polys = [a.valid_polygon for a in m.areas_on(level) if a.valid_polygon is not None]
         if not polys:
             continue
         tree = shapely.STRtree(polys)
-        pts = shapely.points([(ap.x, ap.y) for ap in aps])
-        # An AP on the wall between two areas is in both: allow the wall's thickness.
-        hit = tree.query_nearest(pts, max_distance=AP_WALL_TOLERANCE_M)
-        inside = np.zeros(len(aps), dtype=bool)
+        pts = shapely.points([(n.x, n.y) for n in on])
+        hit = (tree.query_nearest(pts, max_distance=tolerance_m) if tolerance_m > 0
+               else tree.query(pts, predicate="intersects"))
+        inside = np.zeros(len(on), dtype=bool)
         inside[hit[0]] = True
         gone = np.flatnonzero(~inside)
-        if not len(gone):
-            continue
-        near = shapely.distance(pts[gone], shapely.union_all(polys))
-        for j, d in zip(gone.tolist(), near.tolist(), strict=True):
-            out.append(Finding.of("AP_OUTSIDE_AREAS", f"access point node lies {d:,.1f} m outside every area of "
-                                  f"level {level}", aps[j].element))
-    return out
+        if len(gone):
+            yield level, [on[j] for j in gone.tolist()], pts[gone], polys
 
 
 def _check_schema_and_spelling(nodes: list[Fingerprint] | list[AccessPoint], schema: str) -> list[Finding]:
@@ -278,24 +294,8 @@ def _check_level_mirrors(m: OsmAgMap) -> list[Finding]:
 
 
 def _check_inside(m: OsmAgMap) -> list[Finding]:
-    out: list[Finding] = []
-    by_level: dict[int, list[Fingerprint]] = defaultdict(list)
-    for fp in m.fingerprints:
-        if fp.level is not None and fp.level in m.levels and np.isfinite(fp.x):
-            by_level[fp.level].append(fp)
-    for level, fps in by_level.items():
-        polys = [a.valid_polygon for a in m.areas_on(level) if a.valid_polygon is not None]
-        if not polys:
-            continue
-        tree = shapely.STRtree(polys)
-        pts = shapely.points([(fp.x, fp.y) for fp in fps])
-        hit, _ = tree.query(pts, predicate="intersects")
-        inside = np.zeros(len(fps), dtype=bool)
-        inside[hit] = True
-        for j in np.flatnonzero(~inside).tolist():
-            out.append(Finding.of("FINGERPRINT_OUTSIDE", f"fingerprint lies in no mapped area of level {level}",
-                                  fps[j].element))
-    return out
+    return [Finding.of("FINGERPRINT_OUTSIDE", f"fingerprint lies in no mapped area of level {level}", fp.element)
+            for level, outside, _, _ in _outside_level_areas(m, m.fingerprints) for fp in outside]
 
 
 def _check_root_model(m: OsmAgMap) -> list[Finding]:
