@@ -69,3 +69,8 @@ PAPER_N = 2.54
 PAPER_WALL_DB = 10.77
 #: Survey join: time window (s), radius (m) and the fastest a surveyor walks (m/s).
 DEFAULT_WINDOW_S, DEFAULT_RADIUS_M, DEFAULT_MAX_SPEED = 4.0, 1.0, 1.5
+
+#: Walks and tracking: a new walk (track) starts after a gap between scans longer than this (s).
+WALK_MAX_GAP_S = 60.0
+#: Tracking: the receiver's default top speed (m/s), a brisk walk.
+TRACK_MAX_SPEED = 2.0

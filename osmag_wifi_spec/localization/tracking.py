@@ -46,6 +46,7 @@ import scipy.sparse as sp
 import shapely
 from scipy.spatial import cKDTree
 
+from osmag_wifi_spec.defaults import TRACK_MAX_SPEED
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.localizer import Evidence, Fix, Localizer, Scan
 from osmag_wifi_spec.model.osmag import VERTICAL_AREA_TYPES
@@ -53,7 +54,8 @@ from osmag_wifi_spec.model.osmag import VERTICAL_AREA_TYPES
 FloatArray = npt.NDArray[np.float64]
 
 #: Default top speed of the receiver (m/s): a brisk walk.
-DEFAULT_MAX_SPEED = 2.0
+DEFAULT_MAX_SPEED = TRACK_MAX_SPEED
+
 #: Reach of one application of the motion kernel (m).
 STEP_M = 3.0
 #: Most kernel applications per scan; longer gaps spread the rest evenly.

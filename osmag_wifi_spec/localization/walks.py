@@ -13,12 +13,13 @@ from itertools import pairwise
 
 import numpy as np
 
+from osmag_wifi_spec.defaults import WALK_MAX_GAP_S
 from osmag_wifi_spec.errors import InsufficientDataError
 from osmag_wifi_spec.model.wifi import Fingerprint
 from osmag_wifi_spec.words import plural
 
 #: A new walk starts after a gap longer than this (s).
-DEFAULT_MAX_GAP_S = 60.0
+DEFAULT_MAX_GAP_S = WALK_MAX_GAP_S
 TIME_KEY = "time_start_ns"
 
 

@@ -8,7 +8,14 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from osmag_wifi_spec.defaults import DEFAULT_BLOCKS, DEFAULT_K, DEFAULT_KNN_STYLE, KnnStyle
+from osmag_wifi_spec.defaults import (
+    DEFAULT_BLOCKS,
+    DEFAULT_K,
+    DEFAULT_KNN_STYLE,
+    TRACK_MAX_SPEED,
+    WALK_MAX_GAP_S,
+    KnnStyle,
+)
 from osmag_wifi_spec.defaults import EvalMethod as Method
 from osmag_wifi_spec.tools.evaluate_plan import FINGERPRINT_METHODS, EvaluationPlan, PlanError
 from osmag_wifi_spec.tools.options import Format, OutputFormat
@@ -60,9 +67,10 @@ def evaluate(
     smooth: Annotated[bool, typer.Option(
         "--smooth", help="With --track: score the smoothed fixes (each given the whole walk).")] = False,
     max_gap: Annotated[float, typer.Option(
-        "--max-gap", min=0.0, help="With --track: a new walk starts after a gap longer than this (s).")] = 60.0,
+        "--max-gap", min=0.0,
+        help="With --track: a new walk starts after a gap longer than this (s).")] = WALK_MAX_GAP_S,
     max_speed: Annotated[float, typer.Option(
-        "--max-speed", min=0.01, help="With --track: top speed of the receiver (m/s).")] = 2.0,
+        "--max-speed", min=0.01, help="With --track: top speed of the receiver (m/s).")] = TRACK_MAX_SPEED,
 ) -> None:
     """Localize every fingerprint of the test file from its readings alone, and compare with its position.
 

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from osmag_wifi_spec.defaults import ScanFormat
+from osmag_wifi_spec.defaults import TRACK_MAX_SPEED, WALK_MAX_GAP_S, ScanFormat
 from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import ApMapFile, Overwrite, SendToJosm
 from osmag_wifi_spec.words import plural
@@ -36,9 +36,11 @@ def track(
     smooth: Annotated[bool, typer.Option(
         "--smooth", help="Write smoothed fixes, each given the whole track (offline), not the causal ones.")] = False,
     max_speed: Annotated[float, typer.Option(
-        "--max-speed", callback=number_in(0.01, 100.0, "m/s"), help="Top speed of the receiver (m/s).")] = 2.0,
+        "--max-speed", callback=number_in(0.01, 100.0, "m/s"),
+        help="Top speed of the receiver (m/s).")] = TRACK_MAX_SPEED,
     max_gap: Annotated[float, typer.Option(
-        "--max-gap", min=0.0, help="A new track starts after a gap between scans longer than this (s).")] = 60.0,
+        "--max-gap", min=0.0,
+        help="A new track starts after a gap between scans longer than this (s).")] = WALK_MAX_GAP_S,
     scan_format: Annotated[ScanFormat | None, typer.Option(
         "--scan-format", help="Force the scan file's format instead of detecting it.", show_default=False)] = None,
     overwrite: Overwrite = False,
