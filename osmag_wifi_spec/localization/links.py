@@ -111,3 +111,47 @@ class LinkGeometry:
         walls = np.bincount(li, weights=counted, minlength=len(ap)).astype(float)
         floors = np.abs(level - a_lv).astype(float)
         return dist, horiz, walls, floors
+
+    def fan(self, ap: int, xy: FloatArray, level: IntArray, z: FloatArray,
+            groups: list[tuple[int, float, IntArray]] | None = None) -> tuple[FloatArray, ...]:
+        """:meth:`links` from one AP to every one of ``xy``: the same values, found faster.
+
+        Receivers of one level and height share the stretch of their rays inside each storey, so the
+        stretches are found once a group (``groups``: :func:`receiver_groups` of ``level`` and ``z``,
+        found here unless given), and the wall counter sorts the rays by direction once for all
+        levels (:meth:`.SweepCounter.fan`).
+        """
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        level = np.asarray(level, dtype=np.int64).ravel()
+        z = np.asarray(z, dtype=float).ravel()
+        a_xy, a_lv, a_z = self.ap_xy[ap], int(self.ap_level[ap]), self.ap_z[ap]
+        horiz = np.hypot(xy[:, 0] - a_xy[0], xy[:, 1] - a_xy[1])
+        dist = np.sqrt(horiz ** 2 + (z - a_z) ** 2)
+        # Per storey, the fraction of each ray (0 at the AP, 1 at the receiver) inside it, as links() finds it.
+        stretches = {lv: (np.zeros(len(xy)), np.zeros(len(xy))) for lv, _, _ in self._storeys}
+        for lv, zr, members in groups if groups is not None else receiver_groups(level, z):
+            if lv == a_lv:
+                if a_lv in stretches:  # a level with walls
+                    stretches[a_lv][1][members] = 1.0
+                continue
+            za, zr_ = np.full(1, a_z), np.full(1, zr)  # arrays, so that a receiver at the AP's height gives inf
+            for s_lv, floor_z, top_z in self._storeys:
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    t_a = (floor_z - za) / (zr_ - za)
+                    t_b = (top_z - za) / (zr_ - za)
+                f0, f1 = stretches[s_lv]
+                f0[members] = np.clip(np.minimum(t_a, t_b), 0.0, 1.0)[0]
+                f1[members] = np.clip(np.maximum(t_a, t_b), 0.0, 1.0)[0]
+        walls = self.counter.fan(ap, xy, stretches)
+        floors = np.abs(level - a_lv).astype(float)
+        return dist, horiz, walls, floors
+
+
+def receiver_groups(level: IntArray, z: FloatArray) -> list[tuple[int, float, IntArray]]:
+    """The receivers of each (level, height), as (level, height, rows); most maps have one height a level."""
+    out = []
+    for lv in np.unique(level).tolist():
+        rows = np.flatnonzero(level == lv)
+        heights, inverse = np.unique(z[rows], return_inverse=True)
+        out += [(int(lv), float(h), rows[inverse.ravel() == k]) for k, h in enumerate(heights.tolist())]
+    return out

@@ -48,7 +48,7 @@ import shapely
 from osmag_wifi_spec.errors import NoFixError as NoFixError  # re-exported: it was defined here
 from osmag_wifi_spec.errors import OsmAgModelError
 from osmag_wifi_spec.localization.grouping import APIndex
-from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
+from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height, receiver_groups
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls, grid_points
@@ -325,6 +325,7 @@ class Localizer:
         self._level_rows = {int(lv): np.flatnonzero(self._cand_level == lv) for lv in self._levels}
         self._level_xy = {lv: self._cand_xy[rows] for lv, rows in self._level_rows.items()}
         self._links = LinkGeometry(m, self.walls, self._ap_xy, self._ap_level, self._ap_z)
+        self._cand_groups = receiver_groups(self._cand_level, self._cand_z)
         # Per AP, (distance, walls, floors) to every candidate: the same on every band.
         self._geometry: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
         self._pred: dict[tuple[int, str], npt.NDArray[np.float32]] = {}
@@ -512,16 +513,12 @@ class Localizer:
         return out
 
     def _compute_geometry(self, aps: Sequence[int]) -> None:
-        """The link geometry of those of ``aps`` that have none yet, all in one call of the wall counter."""
-        missing = [a for a in dict.fromkeys(aps) if a not in self._geometry]
-        if not missing:
-            return
-        n, k = len(self._cand_xy), len(missing)
-        dist, _, walls, floors = self._links.links(np.repeat(missing, n), np.tile(self._cand_xy, (k, 1)),
-                                                   np.tile(self._cand_level, k), np.tile(self._cand_z, k))
-        for j, a in enumerate(missing):
-            rows = slice(j * n, (j + 1) * n)
-            self._geometry[a] = (dist[rows], walls[rows], floors[rows])
+        """The link geometry of those of ``aps`` that have none yet."""
+        for a in dict.fromkeys(aps):
+            if a not in self._geometry:
+                dist, _, walls, floors = self._links.fan(a, self._cand_xy, self._cand_level, self._cand_z,
+                                                         self._cand_groups)
+                self._geometry[a] = (dist, walls, floors)
 
     def _loglik(self, obs: Sequence[_Observation]) -> FloatArray:
         """Log-likelihood (up to a constant) of the readings at every candidate."""

@@ -5,8 +5,12 @@ candidate position; the AP localizer asks the same from each trial AP
 position to the survey positions.  Seen from an origin, each wall covers an
 interval of directions, so after sorting an origin's rays by direction each
 wall finds the rays it may cross by binary search, and only those (ray,
-wall) pairs are tested.  The cost grows with origins x walls plus the
-crossings found, and nothing is rounded.
+wall) pairs are tested.  Rays are grouped in rows by reach, and a pair whose
+row reaches past the wall's far end (or stops short of its near point) is
+settled for all its rays at once, with no test.  The cost grows with
+origins x walls plus the crossings found, and nothing is rounded.
+:meth:`SweepCounter.fan` is the localizer's case: one origin, the same many
+points, rays sorted once for every level's walls.
 
 Each wall covers a half-open interval of directions, so a ray through the
 joint of two walls of a straight line meets one of them; at a free end (a
@@ -22,6 +26,7 @@ joint; rays that exact are rare off a grid.
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
@@ -102,9 +107,57 @@ class SweepCounter:
                 run(job)
         return out
 
+    def fan(self, origin: int, xy: FloatArray, stretches: Mapping[int, tuple[FloatArray, FloatArray]]) -> FloatArray:
+        """Walls crossed from ``origins[origin]`` towards each of ``xy``, summed over levels.
+
+        ``stretches[level]`` is a pair of arrays ``(f0, f1)``, one value per point: the walls of
+        ``level`` count where met between the fractions ``f0`` and ``f1`` of the way to each point
+        (none where ``f1 <= f0``).  The counts are those of :meth:`count` with ``r_lo = f0 * d`` and
+        ``r_hi = f1 * d``, but the rays' directions are found and sorted once for every level (one
+        origin to the same many points, as the localizer asks).
+        """
+        o = self.origins[int(origin)]
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        v = xy - o
+        dist = np.hypot(v[:, 0], v[:, 1])
+        ux, uy = v[:, 0] / np.maximum(dist, 1e-300), v[:, 1] / np.maximum(dist, 1e-300)
+        phi = np.mod(np.arctan2(v[:, 1], v[:, 0]), 2 * np.pi)
+        by_direction = np.argsort(phi)
+        out: FloatArray = np.zeros(len(xy))
+        for level, (f0, f1) in stretches.items():
+            seg = self.walls.get(int(level))
+            if seg is None or len(seg) == 0:
+                continue
+            ray = by_direction[np.take(f1 > f0, by_direction)]
+            lo, hi = np.maximum(np.take(f0, ray) * np.take(dist, ray), 0.0), np.take(f1, ray) * np.take(dist, ray)
+            keep = hi > lo
+            ray, lo, hi = ray[keep], lo[keep], hi[keep]
+            if len(ray) == 0:
+                continue
+            # Rows by reach as in _level, but finer (so that more pairs are settled without a test), each
+            # row's rays still in direction order (a stable sort).
+            reach = (np.log(np.maximum(hi, 1.0)) * _FAN_ROWS_PER_E).astype(np.int16)
+            by_reach = np.argsort(reach, kind="stable")  # a radix sort, on 16-bit keys
+            ray, lo, hi, reach = ray[by_reach], lo[by_reach], hi[by_reach], reach[by_reach]
+            starts = np.flatnonzero(np.r_[True, reach[1:] != reach[:-1]])
+            row = np.repeat(np.arange(len(starts)), np.diff(np.r_[starts, len(ray)]))
+            key = row * 8.0 + np.take(phi, ray)
+            rx, ry = np.take(ux, ray), np.take(uy, ray)
+            end_x, end_y = o[0] + rx * hi, o[1] + ry * hi
+            boxes = shapely.box(np.minimum(np.minimum.reduceat(end_x, starts), o[0]),
+                                np.minimum(np.minimum.reduceat(end_y, starts), o[1]),
+                                np.maximum(np.maximum.reduceat(end_x, starts), o[0]),
+                                np.maximum(np.maximum.reduceat(end_y, starts), o[1]))
+            pair_row, wall = self._tree(int(level)).query(boxes)
+            w = None if self.weights is None else np.asarray(self.weights[int(level)], dtype=float)
+            # Rays from the origin (the AP's own storey) need no lower reach: one column fewer to gather.
+            columns = [rx, ry, lo, hi] if lo.any() else [rx, ry, hi]
+            out[ray] += self._crossings(int(level), key, np.column_stack(columns),
+                                        np.tile(o, (len(starts), 1)), pair_row, wall, w)
+        return out
+
     def _level(self, origin: IntArray, v: FloatArray, length: FloatArray, lo: FloatArray, hi: FloatArray,
                level: int, weight: FloatArray | None) -> FloatArray:
-        seg = self.walls[level]
         # One row per origin and reach: short rays (the stretches of links between levels) query a small
         # box, so meet fewer walls.
         bands = len(_REACH_M) + 1
@@ -126,8 +179,22 @@ class SweepCounter:
         np.minimum.at(lo_y, o_row, end_y)
         np.maximum.at(hi_x, o_row, end_x)
         np.maximum.at(hi_y, o_row, end_y)
-        boxes = shapely.box(lo_x, lo_y, hi_x, hi_y)
-        row, wall = self._tree(level).query(boxes)
+        row, wall = self._tree(level).query(shapely.box(lo_x, lo_y, hi_x, hi_y))
+        rays = np.take(np.column_stack([ux, uy, lo, hi]), order, axis=0)
+        out: FloatArray = np.zeros(len(origin))
+        out[order] = self._crossings(level, key, rays, o, row, wall, weight)
+        return out
+
+    def _crossings(self, level: int, key: FloatArray, rays: FloatArray, o: FloatArray, row: IntArray,
+                   wall: IntArray, weight: FloatArray | None) -> FloatArray:
+        """Walls (or their weights) crossed by each ray, rays in ``key`` order.
+
+        ``key`` is each ray's origin row x 8 + direction, ascending, and every row has rays; ``rays``
+        holds each ray's unit direction and reach [lo, hi) in that order (or only hi, where every lo is
+        0); ``o`` the rows' origins; (``row``, ``wall``) the pairs to test, walls of ``level`` near each
+        row's rays.
+        """
+        seg = self.walls[level]
         ax, ay = seg[wall, 0] - o[row, 0], seg[wall, 1] - o[row, 1]
         bx, by = seg[wall, 2] - o[row, 0], seg[wall, 3] - o[row, 1]
         ta, tb = np.arctan2(ay, ax), np.arctan2(by, bx)
@@ -156,15 +223,34 @@ class SweepCounter:
         sx, sy = bx[pair] - pax, by[pair] - pay
         num = pax * sy - pay * sx
         w = None if weight is None else weight[wall[pair]]
-        # np.take of whole rows: several times faster than fancy indexing, column by column.
-        rays = np.take(np.column_stack([ux, uy, lo, hi]), order, axis=0)
+        n = np.maximum(last - first, 0)
+        # Pairs that their row's reach settles, with no ray tested: a ray reaching past the wall's far end
+        # and starting before its near point crosses it; one ending before the near point, or starting
+        # past the far end, does not.  The margin leaves rounding to the test.
+        starts = np.searchsorted(key, 8.0 * np.arange(len(o)))  # every row has rays
+        hi = rays[:, -1]
+        near, far = _near_far(pax, pay, sx, sy)
+        near, far = near * (1.0 - _MARGIN), far * (1.0 + _MARGIN)
+        r = row[pair]
+        crossed = far < np.take(np.minimum.reduceat(hi, starts), r)
+        missed = np.take(np.maximum.reduceat(hi, starts), r) <= near
+        if rays.shape[1] == 4:
+            lo = rays[:, 2]
+            crossed &= np.take(np.maximum.reduceat(lo, starts), r) < near
+            missed |= np.take(np.minimum.reduceat(lo, starts), r) > far
+        crossed &= n > 0
+        settled: FloatArray = np.cumsum(
+            np.bincount(first[crossed], weights=None if w is None else w[crossed], minlength=len(key) + 1)
+            - np.bincount(last[crossed], weights=None if w is None else w[crossed], minlength=len(key) + 1))[:-1]
+        test = np.flatnonzero(~(crossed | missed) & (n > 0))
+        first, last, n, num, sx, sy = first[test], last[test], n[test], num[test], sx[test], sy[test]
+        w = None if w is None else w[test]
         # In blocks of pairs whose rays' working arrays stay in the cache; the hits in pair order, so that
         # weighted sums add up in the same order as at once.
-        n = np.maximum(last - first, 0)
         ends = np.cumsum(n)
         cuts = np.searchsorted(ends, np.arange(_BLOCK_RAYS, int(ends[-1]) if len(ends) else 0, _BLOCK_RAYS))
         hits, weights = [], []
-        for k0, k1 in zip(np.r_[0, cuts], np.r_[cuts, len(pair)], strict=True):
+        for k0, k1 in zip(np.r_[0, cuts], np.r_[cuts, len(test)], strict=True):
             pos, runs = _runs(first[k0:k1], last[k0:k1])
             ray = np.take(rays, pos, axis=0)
             den = np.repeat(sy[k0:k1], runs)
@@ -174,16 +260,17 @@ class SweepCounter:
             den -= cross
             t = np.repeat(num[k0:k1], runs)
             t = np.abs(np.divide(t, den, out=t), out=t)
-            hit = t >= ray[:, 2]
-            hit &= t < ray[:, 3]
+            if rays.shape[1] == 4:
+                hit = t >= ray[:, 2]
+                hit &= t < ray[:, 3]
+            else:
+                hit = t < ray[:, 2]
             hits.append(pos[hit])
             if w is not None:
                 weights.append(np.repeat(w[k0:k1], runs)[hit])
-        out: FloatArray = np.zeros(len(origin))
-        out[order] = np.bincount(np.concatenate(hits) if hits else np.zeros(0, np.int64),
-                                 weights=np.concatenate(weights) if w is not None and weights else None,
-                                 minlength=len(origin))
-        return out
+        return settled + np.bincount(np.concatenate(hits) if hits else np.zeros(0, np.int64),
+                                     weights=np.concatenate(weights) if w is not None and weights else None,
+                                     minlength=len(key))
 
     def _free_ends(self, level: int) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
         """Whether each wall's first and second end is free: no other wall of the level ends there."""
@@ -205,11 +292,23 @@ class SweepCounter:
 
 #: Reaches (m) that split an origin's rays into rows of their own.
 _REACH_M = np.array([1.0, 3.0, 10.0, 30.0])
+#: Rows of one origin's rays (:meth:`SweepCounter.fan`) by reach, each half as far again as the last (by log).
+_FAN_ROWS_PER_E = 1.0 / np.log(1.5)
+#: Relative margin within which a pair's outcome is left to the test of each ray rather than settled.
+_MARGIN = 1e-6
 #: (Ray, wall) pairs tested at once: their working arrays (about 100 bytes a pair) fit in a core's cache.
 _BLOCK_RAYS = 1 << 15
 #: Batches of at least this many rays are counted in threads.
 _SPLIT_RAYS = 20_000
 _THREADS = min(2, os.cpu_count() or 1)
+
+
+def _near_far(ax: FloatArray, ay: FloatArray, sx: FloatArray, sy: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """Distance from the origin to the nearest and the farthest point of each segment a -> a + s."""
+    along = np.clip(-(ax * sx + ay * sy) / np.maximum(sx * sx + sy * sy, 1e-300), 0.0, 1.0)
+    near = np.hypot(ax + along * sx, ay + along * sy)
+    far = np.maximum(np.hypot(ax, ay), np.hypot(ax + sx, ay + sy))
+    return near, far
 
 
 def _runs(first: IntArray, last: IntArray) -> tuple[IntArray, IntArray]:

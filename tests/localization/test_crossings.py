@@ -119,6 +119,27 @@ def test_sweep_equals_exact_counts() -> None:
     assert (sweep.count(o, np.ones(3000, int), xy, lo, hi) == piece).all()
 
 
+def test_a_fan_counts_what_count_counts() -> None:
+    # The localizer's path (one origin, its rays sorted once, pairs settled by reach) against the
+    # general one, stretch by stretch: the same counts, also for rays of zero length or stretch.
+    rng = np.random.default_rng(11)
+    walls = {1: _random_walls(rng, 250), 2: _random_walls(rng, 150)}
+    origins = rng.uniform(20, 80, (3, 2))
+    sweep = SweepCounter(origins, walls, weights={1: rng.uniform(1, 9, 250), 2: rng.uniform(1, 9, 150)})
+    plain = SweepCounter(origins, walls)
+    xy = np.vstack([rng.uniform(-20, 120, (4000, 2)), origins[1]])
+    n = len(xy)
+    f0 = {1: np.where(rng.random(n) < 0.5, 0.0, rng.uniform(0, 1, n)), 2: rng.uniform(0, 1, n)}
+    f1 = {lv: np.where(rng.random(n) < 0.2, f0[lv], np.minimum(f0[lv] + rng.uniform(0, 1, n), 1.0)) for lv in f0}
+    d = np.hypot(xy[:, 0] - origins[1, 0], xy[:, 1] - origins[1, 1])
+    for counter in (plain, sweep):
+        want = sum(counter.count(np.ones(n, int), np.full(n, lv), xy, f0[lv] * d, f1[lv] * d) for lv in (1, 2))
+        got = counter.fan(1, xy, {lv: (f0[lv], f1[lv]) for lv in (1, 2)})
+        np.testing.assert_allclose(got, want, rtol=1e-12)
+        if counter is plain:
+            assert (got == want).all() and want.max() > 5
+
+
 def test_sweep_weights_levels_and_far_rays() -> None:
     walls = {1: np.array([[2.0, -1, 2, 1], [4, -1, 4, 1], [6, -1, 6, 1]]), 2: np.array([[3.0, -1, 3, 1]])}
     sweep = SweepCounter(np.zeros((1, 2)), walls, weights={1: np.array([1.0, 10, 100]), 2: np.array([5.0])})

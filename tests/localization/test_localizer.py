@@ -222,10 +222,25 @@ def test_a_damaged_cache_entry_is_recomputed_and_replaced(damage: str, sample_ma
     with np.load(next(cache.glob("*.npz"))) as data:
         assert {"dist", "walls", "floors"} <= set(data.files)
 @pytest.mark.realdata
+def test_the_localizer_geometry_is_that_of_the_model_fit(real_data: Path) -> None:
+    # The localizer fans out from each AP to its candidates (LinkGeometry.fan); the model fit and
+    # the AP localizer ask LinkGeometry.links. On a map of several levels (links through floors)
+    # they must agree to the last bit, or a map would predict other values than were fitted.
+    aps = OsmAgMap.from_document(read_osm(real_data / "AP_MAP.osm"))
+    loc = Localizer(aps, warm=False)
+    xy, level, z = loc._cand_xy, loc._cand_level, loc._cand_z
+    for ap in range(0, len(loc.aps), 5):
+        fan = loc._links.fan(ap, xy, level, z)
+        links = loc._links.links(np.full(len(xy), ap), xy, level, z)
+        for a, b in zip(fan, links, strict=True):
+            np.testing.assert_array_equal(a, b)
+        assert links[2].max() > 10 and (links[3] > 0).any()
+
+
+@pytest.mark.realdata
 def test_a_cold_first_fix_is_the_warm_fix(real_data: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    # A cold localizer counts the walls of all a scan's heard APs at once, on the spot; a warm one
-    # counted them AP by AP at load. On a map of several levels (links through floors) the fixes
-    # must be the same to the last bit, not only close.
+    # A cold localizer counts the walls of a scan's heard APs on the spot; a warm one counted them
+    # for every AP at load. The fixes must be the same to the last bit, not only close.
     monkeypatch.setenv("OSMAG_WIFI_CACHE", "off")
     aps = OsmAgMap.from_document(read_osm(real_data / "AP_MAP.osm"))
     tests = OsmAgMap.from_document(read_osm(real_data / "FingerprintedAreas.osm"))
