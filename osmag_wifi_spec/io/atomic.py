@@ -325,8 +325,8 @@ def _renameat2() -> Callable[[int, bytes, int, bytes, int], int] | None:
 
 
 @contextlib.contextmanager
-def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _Staged]]:
-    """Open a temporary file beside ``path``'s target; when the block succeeds it is synced and kept, else removed."""
+def _staging(path: str | Path, *, overwrite: bool, durable: bool = True) -> Iterator[tuple[BinaryIO, _Staged]]:
+    """A temporary file beside the target of ``path``: synced (if ``durable``) and kept if the block succeeds."""
     given = Path(path)
     target = output_target(given)
     _check_target(given, target, overwrite=overwrite)
@@ -340,7 +340,8 @@ def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _
         with os.fdopen(fd, "wb") as fh:
             yield fh, staged
             fh.flush()
-            os.fsync(fh.fileno())
+            if durable:
+                os.fsync(fh.fileno())
         _copy_mode(target, Path(tmp_name))
     except BaseException as exc:
         _remove([tmp_name])
@@ -350,13 +351,16 @@ def _staging(path: str | Path, *, overwrite: bool) -> Iterator[tuple[BinaryIO, _
 
 
 @contextlib.contextmanager
-def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[BinaryIO]:
+def atomic_output(path: str | Path, *, overwrite: bool = False, durable: bool = True) -> Iterator[BinaryIO]:
     """Open a temporary file that replaces ``path`` only when the block succeeds.
 
     A crash or exception inside the block leaves no partial output: the
     temporary file is removed and ``path`` is untouched. Without
     ``overwrite``, a file at ``path`` is never replaced, also one that
     appeared while the block ran (an :class:`OsmAgFileError` then).
+    Without ``durable`` the data is not synced to disk before the rename:
+    quicker, but a power cut soon after may leave a damaged file under the
+    name (for caches, which check what they read).
 
     Examples
     --------
@@ -367,14 +371,14 @@ def atomic_output(path: str | Path, *, overwrite: bool = False) -> Iterator[Bina
     >>> target.read_bytes()
     b'hello'
     """
-    with _staging(path, overwrite=overwrite) as (fh, staged):
+    with _staging(path, overwrite=overwrite, durable=durable) as (fh, staged):
         yield fh
     staged.rename()
 
 
-def write_bytes_atomic(path: str | Path, data: bytes, *, overwrite: bool = False) -> None:
+def write_bytes_atomic(path: str | Path, data: bytes, *, overwrite: bool = False, durable: bool = True) -> None:
     """Write ``data`` to ``path`` atomically (see :func:`atomic_output`)."""
-    with atomic_output(path, overwrite=overwrite) as fh:
+    with atomic_output(path, overwrite=overwrite, durable=durable) as fh:
         fh.write(data)
 
 

@@ -12,7 +12,6 @@ any failure to read or write it only means the work is done again.
 from __future__ import annotations
 
 import contextlib
-import io
 import logging
 import os
 import zipfile
@@ -22,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from osmag_wifi_spec.io.atomic import write_bytes_atomic
+from osmag_wifi_spec.io.atomic import atomic_output
 
 log = logging.getLogger(__name__)
 
@@ -67,11 +66,11 @@ def save_arrays(key: str, arrays: dict[str, npt.NDArray[np.generic]]) -> None:
     folder = cache_dir()
     if folder is None:
         return
-    buffer = io.BytesIO()
-    np.savez(buffer, **arrays)  # type: ignore[arg-type]
     try:
         folder.mkdir(parents=True, exist_ok=True)
-        write_bytes_atomic(folder / f"{key}{_SUFFIX}", buffer.getvalue(), overwrite=True)
+        # Not synced: a damaged entry is found on reading and recomputed, and syncing 13 MB costs a load 0.1 s.
+        with atomic_output(folder / f"{key}{_SUFFIX}", overwrite=True, durable=False) as fh:
+            np.savez(fh, **arrays)  # type: ignore[arg-type]
         entries = sorted(folder.glob(f"*{_SUFFIX}"), key=lambda p: p.stat().st_mtime, reverse=True)
         for old in entries[MAX_ENTRIES:]:
             old.unlink(missing_ok=True)
