@@ -103,11 +103,24 @@ def bench_two_band(args: argparse.Namespace) -> None:
                   f"{statistics.median(loads):.3f} s), first fix after it {min(firsts) * 1e3:.1f} ms (median "
                   f"{statistics.median(firsts) * 1e3:.1f} ms); {loc.candidates} candidates (targets: load 1 s, "
                   "first fix 100 ms)")
-        times = []
+        times, heard = [], []
         for s in scans:
             t = time.perf_counter()
-            loc.locate(s)
+            heard.append(len(loc.locate(s).aps_used))
             times.append(time.perf_counter() - t)
+        # The cold first fix grows with the APs a scan hears: time it for scans hearing 5, the median and 15.
+        for k in sorted({5, int(statistics.median(heard)), 15}):
+            if k not in heard:
+                continue
+            scan, firsts = scans[heard.index(k)], []
+            for _ in range(args.repeat):
+                cold = Localizer.from_file(ap_map, warm=False)
+                t = time.perf_counter()
+                cold.locate(scan)
+                firsts.append(time.perf_counter() - t)
+            print(f"  no warm-up, first fix of a scan hearing {k} APs: {min(firsts) * 1e3:.1f} ms (median "
+                  f"{statistics.median(firsts) * 1e3:.1f} ms; the scans hear {statistics.median(heard):.0f} APs "
+                  "in the median)")
         print(f"  per fix (warm): median {statistics.median(times) * 1e3:.2f} ms, p95 "
               f"{np.percentile(times, 95) * 1e3:.2f} ms over {len(scans)} scans (target 5 ms)")
         lines = folder / "scans.jsonl"
