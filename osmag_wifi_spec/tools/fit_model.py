@@ -105,13 +105,13 @@ def fit_model(
 
         if format is OutputFormat.json:
             typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
-                                   **report_json(selfcal, m.require_frame())}, indent=2))
+                                   "known_aps": len(known), **report_json(selfcal, m.require_frame())}, indent=2))
         else:
             typer.echo("\n".join(report_lines(survey, output, selfcal)))
         return
     if format is OutputFormat.json:
         typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
-                               **result.to_json()}, indent=2))
+                               "known_aps": len(known), **result.to_json()}, indent=2))
         return
     _print_text(survey, output, len(known), result, stored, method)
 

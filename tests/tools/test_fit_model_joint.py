@@ -95,7 +95,8 @@ def test_fit_model_json_reports_the_self_calibration(world: dict[str, Path], run
     doc = json.loads(result.stdout)
     sc = doc["self_calibration"]
     assert doc["stored"] == "self-calibrated" and set(doc["joint"]) == {"2G4", "5G"}
-    assert sc["aps_placed"] == 3 and sc["aps_known"] == 0 and sc["rounds"] >= 2 and len(sc["aps"]) == 3
+    assert sc["aps_placed"] == 3 and sc["aps_known"] == doc["known_aps"] == 0
+    assert sc["rounds"] >= 2 and len(sc["aps"]) == 3
     assert all(ap["level"] in (1, 2) and ap["sigma_m"] > 0 for ap in sc["aps"])
     assert {"RSSI0", "n", "wall_loss", "floor_loss"} <= set(doc["joint"]["5G"]["se"])
 

@@ -63,6 +63,7 @@ def test_fit_model_stores_the_model_and_changes_nothing_else(offline: dict[str, 
     assert doc["stored"] == "two-stage" and set(doc["censored"]) == {"2G4", "5G"}
     assert {"RSSI0", "n", "wall_loss", "floor_loss", "sigma", "se"} <= set(doc["censored"]["5G"])
     assert doc["links"] > 1000 and doc["censored_links"] > 0
+    assert doc["known_aps"] == len(OsmAgMap.from_document(read_osm(samples / "building.osm")).access_points)
 
 
 def test_localize_aps_writes_ap_nodes_and_keeps_everything_else(offline: dict[str, Path]) -> None:
