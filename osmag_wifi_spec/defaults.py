@@ -57,7 +57,8 @@ class KnnStyle(StrEnum):
 
 #: Neighbours of the weighted-KNN baseline.
 DEFAULT_K = 3
-#: The KNN distance: the best on area-held-out splits of real and simulated surveys (docs/results.md).
+#: The KNN distance: the best on the simulated area-held-out splits and the real blocks, and within
+#: the noise of ``scan`` under the real walks (docs/results.md).
 DEFAULT_KNN_STYLE = KnnStyle.powed
 #: Spatial blocks of ``evaluate --cv blocks`` without a number.
 DEFAULT_BLOCKS = 6
