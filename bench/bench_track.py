@@ -9,9 +9,10 @@ Prints, for the issue's targets:
   other folds (6 folds), causal and smoothed, against each scan located alone;
 * simulated walks through the real building: the survey simulator's readings
   along its robot path (0.7 m/s, a scan every 2 s, 40 scans a walk) from the
-  48 APs of AP_MAP.osm, located on an AP map of those APs with the paper's
-  model (so the physics differ from the simulation's), on several seeds and
-  in a second world with other physics (8 dB shadowing); causal without and
+  48 APs of AP_MAP.osm, located on the AP map the pipeline makes from a
+  simulated survey of 1,500 scans of the same world (``fit-model`` with no AP
+  given, then ``localize-aps``), on several seeds and in a second world with
+  other physics (8 dB shadowing); causal without and
   with odometry (``simulate --walks``'s: true steps with 3 % scale error and
   5 cm noise, rotated by an unknown heading), and smoothed;
 * the median time of one update on the real AP map, the share of errors
@@ -95,14 +96,17 @@ WORLDS = {
 
 
 def world_ap_map(seed: int, sigma: float, tmp: Path) -> OsmAgMap:
-    """The AP map the pipeline places from a simulated survey of 1500 scans (localize-aps)."""
+    """The AP map the pipeline places from a simulated survey of 1500 scans: fit-model (no AP given), localize-aps."""
     base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
     truth = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False).access_points
     survey = simulate.simulate_survey(base, truth, points=1500, sigma=sigma, seed=seed)
     simulate.apply_survey(base, survey)
     (tmp / "survey.osm").write_bytes(base.document.to_bytes())
-    subprocess.run([sys.executable, "-m", "osmag_wifi_spec", "-q", "localize-aps", str(tmp / "survey.osm"),
-                    "-o", str(tmp / "aps.osm"), "--overwrite"], check=True, stdout=subprocess.DEVNULL)
+    tool = [sys.executable, "-m", "osmag_wifi_spec", "-q"]
+    subprocess.run([*tool, "fit-model", str(tmp / "survey.osm"), "-o", str(tmp / "fitted.osm"), "--overwrite"],
+                   check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([*tool, "localize-aps", str(tmp / "fitted.osm"), "-o", str(tmp / "aps.osm"), "--overwrite"],
+                   check=True, stdout=subprocess.DEVNULL)
     return OsmAgMap.from_document(read_map_document(tmp / "aps.osm"), warn=False)
 
 
