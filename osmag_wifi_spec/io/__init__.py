@@ -12,7 +12,9 @@ from pathlib import Path
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement
-from osmag_wifi_spec.io.pbf import OSMIUM_SUFFIXES, read_osmium
+
+#: File name endings read through pyosmium instead of lxml.
+OSMIUM_SUFFIXES = (".pbf", ".o5m", ".opl")
 
 __all__ = ["OsmDocument", "OsmElement", "read_map_document", "read_osm"]
 
@@ -21,5 +23,8 @@ def read_map_document(path: str | Path) -> OsmDocument:
     """Read a map: .osm XML losslessly, PBF/O5M/OPL read-only through pyosmium."""
     p = Path(path)
     if p.name.lower().endswith(OSMIUM_SUFFIXES):
+        # Imported here: pyosmium costs 4 MB and 10 ms that an .osm file never needs.
+        from osmag_wifi_spec.io.pbf import read_osmium
+
         return read_osmium(p)
     return read_osm(p)

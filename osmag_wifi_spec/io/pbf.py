@@ -22,9 +22,6 @@ from osmag_wifi_spec.io.osm_xml import Item, OsmDocument, OsmElement, XmlStyle, 
 if TYPE_CHECKING:
     from osmium.osm.types import OSMEntity
 
-#: File name endings read through pyosmium instead of lxml.
-OSMIUM_SUFFIXES = (".pbf", ".o5m", ".opl")
-
 _EPOCH = datetime(1970, 1, 1, tzinfo=UTC)
 #: pyosmium gives a member's type as one letter; OSM XML spells it out.
 _MEMBER_TYPES = {"n": "node", "w": "way", "r": "relation"}

@@ -1,12 +1,14 @@
 """The JSON Schema documents of the specification, and a fast way to apply them.
 
 The schemas ship as package data and load through :mod:`importlib.resources`.
-``jsonschema`` is the reference: it checks the schemas themselves and words
-every violation message.  But it costs about a millisecond per survey node,
-and a survey has thousands.  So :class:`TagSchema` first screens tags with a
-predicate compiled from the schema (for the small subset of JSON Schema that
-tag schemas use), and asks ``jsonschema`` only about nodes that fail.  The
-test suite checks, on random tag sets, that both always agree.
+``jsonschema`` is the reference: it words every violation message (the test
+suite checks the schemas themselves against the metaschema).  But it costs
+about a millisecond per survey node, and a survey has thousands.  So
+:class:`TagSchema` first screens tags with a predicate compiled from the
+schema (for the small subset of JSON Schema that tag schemas use), and asks
+``jsonschema`` only about nodes that fail; it is imported only then, as it
+takes 3.5 MB and 50 ms that a valid map never needs.  The test suite checks,
+on random tag sets, that both always agree.
 
 Subschemas of ``patternProperties`` apply to each property on its own, so
 :meth:`TagSchema.value_predicate` lets callers check the thousands of
@@ -19,11 +21,12 @@ import json
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from importlib import resources
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import jsonschema
+if TYPE_CHECKING:
+    import jsonschema
 
 #: Schema documents shipped with the package, by short name.
 SCHEMA_NAMES = ("fingerprint-node", "ap-node", "fix-node", "root-node", "scan")
@@ -40,7 +43,6 @@ def load_schema(name: str) -> dict[str, Any]:
         raise KeyError(f"no schema {name!r}; known: {', '.join(SCHEMA_NAMES)}")
     res = resources.files("osmag_wifi_spec.spec").joinpath(f"schemas/{name}.schema.json")
     schema: dict[str, Any] = json.loads(res.read_text("utf-8"))
-    jsonschema.Draft202012Validator.check_schema(schema)
     return schema
 
 
@@ -184,11 +186,16 @@ class TagSchema:
     def __init__(self, schema: Mapping[str, Any]) -> None:
         self.schema = schema
         self._defs = schema.get("$defs", {})
-        self._reference = jsonschema.Draft202012Validator(schema)
         self._predicate = compile_predicate(schema, self._defs)
         self._patterns = [
             (re.compile(p), sub) for p, sub in schema.get("patternProperties", {}).items()
         ]
+
+    @cached_property
+    def _reference(self) -> jsonschema.Draft202012Validator:
+        import jsonschema
+
+        return jsonschema.Draft202012Validator(self.schema)
 
     def is_valid(self, tags: Mapping[str, str]) -> bool:
         """Whether ``tags`` satisfy the schema (same verdict as jsonschema)."""
@@ -218,6 +225,8 @@ class TagSchema:
             if rx.search(key):
                 p = compile_predicate(sub, self._defs)
                 if p is None:
+                    import jsonschema
+
                     validator = jsonschema.Draft202012Validator({"$defs": self._defs, **sub})
                     return lambda v: bool(validator.is_valid(v))
                 return p

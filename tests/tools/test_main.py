@@ -51,6 +51,29 @@ def test_help_imports_no_numerical_library() -> None:
     assert out.stdout.split() == [], out.stdout + out.stderr
 
 
+# validate, info and compact of an .osm map in a fresh interpreter; then which modules it imported that
+# the map does not need (osmium reads PBF; jsonschema words schema violations, of which it has none).
+_MAP_IMPORTS = """
+import contextlib, io, sys
+from osmag_wifi_spec.tools import main
+with contextlib.redirect_stdout(io.StringIO()), contextlib.suppress(SystemExit):
+    main.app(sys.argv[1:], prog_name="osmag-tool")
+print(" ".join(sorted(m for m in ("scipy", "osmium", "jsonschema", "matplotlib", "rich.progress")
+                      if m in sys.modules)))
+"""
+
+
+@pytest.mark.parametrize("command", ["validate", "info", "compact"])
+def test_reading_an_osm_map_imports_only_what_it_needs(command: str, samples: Path, tmp_path: Path) -> None:
+    # Each of these modules is megabytes of memory that every run would hold, whatever the map.
+    args = [command, str(samples / "building.osm"), *(["-o", str(tmp_path / "out.osm")] if command == "compact" else [])]
+    out = subprocess.run([sys.executable, "-c", _MAP_IMPORTS, *args], cwd=ROOT, capture_output=True, text=True,
+                         check=True, env={**os.environ, "PYTHONPATH": str(ROOT)})
+    assert out.stdout.split() == [], out.stdout + out.stderr
+    if command == "compact":
+        assert (tmp_path / "out.osm").is_file(), out.stderr
+
+
 def test_version(runner: CliRunner) -> None:
     result = runner.invoke(app, ["--version"])
     assert result.exit_code == 0 and result.stdout.startswith("osmag-tool 0.")
