@@ -19,12 +19,15 @@ OSMIUM_SUFFIXES = (".pbf", ".o5m", ".opl")
 __all__ = ["OsmDocument", "OsmElement", "read_map_document", "read_osm"]
 
 
-def read_map_document(path: str | Path) -> OsmDocument:
-    """Read a map: .osm XML losslessly, PBF/O5M/OPL read-only through pyosmium."""
+def read_map_document(path: str | Path, *, keep_bytes: bool = True) -> OsmDocument:
+    """Read a map: .osm XML losslessly, PBF/O5M/OPL read-only through pyosmium.
+
+    ``keep_bytes=False``: hold no copy of an .osm file (see :func:`read_osm`).
+    """
     p = Path(path)
     if p.name.lower().endswith(OSMIUM_SUFFIXES):
         # Imported here: pyosmium costs 4 MB and 10 ms that an .osm file never needs.
         from osmag_wifi_spec.io.pbf import read_osmium
 
         return read_osmium(p)
-    return read_osm(p)
+    return read_osm(p, keep_bytes=keep_bytes)

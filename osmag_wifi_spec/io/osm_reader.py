@@ -3,7 +3,10 @@
 lxml (libxml2) parses and checks the file.  Every top-level item then gets
 the exact bytes it spans in the file (when each item starts on a line of its
 own, as JOSM writes them), so unchanged items are written back verbatim; the
-items hold views of the file's bytes, so those are in memory once.
+items hold views of the file's bytes, so those are in memory once. Commands
+that write little or nothing (validate, info, compact) read with
+``keep_bytes=False``: the file is read a slice at a time, and items hold
+where their bytes are in it.
 
 Validation is interactive, and a 10 MB survey holds some 200,000 ``<tag>``
 elements; building and walking an lxml element for each costs most of the
@@ -23,22 +26,27 @@ Tests check both paths give the same document.
 from __future__ import annotations
 
 import operator
+import os
 import re
+import stat
+from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import accumulate, chain, compress, filterfalse, pairwise, repeat
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 import numpy.typing as npt
 from lxml import etree
 
-from osmag_wifi_spec.errors import OsmAgParseError
-from osmag_wifi_spec.io.files import read_input_bytes
+from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.io.files import input_stat, read_input_bytes
 from osmag_wifi_spec.io.osm_xml import (
     OSM_START_TAG,
     UPLOAD_VALUES,
     ElementKind,
+    FileSource,
+    FileSpan,
     Item,
     OsmDocument,
     OsmElement,
@@ -49,8 +57,15 @@ from osmag_wifi_spec.io.osm_xml import (
 )
 
 
-def read_osm(path: str | Path) -> OsmDocument:
+def read_osm(path: str | Path, *, keep_bytes: bool = True) -> OsmDocument:
     """Read an .osm XML file losslessly.
+
+    ``keep_bytes=False`` holds no copy of a regular file's bytes, for a
+    command that reads more than it writes: the file is read a slice at a
+    time, and writing the document reads its untouched objects from the file
+    again (refusing a file that changed meanwhile; see
+    :class:`~osmag_wifi_spec.io.osm_xml.FileSource`). A pipe, and a file
+    whose odd spelling takes the plain path, are held whole all the same.
 
     Raises
     ------
@@ -61,6 +76,18 @@ def read_osm(path: str | Path) -> OsmDocument:
         the line and column.
     """
     p = Path(path)
+    if not keep_bytes and stat.S_ISREG(input_stat(p).st_mode):
+        try:
+            f = p.open("rb")  # closed by the with below
+        except OSError as exc:
+            raise OsmAgFileError(f"cannot read: {exc.strerror or exc}", path=p) from None
+        with f, bulk_allocation():
+            source = FileSource(p, os.fstat(f.fileno()))
+            style = XmlStyle.detect(f.read(4096))
+            f.seek(0)
+            doc = _parse_fast(f, source, style, p)
+        if doc is not None:
+            return doc
     return parse_osm_bytes(read_input_bytes(p), path=p)
 
 
@@ -70,52 +97,101 @@ def parse_osm_bytes(data: bytes, *, path: Path | None = None, fast: bool = True)
     ``fast=False`` forces the plain path, where lxml reads every tag.
     """
     with bulk_allocation():
-        return _parse_osm_bytes(data, path, fast)
+        style = XmlStyle.detect(data[:4096])
+        doc = _parse_fast(data, None, style, path) if fast else None
+        return doc if doc is not None else _parse_plain(data, style, path)
 
 
-def _parse_osm_bytes(data: bytes, path: Path | None, fast: bool) -> OsmDocument:
-    style = XmlStyle.detect(data[:4096])
-    split = _split_tags(data, style.quote) if fast else None
-    if split is not None:
-        root = _parse_xml(split.skeleton, None, quiet=True)
-        if root is None or not _flat_skeleton(root):
-            split = None  # let the full parse word the error, or read the odd nesting
+def _parse_fast(data: bytes | BinaryIO, source: FileSource | None, style: XmlStyle,
+                path: Path | None) -> OsmDocument | None:
+    """The fast path (tags cut out by regex, the skeleton parsed by lxml), or None where the plain path must read.
+
+    ``data`` is the file's bytes, whose views the items keep; or the file,
+    open at its start, whose spans in ``source`` they keep.
+    """
+    size = source.size if source is not None else None
+    split = _split_tags(data, style.quote, size)
     if split is None:
-        root = _parse_xml(data, path)
+        return None
+    root = _parse_xml(split.skeleton, None, quiet=True)
+    if root is None or not _flat_skeleton(root):
+        return None  # let the full parse word the error, or read the odd nesting
+    _check_root(root, path)
+    children = list(root)
+    sk = split.skeleton
+    starts = _locate_elements(sk, children)
+    if starts is None:
+        starts = _locate_items(sk, children)
+    if starts is None:
+        return None
+    # Cutting tags out removed no newline: skeleton lines are file lines.
+    lines = _line_numbers(sk, starts)
+    spans = _skeleton_spans(split, root, children, starts, lines)
+    cut = _assign_cut(split, children, starts)
+    if cut is None:
+        return None  # a cut-out tag did not sit inside its element: read it all with lxml
+    del split  # the tags and references now belong to the items
+    # Items keep views into the file's bytes, not copies of them: one copy of the file in memory;
+    # or, with no copy, where they are in the file.
+    view = memoryview(data) if isinstance(data, bytes) else None
+    items: list[Item] = []
+    for j, el in enumerate(children):
+        tag = el.tag
+        raw: memoryview | FileSpan | None = None
+        if spans is not None:
+            a, b = spans[1][j]
+            raw = view[a:b] if view is not None else FileSpan(source, a, b)  # type: ignore[arg-type]
+        if tag in ("node", "way", "relation"):
+            element = _read_element(el, lines[j], path, cut[j])
+            element.raw = raw
+            items.append(element)
+        else:
+            name = tag if isinstance(tag, str) else ""
+            if isinstance(raw, FileSpan):
+                assert not isinstance(data, bytes)
+                text = raw.read(data)
+            else:
+                text = (bytes(raw) if raw is not None
+                        else etree.tostring(el, encoding="unicode", with_tail=False).encode("utf-8"))
+            items.append(RawItem(text, lines[j], name))
+    # The prolog and what follows the last item hold no cut-out piece: the skeleton's are the file's.
+    head, _ = _root_bounds(sk, root)
+    head_span = (head.start(), head.end()) if head is not None else None
+    if spans is None:
+        # Items do not each start on a line of their own: keep the data, not the bytes.
+        return OsmDocument(
+            osm_attrs=dict(root.attrib), items=items, style=style,
+            prolog=_prolog_without_items(sk, root), epilogue=None, path=path, head_span=head_span,
+        )
+    prolog, _, epilogue = spans
+    return OsmDocument(
+        osm_attrs=dict(root.attrib), items=items, style=style,
+        prolog=prolog, epilogue=epilogue, path=path, head_span=head_span,
+    )
+
+
+def _parse_plain(data: bytes, style: XmlStyle, path: Path | None) -> OsmDocument:
+    """The plain path: lxml reads every tag."""
+    root = _parse_xml(data, path)
     assert root is not None
     _check_root(root, path)
     children = list(root)
-    buf = split.skeleton if split is not None else data
-    starts = _locate_elements(buf, children) if split is not None else None
+    starts = _locate_items(data, children)
     if starts is None:
-        starts = _locate_items(buf, children)
-    if starts is None:
-        if split is not None:
-            return _parse_osm_bytes(data, path, False)
         lines = [c.sourceline for c in children]
         spans = None
     else:
-        # Cutting tags out removed no newline: skeleton lines are file lines.
-        lines = _line_numbers(buf, starts)
+        lines = _line_numbers(data, starts)
         spans = _item_spans(data, root, children, lines)
-        if spans is not None and split is None and not _spans_agree(data, spans[1], children):
+        if spans is not None and not _spans_agree(data, spans[1], children):
             spans = None  # an odd file (names inside comments...): keep the data, not the bytes
-    cut = None
-    if split is not None:
-        assert starts is not None
-        cut = _assign_cut(split, children, starts)
-        if cut is None:
-            # A cut-out tag did not sit inside its element: read it all with lxml.
-            return _parse_osm_bytes(data, path, False)
-    del split  # the tags and references now belong to the items
     items: list[Item] = []
-    # Items keep views into the file's bytes, not copies of them: one copy of the file in memory.
     view = memoryview(data)
     for j, el in enumerate(children):
         tag = el.tag
         raw = view[spans[1][j][0] : spans[1][j][1]] if spans is not None else None
         if tag in ("node", "way", "relation"):
-            element = _read_element(el, lines[j], path, cut[j] if cut is not None else None)
+            element = _read_element(el, lines[j], path, None)
             element.raw = raw
             items.append(element)
         else:
@@ -348,11 +424,15 @@ def _unsafe(body: bytes) -> bool:
 class _Split:
     skeleton: bytes
     #: Byte offset in the skeleton where each cut-out tag was.
-    tag_offsets: npt.NDArray[np.int64]
+    tag_offsets: npt.NDArray[np.signedinteger[Any]]
     tags: list[tuple[str, str]]
     #: Byte offset in the skeleton where each cut-out node reference was.
-    ref_offsets: npt.NDArray[np.int64]
+    ref_offsets: npt.NDArray[np.signedinteger[Any]]
     refs: list[str]
+    #: Byte offset in the file of each line's first byte (skeleton lines are file lines).
+    line_starts: npt.NDArray[np.signedinteger[Any]]
+    #: The file's length in bytes.
+    size: int
 
 
 _DECLARED = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*['"]([^'"]*)['"]""")
@@ -363,16 +443,42 @@ def _markup(piece: bytes) -> bool:
     return piece.isspace() or (piece.lstrip().startswith(b"<") and piece.rstrip().endswith(b">"))
 
 
-def _split_tags(data: bytes, quote: str) -> _Split | None:
-    """Cut the tags and node references out of ``data``; None where the regex's reading could differ from lxml's.
+def _chunks(source: bytes | BinaryIO) -> Iterator[bytes]:
+    """The file in slices of about :data:`_CHUNK` bytes, each ending after a newline (or at the end).
 
+    Slices end after a newline, so never inside a piece the regex could take
+    whole (a piece holding a newline is refused by :func:`_split_tags`).
+    """
+    if isinstance(source, bytes):
+        a = 0
+        while a < len(source):
+            nl = source.find(b"\n", a + _CHUNK)
+            b = len(source) if nl < 0 else nl + 1
+            yield source[a:b]
+            a = b
+        return
+    while chunk := source.read(_CHUNK):
+        yield chunk + source.readline()
+
+
+def _split_tags(source: bytes | BinaryIO, quote: str, size: int | None = None) -> _Split | None:
+    """Cut the tags and node references out of a file; None where the regex's reading could differ from lxml's.
+
+    ``source`` is the file's bytes, or the file open at its start (``size``
+    bytes long), which is then read a slice at a time and never held whole.
     The file is split by slices and in bytes: only the distinct cut-out pieces
     are decoded (lxml checks the skeleton's encoding).
     """
-    head = OSM_START_TAG.search(data, 0, 65536)
+    if size is None:
+        assert isinstance(source, bytes)
+        size = len(source)
+    chunks = _chunks(source)
+    first_chunk = next(chunks, b"")
+    # The <osm> start tag ends within 64 kB, so within the first slice; the declaration comes before it.
+    head = OSM_START_TAG.search(first_chunk, 0, 65536)
     if head is None:
         return None
-    declared = _DECLARED.match(data)
+    declared = _DECLARED.match(first_chunk)
     if declared is not None and declared.group(1).lower().replace(b"_", b"-") not in (b"utf-8", b"utf8"):
         return None  # the regex reads UTF-8; lxml honours other encodings
     rx = _CUT_RX[quote]
@@ -381,24 +487,25 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
     tags: list[tuple[str, str]] = []
     refs: list[str] = []
     pieces: list[bytes] = []  # the skeleton, between (and before) cut-out pieces
-    offsets: list[npt.NDArray[np.int64]] = []
-    is_ref: list[npt.NDArray[np.bool_]] = []
+    # 32-bit offsets where they fit: a survey has a million of them.
+    offset_type = np.int32 if size < 2**31 else np.int64
+    tag_offsets: list[npt.NDArray[np.signedinteger[Any]]] = []
+    ref_offsets: list[npt.NDArray[np.signedinteger[Any]]] = []
+    line_starts: list[npt.NDArray[np.signedinteger[Any]]] = [np.zeros(1, dtype=offset_type)]
     carry: list[bytes] = []  # bytes after the last cut so far
     n_lt = n_nl = done = 0
     a = 0
-    while a < len(data):
-        # Slices end after a newline, so never inside a piece the regex could
-        # take whole (a piece holding a newline is refused below).
-        nl = data.find(b"\n", max(a + _CHUNK, head.end()))
-        b = len(data) if nl < 0 else nl + 1
-        chunk = data[a:b]
+    for chunk in chain([first_chunk], chunks):
         if _unsafe(chunk[max(head.end() - a, 0) :]):
             return None
         n_lt += chunk.count(b"<")
-        n_nl += chunk.count(b"\n")
+        newlines = np.flatnonzero(np.frombuffer(chunk, dtype=np.uint8) == 10)
+        n_nl += len(newlines)
+        line_starts.append((newlines + (a + 1)).astype(offset_type))
+        del newlines
         parts = rx.split(chunk)
+        a += len(chunk)
         del chunk
-        a = b
         texts = parts[0::3]
         if len(texts) == 1:
             carry.append(texts[0])
@@ -414,8 +521,8 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
         complete = [first, *texts[1:-1]]
         pieces.append(b"".join(complete))
         ends = np.cumsum(np.fromiter(map(len, complete), dtype=np.int64, count=len(complete)))
-        offsets.append(ends + done)
-        done += int(ends[-1])
+        ends += done
+        done = int(ends[-1])
         cut_tags, cut_refs = parts[1::3], parts[2::3]
         ref_here = list(map(operator.is_not, cut_refs, repeat(None)))
         try:
@@ -423,12 +530,17 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
                 tags += map(read, compress(cut_tags, map(operator.not_, ref_here)))
                 numbers = list(map(bytes.decode, compress(cut_refs, ref_here)))
                 refs += map(ref_strings.setdefault, numbers, numbers)
+                is_ref = np.array(ref_here, dtype=bool)
+                tag_offsets.append(ends[~is_ref].astype(offset_type))
+                ref_offsets.append(ends[is_ref].astype(offset_type))
             else:
                 tags += map(read, cut_tags)
+                tag_offsets.append(ends.astype(offset_type))
         except ValueError:  # not UTF-8, or a reference lxml would refuse
             return None
-        is_ref.append(np.array(ref_here, dtype=bool))
     del read, ref_strings  # the distinct pieces' bytes
+    if a != size:
+        return None  # the file changed while it was read: the plain path reads it again, whole
     if not pieces:
         return None  # nothing to cut out: nothing to gain
     last = b"".join(carry)
@@ -448,12 +560,9 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
     # Nor may a value span lines: the skeleton must keep every line where it was.
     if n_nl != skeleton.count(b"\n"):
         return None
-    at = np.concatenate(offsets)
-    del offsets
-    if not refs:
-        return _Split(skeleton, at, tags, at[:0], refs)
-    ref_mask = np.concatenate(is_ref)
-    return _Split(skeleton, at[~ref_mask], tags, at[ref_mask], refs)
+    empty = np.zeros(0, dtype=offset_type)
+    return _Split(skeleton, np.concatenate([empty, *tag_offsets]), tags, np.concatenate([empty, *ref_offsets]),
+                  refs, np.concatenate(line_starts), size)
 
 
 # Children of top-level elements other than empty <nd>/<member>: a cut-out tag
@@ -646,6 +755,41 @@ def _item_spans(
         return None  # the first item shares the <osm> line
     spans = list(pairwise(offsets))
     return data[: offsets[0]], spans, data[close_line_start:]
+
+
+def _skeleton_spans(
+    split: _Split, root: etree._Element, children: list[etree._Element], starts: list[int], lines: list[int]
+) -> tuple[bytes, list[tuple[int, int]], bytes] | None:
+    """What :func:`_item_spans` finds in the file, found in the skeleton: the file need not be at hand.
+
+    Cut-out pieces lie inside elements (see :func:`_assign_cut`), so the
+    skeleton holds the file's bytes from each item's line start to the item,
+    before the first item and after the last; the file's line starts place them.
+    """
+    if not children:
+        return None
+    sk, line_starts = split.skeleton, split.line_starts
+    if not all(0 < ln <= len(line_starts) for ln in (min(lines), max(lines))):
+        return None
+    for start in starts:
+        line_start = sk.rfind(b"\n", 0, start) + 1
+        if _indent_end(sk, line_start) != start:
+            return None
+    if any(b <= a for a, b in pairwise(lines)):
+        return None
+    head, close = _root_bounds(sk, root)
+    if head is None or close < 0:
+        return None
+    close_line_start = sk.rfind(b"\n", 0, close) + 1
+    if sk[close_line_start:close].strip():
+        return None
+    shift = split.size - len(sk)  # the bytes cut out, all before the last line
+    offsets: list[int] = [*line_starts[np.asarray(lines) - 1].tolist(), close_line_start + shift]
+    if offsets[-1] <= offsets[-2]:
+        return None
+    if head.end() > offsets[0]:
+        return None  # the first item shares the <osm> line
+    return sk[: offsets[0]], list(pairwise(offsets)), sk[close_line_start:]
 
 
 def _sibling_marker(node: etree._Element) -> bytes:

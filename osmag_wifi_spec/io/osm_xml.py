@@ -27,13 +27,14 @@ from __future__ import annotations
 import contextlib
 import gc
 import hashlib
+import os
 import re
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import BinaryIO, Literal
 
-from osmag_wifi_spec.errors import OsmAgModelError, ReadOnlyDocumentError, clip
+from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, ReadOnlyDocumentError, clip
 from osmag_wifi_spec.io.atomic import write_bytes_atomic
 
 ElementKind = Literal["node", "way", "relation"]
@@ -182,6 +183,75 @@ _ESCAPES = {
 _NEEDS_ESCAPE = re.compile("[&<>\"'\n\r\t]")
 
 
+class FileSource:
+    """The regular file a document was read from, when the document holds no copy of its bytes.
+
+    Writing the document reads its untouched objects from the file again; a
+    file that changed since it was read (size, time, inode) is refused rather
+    than mixed with what was read.
+    """
+
+    __slots__ = ("_identity", "path", "size")
+
+    def __init__(self, path: Path, st: os.stat_result) -> None:
+        self.path = path
+        self.size = st.st_size
+        self._identity = (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns)
+
+    @contextlib.contextmanager
+    def open(self) -> Iterator[BinaryIO]:
+        """The file, open for reading, once checked to be the one that was read.
+
+        Raises
+        ------
+        OsmAgFileError
+            If the file is gone, unreadable, or changed since it was read.
+        """
+        try:
+            f = self.path.open("rb")  # closed by the with below
+        except OSError as exc:
+            raise OsmAgFileError(f"cannot read again: {exc.strerror or exc}", path=self.path) from None
+        with f:
+            st = os.fstat(f.fileno())
+            if (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns) != self._identity:
+                raise OsmAgFileError("changed while it was being read and written", path=self.path,
+                                     hint="run the command again once nothing else writes the file")
+            yield f
+
+
+class FileSpan:
+    """An object's bytes in its :class:`FileSource`, read when they are written (or compared)."""
+
+    __slots__ = ("end", "source", "start")
+
+    def __init__(self, source: FileSource, start: int, end: int) -> None:
+        self.source, self.start, self.end = source, start, end
+
+    def __len__(self) -> int:
+        return self.end - self.start
+
+    def read(self, f: BinaryIO) -> bytes:
+        """The bytes, from ``f``, the source opened with :meth:`FileSource.open`."""
+        f.seek(self.start)
+        return f.read(self.end - self.start)
+
+    def __bytes__(self) -> bytes:
+        with self.source.open() as f:
+            return self.read(f)
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, FileSpan):
+            return bytes(self) == bytes(other)
+        if isinstance(other, bytes | memoryview):
+            return bytes(self) == other
+        return NotImplemented
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"FileSpan({self.source.path}, {self.start}, {self.end})"
+
+
 @dataclass(eq=False)
 class OsmElement:
     """One node, way or relation, with its attributes and tags in file order.
@@ -200,8 +270,9 @@ class OsmElement:
     extra_children: list[bytes] = field(default_factory=list)
     #: 1-based line of the element's start tag in the source file.
     line: int | None = None
-    #: The element's bytes in the file (a view of the file's bytes, so that they are held once).
-    raw: bytes | memoryview | None = field(default=None, repr=False)
+    #: The element's bytes in the file: a view of the file's bytes (so that they are held once), or
+    #: where they are in the file, for a document that holds no copy of it (see :class:`FileSource`).
+    raw: bytes | memoryview | FileSpan | None = field(default=None, repr=False)
     _tag_dict: dict[str, str] | None = field(default=None, repr=False)
 
     @property
@@ -559,13 +630,19 @@ class OsmDocument:
         self._check_writable()
         style = self.style
         out: list[bytes | memoryview] = [self._header_bytes()]
-        for item in self.items:
-            if isinstance(item, RawItem):
-                out.append(item.text)
-            elif item.raw is not None:
-                out.append(item.raw)
-            else:
-                out.append(item.serialize(style).encode("utf-8"))
+        with contextlib.ExitStack() as stack:
+            source: BinaryIO | None = None  # opened at the first object read from the file
+            for item in self.items:
+                if isinstance(item, RawItem):
+                    out.append(item.text)
+                elif isinstance(item.raw, FileSpan):
+                    if source is None:
+                        source = stack.enter_context(item.raw.source.open())
+                    out.append(item.raw.read(source))
+                elif item.raw is not None:
+                    out.append(item.raw)
+                else:
+                    out.append(item.serialize(style).encode("utf-8"))
         out.append(
             self._epilogue
             if self._epilogue is not None

@@ -36,7 +36,7 @@ def number_in(lo: float, hi: float, unit: str) -> Callable[[float | None], float
 
 
 def load_map(path: Path, *, written: bool = False, needs: Literal["fingerprint", "AP"] | None = None,
-             warn: bool = True) -> OsmAgMap:
+             warn: bool = True, keep_bytes: bool = True) -> OsmAgMap:
     """Read a map file and build its model (errors name the file).
 
     Defects the model works around are named in one warning line each. A map
@@ -48,7 +48,8 @@ def load_map(path: Path, *, written: bool = False, needs: Literal["fingerprint",
     to the command, whose message says what to give instead. A command reading
     several maps passes ``warn=False`` and calls :func:`warn_about` once all
     are loaded and checked, so that an error is never preceded by a warning
-    and a file given twice warns once.
+    and a file given twice warns once. ``keep_bytes=False`` holds no copy of
+    the file (see :func:`~osmag_wifi_spec.io.osm_reader.read_osm`).
 
     A command keeps its maps to the end, so their objects are moved out of the
     garbage collector's reach: later collections need not scan a survey's
@@ -57,7 +58,7 @@ def load_map(path: Path, *, written: bool = False, needs: Literal["fingerprint",
     from osmag_wifi_spec.io import read_map_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
-    m = OsmAgMap.from_document(read_map_document(path), warn=False)
+    m = OsmAgMap.from_document(read_map_document(path, keep_bytes=keep_bytes), warn=False)
     m.require_osmag_content()
     if written:
         m.require_unique_ids()  # before any warning: the error is the one line

@@ -25,7 +25,8 @@ def compact(map_file: MapFile, output: Output, overwrite: Overwrite = False,
     from osmag_wifi_spec.tools.common import input_size, load_map
 
     check_writable(output, overwrite=overwrite, inputs=[map_file])
-    m = load_map(map_file, written=True)
+    # Most of a survey is fingerprints, which are not written: the rest is read from the file again.
+    m = load_map(map_file, written=True, keep_bytes=False)
     before = input_size(map_file, m.document)
     compaction = compact_map(m)
     if not allow_upload:

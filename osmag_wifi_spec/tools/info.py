@@ -22,7 +22,7 @@ def info(map_file: MapFile, format: Format = OutputFormat.text) -> None:
     from osmag_wifi_spec.tools.common import input_size
     from osmag_wifi_spec.words import plural
 
-    m = OsmAgMap.from_document(read_map_document(map_file))
+    m = OsmAgMap.from_document(read_map_document(map_file, keep_bytes=False))  # no copy of the file
     m.require_osmag_content()
     s = summarize(m, input_size(map_file, m.document))
     if format is OutputFormat.json:

@@ -68,7 +68,7 @@ def validate_path(path: str | Path) -> Report:
     from osmag_wifi_spec.io import read_map_document
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
-    doc = read_map_document(path)
+    doc = read_map_document(path, keep_bytes=False)  # nothing is written: no copy of the file
     m = OsmAgMap.from_document(doc, warn=False)  # the report names each unplaced node
     m.require_osmag_content()
     return validate_map(m, path=str(path))

@@ -136,7 +136,7 @@ _LONG_ATTRIBUTE = re.compile(rb"""=\s*(?:'[^']{256}|"[^"]{256})""")
 
 
 def _may_have_long_tag(el: OsmElement) -> bool:
-    if el.raw is not None:
+    if isinstance(el.raw, bytes | memoryview):  # not a FileSpan, whose bytes are not in memory
         return _LONG_ATTRIBUTE.search(el.raw) is not None
     return max(map(len, chain.from_iterable(el.tags))) > MAX_TAG_LENGTH
 

@@ -231,6 +231,52 @@ def test_fast_reading_equals_lxml_reading_on_real_files(real_data: Path, name: s
     _same(parse_osm_bytes(data), parse_osm_bytes(data, fast=False))
 
 
+def _read_both_ways(path: Path) -> tuple[OsmDocument, OsmDocument] | type[Exception]:
+    """The file read with and without a copy of its bytes, or the error both readings raise alike."""
+    try:
+        kept = read_osm(path)
+    except OsmAgParseError as exc:
+        with pytest.raises(OsmAgParseError) as again:
+            read_osm(path, keep_bytes=False)
+        assert str(again.value) == str(exc)
+        return OsmAgParseError
+    return kept, read_osm(path, keep_bytes=False)
+
+
+def test_reading_without_a_copy_of_the_file_reads_the_same(samples: Path, tmp_path: Path) -> None:
+    # validate and info hold no copy of the file; compact reads the objects it keeps from it again.
+    paths = [samples / "building.osm", *sorted((samples / "invalid").glob("*.osm"))]
+    read = 0
+    for path in paths:
+        both = _read_both_ways(path)
+        if both is OsmAgParseError:
+            continue
+        kept, streamed = both  # type: ignore[misc]
+        _same(kept, streamed)
+        assert streamed.to_bytes() == path.read_bytes(), path.name
+        read += 1
+    assert read > 20
+
+
+@pytest.mark.realdata
+@pytest.mark.parametrize("name", REAL_FILES)
+def test_reading_real_files_without_a_copy_reads_the_same(real_data: Path, name: str) -> None:
+    kept, streamed = _read_both_ways(real_data / name)  # type: ignore[misc]
+    _same(kept, streamed)
+    assert all(not isinstance(e.raw, memoryview) for e in streamed.elements()), "no view of a copy of the file"
+    assert streamed.to_bytes() == (real_data / name).read_bytes()
+
+
+def test_a_file_changed_since_it_was_read_is_not_written_from(samples: Path, tmp_path: Path) -> None:
+    path = tmp_path / "m.osm"
+    path.write_bytes((samples / "building.osm").read_bytes())
+    doc = read_osm(path, keep_bytes=False)
+    path.write_bytes(path.read_bytes().replace(b"name", b"label"))  # someone saved it meanwhile
+    with pytest.raises(OsmAgFileError, match="changed while it was being read"):
+        doc.write(tmp_path / "out.osm")
+    assert not (tmp_path / "out.osm").exists()
+
+
 @pytest.mark.parametrize(
     "body",
     [
@@ -256,9 +302,11 @@ def test_fast_reading_equals_lxml_reading_on_real_files(real_data: Path, name: s
         "  </way>\n",
     ],
 )
-def test_fast_path_never_reads_differently(body: str) -> None:
+def test_fast_path_never_reads_differently(body: str, tmp_path: Path) -> None:
     data = ("<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n" + body + "</osm>\n").encode()
     _same(parse_osm_bytes(data), parse_osm_bytes(data, fast=False))
+    (tmp_path / "m.osm").write_bytes(data)
+    _same(parse_osm_bytes(data), read_osm(tmp_path / "m.osm", keep_bytes=False))
 
 
 H = b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"

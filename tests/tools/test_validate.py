@@ -87,14 +87,15 @@ def test_folder_and_pbf(tmp_path: Path, runner: CliRunner) -> None:
 
 
 def test_unreadable_file_gets_one_error_line(samples: Path, runner: CliRunner, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    original = Path.read_bytes
+    # Root reads any file, whatever its mode: refuse it as the system would anyone else, whichever way it is read.
+    original_read, original_open = Path.read_bytes, Path.open
 
-    def deny(self: Path) -> bytes:
+    def deny(self: Path) -> None:
         if self.name == "building.osm":
             raise PermissionError(13, "Permission denied")
-        return original(self)
 
-    monkeypatch.setattr(Path, "read_bytes", deny)
+    monkeypatch.setattr(Path, "read_bytes", lambda self: deny(self) or original_read(self))
+    monkeypatch.setattr(Path, "open", lambda self, *a, **k: deny(self) or original_open(self, *a, **k))
     result = runner.invoke(app, ["validate", str(samples / "building.osm")])
     assert result.exit_code == 2
     assert result.stderr.strip() == f"Error: {samples / 'building.osm'}: cannot read: Permission denied"
