@@ -29,6 +29,7 @@ import operator
 import os
 import re
 import stat
+from array import array
 from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import accumulate, chain, compress, filterfalse, pairwise, repeat
@@ -113,59 +114,53 @@ def _parse_fast(data: bytes | BinaryIO, source: FileSource | None, style: XmlSty
     split = _split_tags(data, style.quote, size)
     if split is None:
         return None
-    root = _parse_xml(split.skeleton, None, quiet=True)
-    if root is None or not _flat_skeleton(root):
-        return None  # let the full parse word the error, or read the odd nesting
-    _check_root(root, path)
-    children = list(root)
     sk = split.skeleton
+    skeleton = _read_skeleton(sk)
+    if skeleton is None or not skeleton.plain_enough():
+        return None  # let the full parse word the error, or read the odd nesting
+    children = skeleton.children
     starts = _locate_elements(sk, children)
-    if starts is None:
-        starts = _locate_items(sk, children)
     if starts is None:
         return None
     # Cutting tags out removed no newline: skeleton lines are file lines.
     lines = _line_numbers(sk, starts)
-    spans = _skeleton_spans(split, root, children, starts, lines)
+    spans = _skeleton_spans(split, children, starts, lines)
     cut = _assign_cut(split, children, starts)
     if cut is None:
         return None  # a cut-out tag did not sit inside its element: read it all with lxml
     del split  # the tags and references now belong to the items
+    if spans is None and any(c.tag not in ("node", "way", "relation") for c in children):
+        return None  # an item kept as text, which only a tree can give without its bytes
     # Items keep views into the file's bytes, not copies of them: one copy of the file in memory;
     # or, with no copy, where they are in the file.
     view = memoryview(data) if isinstance(data, bytes) else None
     items: list[Item] = []
-    for j, el in enumerate(children):
-        tag = el.tag
+    for j, c in enumerate(children):
         raw: memoryview | FileSpan | None = None
         if spans is not None:
             a, b = spans[1][j]
             raw = view[a:b] if view is not None else FileSpan(source, a, b)  # type: ignore[arg-type]
-        if tag in ("node", "way", "relation"):
-            element = _read_element(el, lines[j], path, cut[j])
+        if c.tag in ("node", "way", "relation"):
+            element = _skeleton_element(c, lines[j], path, cut[j])
             element.raw = raw
             items.append(element)
         else:
-            name = tag if isinstance(tag, str) else ""
-            if isinstance(raw, FileSpan):
-                assert not isinstance(data, bytes)
-                text = raw.read(data)
-            else:
-                text = (bytes(raw) if raw is not None
-                        else etree.tostring(el, encoding="unicode", with_tail=False).encode("utf-8"))
-            items.append(RawItem(text, lines[j], name))
+            assert raw is not None
+            text = raw.read(data) if isinstance(raw, FileSpan) else bytes(raw)  # type: ignore[arg-type]
+            items.append(RawItem(text, lines[j], c.tag))
     # The prolog and what follows the last item hold no cut-out piece: the skeleton's are the file's.
-    head, _ = _root_bounds(sk, root)
+    head, _ = _skeleton_bounds(sk)
     head_span = (head.start(), head.end()) if head is not None else None
     if spans is None:
         # Items do not each start on a line of their own: keep the data, not the bytes.
+        prolog = sk[: head.end()] + b"\n" if head is not None else _NO_PROLOG
         return OsmDocument(
-            osm_attrs=dict(root.attrib), items=items, style=style,
-            prolog=_prolog_without_items(sk, root), epilogue=None, path=path, head_span=head_span,
+            osm_attrs=skeleton.root_attrs, items=items, style=style,
+            prolog=prolog, epilogue=None, path=path, head_span=head_span,
         )
     prolog, _, epilogue = spans
     return OsmDocument(
-        osm_attrs=dict(root.attrib), items=items, style=style,
+        osm_attrs=skeleton.root_attrs, items=items, style=style,
         prolog=prolog, epilogue=epilogue, path=path, head_span=head_span,
     )
 
@@ -409,7 +404,7 @@ _LEFT_IN_SKELETON = re.compile(rb"<tag|<nd[ \r\n/>]|</nd\b|</member\b")
 _UNSAFE_BYTES = bytes([*range(10), 11, 12, *range(14, 32)])
 #: Bytes split at a time, so that the regex's pieces of the whole file never
 #: exist at once (they would take several times the file).
-_CHUNK = 1 << 20
+_CHUNK = 1 << 18
 
 
 def _unsafe(body: bytes) -> bool:
@@ -487,11 +482,10 @@ def _split_tags(source: bytes | BinaryIO, quote: str, size: int | None = None) -
     tags: list[tuple[str, str]] = []
     refs: list[str] = []
     pieces: list[bytes] = []  # the skeleton, between (and before) cut-out pieces
-    # 32-bit offsets where they fit: a survey has a million of them.
-    offset_type = np.int32 if size < 2**31 else np.int64
-    tag_offsets: list[npt.NDArray[np.signedinteger[Any]]] = []
-    ref_offsets: list[npt.NDArray[np.signedinteger[Any]]] = []
-    line_starts: list[npt.NDArray[np.signedinteger[Any]]] = [np.zeros(1, dtype=offset_type)]
+    # 32-bit offsets where they fit: a survey has a million of them. They grow in place, slice by
+    # slice (no list of arrays to join, which would hold them twice).
+    typecode, offset_type = ("i", np.intc) if size < 2**31 else ("q", np.longlong)
+    tag_offsets, ref_offsets, line_starts = array(typecode), array(typecode), array(typecode, [0])
     carry: list[bytes] = []  # bytes after the last cut so far
     n_lt = n_nl = done = 0
     a = 0
@@ -501,7 +495,7 @@ def _split_tags(source: bytes | BinaryIO, quote: str, size: int | None = None) -
         n_lt += chunk.count(b"<")
         newlines = np.flatnonzero(np.frombuffer(chunk, dtype=np.uint8) == 10)
         n_nl += len(newlines)
-        line_starts.append((newlines + (a + 1)).astype(offset_type))
+        line_starts.frombytes((newlines + (a + 1)).astype(offset_type).tobytes())
         del newlines
         parts = rx.split(chunk)
         a += len(chunk)
@@ -531,11 +525,11 @@ def _split_tags(source: bytes | BinaryIO, quote: str, size: int | None = None) -
                 numbers = list(map(bytes.decode, compress(cut_refs, ref_here)))
                 refs += map(ref_strings.setdefault, numbers, numbers)
                 is_ref = np.array(ref_here, dtype=bool)
-                tag_offsets.append(ends[~is_ref].astype(offset_type))
-                ref_offsets.append(ends[is_ref].astype(offset_type))
+                tag_offsets.frombytes(ends[~is_ref].astype(offset_type).tobytes())
+                ref_offsets.frombytes(ends[is_ref].astype(offset_type).tobytes())
             else:
                 tags += map(read, cut_tags)
-                tag_offsets.append(ends.astype(offset_type))
+                tag_offsets.frombytes(ends.astype(offset_type).tobytes())
         except ValueError:  # not UTF-8, or a reference lxml would refuse
             return None
     del read, ref_strings  # the distinct pieces' bytes
@@ -560,33 +554,112 @@ def _split_tags(source: bytes | BinaryIO, quote: str, size: int | None = None) -
     # Nor may a value span lines: the skeleton must keep every line where it was.
     if n_nl != skeleton.count(b"\n"):
         return None
-    empty = np.zeros(0, dtype=offset_type)
-    return _Split(skeleton, np.concatenate([empty, *tag_offsets]), tags, np.concatenate([empty, *ref_offsets]),
-                  refs, np.concatenate(line_starts), size)
+    return _Split(skeleton, np.frombuffer(tag_offsets, dtype=offset_type), tags,
+                  np.frombuffer(ref_offsets, dtype=offset_type), refs, np.frombuffer(line_starts, dtype=offset_type),
+                  size)
 
 
-# Children of top-level elements other than empty <nd>/<member>: a cut-out tag
-# might have sat inside one of them.
-_NESTED = etree.XPath("count(/osm/*/*[not(self::nd) and not(self::member)]) + count(/osm/*/*/node())")
+class _Item:
+    """A top-level element of a skeleton: what the fast path reads of it."""
+
+    __slots__ = ("attrib", "members", "tag")
+
+    def __init__(self, tag: str, attrib: dict[str, str]) -> None:
+        self.tag, self.attrib = tag, attrib
+        self.members: list[dict[str, str]] = []
+
+    def get(self, key: str) -> str | None:
+        return self.attrib.get(key)
 
 
-def _flat_skeleton(root: etree._Element) -> bool:
-    return int(_NESTED(root)) == 0
+# Attribute values that repeat from object to object (JOSM's action='modify', visible='true'...) are
+# shared, as are all names: ids, coordinates and times are rarely seen twice.
+_UNIQUE_VALUES = frozenset({"id", "lat", "lon", "timestamp"})
+
+
+class _SkeletonReader:
+    """An lxml parser target that keeps what the fast path reads of a skeleton, and builds no tree.
+
+    A tree of a survey's skeleton takes several times the skeleton (14 MB for
+    a 25 MB survey), and once freed it leaves the heap in pieces that the
+    rest of the run cannot use.
+    """
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.root_tag: str | None = None
+        self.root_attrs: dict[str, str] = {}
+        self.children: list[_Item] = []
+        #: Whether anything but empty <nd> and <member> lies inside the items (a cut-out tag might have
+        #: sat in it), or a comment or processing instruction outside them.
+        self.odd = False
+        self._names: dict[str, str] = {}
+
+    def start(self, tag: str, attrib: dict[str, str]) -> None:
+        depth = self.depth
+        self.depth += 1
+        if depth == 0:
+            self.root_tag, self.root_attrs = tag, dict(attrib)
+        elif depth == 1:
+            share = self._names.setdefault
+            self.children.append(_Item(tag, {share(k, k): v if k in _UNIQUE_VALUES else share(v, v)
+                                              for k, v in attrib.items()}))
+        elif depth == 2 and tag == "member":  # every <nd> was cut out, or the skeleton refused
+            self.children[-1].members.append(dict(attrib))
+        else:
+            self.odd = True
+
+    def end(self, tag: str) -> None:
+        self.depth -= 1
+
+    def data(self, text: str) -> None:
+        if self.depth > 2:  # text inside an <nd> or <member>
+            self.odd = True
+
+    def comment(self, text: str) -> None:
+        self.odd = True
+
+    def pi(self, target: str, data: str | None = None) -> None:
+        self.odd = True
+
+    def close(self) -> None:
+        return None
+
+    def plain_enough(self) -> bool:
+        """Whether the fast path reads this skeleton: nothing odd, and a root JOSM reads (else lxml words why)."""
+        upload = self.root_attrs.get("upload")
+        return (not self.odd and self.root_tag == "osm" and self.root_attrs.get("version") == "0.6"
+                and (upload is None or upload.lower() in UPLOAD_VALUES))
+
+
+def _read_skeleton(skeleton: bytes) -> _SkeletonReader | None:
+    """The skeleton's items as lxml parses them, or None if it is no well-formed XML."""
+    for huge in (False, True):
+        reader = _SkeletonReader()
+        parser = etree.XMLParser(target=reader, resolve_entities=False, no_network=True, huge_tree=huge,
+                                 remove_comments=False)
+        try:
+            etree.fromstring(skeleton, parser)
+        except etree.XMLSyntaxError as exc:
+            if not huge and "huge" in str(exc).lower():
+                continue
+            return None
+        return reader
+    return None
 
 
 _Cut = tuple[list[tuple[str, str]], list[str]]
 
 
-def _assign_cut(split: _Split, children: list[etree._Element], starts: list[int]) -> list[_Cut] | None:
+def _assign_cut(split: _Split, children: list[_Item], starts: list[int]) -> list[_Cut] | None:
     """The cut-out tags and node references of each top-level item, or None if one sat outside its element."""
     sk = split.skeleton
     item_starts = np.asarray(starts)
-    edges = np.arange(len(children) + 1)
-    owners = [np.searchsorted(item_starts, offsets, side="right") - 1
-              for offsets in (split.tag_offsets, split.ref_offsets)]
-    if any(len(o) and o[0] < 0 for o in owners):
-        return None
-    tag_bounds, ref_bounds = (np.searchsorted(o, edges).tolist() for o in owners)
+    # Item j's pieces are those from the first at or after its start to the first at or after the next's.
+    tag_bounds, ref_bounds = ([*np.searchsorted(offsets, item_starts).tolist(), len(offsets)]
+                              for offsets in (split.tag_offsets, split.ref_offsets))
+    if tag_bounds[0] > 0 or ref_bounds[0] > 0:
+        return None  # a piece before the first item
     tag_offsets, ref_offsets = split.tag_offsets, split.ref_offsets  # indexed per item, not made a list
     ends = [*starts[1:], len(sk)]
     out: list[_Cut] = []
@@ -622,7 +695,7 @@ _ELEMENT_START = re.compile(
 )
 
 
-def _locate_elements(buf: bytes, children: list[etree._Element]) -> list[int] | None:
+def _locate_elements(buf: bytes, children: list[_Item]) -> list[int] | None:
     """Offsets of top-level elements in one regex pass, if they match lxml's children.
 
     Only for skeletons, which hold no comments, CDATA or processing
@@ -758,7 +831,7 @@ def _item_spans(
 
 
 def _skeleton_spans(
-    split: _Split, root: etree._Element, children: list[etree._Element], starts: list[int], lines: list[int]
+    split: _Split, children: list[_Item], starts: list[int], lines: list[int]
 ) -> tuple[bytes, list[tuple[int, int]], bytes] | None:
     """What :func:`_item_spans` finds in the file, found in the skeleton: the file need not be at hand.
 
@@ -777,7 +850,7 @@ def _skeleton_spans(
             return None
     if any(b <= a for a, b in pairwise(lines)):
         return None
-    head, close = _root_bounds(sk, root)
+    head, close = _skeleton_bounds(sk)
     if head is None or close < 0:
         return None
     close_line_start = sk.rfind(b"\n", 0, close) + 1
@@ -836,18 +909,22 @@ def _spans_agree(data: bytes, spans: list[tuple[int, int]], children: list[etree
     return True
 
 
+_NO_PROLOG = b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+
+
 def _prolog_without_items(data: bytes, root: etree._Element) -> bytes:
     head, _ = _root_bounds(data, root)
     if head is None:
-        return b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+        return _NO_PROLOG
     return data[: head.end()] + b"\n"
 
 
-def _read_element(el: etree._Element, line: int, path: Path | None, cut: _Cut | None) -> OsmElement:
-    """One node, way or relation; ``cut`` holds its tags and node references when the regex took them."""
-    kind: ElementKind = el.tag
-    attrs = dict(el.attrib)
-    id_text = attrs.get("id")
+def _skeleton_bounds(sk: bytes) -> tuple[re.Match[bytes] | None, int]:
+    """:func:`_root_bounds` of a skeleton, where nothing but the XML declaration lies around the root."""
+    return OSM_START_TAG.search(sk), sk.rfind(b"</osm")
+
+
+def _check_id(kind: str, id_text: str | None, line: int, path: Path | None) -> None:
     try:
         if id_text is None:
             raise ValueError
@@ -858,6 +935,24 @@ def _read_element(el: etree._Element, line: int, path: Path | None, cut: _Cut | 
             "JOSM needs a non-zero integer id",
             path=path, line=line, hint="give it a unique negative id",
         ) from None
+
+
+def _skeleton_element(item: _Item, line: int, path: Path | None, cut: _Cut) -> OsmElement:
+    """One node, way or relation of the fast path: the regex took its tags and node references."""
+    kind: ElementKind = item.tag  # type: ignore[assignment]
+    _check_id(kind, item.attrib.get("id"), line, path)
+    tags, refs = cut
+    if not item.members:
+        return OsmElement(kind, item.attrib, tags, refs, line=line)
+    return OsmElement(kind, item.attrib, tags, refs, item.members, [], line)
+
+
+def _read_element(el: etree._Element, line: int, path: Path | None, cut: _Cut | None) -> OsmElement:
+    """One node, way or relation; ``cut`` holds its tags and node references when the regex took them."""
+    kind: ElementKind = el.tag
+    attrs = dict(el.attrib)
+    id_text = attrs.get("id")
+    _check_id(kind, id_text, line, path)
     n_children = len(el)
     if cut is not None:
         # The regex took every tag and integer reference: lxml saw only members and odd children.

@@ -211,18 +211,37 @@ def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
         if len(set(fp.bssids)) < len(fp.bssids):
             dup = sorted({b for b in fp.bssids if fp.bssids.count(b) > 1})
             out.append(Finding.of("BSSID_REPEATED", f"BSSID(s) read twice: {', '.join(dup[:4])}", el))
-    if not fps:
-        return out
-    # All readings at once.
+    # Many readings at once, but not a whole survey's million: its arrays would take more than the model.
+    start = 0
+    while start < len(fps):
+        stop, n = start + 1, len(fps[start].rssi)
+        while stop < len(fps) and n + len(fps[stop].rssi) <= _READINGS_AT_ONCE:
+            n += len(fps[stop].rssi)
+            stop += 1
+        out += _check_reading_numbers(fps[start:stop])
+        start = stop
+    return out
+
+
+#: Readings whose RSSI and frequency :func:`_check_reading_numbers` checks in one go.
+_READINGS_AT_ONCE = 1 << 16
+
+
+def _check_reading_numbers(fps: list[Fingerprint]) -> list[Finding]:
+    out: list[Finding] = []
     rssi = np.concatenate([fp.rssi for fp in fps])
     freq = np.concatenate([fp.freq for fp in fps])
-    owner = np.repeat(np.arange(len(fps)), [len(fp.rssi) for fp in fps])
-    slot = list(chain.from_iterable(fp.index for fp in fps))
     bad_range = (rssi < RSSI_MIN_DBM) | (rssi > RSSI_MAX_DBM)
     suspicious = (rssi > RSSI_WARN_DBM) & ~bad_range
     bad_freq = np.isfinite(freq) & ~is_channel_centre(freq)
-    for j in np.flatnonzero(bad_range | suspicious | bad_freq).tolist():
-        fp, i = fps[owner[j]], slot[j]
+    flagged = np.flatnonzero(bad_range | suspicious | bad_freq)
+    if not len(flagged):
+        return out
+    ends = np.cumsum([len(fp.rssi) for fp in fps])
+    owners = np.searchsorted(ends, flagged, side="right").tolist()
+    for j, owner in zip(flagged.tolist(), owners, strict=True):
+        fp = fps[owner]
+        i = fp.index[j - int(ends[owner]) + len(fp.rssi)]
         el = fp.element
         # The value as the tag writes it (7.0 stays 7.0), as JOSM shows it.
         if bad_range[j]:
