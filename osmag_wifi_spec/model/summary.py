@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.wifi import reading_blocks
 from osmag_wifi_spec.spec.bands import BAND_TOKENS, band_of
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
@@ -93,14 +94,14 @@ def summarize(m: OsmAgMap, file_bytes: int | None = None) -> MapSummary:
     for fp in m.fingerprints:
         count(fp.level, "fingerprints")
     by_band: dict[str, set[str]] = {}
-    if m.fingerprints:
-        bssids = list(chain.from_iterable(fp.bssids for fp in m.fingerprints))
-        band_heard = band_of(np.concatenate([fp.freq for fp in m.fingerprints]))
+    for block in reading_blocks(m.fingerprints):
+        bssids = list(chain.from_iterable(fp.bssids for fp in block))
+        band_heard = band_of(np.concatenate([fp.freq for fp in block]))
         # One C-level pass per band, not a Python step per reading.
         for band in ("", *BAND_TOKENS):
             heard = band_heard == band
             if heard.any():
-                by_band[band] = set(compress(bssids, heard.tolist()))
+                by_band.setdefault(band, set()).update(compress(bssids, heard.tolist()))
     for ap in m.access_points:
         for band, macs in ap.bssids.items():
             by_band.setdefault(band, set()).update(macs)

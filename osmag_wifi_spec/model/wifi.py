@@ -9,7 +9,7 @@ the non-canonical keys it used (``aliased``), for the validator.
 from __future__ import annotations
 
 import re
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
 from typing import TypeVar
 
@@ -118,6 +118,28 @@ class AccessPoint(WifiNode):
 
 
 N = TypeVar("N", bound=WifiNode)
+
+
+#: Readings that :func:`reading_blocks` puts in one block.
+READINGS_AT_ONCE = 1 << 16
+
+
+def reading_blocks(fps: Sequence[Fingerprint], limit: int | None = None) -> Iterator[Sequence[Fingerprint]]:
+    """``fps`` in order, in runs of at most ``limit`` readings (default :data:`READINGS_AT_ONCE`).
+
+    A fingerprint with more has a run of its own. For work on many readings
+    at once without arrays of a whole survey's million, which would take more
+    than the model holds of them.
+    """
+    limit = READINGS_AT_ONCE if limit is None else limit
+    start = 0
+    while start < len(fps):
+        stop, n = start + 1, len(fps[start].rssi)
+        while stop < len(fps) and n + len(fps[stop].rssi) <= limit:
+            n += len(fps[stop].rssi)
+            stop += 1
+        yield fps[start:stop]
+        start = stop
 
 
 def in_frame(nodes: Sequence[N], frame: LocalFrame) -> list[N]:

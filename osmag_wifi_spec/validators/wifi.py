@@ -25,6 +25,7 @@ from osmag_wifi_spec.model.wifi import (
     WifiNode,
     level_mirror,
     parse_level,
+    reading_blocks,
 )
 from osmag_wifi_spec.spec.bands import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
@@ -211,23 +212,12 @@ def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
         if len(set(fp.bssids)) < len(fp.bssids):
             dup = sorted({b for b in fp.bssids if fp.bssids.count(b) > 1})
             out.append(Finding.of("BSSID_REPEATED", f"BSSID(s) read twice: {', '.join(dup[:4])}", el))
-    # Many readings at once, but not a whole survey's million: its arrays would take more than the model.
-    start = 0
-    while start < len(fps):
-        stop, n = start + 1, len(fps[start].rssi)
-        while stop < len(fps) and n + len(fps[stop].rssi) <= _READINGS_AT_ONCE:
-            n += len(fps[stop].rssi)
-            stop += 1
-        out += _check_reading_numbers(fps[start:stop])
-        start = stop
+    for block in reading_blocks(fps):
+        out += _check_reading_numbers(block)
     return out
 
 
-#: Readings whose RSSI and frequency :func:`_check_reading_numbers` checks in one go.
-_READINGS_AT_ONCE = 1 << 16
-
-
-def _check_reading_numbers(fps: list[Fingerprint]) -> list[Finding]:
+def _check_reading_numbers(fps: Sequence[Fingerprint]) -> list[Finding]:
     out: list[Finding] = []
     rssi = np.concatenate([fp.rssi for fp in fps])
     freq = np.concatenate([fp.freq for fp in fps])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -58,3 +59,19 @@ def test_generator_reproduces_the_shipped_files(tmp_path: Path) -> None:
     for shipped in [SAMPLES / "building.osm", *sorted((SAMPLES / "invalid").iterdir())]:
         made = tmp_path / shipped.relative_to(SAMPLES)
         assert made.read_bytes() == shipped.read_bytes(), f"{shipped} is stale: run samples/make_samples.py"
+
+
+def test_findings_do_not_depend_on_how_many_readings_are_checked_at_once(samples: Path, tmp_path: Path,
+                                                                         runner: CliRunner, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    # validate checks RSSI and channels, and info counts BSSIDs per band, a block of fingerprints at a time.
+    text = (samples / "building.osm").read_text()
+    text = re.sub(r"(RSSI:1' v=')-4", r"\g<1>1", text)  # out of range, in some fingerprints
+    text = re.sub(r"(RSSI:2' v=')-", r"\g<1>-1", text)  # below -100 dBm, or suspiciously strong
+    text = re.sub(r"(Freq:3' v=')(\d+)", r"\g<1>5181", text)  # no channel centre, in every fingerprint
+    bad = tmp_path / "bad.osm"
+    bad.write_text(text)
+    whole = [runner.invoke(app, [command, "--format", "json", str(bad)]).stdout for command in ("validate", "info")]
+    assert whole[0].count("osmAG:WiFi:Freq:3=5181 MHz is not") == 34 and "RSSI_OUT_OF_RANGE" in whole[0]
+    monkeypatch.setattr("osmag_wifi_spec.model.wifi.READINGS_AT_ONCE", 20)  # a fingerprint or two at a time
+    assert [runner.invoke(app, [command, "--format", "json", str(bad)]).stdout
+            for command in ("validate", "info")] == whole
