@@ -214,7 +214,7 @@ class FileSource:
         with f:
             st = os.fstat(f.fileno())
             if (st.st_dev, st.st_ino, st.st_size, st.st_mtime_ns) != self._identity:
-                raise OsmAgFileError("changed while it was being read and written", path=self.path,
+                raise OsmAgFileError("changed since it was read", path=self.path,
                                      hint="run the command again once nothing else writes the file")
             yield f
 

@@ -272,7 +272,7 @@ def test_a_file_changed_since_it_was_read_is_not_written_from(samples: Path, tmp
     path.write_bytes((samples / "building.osm").read_bytes())
     doc = read_osm(path, keep_bytes=False)
     path.write_bytes(path.read_bytes().replace(b"name", b"label"))  # someone saved it meanwhile
-    with pytest.raises(OsmAgFileError, match="changed while it was being read"):
+    with pytest.raises(OsmAgFileError, match="changed since it was read"):
         doc.write(tmp_path / "out.osm")
     assert not (tmp_path / "out.osm").exists()
 
