@@ -134,19 +134,24 @@ def _parse_fast(data: bytes | BinaryIO, source: FileSource | None, style: XmlSty
     # Items keep views into the file's bytes, not copies of them: one copy of the file in memory;
     # or, with no copy, where they are in the file.
     view = memoryview(data) if isinstance(data, bytes) else None
+    file = None if isinstance(data, bytes) else data
     items: list[Item] = []
     for j, c in enumerate(children):
         raw: memoryview | FileSpan | None = None
         if spans is not None:
             a, b = spans[1][j]
-            raw = view[a:b] if view is not None else FileSpan(source, a, b)  # type: ignore[arg-type]
+            if view is not None:
+                raw = view[a:b]
+            else:
+                assert source is not None
+                raw = FileSpan(source, a, b)
         if c.tag in ("node", "way", "relation"):
             element = _skeleton_element(c, lines[j], path, cut[j])
             element.raw = raw
             items.append(element)
         else:
             assert raw is not None
-            text = raw.read(data) if isinstance(raw, FileSpan) else bytes(raw)  # type: ignore[arg-type]
+            text = bytes(raw) if file is None or not isinstance(raw, FileSpan) else raw.read(file)
             items.append(RawItem(text, lines[j], c.tag))
     # The prolog and what follows the last item hold no cut-out piece: the skeleton's are the file's.
     head, _ = _skeleton_bounds(sk)

@@ -297,6 +297,9 @@ def test_a_file_changed_since_it_was_read_is_not_written_from(samples: Path, tmp
         # a tag inside a member that is not self-closing is the member's, not the relation's
         "  <relation id='1'>\n    <member type='node' ref='1' role=''><tag k='a' v='b' /></member>\n"
         "    <tag k='c' v='d' />\n  </relation>\n",
+        # <bounds> is kept as text, read from the file again when there is no copy of it
+        "  <bounds minlat='1' minlon='2' maxlat='3' maxlon='4' />\n  <node id='-2' lat='1' lon='2'>\n"
+        "    <tag k='a' v='1' />\n  </node>\n",
         # node references the regex does not take keep their order among the others
         "  <way id='1'>\n    <nd ref='1' />\n    <nd ref='2' x='y' />\n    <nd ref='3' />\n    <tag k='a' v='b' />\n"
         "  </way>\n",
