@@ -3,7 +3,10 @@
 lxml (libxml2) parses and checks the file.  Every top-level item then gets
 the exact bytes it spans in the file (when each item starts on a line of its
 own, as JOSM writes them), so unchanged items are written back verbatim; the
-items hold views of the file's bytes, so those are in memory once.
+items hold views of the file's bytes, so those are in memory once. Commands
+that write little or nothing (validate, info, compact) read with
+``keep_bytes=False``: the file is read a slice at a time, and items hold
+where their bytes are in it.
 
 Validation is interactive, and a 10 MB survey holds some 200,000 ``<tag>``
 elements; building and walking an lxml element for each costs most of the
@@ -23,22 +26,28 @@ Tests check both paths give the same document.
 from __future__ import annotations
 
 import operator
+import os
 import re
+import stat
+from array import array
+from collections.abc import Iterator
 from dataclasses import dataclass
 from itertools import accumulate, chain, compress, filterfalse, pairwise, repeat
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 import numpy.typing as npt
 from lxml import etree
 
-from osmag_wifi_spec.errors import OsmAgParseError
-from osmag_wifi_spec.io.files import read_input_bytes
+from osmag_wifi_spec.errors import OsmAgFileError, OsmAgParseError
+from osmag_wifi_spec.io.files import input_stat, read_input_bytes
 from osmag_wifi_spec.io.osm_xml import (
     OSM_START_TAG,
     UPLOAD_VALUES,
     ElementKind,
+    FileSource,
+    FileSpan,
     Item,
     OsmDocument,
     OsmElement,
@@ -49,8 +58,15 @@ from osmag_wifi_spec.io.osm_xml import (
 )
 
 
-def read_osm(path: str | Path) -> OsmDocument:
+def read_osm(path: str | Path, *, keep_bytes: bool = True) -> OsmDocument:
     """Read an .osm XML file losslessly.
+
+    ``keep_bytes=False`` holds no copy of a regular file's bytes, for a
+    command that reads more than it writes: the file is read a slice at a
+    time, and writing the document reads its untouched objects from the file
+    again (refusing a file that changed meanwhile; see
+    :class:`~osmag_wifi_spec.io.osm_xml.FileSource`). A pipe, and a file
+    whose odd spelling takes the plain path, are held whole all the same.
 
     Raises
     ------
@@ -61,6 +77,18 @@ def read_osm(path: str | Path) -> OsmDocument:
         the line and column.
     """
     p = Path(path)
+    if not keep_bytes and stat.S_ISREG(input_stat(p).st_mode):
+        try:
+            f = p.open("rb")  # closed by the with below
+        except OSError as exc:
+            raise OsmAgFileError(f"cannot read: {exc.strerror or exc}", path=p) from None
+        with f, bulk_allocation():
+            source = FileSource(p, os.fstat(f.fileno()))
+            style = XmlStyle.detect(f.read(4096))
+            f.seek(0)
+            doc = _parse_fast(f, source, style, p)
+        if doc is not None:
+            return doc
     return parse_osm_bytes(read_input_bytes(p), path=p)
 
 
@@ -70,52 +98,100 @@ def parse_osm_bytes(data: bytes, *, path: Path | None = None, fast: bool = True)
     ``fast=False`` forces the plain path, where lxml reads every tag.
     """
     with bulk_allocation():
-        return _parse_osm_bytes(data, path, fast)
+        style = XmlStyle.detect(data[:4096])
+        doc = _parse_fast(data, None, style, path) if fast else None
+        return doc if doc is not None else _parse_plain(data, style, path)
 
 
-def _parse_osm_bytes(data: bytes, path: Path | None, fast: bool) -> OsmDocument:
-    style = XmlStyle.detect(data[:4096])
-    split = _split_tags(data, style.quote) if fast else None
-    if split is not None:
-        root = _parse_xml(split.skeleton, None, quiet=True)
-        if root is None or not _flat_skeleton(root):
-            split = None  # let the full parse word the error, or read the odd nesting
+def _parse_fast(data: bytes | BinaryIO, source: FileSource | None, style: XmlStyle,
+                path: Path | None) -> OsmDocument | None:
+    """The fast path (tags cut out by regex, the skeleton parsed by lxml), or None where the plain path must read.
+
+    ``data`` is the file's bytes, whose views the items keep; or the file,
+    open at its start, whose spans in ``source`` they keep.
+    """
+    size = source.size if source is not None else None
+    split = _split_tags(data, style.quote, size)
     if split is None:
-        root = _parse_xml(data, path)
+        return None
+    sk = split.skeleton
+    skeleton = _read_skeleton(sk)
+    if skeleton is None or not skeleton.plain_enough():
+        return None  # let the full parse word the error, or read the odd nesting
+    children = skeleton.children
+    starts = _locate_elements(sk, children)
+    if starts is None:
+        return None
+    # Cutting tags out removed no newline: skeleton lines are file lines.
+    lines = _line_numbers(sk, starts)
+    spans = _skeleton_spans(split, children, starts, lines)
+    cut = _assign_cut(split, children, starts)
+    if cut is None:
+        return None  # a cut-out tag did not sit inside its element: read it all with lxml
+    del split  # the tags and references now belong to the items
+    if spans is None and any(c.tag not in ("node", "way", "relation") for c in children):
+        return None  # an item kept as text, which only a tree can give without its bytes
+    # Items keep views into the file's bytes, not copies of them: one copy of the file in memory;
+    # or, with no copy, where they are in the file.
+    view = memoryview(data) if isinstance(data, bytes) else None
+    file = None if isinstance(data, bytes) else data
+    items: list[Item] = []
+    for j, c in enumerate(children):
+        raw: memoryview | FileSpan | None = None
+        if spans is not None:
+            a, b = spans[1][j]
+            if view is not None:
+                raw = view[a:b]
+            else:
+                assert source is not None
+                raw = FileSpan(source, a, b)
+        if c.tag in ("node", "way", "relation"):
+            element = _skeleton_element(c, lines[j], path, cut[j])
+            element.raw = raw
+            items.append(element)
+        else:
+            assert raw is not None
+            text = bytes(raw) if file is None or not isinstance(raw, FileSpan) else raw.read(file)
+            items.append(RawItem(text, lines[j], c.tag))
+    # The prolog and what follows the last item hold no cut-out piece: the skeleton's are the file's.
+    head, _ = _skeleton_bounds(sk)
+    head_span = (head.start(), head.end()) if head is not None else None
+    if spans is None:
+        # Items do not each start on a line of their own: keep the data, not the bytes.
+        prolog = sk[: head.end()] + b"\n" if head is not None else _NO_PROLOG
+        return OsmDocument(
+            osm_attrs=skeleton.root_attrs, items=items, style=style,
+            prolog=prolog, epilogue=None, path=path, head_span=head_span,
+        )
+    prolog, _, epilogue = spans
+    return OsmDocument(
+        osm_attrs=skeleton.root_attrs, items=items, style=style,
+        prolog=prolog, epilogue=epilogue, path=path, head_span=head_span,
+    )
+
+
+def _parse_plain(data: bytes, style: XmlStyle, path: Path | None) -> OsmDocument:
+    """The plain path: lxml reads every tag."""
+    root = _parse_xml(data, path)
     assert root is not None
     _check_root(root, path)
     children = list(root)
-    buf = split.skeleton if split is not None else data
-    starts = _locate_elements(buf, children) if split is not None else None
+    starts = _locate_items(data, children)
     if starts is None:
-        starts = _locate_items(buf, children)
-    if starts is None:
-        if split is not None:
-            return _parse_osm_bytes(data, path, False)
         lines = [c.sourceline for c in children]
         spans = None
     else:
-        # Cutting tags out removed no newline: skeleton lines are file lines.
-        lines = _line_numbers(buf, starts)
+        lines = _line_numbers(data, starts)
         spans = _item_spans(data, root, children, lines)
-        if spans is not None and split is None and not _spans_agree(data, spans[1], children):
+        if spans is not None and not _spans_agree(data, spans[1], children):
             spans = None  # an odd file (names inside comments...): keep the data, not the bytes
-    cut = None
-    if split is not None:
-        assert starts is not None
-        cut = _assign_cut(split, children, starts)
-        if cut is None:
-            # A cut-out tag did not sit inside its element: read it all with lxml.
-            return _parse_osm_bytes(data, path, False)
-    del split  # the tags and references now belong to the items
     items: list[Item] = []
-    # Items keep views into the file's bytes, not copies of them: one copy of the file in memory.
     view = memoryview(data)
     for j, el in enumerate(children):
         tag = el.tag
         raw = view[spans[1][j][0] : spans[1][j][1]] if spans is not None else None
         if tag in ("node", "way", "relation"):
-            element = _read_element(el, lines[j], path, cut[j] if cut is not None else None)
+            element = _read_element(el, lines[j], path, None)
             element.raw = raw
             items.append(element)
         else:
@@ -333,7 +409,7 @@ _LEFT_IN_SKELETON = re.compile(rb"<tag|<nd[ \r\n/>]|</nd\b|</member\b")
 _UNSAFE_BYTES = bytes([*range(10), 11, 12, *range(14, 32)])
 #: Bytes split at a time, so that the regex's pieces of the whole file never
 #: exist at once (they would take several times the file).
-_CHUNK = 1 << 20
+_CHUNK = 1 << 18
 
 
 def _unsafe(body: bytes) -> bool:
@@ -348,11 +424,15 @@ def _unsafe(body: bytes) -> bool:
 class _Split:
     skeleton: bytes
     #: Byte offset in the skeleton where each cut-out tag was.
-    tag_offsets: npt.NDArray[np.int64]
+    tag_offsets: npt.NDArray[np.signedinteger[Any]]
     tags: list[tuple[str, str]]
     #: Byte offset in the skeleton where each cut-out node reference was.
-    ref_offsets: npt.NDArray[np.int64]
+    ref_offsets: npt.NDArray[np.signedinteger[Any]]
     refs: list[str]
+    #: Byte offset in the file of each line's first byte (skeleton lines are file lines).
+    line_starts: npt.NDArray[np.signedinteger[Any]]
+    #: The file's length in bytes.
+    size: int
 
 
 _DECLARED = re.compile(rb"""^\s*<\?xml[^>]*?encoding\s*=\s*['"]([^'"]*)['"]""")
@@ -363,16 +443,42 @@ def _markup(piece: bytes) -> bool:
     return piece.isspace() or (piece.lstrip().startswith(b"<") and piece.rstrip().endswith(b">"))
 
 
-def _split_tags(data: bytes, quote: str) -> _Split | None:
-    """Cut the tags and node references out of ``data``; None where the regex's reading could differ from lxml's.
+def _chunks(source: bytes | BinaryIO) -> Iterator[bytes]:
+    """The file in slices of about :data:`_CHUNK` bytes, each ending after a newline (or at the end).
 
+    Slices end after a newline, so never inside a piece the regex could take
+    whole (a piece holding a newline is refused by :func:`_split_tags`).
+    """
+    if isinstance(source, bytes):
+        a = 0
+        while a < len(source):
+            nl = source.find(b"\n", a + _CHUNK)
+            b = len(source) if nl < 0 else nl + 1
+            yield source[a:b]
+            a = b
+        return
+    while chunk := source.read(_CHUNK):
+        yield chunk + source.readline()
+
+
+def _split_tags(source: bytes | BinaryIO, quote: str, size: int | None = None) -> _Split | None:
+    """Cut the tags and node references out of a file; None where the regex's reading could differ from lxml's.
+
+    ``source`` is the file's bytes, or the file open at its start (``size``
+    bytes long), which is then read a slice at a time and never held whole.
     The file is split by slices and in bytes: only the distinct cut-out pieces
     are decoded (lxml checks the skeleton's encoding).
     """
-    head = OSM_START_TAG.search(data, 0, 65536)
+    if size is None:
+        assert isinstance(source, bytes)
+        size = len(source)
+    chunks = _chunks(source)
+    first_chunk = next(chunks, b"")
+    # The <osm> start tag ends within 64 kB, so within the first slice; the declaration comes before it.
+    head = OSM_START_TAG.search(first_chunk, 0, 65536)
     if head is None:
         return None
-    declared = _DECLARED.match(data)
+    declared = _DECLARED.match(first_chunk)
     if declared is not None and declared.group(1).lower().replace(b"_", b"-") not in (b"utf-8", b"utf8"):
         return None  # the regex reads UTF-8; lxml honours other encodings
     rx = _CUT_RX[quote]
@@ -381,24 +487,24 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
     tags: list[tuple[str, str]] = []
     refs: list[str] = []
     pieces: list[bytes] = []  # the skeleton, between (and before) cut-out pieces
-    offsets: list[npt.NDArray[np.int64]] = []
-    is_ref: list[npt.NDArray[np.bool_]] = []
+    # 32-bit offsets where they fit: a survey has a million of them. They grow in place, slice by
+    # slice (no list of arrays to join, which would hold them twice).
+    typecode, offset_type = ("i", np.intc) if size < 2**31 else ("q", np.longlong)
+    tag_offsets, ref_offsets, line_starts = array(typecode), array(typecode), array(typecode, [0])
     carry: list[bytes] = []  # bytes after the last cut so far
     n_lt = n_nl = done = 0
     a = 0
-    while a < len(data):
-        # Slices end after a newline, so never inside a piece the regex could
-        # take whole (a piece holding a newline is refused below).
-        nl = data.find(b"\n", max(a + _CHUNK, head.end()))
-        b = len(data) if nl < 0 else nl + 1
-        chunk = data[a:b]
+    for chunk in chain([first_chunk], chunks):
         if _unsafe(chunk[max(head.end() - a, 0) :]):
             return None
         n_lt += chunk.count(b"<")
-        n_nl += chunk.count(b"\n")
+        newlines = np.flatnonzero(np.frombuffer(chunk, dtype=np.uint8) == 10)
+        n_nl += len(newlines)
+        line_starts.frombytes((newlines + (a + 1)).astype(offset_type).tobytes())
+        del newlines
         parts = rx.split(chunk)
+        a += len(chunk)
         del chunk
-        a = b
         texts = parts[0::3]
         if len(texts) == 1:
             carry.append(texts[0])
@@ -414,8 +520,8 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
         complete = [first, *texts[1:-1]]
         pieces.append(b"".join(complete))
         ends = np.cumsum(np.fromiter(map(len, complete), dtype=np.int64, count=len(complete)))
-        offsets.append(ends + done)
-        done += int(ends[-1])
+        ends += done
+        done = int(ends[-1])
         cut_tags, cut_refs = parts[1::3], parts[2::3]
         ref_here = list(map(operator.is_not, cut_refs, repeat(None)))
         try:
@@ -423,12 +529,17 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
                 tags += map(read, compress(cut_tags, map(operator.not_, ref_here)))
                 numbers = list(map(bytes.decode, compress(cut_refs, ref_here)))
                 refs += map(ref_strings.setdefault, numbers, numbers)
+                is_ref = np.array(ref_here, dtype=bool)
+                tag_offsets.frombytes(ends[~is_ref].astype(offset_type).tobytes())
+                ref_offsets.frombytes(ends[is_ref].astype(offset_type).tobytes())
             else:
                 tags += map(read, cut_tags)
+                tag_offsets.frombytes(ends.astype(offset_type).tobytes())
         except ValueError:  # not UTF-8, or a reference lxml would refuse
             return None
-        is_ref.append(np.array(ref_here, dtype=bool))
     del read, ref_strings  # the distinct pieces' bytes
+    if a != size:
+        return None  # the file changed while it was read: the plain path reads it again, whole
     if not pieces:
         return None  # nothing to cut out: nothing to gain
     last = b"".join(carry)
@@ -448,36 +559,112 @@ def _split_tags(data: bytes, quote: str) -> _Split | None:
     # Nor may a value span lines: the skeleton must keep every line where it was.
     if n_nl != skeleton.count(b"\n"):
         return None
-    at = np.concatenate(offsets)
-    del offsets
-    if not refs:
-        return _Split(skeleton, at, tags, at[:0], refs)
-    ref_mask = np.concatenate(is_ref)
-    return _Split(skeleton, at[~ref_mask], tags, at[ref_mask], refs)
+    return _Split(skeleton, np.frombuffer(tag_offsets, dtype=offset_type), tags,
+                  np.frombuffer(ref_offsets, dtype=offset_type), refs, np.frombuffer(line_starts, dtype=offset_type),
+                  size)
 
 
-# Children of top-level elements other than empty <nd>/<member>: a cut-out tag
-# might have sat inside one of them.
-_NESTED = etree.XPath("count(/osm/*/*[not(self::nd) and not(self::member)]) + count(/osm/*/*/node())")
+class _Item:
+    """A top-level element of a skeleton: what the fast path reads of it."""
+
+    __slots__ = ("attrib", "members", "tag")
+
+    def __init__(self, tag: str, attrib: dict[str, str]) -> None:
+        self.tag, self.attrib = tag, attrib
+        self.members: list[dict[str, str]] = []
+
+    def get(self, key: str) -> str | None:
+        return self.attrib.get(key)
 
 
-def _flat_skeleton(root: etree._Element) -> bool:
-    return int(_NESTED(root)) == 0
+# Attribute values that repeat from object to object (JOSM's action='modify', visible='true'...) are
+# shared, as are all names: ids, coordinates and times are rarely seen twice.
+_UNIQUE_VALUES = frozenset({"id", "lat", "lon", "timestamp"})
+
+
+class _SkeletonReader:
+    """An lxml parser target that keeps what the fast path reads of a skeleton, and builds no tree.
+
+    A tree of a survey's skeleton takes several times the skeleton (14 MB for
+    a 25 MB survey), and once freed it leaves the heap in pieces that the
+    rest of the run cannot use.
+    """
+
+    def __init__(self) -> None:
+        self.depth = 0
+        self.root_tag: str | None = None
+        self.root_attrs: dict[str, str] = {}
+        self.children: list[_Item] = []
+        #: Whether anything but empty <nd> and <member> lies inside the items (a cut-out tag might have
+        #: sat in it), or a comment or processing instruction outside them.
+        self.odd = False
+        self._names: dict[str, str] = {}
+
+    def start(self, tag: str, attrib: dict[str, str]) -> None:
+        depth = self.depth
+        self.depth += 1
+        if depth == 0:
+            self.root_tag, self.root_attrs = tag, dict(attrib)
+        elif depth == 1:
+            share = self._names.setdefault
+            self.children.append(_Item(tag, {share(k, k): v if k in _UNIQUE_VALUES else share(v, v)
+                                              for k, v in attrib.items()}))
+        elif depth == 2 and tag == "member":  # every <nd> was cut out, or the skeleton refused
+            self.children[-1].members.append(dict(attrib))
+        else:
+            self.odd = True
+
+    def end(self, tag: str) -> None:
+        self.depth -= 1
+
+    def data(self, text: str) -> None:
+        if self.depth > 2:  # text inside an <nd> or <member>
+            self.odd = True
+
+    def comment(self, text: str) -> None:
+        self.odd = True
+
+    def pi(self, target: str, data: str | None = None) -> None:
+        self.odd = True
+
+    def close(self) -> None:
+        return None
+
+    def plain_enough(self) -> bool:
+        """Whether the fast path reads this skeleton: nothing odd, and a root JOSM reads (else lxml words why)."""
+        upload = self.root_attrs.get("upload")
+        return (not self.odd and self.root_tag == "osm" and self.root_attrs.get("version") == "0.6"
+                and (upload is None or upload.lower() in UPLOAD_VALUES))
+
+
+def _read_skeleton(skeleton: bytes) -> _SkeletonReader | None:
+    """The skeleton's items as lxml parses them, or None if it is no well-formed XML."""
+    for huge in (False, True):
+        reader = _SkeletonReader()
+        parser = etree.XMLParser(target=reader, resolve_entities=False, no_network=True, huge_tree=huge,
+                                 remove_comments=False)
+        try:
+            etree.fromstring(skeleton, parser)
+        except etree.XMLSyntaxError as exc:
+            if not huge and "huge" in str(exc).lower():
+                continue
+            return None
+        return reader
+    return None
 
 
 _Cut = tuple[list[tuple[str, str]], list[str]]
 
 
-def _assign_cut(split: _Split, children: list[etree._Element], starts: list[int]) -> list[_Cut] | None:
+def _assign_cut(split: _Split, children: list[_Item], starts: list[int]) -> list[_Cut] | None:
     """The cut-out tags and node references of each top-level item, or None if one sat outside its element."""
     sk = split.skeleton
     item_starts = np.asarray(starts)
-    edges = np.arange(len(children) + 1)
-    owners = [np.searchsorted(item_starts, offsets, side="right") - 1
-              for offsets in (split.tag_offsets, split.ref_offsets)]
-    if any(len(o) and o[0] < 0 for o in owners):
-        return None
-    tag_bounds, ref_bounds = (np.searchsorted(o, edges).tolist() for o in owners)
+    # Item j's pieces are those from the first at or after its start to the first at or after the next's.
+    tag_bounds, ref_bounds = ([*np.searchsorted(offsets, item_starts).tolist(), len(offsets)]
+                              for offsets in (split.tag_offsets, split.ref_offsets))
+    if tag_bounds[0] > 0 or ref_bounds[0] > 0:
+        return None  # a piece before the first item
     tag_offsets, ref_offsets = split.tag_offsets, split.ref_offsets  # indexed per item, not made a list
     ends = [*starts[1:], len(sk)]
     out: list[_Cut] = []
@@ -513,7 +700,7 @@ _ELEMENT_START = re.compile(
 )
 
 
-def _locate_elements(buf: bytes, children: list[etree._Element]) -> list[int] | None:
+def _locate_elements(buf: bytes, children: list[_Item]) -> list[int] | None:
     """Offsets of top-level elements in one regex pass, if they match lxml's children.
 
     Only for skeletons, which hold no comments, CDATA or processing
@@ -648,6 +835,41 @@ def _item_spans(
     return data[: offsets[0]], spans, data[close_line_start:]
 
 
+def _skeleton_spans(
+    split: _Split, children: list[_Item], starts: list[int], lines: list[int]
+) -> tuple[bytes, list[tuple[int, int]], bytes] | None:
+    """What :func:`_item_spans` finds in the file, found in the skeleton: the file need not be at hand.
+
+    Cut-out pieces lie inside elements (see :func:`_assign_cut`), so the
+    skeleton holds the file's bytes from each item's line start to the item,
+    before the first item and after the last; the file's line starts place them.
+    """
+    if not children:
+        return None
+    sk, line_starts = split.skeleton, split.line_starts
+    if not all(0 < ln <= len(line_starts) for ln in (min(lines), max(lines))):
+        return None
+    for start in starts:
+        line_start = sk.rfind(b"\n", 0, start) + 1
+        if _indent_end(sk, line_start) != start:
+            return None
+    if any(b <= a for a, b in pairwise(lines)):
+        return None
+    head, close = _skeleton_bounds(sk)
+    if head is None or close < 0:
+        return None
+    close_line_start = sk.rfind(b"\n", 0, close) + 1
+    if sk[close_line_start:close].strip():
+        return None
+    shift = split.size - len(sk)  # the bytes cut out, all before the last line
+    offsets: list[int] = [*line_starts[np.asarray(lines) - 1].tolist(), close_line_start + shift]
+    if offsets[-1] <= offsets[-2]:
+        return None
+    if head.end() > offsets[0]:
+        return None  # the first item shares the <osm> line
+    return sk[: offsets[0]], list(pairwise(offsets)), sk[close_line_start:]
+
+
 def _sibling_marker(node: etree._Element) -> bytes:
     if isinstance(node, etree._Comment):
         return b"<!--" + (node.text or "").encode("utf-8") + b"-->"
@@ -692,18 +914,22 @@ def _spans_agree(data: bytes, spans: list[tuple[int, int]], children: list[etree
     return True
 
 
+_NO_PROLOG = b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+
+
 def _prolog_without_items(data: bytes, root: etree._Element) -> bytes:
     head, _ = _root_bounds(data, root)
     if head is None:
-        return b"<?xml version='1.0' encoding='UTF-8'?>\n<osm version='0.6'>\n"
+        return _NO_PROLOG
     return data[: head.end()] + b"\n"
 
 
-def _read_element(el: etree._Element, line: int, path: Path | None, cut: _Cut | None) -> OsmElement:
-    """One node, way or relation; ``cut`` holds its tags and node references when the regex took them."""
-    kind: ElementKind = el.tag
-    attrs = dict(el.attrib)
-    id_text = attrs.get("id")
+def _skeleton_bounds(sk: bytes) -> tuple[re.Match[bytes] | None, int]:
+    """:func:`_root_bounds` of a skeleton, where nothing but the XML declaration lies around the root."""
+    return OSM_START_TAG.search(sk), sk.rfind(b"</osm")
+
+
+def _check_id(kind: str, id_text: str | None, line: int, path: Path | None) -> None:
     try:
         if id_text is None:
             raise ValueError
@@ -714,6 +940,24 @@ def _read_element(el: etree._Element, line: int, path: Path | None, cut: _Cut | 
             "JOSM needs a non-zero integer id",
             path=path, line=line, hint="give it a unique negative id",
         ) from None
+
+
+def _skeleton_element(item: _Item, line: int, path: Path | None, cut: _Cut) -> OsmElement:
+    """One node, way or relation of the fast path: the regex took its tags and node references."""
+    kind: ElementKind = item.tag  # type: ignore[assignment]
+    _check_id(kind, item.attrib.get("id"), line, path)
+    tags, refs = cut
+    if not item.members:
+        return OsmElement(kind, item.attrib, tags, refs, line=line)
+    return OsmElement(kind, item.attrib, tags, refs, item.members, [], line)
+
+
+def _read_element(el: etree._Element, line: int, path: Path | None, cut: _Cut | None) -> OsmElement:
+    """One node, way or relation; ``cut`` holds its tags and node references when the regex took them."""
+    kind: ElementKind = el.tag
+    attrs = dict(el.attrib)
+    id_text = attrs.get("id")
+    _check_id(kind, id_text, line, path)
     n_children = len(el)
     if cut is not None:
         # The regex took every tag and integer reference: lxml saw only members and odd children.

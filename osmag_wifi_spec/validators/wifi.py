@@ -25,6 +25,7 @@ from osmag_wifi_spec.model.wifi import (
     WifiNode,
     level_mirror,
     parse_level,
+    reading_blocks,
 )
 from osmag_wifi_spec.spec.bands import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
@@ -211,18 +212,26 @@ def _check_readings(fps: list[Fingerprint]) -> list[Finding]:
         if len(set(fp.bssids)) < len(fp.bssids):
             dup = sorted({b for b in fp.bssids if fp.bssids.count(b) > 1})
             out.append(Finding.of("BSSID_REPEATED", f"BSSID(s) read twice: {', '.join(dup[:4])}", el))
-    if not fps:
-        return out
-    # All readings at once.
+    for block in reading_blocks(fps):
+        out += _check_reading_numbers(block)
+    return out
+
+
+def _check_reading_numbers(fps: Sequence[Fingerprint]) -> list[Finding]:
+    out: list[Finding] = []
     rssi = np.concatenate([fp.rssi for fp in fps])
     freq = np.concatenate([fp.freq for fp in fps])
-    owner = np.repeat(np.arange(len(fps)), [len(fp.rssi) for fp in fps])
-    slot = list(chain.from_iterable(fp.index for fp in fps))
     bad_range = (rssi < RSSI_MIN_DBM) | (rssi > RSSI_MAX_DBM)
     suspicious = (rssi > RSSI_WARN_DBM) & ~bad_range
     bad_freq = np.isfinite(freq) & ~is_channel_centre(freq)
-    for j in np.flatnonzero(bad_range | suspicious | bad_freq).tolist():
-        fp, i = fps[owner[j]], slot[j]
+    flagged = np.flatnonzero(bad_range | suspicious | bad_freq)
+    if not len(flagged):
+        return out
+    ends = np.cumsum([len(fp.rssi) for fp in fps])
+    owners = np.searchsorted(ends, flagged, side="right").tolist()
+    for j, owner in zip(flagged.tolist(), owners, strict=True):
+        fp = fps[owner]
+        i = fp.index[j - int(ends[owner]) + len(fp.rssi)]
         el = fp.element
         # The value as the tag writes it (7.0 stays 7.0), as JOSM shows it.
         if bad_range[j]:
