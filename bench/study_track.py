@@ -10,7 +10,9 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``u1``, ``u3``: the uniform-speed spread with a top speed of 1 or 3 m/s instead of 2;
 * ``diff4``, ``diff10``: a random walk at 1 m/s with a correlation time of 4 or 10 s
   (RMS ``sqrt(tau * dt)`` m), capped by the default spread;
-* ``t085``: the causal filter's likelihood raised to the power 0.85 instead of 1.
+* ``t085``: the causal filter's likelihood raised to the power 0.85 instead of 1;
+* ``still``, ``vel1``: the belief moved by none (the tracker before its velocity prior) or all of
+  the recent fixes' velocity before it spreads, instead of half.
 
 ``--every 5`` keeps every fifth scan of the simulated walks (scans 10 s and about 7 m apart, as
 the real walks' median), errors after the first scan; otherwise errors after the first 5, as in
@@ -42,10 +44,11 @@ Default = tracking.Tracker
 
 
 def variant(mode_m: float | None = None, spread: Callable[[float, float], float] | None = None,
-            temper: float = 1.0) -> type[tracking.Tracker]:
+            temper: float = 1.0, velocity_gain: float = tracking.VELOCITY_GAIN) -> type[tracking.Tracker]:
     class Variant(Default):  # type: ignore[misc, valid-type]
         def __init__(self, *args, **kw) -> None:  # type: ignore[no-untyped-def]
             kw.setdefault("temper", temper)
+            kw.setdefault("velocity_gain", velocity_gain)
             super().__init__(*args, **kw)
 
         def spread_rms(self, dt: float) -> float:
@@ -78,6 +81,8 @@ VARIANTS = {
     "diff4": variant(spread=diffusion(4.0)),
     "diff10": variant(spread=diffusion(10.0)),
     "t085": variant(temper=0.85),
+    "still": variant(velocity_gain=0.0),
+    "vel1": variant(velocity_gain=1.0),
 }
 
 

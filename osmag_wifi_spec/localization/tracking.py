@@ -71,6 +71,11 @@ SMOOTH_TEMPER = 0.7
 #: error / sigma_m of tracked fixes to that of single scans, on simulated walks (bench_track.py study).
 FILTER_SIGMA_SCALE = 1.4
 SMOOTH_SIGMA_SCALE = 1.2
+#: Without odometry the belief moves by this share of the velocity of the recent fixes before it
+#: spreads (a damped constant-velocity prior; chosen on simulated walks of seeds 3-4, bench/study_track.py).
+VELOCITY_GAIN = 0.5
+#: The recent fixes: those of the last this many seconds on the latest fix's level.
+VELOCITY_WINDOW_S = 20.0
 #: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
 ODOMETRY_DRIFT = 0.15
 #: The least spread after an odometry shift (m): the odometry's drift and the grid's rounding.
@@ -163,21 +168,28 @@ class Tracker:
         Share of the belief spread over all candidates at each scan (recovery).
     motion
         A motion model to share between trackers on the same localizer.
+    velocity_gain
+        Without odometry, the share of the recent fixes' velocity the belief moves by before it
+        spreads (0: it only spreads).
     """
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
-                 history: bool = True) -> None:
+                 history: bool = True, velocity_gain: float = VELOCITY_GAIN) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
             raise OsmAgParameterError(f"mix {mix:g}: give 0 to below 1", param="mix")
+        if not 0.0 <= velocity_gain <= 1.0:
+            raise OsmAgParameterError(f"velocity_gain {velocity_gain:g}: give 0 to 1", param="velocity_gain")
         self.localizer = localizer
         self.max_speed = max_speed
         self.mix = mix
         self.temper = temper
         self.smooth_temper = smooth_temper
         self.history = history
+        self.velocity_gain = velocity_gain
+        self._recent: list[tuple[float, float, float, int]] = []  # (t, x, y, level) of the recent fixes
         self._last_t: float | None = None
         self.motion = motion if motion is not None else MotionModel(localizer)
         self._steps: list[_Step] = []
@@ -197,6 +209,7 @@ class Tracker:
         self._steps.clear()
         self._belief = None
         self._last_t = None
+        self._recent.clear()
         self._odo_path.clear()
         self._fix_path.clear()
         self._heading = None
@@ -219,6 +232,8 @@ class Tracker:
                 shift = self._odometry_shift(odometry)
                 if shift is not None:
                     rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), ODOMETRY_MIN_SPREAD_M)
+            elif (d := self.drift(dt)) is not None:
+                shift = self._shift_by(d)
             m, rest = self.motion.steps(rms)
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
         step = _Step(t, ev, m, jump, shift)
@@ -229,6 +244,8 @@ class Tracker:
         fix = TrackFix.at(self.fix_of(ev, _log(self._belief)), t, FILTER_SIGMA_SCALE)
         if odometry is not None:
             self._learn_heading(odometry, fix)
+        self._recent = [r for r in self._recent if t - r[0] <= VELOCITY_WINDOW_S and r[3] == fix.level]
+        self._recent.append((t, fix.x, fix.y, fix.level))
         return fix
 
     def smooth(self) -> list[TrackFix]:
@@ -281,6 +298,21 @@ class Tracker:
         """
         return self.max_speed * dt / math.sqrt(3.0)
 
+    def drift(self, dt: float) -> FloatArray | None:
+        """Where (m, in the map) the belief moves in ``dt`` seconds before it spreads, without odometry.
+
+        ``velocity_gain`` times the velocity of the recent fixes (:data:`VELOCITY_WINDOW_S`, the
+        latest fix's level), at most ``max_speed``: without it a receiver that keeps going is always
+        behind its prior, which only spreads.  None before two fixes.
+        """
+        if self.velocity_gain <= 0.0 or len(self._recent) < 2:
+            return None
+        (t0, x0, y0, _), (t1, x1, y1, _) = self._recent[0], self._recent[-1]
+        if t1 <= t0:
+            return None
+        d = self.velocity_gain * dt / (t1 - t0) * np.array([x1 - x0, y1 - y0])
+        return d * min(1.0, self.max_speed * dt / max(float(np.hypot(d[0], d[1])), 1e-9))
+
     def fix_of(self, evidence: Evidence, log_posterior: FloatArray) -> Fix:
         """The fix of a belief: the localizer's (level by mass, mean and covariance on that level)."""
         return self.localizer.fix_of(evidence, log_posterior)
@@ -310,7 +342,9 @@ class Tracker:
         if self._heading is None:
             return None
         c, s = math.cos(self._heading), math.sin(self._heading)
-        d = np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
+        return self._shift_by(np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy]))
+
+    def _shift_by(self, d: FloatArray) -> _Shift:
         if self._cells is None:
             self._cells = _Cells(self.localizer)
         return _Shift.of(self._cells, d)

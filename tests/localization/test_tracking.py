@@ -64,6 +64,23 @@ def test_tracking_beats_single_scans_on_a_noisy_walk(localizer: Localizer, motio
     assert sum(f.level == 1 for f in causal) >= sum(f.level == 1 for f in single)
 
 
+def test_a_receiver_that_keeps_going_is_followed_not_trailed(localizer: Localizer, motion: MotionModel) -> None:
+    # Eastward at 0.7 m/s: a prior that only spreads keeps the causal fixes behind (west of) the
+    # receiver; moving it by the recent fixes' velocity first takes part of that lag away.
+    lag = {}
+    for gain in (0.0, 0.5):
+        behind = []
+        for seed in range(1, 7):
+            tracker = Tracker(localizer, motion=motion, velocity_gain=gain)
+            fixes = [tracker.update(s, 2.0 * k) for k, s in enumerate(_walk(localizer, seed))]
+            behind += [x - f.x for f, (x, _) in zip(fixes[5:], CORRIDOR[5:], strict=True)]
+        lag[gain] = float(np.mean(behind))
+    assert lag[0.0] > 0.5, "without the velocity prior the track trails the receiver"
+    assert lag[0.5] < 0.9 * lag[0.0]
+    with pytest.raises(OsmAgParameterError, match="velocity_gain"):
+        Tracker(localizer, motion=motion, velocity_gain=1.5)
+
+
 def test_fixes_carry_their_time_and_the_fix_fields(localizer: Localizer, motion: MotionModel) -> None:
     scans = _walk(localizer, 4)[:5]
     tracker = Tracker(localizer, motion=motion)
