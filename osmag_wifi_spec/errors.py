@@ -123,6 +123,10 @@ class InsufficientDataError(OsmAgModelError):
     """There is too little data for the operation: no area to drive through, no reading of a known AP."""
 
 
+class ControlPointError(InsufficientDataError):
+    """The control points cannot fix a transform: too few pairs, or all at one spot."""
+
+
 class OsmAgFitError(InsufficientDataError):
     """Too few links to fit the propagation model (line-of-sight links on every band)."""
 

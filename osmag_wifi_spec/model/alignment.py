@@ -34,7 +34,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
-from osmag_wifi_spec.errors import InsufficientDataError, OsmAgParameterError
+from osmag_wifi_spec.errors import ControlPointError, InsufficientDataError, OsmAgParameterError
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
 
@@ -161,7 +161,7 @@ def fit_control_points(src: npt.ArrayLike, dst: npt.ArrayLike, *, similarity: bo
 
     Raises
     ------
-    InsufficientDataError
+    ControlPointError
         With fewer than two pairs, or when the trajectory points or the map points all coincide.
 
     Examples
@@ -172,15 +172,15 @@ def fit_control_points(src: npt.ArrayLike, dst: npt.ArrayLike, *, similarity: bo
     """
     p, q = np.asarray(src, dtype=np.float64).reshape(-1, 2), np.asarray(dst, dtype=np.float64).reshape(-1, 2)
     if len(p) < 2 or len(p) != len(q):
-        raise InsufficientDataError(f"{len(p)} control point pair(s): a fit needs two or more")
+        raise ControlPointError(f"{len(p)} control point pair(s): a fit needs two or more")
     mp, mq = p.mean(axis=0), q.mean(axis=0)
     a, b = p - mp, q - mq
     var = float((a ** 2).sum()) / len(p)
     if var < 1e-12:
-        raise InsufficientDataError("the control points' trajectory positions all coincide, so no rotation "
+        raise ControlPointError("the control points' trajectory positions all coincide, so no rotation "
                                     "can be fitted", hint="give pairs at least a few metres apart")
     if float((b ** 2).sum()) / len(q) < 1e-12:
-        raise InsufficientDataError("the control points' map positions all coincide, so no rotation or scale "
+        raise ControlPointError("the control points' map positions all coincide, so no rotation or scale "
                                     "can be fitted", hint="give pairs at least a few metres apart")
     cov = b.T @ a / len(p)
     u, d, vt = np.linalg.svd(cov)

@@ -108,7 +108,13 @@ def import_fingerprints(
     import json
     import time
 
-    from osmag_wifi_spec.errors import OsmAgFileError, OsmAgModelError, OsmAgParameterError, SurveyOutsideError
+    from osmag_wifi_spec.errors import (
+        ControlPointError,
+        OsmAgFileError,
+        OsmAgModelError,
+        OsmAgParameterError,
+        SurveyOutsideError,
+    )
     from osmag_wifi_spec.io.atomic import check_writable
     from osmag_wifi_spec.io.poses import read_control_points
     from osmag_wifi_spec.model.alignment import COARSE_STEP_DEG, LevelAreas
@@ -153,7 +159,7 @@ def import_fingerprints(
                                                align=align, areas=areas, progress=advance)
         fps = join_survey(log, track, options=options, levels=levels)
     except OsmAgModelError as exc:
-        exc.with_path(control_points if control_points is not None and "control point" in exc.message else poses)
+        exc.with_path(control_points if isinstance(exc, ControlPointError) and control_points else poses)
         raise
     for text in survey_frame.lines():
         typer.echo(text, err=True)
