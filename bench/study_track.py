@@ -12,7 +12,9 @@ The variants (docs/results.md, "Tracking", "What did not help"):
   (RMS ``sqrt(tau * dt)`` m), capped by the default spread;
 * ``t085``: the causal filter's likelihood raised to the power 0.85 instead of 1;
 * ``still``, ``vel1``: the belief moved by none (the tracker before its velocity prior) or all of
-  the recent fixes' velocity before it spreads, instead of half.
+  the recent fixes' velocity before it spreads, instead of half;
+* ``res05``, ``res1``: smoothing twice, the second pass moving the belief by half or all of the
+  first pass's velocity instead of the filter's.
 
 ``--every 5`` keeps every fifth scan of the simulated walks (scans 10 s and about 7 m apart, as
 the real walks' median), errors after the first scan; otherwise errors after the first 5, as in
@@ -69,6 +71,33 @@ def variant(mode_m: float | None = None, spread: Callable[[float, float], float]
     return Variant
 
 
+def resmooth(gain: float, half_window_s: float = 10.0) -> type[tracking.Tracker]:
+    """Smooth twice: the second pass moves the belief by ``gain`` times the first pass's velocity."""
+    class Resmooth(Default):  # type: ignore[misc, valid-type]
+        def smooth(self):  # type: ignore[no-untyped-def]
+            first = super().smooth()
+            steps = self._steps
+            saved = [st.shift for st in steps]
+            t = np.array([f.t for f in first])
+            xy = np.array([[f.x, f.y] for f in first])
+            lv = np.array([f.level for f in first])
+            for k in range(1, len(steps)):
+                near = np.flatnonzero((np.abs(t - t[k]) <= half_window_s) & (lv == lv[k]))
+                a, b = near[0], near[-1]
+                if t[b] <= t[a] or lv[k - 1] != lv[k]:
+                    steps[k].shift = None
+                    continue
+                d = gain * (t[k] - t[k - 1]) * (xy[b] - xy[a]) / (t[b] - t[a])
+                steps[k].shift = self._shift_by(d)
+            try:
+                return super().smooth()
+            finally:
+                for st, sh in zip(steps, saved, strict=True):
+                    st.shift = sh
+
+    return Resmooth
+
+
 def diffusion(tau: float) -> Callable[[float, float], float]:
     return lambda top, dt: min(top * dt / math.sqrt(3.0), 1.0 * math.sqrt(tau * dt))
 
@@ -81,6 +110,8 @@ VARIANTS = {
     "diff4": variant(spread=diffusion(4.0)),
     "diff10": variant(spread=diffusion(10.0)),
     "t085": variant(temper=0.85),
+    "res05": resmooth(0.5),
+    "res1": resmooth(1.0),
     "still": variant(velocity_gain=0.0),
     "vel1": variant(velocity_gain=1.0),
 }
