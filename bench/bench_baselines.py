@@ -68,21 +68,25 @@ def cell(e: Evaluation) -> str:
     return f"{m['mean_m']:6.2f} / {m['p95_m']:6.2f} / {m['floor_accuracy']:4.0%}{failed}"
 
 
+def load_real(data: Path) -> tuple[Localizer, OsmAgMap, list[Fingerprint]]:
+    """The localizer of the real AP map, the real survey, and its scans in the localizer's frame."""
+    # The paper style leaves out prints without 5 GHz readings, once per locator: not news here.
+    logging.getLogger("osmag_wifi_spec.localization.radiomap").setLevel(logging.ERROR)
+    if not (data / "AP_MAP.osm").is_file():
+        raise SystemExit(f"needs the real data in {data}")
+    localizer = Localizer(OsmAgMap.from_document(read_map_document(data / "AP_MAP.osm"), warn=False))
+    survey = OsmAgMap.from_document(read_map_document(data / "FingerprintedAreas.osm"), warn=False)
+    return localizer, survey, list(in_frame(survey.fingerprints, localizer.frame))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--data", type=Path, default=DATA)
     ap.add_argument("--k", type=int, default=3)
     ap.add_argument("--seeds", type=int, nargs="*", default=[1, 2, 3], help="simulated surveys (none: skip)")
     args = ap.parse_args()
-    # The paper style leaves out prints without 5 GHz readings, once per locator: not news here.
-    logging.getLogger("osmag_wifi_spec.localization.radiomap").setLevel(logging.ERROR)
-    if not (args.data / "AP_MAP.osm").is_file():
-        raise SystemExit(f"needs the real data in {args.data}")
     t0 = time.perf_counter()
-    ap_map = OsmAgMap.from_document(read_map_document(args.data / "AP_MAP.osm"), warn=False)
-    survey = OsmAgMap.from_document(read_map_document(args.data / "FingerprintedAreas.osm"), warn=False)
-    localizer = Localizer(ap_map)
-    tests = list(in_frame(survey.fingerprints, localizer.frame))
+    localizer, survey, tests = load_real(args.data)
     frame = survey.require_frame()
     folds = {s.name: labels_of(s, tests) for s in SPLITS}
 

@@ -30,24 +30,22 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import logging
 import math
 import time
 from pathlib import Path
 
 import numpy as np
-from bench_baselines import DATA, SIM_POINTS, SIM_SPLITS, SPLITS, labels_of, run_prints
+from bench_baselines import DATA, SIM_POINTS, SIM_SPLITS, SPLITS, labels_of, load_real, run_prints
 
 from osmag_wifi_spec.defaults import DEFAULT_KNN_STYLE, KnnStyle
 from osmag_wifi_spec.io import read_map_document
 from osmag_wifi_spec.localization.evaluate import Evaluation
 from osmag_wifi_spec.localization.knn import POWED_MIN_DBM, KnnLocator, _sorensen
-from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.radiomap import BoolArray, FloatArray, RadioMap, blocks
 from osmag_wifi_spec.localization.simulate import apply_survey, simulate_survey
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.wifi import Fingerprint, in_frame
+from osmag_wifi_spec.model.wifi import Fingerprint
 
 #: Torres-Sospedra et al.'s alpha of the exponential representation (dB).
 EXP_ALPHA_DB = 24.0
@@ -136,13 +134,8 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="*", default=[1, 2, 3], help="simulated surveys (none: skip)")
     ap.add_argument("--miss", type=float, default=0.4, help="chance a simulated reading is missed (0: skip)")
     args = ap.parse_args()
-    logging.getLogger("osmag_wifi_spec.localization.radiomap").setLevel(logging.ERROR)
-    if not (args.data / "AP_MAP.osm").is_file():
-        raise SystemExit(f"needs the real data in {args.data}")
     t0 = time.perf_counter()
-    ap_map = OsmAgMap.from_document(read_map_document(args.data / "AP_MAP.osm"), warn=False)
-    survey = OsmAgMap.from_document(read_map_document(args.data / "FingerprintedAreas.osm"), warn=False)
-    tests = list(in_frame(survey.fingerprints, Localizer(ap_map).frame))
+    _, survey, tests = load_real(args.data)
     folds = {s.name: labels_of(s, tests) for s in SPLITS}
     locs = locators(survey.fingerprints, survey.require_frame(), args.k)
     runs = {(n, s): run_prints(loc, folds[s]) for n, loc in locs.items() for s in folds}
