@@ -8,7 +8,8 @@ wall finds the rays it may cross by binary search, and only those (ray,
 wall) pairs are tested.  Rays are grouped in rows by reach, and a pair whose
 row reaches past the wall's far end (or stops short of its near point) is
 settled for all its rays at once, with no test.  The cost grows with
-origins x walls plus the crossings found, and nothing is rounded.
+origins x walls plus the crossings found; counts are exact (weighted sums
+to rounding).
 :meth:`SweepCounter.fan` is the localizer's case: one origin, the same many
 points, rays sorted once for every level's walls.
 
