@@ -94,12 +94,7 @@ class LinkGeometry:
         if len(other):
             zr, za = z[other], a_z[other]
             for lv, floor_z, top_z in self._storeys:
-                # Stretch of the ray (0 at the AP, 1 at the receiver) inside this storey.
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    t_a = (floor_z - za) / (zr - za)
-                    t_b = (top_z - za) / (zr - za)
-                t_lo = np.clip(np.minimum(t_a, t_b), 0.0, 1.0)
-                t_hi = np.clip(np.maximum(t_a, t_b), 0.0, 1.0)
+                t_lo, t_hi = _storey_stretch(floor_z, top_z, za, zr)
                 inside = t_hi > t_lo
                 sel = other[inside]
                 link.append(sel)
@@ -127,7 +122,7 @@ class LinkGeometry:
         a_xy, a_lv, a_z = self.ap_xy[ap], int(self.ap_level[ap]), self.ap_z[ap]
         horiz = np.hypot(xy[:, 0] - a_xy[0], xy[:, 1] - a_xy[1])
         dist = np.sqrt(horiz ** 2 + (z - a_z) ** 2)
-        # Per storey, the fraction of each ray (0 at the AP, 1 at the receiver) inside it, as links() finds it.
+        # Per storey, the stretch of each ray inside it (f0, f1), as links() finds it.
         stretches = {lv: (np.zeros(len(xy)), np.zeros(len(xy))) for lv, _, _ in self._storeys}
         for lv, zr, members in groups if groups is not None else receiver_groups(level, z):
             if lv == a_lv:
@@ -136,15 +131,20 @@ class LinkGeometry:
                 continue
             za, zr_ = np.full(1, a_z), np.full(1, zr)  # arrays, so that a receiver at the AP's height gives inf
             for s_lv, floor_z, top_z in self._storeys:
-                with np.errstate(divide="ignore", invalid="ignore"):
-                    t_a = (floor_z - za) / (zr_ - za)
-                    t_b = (top_z - za) / (zr_ - za)
+                t_lo, t_hi = _storey_stretch(floor_z, top_z, za, zr_)
                 f0, f1 = stretches[s_lv]
-                f0[members] = np.clip(np.minimum(t_a, t_b), 0.0, 1.0)[0]
-                f1[members] = np.clip(np.maximum(t_a, t_b), 0.0, 1.0)[0]
+                f0[members], f1[members] = t_lo[0], t_hi[0]
         walls = self.counter.fan(ap, xy, stretches)
         floors = np.abs(level - a_lv).astype(float)
         return dist, horiz, walls, floors
+
+
+def _storey_stretch(floor_z: float, top_z: float, za: FloatArray, zr: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """The stretch [t_lo, t_hi] of each ray (0 at the AP at height ``za``, 1 at the receiver at ``zr``) in a storey."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_a = (floor_z - za) / (zr - za)
+        t_b = (top_z - za) / (zr - za)
+    return np.clip(np.minimum(t_a, t_b), 0.0, 1.0), np.clip(np.maximum(t_a, t_b), 0.0, 1.0)
 
 
 def receiver_groups(level: IntArray, z: FloatArray) -> list[tuple[int, float, IntArray]]:
