@@ -100,18 +100,17 @@ def fit_model(
     m.document.write(output, overwrite=overwrite)
     if found is not None:
         logging.getLogger(__name__).info("%s: %s", aps, found.summary())
+    head = {"survey": str(survey), "output": str(output), "stored": stored, "known_aps": len(known)}
     if method is FitMethod.joint:
         from osmag_wifi_spec.localization.selfcal_report import report_json, report_lines
 
         if format is OutputFormat.json:
-            typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
-                                   "known_aps": len(known), **report_json(selfcal, m.require_frame())}, indent=2))
+            typer.echo(json.dumps({**head, **report_json(selfcal, m.require_frame())}, indent=2))
         else:
             typer.echo("\n".join(report_lines(survey, output, selfcal)))
         return
     if format is OutputFormat.json:
-        typer.echo(json.dumps({"survey": str(survey), "output": str(output), "stored": stored,
-                               "known_aps": len(known), **result.to_json()}, indent=2))
+        typer.echo(json.dumps({**head, **result.to_json()}, indent=2))
         return
     _print_text(survey, output, len(known), result, stored, method)
 
