@@ -44,6 +44,7 @@ LABELS = {
     "osmAG:WiFi:AP:height": "Height above the floor",
     "osmAG:WiFi:AP:sigma_m": "Position uncertainty, 1 sigma",
     "osmAG:WiFi:AP:evidence": "Readings the position comes from",
+    "osmAG:WiFi:AP:tx_offset": "Transmit offset over the model's RSSI0",
     "osmAG:WiFi:AP:source": "Position source (surveyed: a known position, for fit-model and localize-aps)",
     "osmAG:WiFi:AP:learn": "Known position, used to fit the model",
     "osmAG:WiFi:Fix:level": "Level (an integer)",

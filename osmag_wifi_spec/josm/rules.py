@@ -38,6 +38,7 @@ from osmag_wifi_spec.josm.keys import (
     spellings,
 )
 from osmag_wifi_spec.josm.mapcss import alternation, matches, regex, string
+from osmag_wifi_spec.model.wifi import TX_OFFSET_KEY, TX_OFFSET_LIMIT_DB
 from osmag_wifi_spec.spec.bands import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, channel_table
 from osmag_wifi_spec.spec.keys import key_table, spec_version
 from osmag_wifi_spec.spec.schemas import load_schema
@@ -538,6 +539,12 @@ def _access_points() -> Iterator[Check]:
     yield Check("AP_NO_BSSID", (ap.select(f"[!{regex(every_bssid)}]"),), "",
                 (ap.example({"osmAG:WiFi:BSSID:5G:0": None}),),
                 (ap.example(), ap.example({"osmAG:WiFi:BSSID:5G:0": None, "osmAG:WIFI:BSSID:5.8G:0": MAC})))
+    tx = string(TX_OFFSET_KEY)
+    yield Check("AP_TX_OFFSET_RANGE", (ap.select(f"[{tx} < {-TX_OFFSET_LIMIT_DB:g}]"),
+                                       ap.select(f"[{tx} > {TX_OFFSET_LIMIT_DB:g}]")),
+                "{1.key}={1.value}",
+                (ap.example({TX_OFFSET_KEY: "31"}), ap.example({TX_OFFSET_KEY: "-30.5"})),
+                (ap.example(), ap.example({TX_OFFSET_KEY: "-30"}), ap.example({TX_OFFSET_KEY: "12.5"})))
     listed = f"tag_regex({string(every_bssid)})"
     yield Check("BSSID_REPEATED", (ap.select(f"[count(uniq_list({listed})) < count({listed})]"),),
                 "",

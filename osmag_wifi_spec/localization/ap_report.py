@@ -10,6 +10,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from osmag_wifi_spec.defaults import Method
 from osmag_wifi_spec.localization.aps import APEstimate, APResult, localize_aps
 from osmag_wifi_spec.localization.evaluate import Evaluation, compare_aps
@@ -150,6 +152,12 @@ class APReport:
             shown = ", ".join(f"{g.all[0]} ({n})" for g, n in result.skipped[:5])
             more = f" and {len(result.skipped) - 5} more" if len(result.skipped) > 5 else ""
             lines.append(f"  skipped, heard in too few fingerprints: {shown}{more}")
+        tx = [(e.tx_offset_db, e.tx_se_db) for e in result.estimates if e.tx_offset_db is not None]
+        if tx:
+            o = np.array([t[0] for t in tx])
+            se = np.array([t[1] for t in tx], dtype=float)
+            lines.append(f"  transmit offsets over the model: spread {o.std():.1f} dB, from {o.min():+.1f} to "
+                         f"{o.max():+.1f} dB (median standard error {np.median(se):.1f} dB), on the AP nodes")
         if size["ap_bytes"]:
             per_ap = size["ap_bytes"] / max(size["ap_nodes"], 1) / 1000
             lines.append(f"  AP data {size['ap_bytes'] / 1000:.1f} kB ({per_ap:.2f} kB per AP); the survey's "
@@ -166,4 +174,6 @@ def _ap_json(e: APEstimate, frame: LocalFrame) -> dict[str, Any]:
     lat, lon = frame.to_latlon(e.x, e.y)
     return {"bssids": e.group.bssids, "lat": round(float(lat), 8), "lon": round(float(lon), 8),
             "x": round(e.x, 3), "y": round(e.y, 3), "level": e.level, "sigma_m": round(e.sigma_m, 3),
-            "evidence": e.evidence, "fingerprints": e.fingerprints, "residual_db": round(e.residual_db, 2)}
+            "evidence": e.evidence, "fingerprints": e.fingerprints, "residual_db": round(e.residual_db, 2),
+            "tx_offset_db": None if e.tx_offset_db is None else round(e.tx_offset_db, 2),
+            "tx_se_db": None if e.tx_se_db is None else round(e.tx_se_db, 2)}

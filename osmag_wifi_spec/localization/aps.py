@@ -95,12 +95,15 @@ class APEstimate:
     evidence: int
     fingerprints: int
     residual_db: float
+    #: Transmit offset over the model (dB) and its standard error, where estimated (:mod:`.offsets`).
+    tx_offset_db: float | None = None
+    tx_se_db: float | None = None
 
 
     def to_record(self) -> APRecord:
         """The estimate as an AP node to write."""
         return APRecord(self.x, self.y, self.level, self.group.bssids, height_m=self.height_m,
-                        sigma_m=self.sigma_m, evidence=self.evidence)
+                        sigma_m=self.sigma_m, evidence=self.evidence, tx_offset_db=self.tx_offset_db)
 
 
 @dataclass

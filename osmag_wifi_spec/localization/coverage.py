@@ -197,7 +197,8 @@ def predicted_rssi(
     The same geometry and model as
     :meth:`~osmag_wifi_spec.localization.localizer.Localizer.predicted_rssi`:
     the AP at its height above its floor, the receiver at ``rx_height_m``,
-    walls counted by one batched sweep, floors between the levels.  The model
+    walls counted by one batched sweep, floors between the levels, the AP's
+    transmit offset added.  The model
     defaults to the map's root-node model, else the paper's.
     """
     if model is None:
@@ -211,7 +212,7 @@ def predicted_rssi(
     floor = {lv: m.elevation(lv) for lv in np.unique(level).tolist()}
     z = np.array([floor[lv] for lv in level.tolist()], dtype=float) + rx_height_m
     dist, _, n_walls, n_floors = links.links(np.zeros(len(xy), dtype=np.int64), xy, level, z)
-    out: FloatArray = model.rssi(dist, n_walls, n_floors, band if band in model.bands else None)
+    out: FloatArray = model.rssi(dist, n_walls, n_floors, band if band in model.bands else None) + ap.tx_offset_db
     return out
 
 

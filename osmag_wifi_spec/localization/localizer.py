@@ -10,7 +10,8 @@ localizer searches globally instead, and cheaply:
 2. For each access point heard, the model predicts its RSSI at every
    candidate: log-distance in 3-D (AP near the ceiling, receiver at robot
    height), walls from an angular sweep around the AP, floors between
-   levels.  The geometry (distance, walls, floors) is computed once per AP and
+   levels, plus the AP's own transmit offset where its node gives one
+   (``osmAG:WiFi:AP:tx_offset``).  The geometry (distance, walls, floors) is computed once per AP and
    shared by its bands, the predictions once per AP and band; :meth:`Localizer.warm`
    does it for all at load, and keeps the geometry in an on-disk cache for the next load.
 3. A scan's readings, shifted by the model's calibrated ``rx_offset``, give
@@ -317,6 +318,7 @@ class Localizer:
         self._ap_xy = np.array([[a.x, a.y] for a in self.aps])
         self._ap_level = np.array([a.level for a in self.aps], dtype=np.int64)
         self._ap_z = np.array([self._elevation(int(a.level or 0)) + ap_height(a.tags) for a in self.aps])
+        self._ap_tx = [a.tx_offset_db for a in self.aps]
         self._cand_xy, self._cand_level = _candidates(self.walls, grid_m)
         self._cand_z = np.array([self._elevation(int(lv)) for lv in self._cand_level]) + rx_height_m
         self._levels = np.unique(self._cand_level)
@@ -507,7 +509,7 @@ class Localizer:
         if geometry is None:
             self._compute_geometry([ap])
             geometry = self._geometry[ap]
-        pred = self.model.rssi(*geometry, band if band in self.model.bands else None)
+        pred = self.model.rssi(*geometry, band if band in self.model.bands else None) + self._ap_tx[ap]
         out = pred.astype(np.float32)
         self._pred[key] = out
         return out

@@ -39,9 +39,7 @@ import numpy.typing as npt
 from osmag_wifi_spec.errors import InsufficientDataError
 from osmag_wifi_spec.localization.aps import APEstimate, localize_aps
 from osmag_wifi_spec.localization.fitting import (
-    LINK_BANDS,
     BandFit,
-    CensoredFilter,
     CensoredFit,
     Links,
     ap_owner,
@@ -49,6 +47,7 @@ from osmag_wifi_spec.localization.fitting import (
     links_of,
 )
 from osmag_wifi_spec.localization.links import DEFAULT_AP_HEIGHT_M, ap_height
+from osmag_wifi_spec.localization.offsets import audible, estimate_owner
 from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
 from osmag_wifi_spec.localization.readings import SurveyReadings
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -70,8 +69,6 @@ IMPROVED = 1e-4
 STALE_ROUNDS = 2
 #: Rounds of a chain that search for each AP's place afresh; later rounds refine the last places.
 SEARCH_ROUNDS = 3
-#: Links not heard are left out where the model, walls aside, puts them this many sigmas below the cut-off.
-CENSORED_SIGMAS = 4.0
 #: What a survey needs to identify the model without known APs.
 MIN_FINGERPRINTS = 30
 MIN_TWO_SIDED_APS = 3
@@ -297,10 +294,7 @@ class _Chain:
     def _fit(self, standard_errors: bool) -> CensoredFit:
         assert self.estimates is not None
         est, anchors = self.estimates, self.anchors
-        owner = self.anchor_owner.copy()
-        code = {b: i for i, b in enumerate(self.readings.bssids)}
-        for k, e in enumerate(est):
-            owner[[code[b] for b in e.group.all if b in code]] = len(anchors) + k
+        owner = estimate_owner(self.readings, est, len(anchors), self.anchor_owner)
         ap_xy = np.array([[a.x, a.y] for a in anchors] + [[e.x, e.y] for e in est]).reshape(-1, 2)
         ap_lv = np.array([a.level or 0 for a in anchors] + [e.level for e in est], dtype=np.int64)
         height = [ap_height(a.tags) for a in anchors] + [DEFAULT_AP_HEIGHT_M] * len(est)
@@ -312,33 +306,13 @@ class _Chain:
         if self.fit is not None and len(self.fit.tx_offset) == len(ap_xy):
             tx = self.fit.tx_offset
         self.links = links_of(self.survey, self.walls, self.readings, owner, ap_xy, ap_lv, ap_z,
-                              keep_censored=self._audible(tx))
+                              keep_censored=audible(self.readings, self.model, tx))
         guess = self.fit.bands if self.fit is not None else _guess(self.model)
         start = self.fit.theta if self.fit is not None else None
         fit = censored_fit(self.links, guess, tx_aps=len(ap_xy), start=start, standard_errors=standard_errors)
         groups = [a.all_bssids() for a in anchors] + [e.group.all for e in est]
         self.tx = {b: float(o) for bs, o in zip(groups, fit.tx_offset.tolist(), strict=True) for b in bs}
         return fit
-
-    def _audible(self, tx: FloatArray) -> CensoredFilter:
-        """Keep the links not heard that the model could have heard: walls aside, within CENSORED_SIGMAS of the cut-off.
-
-        The others add nothing to the likelihood (less than 1e-6 each), and
-        leaving them out spares counting their walls.
-        """
-        valid = self.readings.rssi[self.readings.valid]
-        cutoff = float(np.percentile(valid, 0.5)) if len(valid) else -100.0
-        params = np.array([[b.rssi0, b.n, b.floor_loss, b.sigma]
-                           for b in (self.model.for_band(str(t) or None) for t in LINK_BANDS.tolist())])
-
-        def keep(ap: npt.NDArray[np.int64], band: npt.NDArray[np.int64], dist: FloatArray,
-                 floors: FloatArray) -> npt.NDArray[np.bool_]:
-            r0, n, f, sig = params[band].T
-            loudest = r0 + tx[ap] - 10.0 * n * np.log10(np.maximum(dist, 1.0)) - f * floors
-            out: npt.NDArray[np.bool_] = loudest > cutoff - CENSORED_SIGMAS * sig
-            return out
-
-        return keep
 
     def _model(self, fit: CensoredFit) -> PropagationModel:
         bands = {b: f.band_model() for b, f in fit.bands.items()}

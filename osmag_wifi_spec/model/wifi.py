@@ -8,6 +8,7 @@ the non-canonical keys it used (``aliased``), for the validator.
 
 from __future__ import annotations
 
+import math
 import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, replace
@@ -30,6 +31,9 @@ OSM_LEVEL_KEY = "level"
 LEVEL_KEY_BY_TYPE = {"fingerprint": FINGERPRINT_LEVEL_KEY, "AP": AP_LEVEL_KEY, "fix": FIX_LEVEL_KEY}
 #: APs farther than this (m) outside the box of the map's areas are misplaced (a flipped sign, a wrong frame).
 AP_OUTSIDE_LIMIT_M = 500.0
+#: An AP's transmit offset over the model's RSSI0 (dB), and the largest the tools take.
+TX_OFFSET_KEY = "osmAG:WiFi:AP:tx_offset"
+TX_OFFSET_LIMIT_DB = 30.0
 
 # Reading fields, by the template of their key.
 _READING_FIELDS = {
@@ -107,6 +111,15 @@ class AccessPoint(WifiNode):
 
     #: band token -> lower-case BSSIDs in list order (duplicates kept).
     bssids: dict[str, list[str]] = field(default_factory=dict)
+
+    @property
+    def tx_offset_db(self) -> float:
+        """The AP's transmit offset (``osmAG:WiFi:AP:tx_offset``, dB); 0 where none is given or it is no number."""
+        try:
+            value = float(self.tags.get(TX_OFFSET_KEY, "0"))
+        except ValueError:
+            return 0.0
+        return value if math.isfinite(value) and abs(value) <= TX_OFFSET_LIMIT_DB else 0.0
 
     def all_bssids(self) -> list[str]:
         """Every BSSID of the AP, each once, in band then list order."""

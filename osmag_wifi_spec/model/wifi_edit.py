@@ -17,7 +17,14 @@ from osmag_wifi_spec.io.osm_xml import OsmDocument, OsmElement, id_number
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.normalize import removed_as_deprecated
 from osmag_wifi_spec.model.placement import NodePlacer
-from osmag_wifi_spec.model.wifi import NODE_TYPE_KEY, OSM_LEVEL_KEY, AccessPoint, level_mirror, with_level_mirror
+from osmag_wifi_spec.model.wifi import (
+    NODE_TYPE_KEY,
+    OSM_LEVEL_KEY,
+    TX_OFFSET_KEY,
+    AccessPoint,
+    level_mirror,
+    with_level_mirror,
+)
 from osmag_wifi_spec.spec.keys import key_table, spec_version
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX
 
@@ -111,6 +118,7 @@ class APRecord:
     sigma_m: float | None = None
     evidence: int | None = None
     source: str = "estimated"
+    tx_offset_db: float | None = None
 
 
 def ap_tags(rec: APRecord) -> list[tuple[str, str]]:
@@ -123,6 +131,8 @@ def ap_tags(rec: APRecord) -> list[tuple[str, str]]:
         tags.append(("osmAG:WiFi:AP:sigma_m", f"{rec.sigma_m:.2f}"))
     if rec.evidence is not None:
         tags.append(("osmAG:WiFi:AP:evidence", str(rec.evidence)))
+    if rec.tx_offset_db is not None:
+        tags.append((TX_OFFSET_KEY, f"{rec.tx_offset_db:.1f}"))
     for band, macs in sorted(rec.bssids.items()):
         tags += [(f"osmAG:WiFi:BSSID:{band}:{k}", mac.lower()) for k, mac in enumerate(dict.fromkeys(macs))]
     return sorted(tags)
@@ -228,7 +238,8 @@ def write_access_points(doc: OsmDocument, frame: LocalFrame, records: Sequence[A
         node = ap.element
         written = ap_tags(rec)
         # The estimate rewrites its own keys (in any spelling) and every BSSID list; the rest stays.
-        rewritten = {table.canonical_key(k) for k, _ in written}
+        # An offset belongs to the place it was estimated at: a new estimate without one drops it.
+        rewritten = {table.canonical_key(k) for k, _ in written} | {TX_OFFSET_KEY}
         bssid_spec = table.spec_for("osmAG:WiFi:BSSID:<band>:<k>")
         keep, dropped = without_deprecated([
             (k, v) for k, v in node.tags

@@ -25,6 +25,10 @@ def localize_aps(
     method: Annotated[Method, typer.Option(
         "--method", help="wall-aware: robust least squares on RSSI with walls; paper: the paper's "
         "wall-compensated trilateration; plain: trilateration without walls.")] = Method.wall_aware,
+    tx_offsets: Annotated[bool, typer.Option(
+        "--tx-offsets/--no-tx-offsets", help="Estimate each AP's transmit offset over the model (how much "
+        "louder or quieter it sends) with its place, and write it as osmAG:WiFi:AP:tx_offset, which the "
+        "localizer adds to RSSI0 (wall-aware method only).")] = True,
     format: Format = OutputFormat.text,
     overwrite: Overwrite = False,
     josm: SendToJosm = False,
@@ -35,8 +39,8 @@ def localize_aps(
     BSSIDs are grouped into physical APs (virtual interfaces share all but the
     last hex digit; an AP's other radio sits at the prefix one below, when the
     readings agree). Each AP gets a position inside the mapped areas, a level, a
-    1-sigma uncertainty and the evidence behind it, using the propagation model
-    on SURVEY's root node (run fit-model first). Existing AP nodes with the same
+    1-sigma uncertainty, the evidence behind it and its transmit offset, using
+    the propagation model on SURVEY's root node (run fit-model first). Existing AP nodes with the same
     BSSIDs are updated, never duplicated; an AP node that would share its
     position with another node (a wall's corner) is put 5 cm off it, inside
     the areas; everything else is written back unchanged, but for
@@ -53,6 +57,8 @@ def localize_aps(
     from osmag_wifi_spec.localization.ap_report import APReport, ap_data_sizes, compare_with_truth
     from osmag_wifi_spec.localization.aps import localize_aps as run
     from osmag_wifi_spec.localization.aps import progress_steps
+    from osmag_wifi_spec.localization.offsets import place_aps
+    from osmag_wifi_spec.localization.offsets import progress_steps as offset_steps
     from osmag_wifi_spec.localization.propagation import PropagationModel
     from osmag_wifi_spec.model.walls import build_walls
     from osmag_wifi_spec.model.wifi_edit import (
@@ -91,8 +97,13 @@ def localize_aps(
     known_bssids = fixed_bssids(m, known_aps)
     walls = build_walls(m)
     start = time.perf_counter()
-    with progress("placing APs", progress_steps(method), quiet=is_quiet()) as advance:
-        result = run(m, model, known_bssids=known_bssids, method=method, walls=walls, progress=advance)
+    with_offsets = tx_offsets and method is Method.wall_aware
+    steps = offset_steps() if with_offsets else progress_steps(method)
+    with progress("placing APs", steps, quiet=is_quiet()) as advance:
+        if with_offsets:
+            result = place_aps(m, model, known_bssids=known_bssids, walls=walls, progress=advance)
+        else:
+            result = run(m, model, known_bssids=known_bssids, method=method, walls=walls, progress=advance)
     seconds = time.perf_counter() - start
     merged = merge_access_points(m, [e.to_record() for e in result.estimates], known_aps)
     if not allow_upload:

@@ -152,6 +152,8 @@ RULES: dict[str, Rule] = {
          "a BSSID belongs to one access point: merge the nodes or remove it from one"),
         ("AP_NO_BSSID", W, "access point (AP) node without BSSIDs",
          "list its BSSIDs as osmAG:WiFi:BSSID:<band>:<k>"),
+        ("AP_TX_OFFSET_RANGE", W, "access point (AP) transmit offset outside [-30, 30] dB",
+         "rerun osmag-tool localize-aps, or delete osmAG:WiFi:AP:tx_offset: the localizer ignores it"),
         ("WIFI_LEVEL_UNKNOWN", E, "level of a WiFi node does not exist in the map",
          "use the level of an area of the map"),
         ("WIFI_LEVEL_MISMATCH", W, "a WiFi node's level tag differs from its osmAG level key",

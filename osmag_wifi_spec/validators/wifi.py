@@ -6,6 +6,7 @@ a survey of 100k readings costs milliseconds.
 
 from __future__ import annotations
 
+import math
 from collections import defaultdict
 from collections.abc import Iterator, Sequence
 from itertools import chain
@@ -20,6 +21,8 @@ from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.wifi import (
     AP_OUTSIDE_LIMIT_M,
     OSM_LEVEL_KEY,
+    TX_OFFSET_KEY,
+    TX_OFFSET_LIMIT_DB,
     AccessPoint,
     Fingerprint,
     WifiNode,
@@ -259,11 +262,23 @@ def _check_access_points(aps: list[AccessPoint]) -> list[Finding]:
             out.append(Finding.of("BSSID_REPEATED", f"BSSID(s) listed twice: {', '.join(dup[:4])}", el))
         for b in dict.fromkeys(every):
             owners[b].append(el)
+        tx = ap.tags.get(TX_OFFSET_KEY)
+        if tx is not None and abs(_number(tx)) > TX_OFFSET_LIMIT_DB:
+            out.append(Finding.of("AP_TX_OFFSET_RANGE", f"{TX_OFFSET_KEY}={tx} dB is outside "
+                                  f"[{-TX_OFFSET_LIMIT_DB:g}, {TX_OFFSET_LIMIT_DB:g}]", el))
     for b, els in owners.items():
         if len(els) > 1:
             others = ", ".join(e.ref for e in els[1:4])
             out.append(Finding.of("BSSID_ON_SEVERAL_APS", f"BSSID {b} is also listed on {others}", els[0]))
     return out
+
+
+def _number(text: str) -> float:
+    """``text`` as a number, NaN if it is none (the schema reports those)."""
+    try:
+        return float(text)
+    except ValueError:
+        return math.nan
 
 
 def _check_levels(m: OsmAgMap) -> list[Finding]:

@@ -10,6 +10,7 @@ from typer.testing import CliRunner
 
 from osmag_wifi_spec.io.osm_reader import read_osm
 from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.wifi import TX_OFFSET_KEY
 from osmag_wifi_spec.tools.main import app
 
 
@@ -86,6 +87,28 @@ def test_fit_model_without_aps_stores_a_model_localize_aps_uses(world: dict[str,
     assert placed.exit_code == 0, placed.output
     assert "no fitted model" not in placed.output
     assert len(OsmAgMap.from_document(read_osm(d / "apmap.osm")).access_points) == 3
+
+
+def test_localize_aps_writes_each_aps_transmit_offset(world: dict[str, Path], runner: CliRunner) -> None:
+    d = world["dir"]
+    fitted = d / "fitted-tx.osm"
+    assert runner.invoke(app, ["fit-model", str(world["survey"]), "-o", str(fitted)]).exit_code == 0
+    placed = runner.invoke(app, ["localize-aps", str(fitted), "-o", str(d / "tx.osm"), "-f", "json"])
+    assert placed.exit_code == 0, placed.output
+    reported = [ap["tx_offset_db"] for ap in json.loads(placed.stdout)["aps"]]
+    stored = [float(ap.tags[TX_OFFSET_KEY]) for ap in OsmAgMap.from_document(read_osm(d / "tx.osm")).access_points]
+    # The world sends with 3 dB of spread: the offsets differ, and what is reported is what is stored.
+    assert len(stored) == 3 and max(stored) - min(stored) > 1.0
+    assert sorted(stored) == pytest.approx(sorted(reported), abs=0.051)
+    text = runner.invoke(app, ["localize-aps", str(d / "tx.osm"), "-o", str(d / "tx-again.osm")])
+    assert "transmit offsets over the model: spread" in text.stdout
+    # Placed again without them, the AP nodes lose their old offsets: those belonged to the old places.
+    again = runner.invoke(app, ["localize-aps", str(d / "tx.osm"), "-o", str(d / "no-tx.osm"), "--no-tx-offsets",
+                                "-f", "json"])
+    assert again.exit_code == 0, again.output
+    assert all(ap["tx_offset_db"] is None for ap in json.loads(again.stdout)["aps"])
+    aps = OsmAgMap.from_document(read_osm(d / "no-tx.osm")).access_points
+    assert len(aps) == 3 and not any(TX_OFFSET_KEY in ap.tags for ap in aps)
 
 
 def test_fit_model_json_reports_the_self_calibration(world: dict[str, Path], runner: CliRunner) -> None:

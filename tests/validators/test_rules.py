@@ -91,6 +91,14 @@ def test_bssids(tmp_path: Path) -> None:
     assert found.count("BSSID_CASE") == 2
 
 
+@pytest.mark.parametrize(("offset", "code"), [("-30", None), ("12.5", None), ("30.5", "AP_TX_OFFSET_RANGE"),
+                                            ("-45", "AP_TX_OFFSET_RANGE"), ("loud", "WIFI_SCHEMA")])
+def test_transmit_offset_range(offset: str, code: str | None, tmp_path: Path) -> None:
+    kit = two_rooms()
+    kit.ap((3, 3), 1, {"5G": ["02:00:00:00:00:aa"]}, [("osmAG:WiFi:AP:tx_offset", offset)])
+    assert codes(kit, tmp_path) == ([code] if code else [])
+
+
 def test_fingerprints_inside_their_level(tmp_path: Path) -> None:
     kit = two_rooms()
     kit.fingerprint((2, 2), 1, [(MAC, "-60", "5180")])

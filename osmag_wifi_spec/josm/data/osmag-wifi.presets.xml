@@ -36,6 +36,7 @@
       <text key="osmAG:WiFi:AP:height" text="Height above the floor (m)"/>
       <text key="osmAG:WiFi:AP:sigma_m" text="Position uncertainty, 1 sigma (m)"/>
       <text key="osmAG:WiFi:AP:evidence" text="Readings the position comes from"/>
+      <text key="osmAG:WiFi:AP:tx_offset" text="Transmit offset over the model's RSSI0 (dB)"/>
       <combo key="osmAG:WiFi:AP:source" text="Position source (surveyed: a known position, for fit-model and localize-aps)" values="surveyed,estimated" values_searchable="true"/>
       <check key="osmAG:WiFi:AP:learn" text="Known position, used to fit the model" disable_off="true"/>
       <text key="level" text="Level (an integer)" auto_increment="-1,+1"/>
