@@ -66,15 +66,16 @@ def place_aps(
         if not result.estimates:
             break
         offset, se = estimate_offsets(survey, walls, readings, model, result.estimates, offsets)
-        offsets = {b: float(o) for e, o in zip(result.estimates, offset, strict=True) for b in e.group.all}
+        found = {min(e.group.all): (float(o), float(s)) for e, o, s in zip(result.estimates, offset, se, strict=True)}
+        offsets = {b: found[min(e.group.all)][0] for e in result.estimates for b in e.group.all}
         start = {min(e.group.all): (e.x, e.y, e.level) for e in result.estimates}
         result = localize_aps(survey, model, known_bssids=known_bssids, walls=walls, tx_offsets=offsets,
                               start=start)
+        # The places were refined for these offsets: the pair is the result (a fresh estimate would
+        # move the offsets by a few tenths of a dB and cost another count of every link's walls).
+        for e in result.estimates:
+            e.tx_offset_db, e.tx_se_db = found[min(e.group.all)]
         tick(1)
-    if result.estimates:
-        offset, se = estimate_offsets(survey, walls, readings, model, result.estimates, offsets)
-        for e, o, s in zip(result.estimates, offset, se, strict=True):
-            e.tx_offset_db, e.tx_se_db = float(o), float(s)
     return result
 
 
