@@ -4,8 +4,9 @@
 
 For each setting (sigma 6 dB with 1,500 survey points, sigma 8 dB, and 300
 points) and each seed: simulate a survey, fit the model with 8 APs "placed by
-hand" (4 per level, west to east), place all 48 APs by the wall-aware method,
-plain trilateration and the paper's method, and compare with the truth.
+hand" (4 per level, west to east), place all 48 APs as ``localize-aps`` does
+(wall-aware with transmit offsets), by the wall-aware method alone, plain
+trilateration and the paper's method, and compare with the truth.
 Prints the errors per setting (mean over the seeds, and the worst seed), the
 robot localizer on the placed APs against the true ones, the AP map's size,
 and the time of the whole ``osmag-tool localize-aps`` command with its phases.
@@ -29,6 +30,7 @@ from osmag_wifi_spec.localization.aps import Method, localize_aps
 from osmag_wifi_spec.localization.evaluate import compare_aps, evaluate
 from osmag_wifi_spec.localization.fitting import fit_model
 from osmag_wifi_spec.localization.localizer import Localizer
+from osmag_wifi_spec.localization.offsets import place_aps
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.simulate import apply_survey, hand_placed, simulate_survey
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -53,40 +55,53 @@ def survey(sigma: float, points: int, seed: int):  # type: ignore[no-untyped-def
     return OsmAgMap.from_document(m.document), simulated, truth
 
 
+#: The rows of the accuracy table: localize-aps's default (wall-aware with transmit offsets), then each method alone.
+WITH_OFFSETS = "wall-aware + offsets"
+ROWS = [WITH_OFFSETS, *(m.value for m in Method)]
+
+
 def place(s: OsmAgMap, truth: OsmAgMap, model: PropagationModel) -> dict[str, dict[str, float]]:
     walls = build_walls(s)
     frame = s.require_frame()
-    return {method.value: compare_aps(localize_aps(s, model, method=method, walls=walls).estimates,
-                                      truth.access_points, frame)[0].metrics() for method in Method}
+    out = {method.value: compare_aps(localize_aps(s, model, method=method, walls=walls).estimates,
+                                     truth.access_points, frame)[0].metrics() for method in Method}
+    out[WITH_OFFSETS] = compare_aps(place_aps(s, model, walls=walls).estimates, truth.access_points,
+                                    frame)[0].metrics()
+    return out
 
 
 def accuracy(seeds: int) -> None:
     print("AP error against the 48 published APs (2-D metres; mean over seeds, worst seed in brackets):")
-    print(f"  {'setting':<26} {'method':<11} {'mean':>12} {'median':>7} {'p95':>6} {'level':>7}  vs plain")
+    print(f"  {'setting':<26} {'method':<21} {'mean':>12} {'median':>7} {'p95':>6} {'level':>7}  vs plain")
     for label, sigma, points in SETTINGS:
         runs = []
         for seed in range(1, seeds + 1):
             s, _, truth = survey(sigma, points, seed)
             model = fit_model(s, hand_placed(truth.access_points)).model()
             runs.append(place(s, truth, model))
-        for method in Method:
-            mean = [r[method.value]["mean_m"] for r in runs]
+        for row in ROWS:
+            mean = [r[row]["mean_m"] for r in runs]
             plain = [r[Method.plain.value]["mean_m"] for r in runs]
             gain = statistics.mean(1 - a / b for a, b in zip(mean, plain, strict=True))
-            print(f"  {label:<26} {method.value:<11} {statistics.mean(mean):>5.2f} ({max(mean):>4.2f}) "
-                  f"{statistics.mean(r[method.value]['median_m'] for r in runs):>7.2f} "
-                  f"{statistics.mean(r[method.value]['p95_m'] for r in runs):>6.2f} "
-                  f"{statistics.mean(r[method.value]['floor_accuracy'] for r in runs):>7.1%}  "
-                  + ("" if method is Method.plain else f"{gain:+.0%}"))
+            print(f"  {label:<26} {row:<21} {statistics.mean(mean):>5.2f} ({max(mean):>4.2f}) "
+                  f"{statistics.mean(r[row]['median_m'] for r in runs):>7.2f} "
+                  f"{statistics.mean(r[row]['p95_m'] for r in runs):>6.2f} "
+                  f"{statistics.mean(r[row]['floor_accuracy'] for r in runs):>7.1%}  "
+                  + ("" if row == Method.plain.value else f"{gain:+.0%}"))
             label = ""
 
 
 def robot() -> None:
     s, simulated, truth = survey(6.0, 1500, 1)
     model = fit_model(s, hand_placed(truth.access_points)).model()
-    result = localize_aps(s, model)
-    merge_access_points(s, [e.to_record() for e in result.estimates])
-    estimated = OsmAgMap.from_document(s.document)
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "survey.osm"
+        s.document.write(path)
+        maps = {}
+        for name, result in (("placed APs", place_aps(s, model)), ("without offsets", localize_aps(s, model))):
+            m = OsmAgMap.from_document(read_map_document(path))
+            merge_access_points(m, [e.to_record() for e in result.estimates])
+            maps[name] = OsmAgMap.from_document(m.document)
     for radio in simulated.radios:
         set_bssids(truth.access_points[radio.ap].element, radio.band, radio.bssids)
     truth = OsmAgMap.from_document(truth.document)
@@ -94,10 +109,13 @@ def robot() -> None:
     apply_survey(base, simulate_survey(base, truth.access_points, points=200, sigma=6.0, seed=2, levels={1, 2}))
     tests = OsmAgMap.from_document(base.document).fingerprints
     on_truth = evaluate(Localizer(truth, model=model), tests).metrics()
-    on_placed = evaluate(Localizer(estimated, model=model), tests).metrics()
-    print(f"robot localizer, 200 separate simulated scans on levels 1-2: true APs mean {on_truth['mean_m']:.2f} m "
-          f"(median {on_truth['median_m']:.2f}), placed APs mean {on_placed['mean_m']:.2f} m "
-          f"(median {on_placed['median_m']:.2f}): {on_placed['mean_m'] / on_truth['mean_m'] - 1:+.1%}")
+    line = (f"robot localizer, 200 separate simulated scans on levels 1-2: true APs mean {on_truth['mean_m']:.2f} m "
+            f"(median {on_truth['median_m']:.2f})")
+    for name, placed in maps.items():
+        on = evaluate(Localizer(placed, model=model), tests).metrics()
+        line += (f", {name} mean {on['mean_m']:.2f} m (median {on['median_m']:.2f}): "
+                 f"{on['mean_m'] / on_truth['mean_m'] - 1:+.1%}")
+    print(line)
 
 
 def speed(repeat: int) -> None:
@@ -115,8 +133,7 @@ def speed(repeat: int) -> None:
             t1 = time.perf_counter()
             walls = build_walls(m)
             t2 = time.perf_counter()
-            result = localize_aps(m, PropagationModel.for_map_root(m.root.tag_dict() if m.root else None),
-                                  walls=walls)
+            result = place_aps(m, PropagationModel.for_map_root(m.root.tag_dict() if m.root else None), walls=walls)
             t3 = time.perf_counter()
             merge_access_points(m, [e.to_record() for e in result.estimates])
             m.document.write(out, overwrite=True)

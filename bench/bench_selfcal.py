@@ -7,12 +7,14 @@ truth, a corridors-only survey of 600 positions, sigma 6 dB, on seeds 1..N:
 
 * **AP error** of the self-calibrated fit (no AP given) against the truth:
   mean, p95 (2-D metres), level right; and of ``localize-aps`` run afterwards
-  with the stored model (what a user's next command gives).
+  with the stored model (what a user's next command gives), with its transmit
+  offsets (the default) and without (``--no-tx-offsets``).
 * **Model error**: the fitted 5 GHz RSSI0 and n against the simulated ones.
 * **Robot**: the localizer on separate test scans (the robot's paths through
-  every area, same world, another seed) with the self-calibrated AP map and
-  model, against the same pipeline given every AP as known (model fitted
-  with all 48, the true positions as the AP map): mean error and their ratio.
+  every area, same world, another seed) with the self-calibrated model and the
+  AP map ``localize-aps`` wrote (with offsets, and without), against the same
+  pipeline given every AP as known (model fitted with all 48, the true
+  positions as the AP map): mean error and their ratio.
 * **8 anchors**, on the default (near the paper's) world and a full survey of
   1,500 positions: AP mean of the joint fit with 8 hand-placed APs held fixed,
   against today's way (fit on the 8, then ``localize-aps``).
@@ -45,6 +47,7 @@ from osmag_wifi_spec.localization.aps import localize_aps
 from osmag_wifi_spec.localization.evaluate import compare_aps, evaluate
 from osmag_wifi_spec.localization.fitting import fit_model
 from osmag_wifi_spec.localization.localizer import Localizer
+from osmag_wifi_spec.localization.offsets import place_aps
 from osmag_wifi_spec.localization.selfcal import self_calibrate
 from osmag_wifi_spec.localization.simulate import Physics, apply_survey, hand_placed, simulate_survey
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -86,25 +89,32 @@ def simulated(physics: Physics, seed: int, points: int, *, corridors_only: bool)
 
 
 def robot_error(survey: OsmAgMap, truth: OsmAgMap, physics: Physics, seed: int, tests: int,
-                self_model, self_estimates) -> tuple[float, float]:  # type: ignore[no-untyped-def]
-    """Mean robot error (m) with the self-calibrated AP map, and with every AP known."""
+                self_model, maps) -> tuple[list[float], float]:  # type: ignore[no-untyped-def]
+    """Mean robot error (m) with each AP map of ``maps`` (lists of estimates), and with every AP known."""
     base = load("base_map.osm")
     apply_survey(base, simulate_survey(base, truth.access_points, points=tests, sigma=6.0, seed=1000 + seed,
                                        physics=physics))
     scans = OsmAgMap.from_document(base.document).fingerprints
     known_model = fit_model(survey, truth.access_points).model()
     on_truth = evaluate(Localizer(truth, model=known_model), scans).metrics()["mean_m"]
-    merge_access_points(survey, [e.to_record() for e in self_estimates])  # the survey's last use
-    placed = OsmAgMap.from_document(survey.document)
-    on_self = evaluate(Localizer(placed, model=self_model), scans).metrics()["mean_m"]
-    return float(on_self), float(on_truth)
+    out = []
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "survey.osm"
+        survey.document.write(path)
+        for estimates in maps:  # each into a fresh copy of the survey
+            target = OsmAgMap.from_document(read_map_document(path))
+            merge_access_points(target, [e.to_record() for e in estimates])
+            placed = OsmAgMap.from_document(target.document)
+            out.append(float(evaluate(Localizer(placed, model=self_model), scans).metrics()["mean_m"]))
+    return out, float(on_truth)
 
 
 def worlds(seeds: int, tests: int) -> None:
     print("Self-calibration, corridors-only survey of 600 positions, sigma 6 dB, no AP given "
           "(2-D metres; 5 GHz model errors):")
     head = (f"  {'world':<48} {'seed':>4} {'AP mean':>8} {'p95':>6} {'level':>6} {'then localize-aps':>17} "
-            f"{'dRSSI0':>7} {'dn':>6} {'robot self':>10} {'all known':>9} {'ratio':>6} {'time':>6}")
+            f"{'no tx':>6} {'dRSSI0':>7} {'dn':>6} {'robot self':>10} {'no tx':>6} {'all known':>9} {'ratio':>6} "
+            f"{'time':>6}")
     print(head)
     for w in WORLDS:
         rows = []
@@ -116,23 +126,28 @@ def worlds(seeds: int, tests: int) -> None:
             r = self_calibrate(s, walls=walls)
             secs = time.perf_counter() - t0
             ap = compare_aps(r.estimates, truth.access_points, frame)[0].metrics()
-            after = compare_aps(localize_aps(s, r.model, walls=walls).estimates, truth.access_points,
-                                frame)[0].metrics()
+            # What the user's next command gives with the stored model: with and without transmit offsets.
+            placed = place_aps(s, r.model, walls=walls).estimates
+            plain = localize_aps(s, r.model, walls=walls).estimates
+            after, before = (compare_aps(e, truth.access_points, frame)[0].metrics() for e in (placed, plain))
             five = r.bands["5G"]
             d_r0, d_n = five.rssi0 - w.physics.bands["5G"].rssi0, five.n - w.physics.bands["5G"].n
-            on_self, on_truth = robot_error(s, truth, w.physics, seed, tests, r.model, r.estimates)
-            rows.append((ap, after, d_r0, d_n, on_self, on_truth, secs))
+            (on_self, no_tx), on_truth = robot_error(s, truth, w.physics, seed, tests, r.model, [placed, plain])
+            rows.append((ap, after, d_r0, d_n, on_self, on_truth, secs, before, no_tx))
             print(f"  {w.label:<48} {seed:>4} {ap['mean_m']:>8.2f} {ap['p95_m']:>6.2f} {ap['floor_accuracy']:>6.1%} "
-                  f"{after['mean_m']:>8.2f} / {after['floor_accuracy']:>6.1%} {d_r0:>+7.2f} {d_n:>+6.3f} "
-                  f"{on_self:>10.2f} {on_truth:>9.2f} {on_self / on_truth:>6.2f} {secs:>5.1f}s", flush=True)
+                  f"{after['mean_m']:>8.2f} / {after['floor_accuracy']:>6.1%} {before['mean_m']:>6.2f} "
+                  f"{d_r0:>+7.2f} {d_n:>+6.3f} {on_self:>10.2f} {no_tx:>6.2f} {on_truth:>9.2f} "
+                  f"{on_self / on_truth:>6.2f} {secs:>5.1f}s", flush=True)
         ap_means = [x[0]["mean_m"] for x in rows]
         print(f"  {'':<48} mean {statistics.mean(ap_means):>8.2f} "
               f"{statistics.mean(x[0]['p95_m'] for x in rows):>6.2f} "
               f"{statistics.mean(x[0]['floor_accuracy'] for x in rows):>6.1%} "
               f"{statistics.mean(x[1]['mean_m'] for x in rows):>8.2f} / "
               f"{statistics.mean(x[1]['floor_accuracy'] for x in rows):>6.1%} "
+              f"{statistics.mean(x[7]['mean_m'] for x in rows):>6.2f} "
               f"{statistics.mean(abs(x[2]) for x in rows):>7.2f} {statistics.mean(abs(x[3]) for x in rows):>6.3f} "
-              f"{statistics.mean(x[4] for x in rows):>10.2f} {statistics.mean(x[5] for x in rows):>9.2f} "
+              f"{statistics.mean(x[4] for x in rows):>10.2f} {statistics.mean(x[8] for x in rows):>6.2f} "
+              f"{statistics.mean(x[5] for x in rows):>9.2f} "
               f"{statistics.mean(x[4] / x[5] for x in rows):>6.2f} (|dRSSI0|, |dn| and ratio: means)", flush=True)
 
 
@@ -147,12 +162,14 @@ def anchors(seeds: int) -> None:
         r = self_calibrate(s, eight, walls=walls)
         joint = compare_aps(r.estimates, truth.access_points, frame)[0].metrics()
         model = fit_model(s, eight, walls).model()
-        today = compare_aps(localize_aps(s, model, known_bssids=sorted(eight_bssids), walls=walls).estimates,
+        today = compare_aps(place_aps(s, model, known_bssids=sorted(eight_bssids), walls=walls).estimates,
+                            truth.access_points, frame)[0].metrics()
+        no_tx = compare_aps(localize_aps(s, model, known_bssids=sorted(eight_bssids), walls=walls).estimates,
                             truth.access_points, frame)[0].metrics()
         print(f"  seed {seed}: joint fit {joint['mean_m']:.2f} (p95 {joint['p95_m']:.2f}, level "
               f"{joint['floor_accuracy']:.1%}); fit on the 8 then localize-aps {today['mean_m']:.2f} "
-              f"(p95 {today['p95_m']:.2f}, level {today['floor_accuracy']:.1%}); "
-              f"{len(r.contradictions)} anchors flagged", flush=True)
+              f"(p95 {today['p95_m']:.2f}, level {today['floor_accuracy']:.1%}; without transmit offsets "
+              f"{no_tx['mean_m']:.2f}); {len(r.contradictions)} anchors flagged", flush=True)
 
 
 def _run(argv: list[str]) -> tuple[float, float]:
