@@ -84,6 +84,7 @@ MODEL_PARAMETERS = {
     "sigma_slope": "sigma_slope, sigma growth per 10 dB",
     "fix_sigma_scale": "fix_sigma_scale, uncertainty factor",
     "rx_offset": "rx_offset, dB added to readings",
+    "level_temperature": "level_temperature, level uncertainty factor",
 }
 
 # Keys whose value only says "yes, this one": a check box.

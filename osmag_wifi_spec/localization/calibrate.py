@@ -46,6 +46,10 @@ MAX_ROUNDS = 4
 COVERAGE = 1.0 - math.exp(-1.0)
 #: Fewer calibration scans than this give no usable calibration.
 MIN_SCANS = 5
+#: Level temperatures tried (1: the likelihood as it is), and the wrong levels needed to learn one:
+#: one or two mistakes among the calibration scans say too little about how sure the others should be.
+TEMPERATURES = tuple(float(v) for v in np.round(np.geomspace(1.0, 30.0, 69), 3))
+MIN_WRONG_LEVELS = 3
 
 #: (rx_offset, sigma_slope)
 Setting = tuple[float, float]
@@ -217,6 +221,41 @@ def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
         if (offset, slope) == before:
             break
     best = runs.scored((offset, slope), mask)
-    # Within the range the spec stores, so that the calibrated map loads.
-    scale = float(np.clip(np.quantile(best[:, 0] / best[:, 1], COVERAGE), *model_ranges()["fix_sigma_scale"]))
-    return Calibration(offset, slope, scale, int(mask.sum()), mean)
+    return Calibration(offset, slope, coverage_scale(best[:, 0], best[:, 1]), int(mask.sum()), mean)
+
+
+def coverage_scale(errors: npt.ArrayLike, sigmas: npt.ArrayLike) -> float:
+    """The factor on ``sigmas`` that puts :data:`COVERAGE` of ``errors`` within them (1 without any).
+
+    Pairs with no error or no positive sigma are left out; the factor stays
+    within the range the spec stores, so that a map carrying it loads.
+    """
+    e, s = np.asarray(errors, dtype=float).ravel(), np.asarray(sigmas, dtype=float).ravel()
+    ok = np.isfinite(e) & np.isfinite(s) & (s > 0)
+    if not ok.any():
+        return 1.0
+    return float(np.clip(np.quantile(e[ok] / s[ok], COVERAGE), *model_ranges()["fix_sigma_scale"]))
+
+
+def level_temperature(log_mass: npt.ArrayLike, truth: npt.ArrayLike) -> float:
+    """The level temperature (1 or more) with the least log-loss of the true levels.
+
+    ``log_mass`` holds per fix (a row) each level's log-likelihood mass
+    (:meth:`Localizer.level_log_mass`, untempered), ``truth`` the column of
+    the fix's true level.  Where every level was right, flattening only adds
+    loss, so the result is 1: neutral.
+    """
+    lm = np.asarray(log_mass, dtype=float)
+    t = np.asarray(truth, dtype=np.int64)
+    if not len(t):
+        return 1.0
+    lm = np.where(np.isfinite(lm), lm, -np.inf)
+    lm = lm - lm.max(axis=1, keepdims=True)
+    true = lm[np.arange(len(t)), t]
+    best, best_loss = 1.0, math.inf
+    for temp in TEMPERATURES:
+        z = lm / temp
+        loss = float(np.mean(np.log(np.exp(z).sum(axis=1)) - true / temp))
+        if loss < best_loss - 1e-9:  # ties go to the cooler (the first)
+            best, best_loss = float(temp), loss
+    return best

@@ -256,13 +256,10 @@ def compare_aps(
 
 def _coverage_scale(points: Sequence[PointResult]) -> float:
     """The factor that puts 63 % of these points' errors within their sigma_m (1 without any)."""
-    from osmag_wifi_spec.localization.calibrate import COVERAGE
-    from osmag_wifi_spec.spec.model_ranges import model_ranges
+    from osmag_wifi_spec.localization.calibrate import coverage_scale
 
-    ratios = [p.error_m / p.sigma_m for p in points if p.error_m is not None and p.sigma_m]
-    if not ratios:
-        return 1.0
-    return float(np.clip(np.quantile(ratios, COVERAGE), *model_ranges()["fix_sigma_scale"]))
+    pairs = [(p.error_m, p.sigma_m) for p in points if p.error_m is not None and p.sigma_m]
+    return coverage_scale(*zip(*pairs, strict=True)) if pairs else 1.0
 
 
 def _round(v: float | None) -> float | None:

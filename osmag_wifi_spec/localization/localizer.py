@@ -20,7 +20,9 @@ localizer searches globally instead, and cheaply:
    most posterior mass; the position is the posterior mean on it, and its
    covariance (times the calibrated ``fix_sigma_scale`` squared) the
    uncertainty.  So the level comes from the scan alone, and a scan that
-   fits two places says so in a large ``sigma_m``.
+   fits two places says so in a large ``sigma_m``.  The calibrated
+   ``level_temperature`` tempers each level's mass (not the position on it),
+   so that the level probability is as often right as it says.
 
 Readings are grouped per access point and band: each BSSID is averaged over
 the samples of the scan, and an AP's virtual interfaces (BSSIDs of one radio)
@@ -452,10 +454,11 @@ class Localizer:
         """Level of each candidate position."""
         return self._cand_level
 
-    def tuned(self, rx_offset: float, sigma_slope: float, fix_sigma_scale: float) -> Localizer:
+    def tuned(self, rx_offset: float, sigma_slope: float, fix_sigma_scale: float,
+              level_temperature: float | None = None) -> Localizer:
         """A localizer with other receiver and noise settings, sharing this one's geometry and predictions."""
         out = copy.copy(self)
-        out.model = self.model.with_localizer_settings(rx_offset, sigma_slope, fix_sigma_scale)
+        out.model = self.model.with_localizer_settings(rx_offset, sigma_slope, fix_sigma_scale, level_temperature)
         return out
 
     def predicted_rssi(self, ap_index: int, band: str = "5G") -> npt.NDArray[np.float32]:
@@ -544,7 +547,25 @@ class Localizer:
                 part = np.log(factors).sum(axis=0)
             ll -= part
         ll *= 0.5 * (nu + 1.0)
+        temperature = self.model.level_temperature
+        if temperature != 1.0:
+            # Each level's mass to the power 1 / T, its shape kept: the level is as likely as calibrated, the
+            # position on it unchanged, and a tracker fusing this evidence fuses the tempered level odds.
+            ll += (1.0 / temperature - 1.0) * self.level_log_mass(ll)[self._level_index]
         return ll
+
+    def level_log_mass(self, loglik: FloatArray) -> FloatArray:
+        """The log of each level's summed likelihood (in the order of :attr:`levels`), up to one constant."""
+        top = float(loglik.max())
+        mass = np.bincount(self._level_index, weights=np.exp(loglik - top), minlength=len(self._levels))
+        with np.errstate(divide="ignore"):
+            out: FloatArray = np.log(mass) + top
+        return out
+
+    @property
+    def levels(self) -> npt.NDArray[np.int64]:
+        """The levels of the candidate positions, ascending."""
+        return self._levels
 
     def _fix(self, obs: Sequence[_Observation], ll: FloatArray, unknown: int, dropped: int) -> Fix:
         post = np.exp(ll - ll.max())

@@ -11,6 +11,9 @@ scans of known position (:mod:`~.calibrate`): ``rx_offset`` is added to
 every reading (a receiver's gain against the model's), ``sigma_slope`` lets a
 reading's spread grow with how far it lies below the scan's strongest
 reading, and ``fix_sigma_scale`` scales the reported position uncertainty.
+``level_temperature`` divides each level's log-likelihood mass before the level
+probability is taken (above 1: less sure of the level).  ``fit-model`` learns
+the last two from its own survey, held out (:mod:`~.holdout`).
 
 A wall loss only means something with the wall count it was fitted with.
 The paper's published code counts at most one wall per link, so its
@@ -49,7 +52,7 @@ MIN_DISTANCE_M = 1.0
 
 _PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls", "sigma_slope")
 #: Parameters of the whole model, not per band.
-_GLOBAL = ("links", "fix_sigma_scale", "rx_offset")
+_GLOBAL = ("links", "fix_sigma_scale", "rx_offset", "level_temperature")
 _KEY = MODEL_PREFIX
 
 
@@ -112,9 +115,11 @@ class PropagationModel:
     fix_sigma_scale: float = 1.0
     #: dB the localizer adds to every reading before comparing it with the model (the receiver's gain offset).
     rx_offset: float = 0.0
+    #: Divides each level's log-likelihood mass before the level probability is taken (1: as it is).
+    level_temperature: float = 1.0
 
     def __post_init__(self) -> None:
-        for name in ("fix_sigma_scale", "rx_offset"):
+        for name in ("fix_sigma_scale", "rx_offset", "level_temperature"):
             problem = model_range_problem(name, getattr(self, name))
             if problem is not None:
                 raise ModelRangeError(f"{name}={getattr(self, name):g} {problem}")
@@ -158,9 +163,10 @@ class PropagationModel:
             vals = {p: number(f"{_KEY}{band}:{p}") for p in _PARAMS}
             if any(v is not None for v in vals.values()):
                 bands[band] = _band(default, vals, f"{_KEY}{band}:", path, line)
-        links, scale, offset = (number(_KEY + k) for k in _GLOBAL)
+        links, scale, offset, temperature = (number(_KEY + k) for k in _GLOBAL)
         return cls(default, bands, "map", int(links) if links is not None else None,
-                   scale if scale is not None else 1.0, offset if offset is not None else 0.0)
+                   scale if scale is not None else 1.0, offset if offset is not None else 0.0,
+                   temperature if temperature is not None else 1.0)
 
     @classmethod
     def for_map_root(cls, tags: Mapping[str, str] | None, *, path: str | Path | None = None,
@@ -191,14 +197,21 @@ class PropagationModel:
             out.append((_KEY + "fix_sigma_scale", f"{self.fix_sigma_scale:.3f}"))
         if self.rx_offset:
             out.append((_KEY + "rx_offset", f"{self.rx_offset:.2f}"))
+        if self.level_temperature != 1.0:
+            out.append((_KEY + "level_temperature", f"{self.level_temperature:.3f}"))
         return out
 
-    def with_localizer_settings(self, rx_offset: float, sigma_slope: float,
-                                fix_sigma_scale: float) -> PropagationModel:
-        """A copy with the localizer's calibrated settings (the slope on every band)."""
+    def with_localizer_settings(self, rx_offset: float, sigma_slope: float, fix_sigma_scale: float,
+                                level_temperature: float | None = None) -> PropagationModel:
+        """A copy with the localizer's calibrated settings (the slope on every band; None keeps the temperature)."""
         return replace(self, default=replace(self.default, sigma_slope=sigma_slope),
                        bands={b: replace(bm, sigma_slope=sigma_slope) for b, bm in self.bands.items()},
-                       fix_sigma_scale=fix_sigma_scale, rx_offset=rx_offset)
+                       fix_sigma_scale=fix_sigma_scale, rx_offset=rx_offset,
+                       level_temperature=self.level_temperature if level_temperature is None else level_temperature)
+
+    def with_uncertainty(self, fix_sigma_scale: float, level_temperature: float) -> PropagationModel:
+        """A copy with another factor on ``sigma_m`` and level temperature, the other settings kept."""
+        return replace(self, fix_sigma_scale=fix_sigma_scale, level_temperature=level_temperature)
 
     def with_band(self, band: str, model: BandModel) -> PropagationModel:
         """A copy with ``model`` for ``band``."""

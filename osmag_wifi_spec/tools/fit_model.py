@@ -13,7 +13,10 @@ from osmag_wifi_spec.tools.options import AllowUpload, Format, MapFile, Output, 
 
 if TYPE_CHECKING:
     from osmag_wifi_spec.localization.fitting import BandFit, FitResult
+    from osmag_wifi_spec.localization.holdout import HeldOut
+    from osmag_wifi_spec.localization.propagation import PropagationModel
     from osmag_wifi_spec.localization.selfcal import SelfCalibration
+    from osmag_wifi_spec.model.walls import WallMap
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.wifi import AccessPoint
 
@@ -44,7 +47,12 @@ def fit_model(
     With --aps and another --method, it prints the paper's two-stage fit and the
     joint fits against the known APs only. Either way it writes SURVEY with the
     chosen fit as osmAG:WiFi:model:* tags on its root node, which every later
-    step (localize-aps, localize-scan) reads. Nothing else in SURVEY changes,
+    step (localize-aps, localize-scan) reads. After the fit, the survey's
+    fingerprints are located held out (2 folds of spatial blocks, each on the
+    APs placed without it; with --aps and another --method, on the known APs),
+    which sets the localizer's fix_sigma_scale (63% of those fixes within
+    sigma_m) and level_temperature (the level probability as often right as
+    it says); calibrate on scans of known position overrides them. Nothing else in SURVEY changes,
     but for upload='never' on <osm> (see --allow-upload). Exit code 2 when a
     file cannot be read, the output exists, or the survey cannot identify the
     model (too few fingerprints, links or APs, one level of several).
@@ -77,14 +85,17 @@ def fit_model(
     m.require_frame()
     assert m.root is not None
     warn_about(m, aps_map)
+    from osmag_wifi_spec.model.walls import build_walls
+
+    walls = build_walls(m)
     if method is FitMethod.joint:
-        selfcal = _self_calibrate(survey, m, known)
+        selfcal = _self_calibrate(survey, m, known, walls)
         model, stored = selfcal.model, "self-calibrated"
     else:
         from osmag_wifi_spec.localization.fitting import fit_model as run
 
         try:
-            result = run(m, known)
+            result = run(m, known, walls)
         except InsufficientDataError as exc:
             exc.with_path(survey).with_hint("check that --aps holds APs this survey hears")
             raise
@@ -94,38 +105,67 @@ def fit_model(
         except ModelRangeError as exc:  # an unbounded fit can leave the spec's ranges
             raise ModelRangeError(f"the {stored} fit gives no usable model: {exc.message}", path=survey,
                                   hint="try another --method, or check the survey's positions and --aps") from None
+    held = _held_out(m, model, known, selfcal if method is FitMethod.joint else None, walls)
+    model = held.apply(model)
     set_model(m.document, m.root, [*model.to_tags(), ("osmAG:WiFi:model:method", stored)])
     if not allow_upload:
         keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if found is not None:
         logging.getLogger(__name__).info("%s: %s", aps, found.summary())
-    head = {"survey": str(survey), "output": str(output), "stored": stored, "known_aps": len(known)}
+    head = {"survey": str(survey), "output": str(output), "stored": stored, "known_aps": len(known),
+            "held_out": held.to_json()}
     if method is FitMethod.joint:
         from osmag_wifi_spec.localization.selfcal_report import report_json, report_lines
 
         if format is OutputFormat.json:
             typer.echo(json.dumps({**head, **report_json(selfcal, m.require_frame())}, indent=2))
         else:
-            typer.echo("\n".join(report_lines(survey, output, selfcal)))
+            lines = report_lines(survey, output, selfcal)
+            typer.echo("\n".join([*lines[:-1], *_held_out_lines(held), lines[-1]]))
         return
     if format is OutputFormat.json:
         typer.echo(json.dumps({**head, **result.to_json()}, indent=2))
         return
-    _print_text(survey, output, len(known), result, stored, method)
+    _print_text(survey, output, len(known), result, stored, method, held)
 
 
-def _self_calibrate(survey: Path, m: OsmAgMap, known: list[AccessPoint]) -> SelfCalibration:
+def _held_out(m: OsmAgMap, model: PropagationModel, known: list[AccessPoint], selfcal: SelfCalibration | None,
+              walls: WallMap) -> HeldOut:
+    """The localizer's uncertainty settings learned on the survey held out, with a progress bar."""
+    from osmag_wifi_spec.localization.holdout import held_out, progress_steps
+    from osmag_wifi_spec.tools.common import progress
+    from osmag_wifi_spec.tools.runtime import is_quiet
+
+    # The joint fit's anchors are the known APs it kept (a contradicting one was placed like the others).
+    anchors = selfcal.anchors if selfcal is not None else known
+    placed = selfcal.estimates if selfcal is not None else None
+    with progress("locating the survey held out", progress_steps(), quiet=is_quiet()) as advance:
+        return held_out(m, model, known=anchors, placed=placed, walls=walls, progress=advance)
+
+
+def _held_out_lines(h: HeldOut) -> list[str]:
+    """What the held-out fixes gave, as text."""
+    if not h.learned:
+        return [f"  held out: only {len(h.fixes)} fingerprints could be located on APs placed without them: "
+                "fix_sigma_scale and level_temperature left at 1 (calibrate on scans of known position sets them)"]
+    how = (f"{h.folds} folds of spatial blocks, each located on the APs placed without it" if h.folds > 1
+           else "located on the known APs")
+    return [f"  held out: {len(h.fixes)} fingerprints ({how}): {h.within_sigma(1.0):.0%} within sigma_m, "
+            f"{h.within_sigma():.0%} with fix_sigma_scale {h.fix_sigma_scale:.3f}",
+            f"    level right {h.level_accuracy:.0%}, mean level probability {h.level_probability(1.0):.2f}, "
+            f"{h.level_probability():.2f} with level_temperature {h.level_temperature:.3f}; both stored with the model"]
+
+
+def _self_calibrate(survey: Path, m: OsmAgMap, known: list[AccessPoint], walls: WallMap) -> SelfCalibration:
     """The joint fit, with a progress bar and a warning per known AP the survey contradicts."""
     import logging
 
     from osmag_wifi_spec.errors import InsufficientDataError
     from osmag_wifi_spec.localization.selfcal import progress_steps, self_calibrate
-    from osmag_wifi_spec.model.walls import build_walls
     from osmag_wifi_spec.tools.common import progress
     from osmag_wifi_spec.tools.runtime import is_quiet
 
-    walls = build_walls(m)
     with progress("fitting the model and placing APs", progress_steps(), quiet=is_quiet()) as advance:
         try:
             out = self_calibrate(m, known, walls=walls, progress=advance)
@@ -140,7 +180,8 @@ def _self_calibrate(survey: Path, m: OsmAgMap, known: list[AccessPoint]) -> Self
     return out
 
 
-def _print_text(survey: Path, output: Path, known: int, result: FitResult, stored: str, method: FitMethod) -> None:
+def _print_text(survey: Path, output: Path, known: int, result: FitResult, stored: str, method: FitMethod,
+                held: HeldOut) -> None:
     typer.echo(f"{survey}: {result.links} links to {known} known APs ({result.los_links} line of sight, "
                f"{result.walled_links} through walls, {result.floor_links} between levels; "
                f"{result.censored_links} not heard)")
@@ -160,6 +201,7 @@ def _print_text(survey: Path, output: Path, known: int, result: FitResult, store
             typer.echo(f"  {fit_method.value:<16} {band:<4} {b.links:>6}  {pm(b, 'RSSI0', b.rssi0, 2):<15} "
                        f"{pm(b, 'n', b.n, 3):<14} {pm(b, 'wall_loss', b.wall_loss, 2):<14} "
                        f"{pm(b, 'floor_loss', b.floor_loss, 2):<14} {b.sigma:.2f}")
+    typer.echo("\n".join(_held_out_lines(held)))
     typer.echo(f"  stored the {stored} fit on the root node of {output}")
     pinned = [f"{', '.join(b.at_bound)} ({band})" for band, b in sorted(result.stored(method).items()) if b.at_bound]
     if pinned:

@@ -85,6 +85,7 @@
       <text key="osmAG:WiFi:model:sigma_slope" text="Model: sigma_slope, sigma growth per 10 dB"/>
       <text key="osmAG:WiFi:model:fix_sigma_scale" text="Model: fix_sigma_scale, uncertainty factor"/>
       <text key="osmAG:WiFi:model:rx_offset" text="Model: rx_offset, dB added to readings"/>
+      <text key="osmAG:WiFi:model:level_temperature" text="Model: level_temperature, level uncertainty factor"/>
       <text key="osmAG:WiFi:simulation:RSSI0" text="Simulation: RSSI0"/>
       <text key="osmAG:WiFi:simulation:n" text="Simulation: n"/>
       <text key="osmAG:WiFi:simulation:wall_loss" text="Simulation: wall_loss"/>
@@ -553,6 +554,7 @@
         <text key="osmAG:WiFi:model:2G4:sigma_slope" text="2.4 GHz model: sigma_slope, sigma growth per 10 dB"/>
         <text key="osmAG:WiFi:model:2G4:fix_sigma_scale" text="2.4 GHz model: fix_sigma_scale, uncertainty factor"/>
         <text key="osmAG:WiFi:model:2G4:rx_offset" text="2.4 GHz model: rx_offset, dB added to readings"/>
+        <text key="osmAG:WiFi:model:2G4:level_temperature" text="2.4 GHz model: level_temperature, level uncertainty factor"/>
         <text key="osmAG:WiFi:model:5G:RSSI0" text="5 GHz model: RSSI0, dBm at 1 m"/>
         <text key="osmAG:WiFi:model:5G:n" text="5 GHz model: n, path-loss exponent"/>
         <text key="osmAG:WiFi:model:5G:wall_loss" text="5 GHz model: wall_loss, dB per wall"/>
@@ -563,6 +565,7 @@
         <text key="osmAG:WiFi:model:5G:sigma_slope" text="5 GHz model: sigma_slope, sigma growth per 10 dB"/>
         <text key="osmAG:WiFi:model:5G:fix_sigma_scale" text="5 GHz model: fix_sigma_scale, uncertainty factor"/>
         <text key="osmAG:WiFi:model:5G:rx_offset" text="5 GHz model: rx_offset, dB added to readings"/>
+        <text key="osmAG:WiFi:model:5G:level_temperature" text="5 GHz model: level_temperature, level uncertainty factor"/>
         <text key="osmAG:WiFi:model:6G:RSSI0" text="6 GHz model: RSSI0, dBm at 1 m"/>
         <text key="osmAG:WiFi:model:6G:n" text="6 GHz model: n, path-loss exponent"/>
         <text key="osmAG:WiFi:model:6G:wall_loss" text="6 GHz model: wall_loss, dB per wall"/>
@@ -573,6 +576,7 @@
         <text key="osmAG:WiFi:model:6G:sigma_slope" text="6 GHz model: sigma_slope, sigma growth per 10 dB"/>
         <text key="osmAG:WiFi:model:6G:fix_sigma_scale" text="6 GHz model: fix_sigma_scale, uncertainty factor"/>
         <text key="osmAG:WiFi:model:6G:rx_offset" text="6 GHz model: rx_offset, dB added to readings"/>
+        <text key="osmAG:WiFi:model:6G:level_temperature" text="6 GHz model: level_temperature, level uncertainty factor"/>
       </item>
     </group>
   </group>
