@@ -11,6 +11,10 @@ Three settings are learnt, and stored on the root node with the model:
 * ``fix_sigma_scale``: the factor that makes ``sigma_m`` honest, so that 63 %
   of the calibration fixes fall within it (a 2-D Gaussian's share within
   sqrt(trace) of its covariance).
+* ``level_temperature``: divides each level's log-likelihood mass, chosen by
+  the log-loss of the scans' true levels, where at least
+  :data:`MIN_WRONG_LEVELS` scans come out on a wrong level; else the model's
+  (``fit-model`` learns one from the survey, held out) is kept.
 
 The first two are chosen by the mean localization error over the scans, by
 coordinate search on grids (offset, then slope, until neither moves); each
@@ -64,10 +68,15 @@ class Calibration:
     fix_sigma_scale: float
     scans: int
     mean_error_m: dict[Setting, float]
+    #: The level temperature learned from the scans' levels; None keeps the model's.
+    level_temperature: float | None = None
+    #: Scans located on another level than their own, with the chosen setting.
+    wrong_levels: int = 0
 
     def apply(self, model: PropagationModel) -> PropagationModel:
         """``model`` with these settings (the slope on every band)."""
-        return model.with_localizer_settings(self.rx_offset, self.sigma_slope, self.fix_sigma_scale)
+        return model.with_localizer_settings(self.rx_offset, self.sigma_slope, self.fix_sigma_scale,
+                                             self.level_temperature)
 
     def along(self, axis: int) -> dict[float, float]:
         """Mean error along one grid through the chosen setting: 0 offsets, 1 slopes."""
@@ -128,7 +137,28 @@ def calibrate(
     if len(scans) > max_scans:
         pick = np.sort(np.random.default_rng(0).choice(len(scans), max_scans, replace=False))
         scans = [scans[int(i)] for i in pick]
-    return _search(_Runs(localizer, scans, progress), np.ones(len(scans), dtype=bool), offsets, slopes)
+    cal = _search(_Runs(localizer, scans, progress), np.ones(len(scans), dtype=bool), offsets, slopes)
+    return _with_level_temperature(cal, localizer, scans)
+
+
+def _with_level_temperature(cal: Calibration, localizer: Localizer, scans: Sequence[Fingerprint]) -> Calibration:
+    """``cal`` with the level temperature the scans' levels give at its setting (the model's where too few are wrong)."""
+    from osmag_wifi_spec.localization.evaluate import scan_of
+
+    located = localizer.tuned(cal.rx_offset, cal.sigma_slope, 1.0, 1.0)
+    levels = located.levels
+    rows, truth = [], []
+    for fp in scans:
+        if fp.level is None or fp.level not in levels:
+            continue
+        evidence = located.evidence(scan_of(fp))  # its readings only; the level only scores
+        if evidence.observations:
+            rows.append(located.level_log_mass(evidence.loglik))
+            truth.append(int(np.searchsorted(levels, fp.level)))
+    lm = np.array(rows).reshape(len(rows), len(levels))
+    wrong = int((np.argmax(lm, axis=1) != np.array(truth, dtype=np.int64)).sum()) if rows else 0
+    return replace(cal, level_temperature=learned_level_temperature(lm, truth, localizer.model.level_temperature),
+                   wrong_levels=wrong)
 
 
 def cross_validate(
@@ -235,6 +265,18 @@ def coverage_scale(errors: npt.ArrayLike, sigmas: npt.ArrayLike) -> float:
     if not ok.any():
         return 1.0
     return float(np.clip(np.quantile(e[ok] / s[ok], COVERAGE), *model_ranges()["fix_sigma_scale"]))
+
+
+def learned_level_temperature(log_mass: npt.ArrayLike, truth: npt.ArrayLike, default: float = 1.0) -> float:
+    """:func:`level_temperature`, or ``default`` where fewer than :data:`MIN_WRONG_LEVELS` fixes chose a wrong level.
+
+    A fix's level is the one of most mass, as the localizer chooses it.
+    """
+    lm = np.asarray(log_mass, dtype=float)
+    t = np.asarray(truth, dtype=np.int64)
+    if lm.ndim != 2 or not len(t) or int((np.argmax(lm, axis=1) != t).sum()) < MIN_WRONG_LEVELS:
+        return default
+    return level_temperature(lm, t)
 
 
 def level_temperature(log_mass: npt.ArrayLike, truth: npt.ArrayLike) -> float:

@@ -20,7 +20,7 @@ without scans of known position other than the survey's own:
 From the held-out fixes: ``fix_sigma_scale`` by calibrate's rule (63 % of
 the errors within ``sigma_m``, :func:`~.calibrate.coverage_scale`) and the
 ``level_temperature`` with the least log-loss of the true levels
-(:func:`~.calibrate.level_temperature`, 1 unless :data:`~.calibrate.MIN_WRONG_LEVELS`
+(:func:`~.calibrate.learned_level_temperature`: 1 unless :data:`~.calibrate.MIN_WRONG_LEVELS`
 levels came out wrong).  What is located never sees its position or level:
 they only score the fix.
 """
@@ -36,7 +36,7 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.io.osm_xml import OsmElement
 from osmag_wifi_spec.localization.aps import APEstimate, localize_aps
-from osmag_wifi_spec.localization.calibrate import MIN_WRONG_LEVELS, coverage_scale, level_temperature
+from osmag_wifi_spec.localization.calibrate import coverage_scale, learned_level_temperature
 from osmag_wifi_spec.localization.evaluate import scan_of
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
@@ -218,12 +218,11 @@ def _learn(fixes: list[HeldOutFix], levels: tuple[int, ...], folds: int) -> Held
 
 
 def learn_temperature(fixes: Sequence[HeldOutFix], levels: Sequence[int], default: float = 1.0) -> float:
-    """The level temperature the fixes give, or ``default`` when fewer than MIN_WRONG_LEVELS got the level wrong."""
+    """The level temperature the fixes give, or ``default`` when too few got the level wrong."""
     rows = [f for f in fixes if f.level_true in levels]
-    if sum(f.level_est != f.level_true for f in rows) < MIN_WRONG_LEVELS:
-        return default
     truth = np.searchsorted(np.asarray(levels), [f.level_true for f in rows])
-    return level_temperature(np.array([f.log_mass for f in rows]), truth)
+    return learned_level_temperature(np.array([f.log_mass for f in rows]).reshape(len(rows), len(levels)), truth,
+                                     default)
 
 
 def _access_points(frame: LocalFrame, estimates: Sequence[APEstimate]) -> list[AccessPoint]:

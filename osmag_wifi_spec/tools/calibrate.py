@@ -29,7 +29,9 @@ def calibrate(
     Each scan is located on AP_MAP from its readings alone, once per setting
     tried: the receiver offset and the slope with the smallest mean error
     win (a coordinate search on grids), and the uncertainty factor is set so
-    that 63% of the fixes fall within sigma_m. Writes AP_MAP with the three
+    that 63% of the fixes fall within sigma_m. Where 3 or more scans come out
+    on a wrong level, the level_temperature is learnt too (else the map's,
+    from fit-model, is kept). Writes AP_MAP with them
     as osmAG:WiFi:model:* tags on its root node (with the model they were
     tuned for); nothing else changes, but for upload='never' on <osm> (see
     --allow-upload). Exit code 2 when a file cannot be read,
@@ -39,6 +41,7 @@ def calibrate(
 
     from osmag_wifi_spec.errors import CalibrationError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.localization.calibrate import MIN_WRONG_LEVELS
     from osmag_wifi_spec.localization.calibrate import calibrate as run
     from osmag_wifi_spec.localization.localizer import Localizer
     from osmag_wifi_spec.model.wifi import in_frame
@@ -65,13 +68,19 @@ def calibrate(
             raise
     assert m.root is not None
     method = dict(m.root.tags).get(MODEL_PREFIX + "method", localizer.model.source)
-    set_model(m.document, m.root, [*cal.apply(localizer.model).to_tags(), (MODEL_PREFIX + "method", method)])
+    tuned = cal.apply(localizer.model)
+    stored_temperature = tuned.level_temperature
+    set_model(m.document, m.root, [*tuned.to_tags(), (MODEL_PREFIX + "method", method)])
     if not allow_upload:
         keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if format is OutputFormat.json:
         typer.echo(json.dumps({"map": str(ap_map), "scans": str(scans), "output": str(output),
-                               "model": localizer.model.source, **cal.to_json()}, indent=2))
+                               "model": localizer.model.source, **cal.to_json(),
+                               "level_temperature": round(stored_temperature, 3),
+                               "level_temperature_learned": cal.wrong_levels >= MIN_WRONG_LEVELS,
+                               "wrong_levels": cal.wrong_levels},
+                              indent=2))
         return
     typer.echo(f"{scans}: {cal.scans} scans located on {ap_map} ({localizer.model.source} model), "
                f"{len(cal.mean_error_m)} settings tried")
@@ -82,4 +91,9 @@ def calibrate(
         typer.echo(f"  {name}, mean error (m) with {other}:\n    {row}")
     typer.echo(f"  chosen: rx_offset {cal.rx_offset:g} dB, sigma_slope {cal.sigma_slope:g}; "
                f"fix_sigma_scale {cal.fix_sigma_scale:.3f} (63% of these fixes within sigma_m)")
+    learned = cal.wrong_levels >= MIN_WRONG_LEVELS
+    typer.echo(f"  level_temperature {stored_temperature:.3f} "
+               + (f"(learned: {cal.wrong_levels} of these scans on a wrong level)" if learned else
+                  f"(kept: {cal.wrong_levels} of these scans on a wrong level, {MIN_WRONG_LEVELS} are needed to "
+                  "learn one)"))
     typer.echo(f"  stored on the root node of {output}")

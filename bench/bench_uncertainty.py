@@ -1,0 +1,194 @@
+"""Uncertainty from the survey: fit-model's held-out fix_sigma_scale and level_temperature, before and after.
+
+    python bench/bench_uncertainty.py [--seeds 1 2] [--points 1500] [--tests 400] [--skip-real] [--only-real]
+
+For each simulated world (bench_floors.py's two, and one more unlike the simulator's defaults) and
+seed: a 1,500-position survey of the real building hearing the 48 APs of AP_MAP.osm, and two
+pipelines on it:
+
+* **known**: the model fitted with every AP known (``fit-model --aps``), the uncertainty learned on
+  the survey located on those APs, the true AP map to locate on;
+* **self**: the joint fit with no AP given (``fit-model``), the uncertainty learned on the survey
+  held out (2 folds of spatial blocks, each on the APs placed again without it), then
+  ``localize-aps`` with the fitted model for the AP map.
+
+Separate test scans (the robot's paths through every area, seed + 100) are located with the fitted
+model as it was before (fix_sigma_scale and level_temperature 1) and after (the held-out ones).
+Printed per world, seed and pipeline: the share of test errors within sigma_m (target 53-73 %),
+the level right and the mean level_probability for the scans with an AP of their own level within
+20 m and for the others (an honest probability matches the share right; the split uses the truth,
+the localizer never does), the settings learned, and the CPU time of the held-out step against
+the fit's. Then the real data through the CLI: fit-model with and without --aps, localize-aps,
+evaluate without calibration and with --cv 6. Timings are CPU seconds of this process; the
+machine's load makes wall times noisy.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # this checkout, not an installed copy
+
+from bench_track import DATA, WORLDS
+
+from osmag_wifi_spec.io import read_map_document
+from osmag_wifi_spec.localization import simulate
+from osmag_wifi_spec.localization.aps import localize_aps
+from osmag_wifi_spec.localization.evaluate import scan_of
+from osmag_wifi_spec.localization.fitting import fit_model
+from osmag_wifi_spec.localization.holdout import HeldOut, held_out
+from osmag_wifi_spec.localization.localizer import Localizer, NoFixError
+from osmag_wifi_spec.localization.propagation import PropagationModel
+from osmag_wifi_spec.localization.selfcal import self_calibrate
+from osmag_wifi_spec.model.osmag import OsmAgMap
+from osmag_wifi_spec.model.walls import build_walls
+from osmag_wifi_spec.model.wifi import Fingerprint, in_frame
+from osmag_wifi_spec.model.wifi_edit import merge_access_points, set_bssids
+
+NEAR_M = 20.0
+#: bench_floors.py's worlds, and the issue's radio (RSSI0 -38 dBm, n 3.0, 22 dB per floor) with 7 dB shadowing.
+ALL_WORLDS = {
+    **WORLDS,
+    "issue's radio (-38 dBm, n 3.0, floors 22 dB), 7 dB": (
+        {"5G": simulate.TruthBand(-38.0, 3.0, 6.0, 22.0, simulate.TRUTH["5G"].channels),
+         "2G4": simulate.TruthBand(-33.0, 2.9, 4.5, 18.0, simulate.TRUTH["2G4"].channels)}, 7.0),
+}
+
+
+def load(name: str) -> OsmAgMap:
+    return OsmAgMap.from_document(read_map_document(DATA / name), warn=False)
+
+
+def score(loc: Localizer, scans: list[Fingerprint]) -> dict[str, float]:
+    """Within-sigma share, and per near/far group the level right and mean level probability."""
+    ap_xy = np.array([[a.x, a.y] for a in loc.aps])
+    ap_level = np.array([a.level for a in loc.aps])
+    rows = []
+    for fp in scans:
+        try:
+            fix = loc.locate(scan_of(fp))
+        except NoFixError:
+            continue
+        own = ap_level == fp.level
+        d = float(np.hypot(*(ap_xy[own] - (fp.x, fp.y)).T).min()) if own.any() else math.inf
+        rows.append((math.hypot(fix.x - fp.x, fix.y - fp.y) <= fix.sigma_m, d <= NEAR_M, fix.level == fp.level,
+                     fix.level_probability))
+    a = np.array(rows, dtype=float)
+    near = a[:, 1] > 0
+    out = {"within": a[:, 0].mean(), "level": a[:, 2].mean(), "n_near": near.sum(), "n_far": (~near).sum()}
+    for name, g in (("near", near), ("far", ~near)):
+        out[f"{name}_right"] = a[g, 2].mean() if g.any() else math.nan
+        out[f"{name}_prob"] = a[g, 3].mean() if g.any() else math.nan
+    return out
+
+
+def row(label: str, before: dict[str, float], after: dict[str, float], h: HeldOut, fit_s: float,
+        held_s: float) -> str:
+    def group(name: str) -> str:
+        return (f"{after[f'{name}_right']:6.1%} / {before[f'{name}_prob']:.2f} -> {after[f'{name}_prob']:.2f}"
+                f" ({int(after[f'n_{name}'])})")
+
+    return (f"  {label:<46} {before['within']:6.1%} -> {after['within']:6.1%}  {after['level']:6.1%}  "
+            f"{group('near'):<28} {group('far'):<28} scale {h.fix_sigma_scale:5.3f} T {h.level_temperature:6.3f} "
+            f"({len(h.fixes)} held out; {held_s:4.1f} s CPU against the fit's {fit_s:4.1f} s, "
+            f"{held_s / fit_s:4.0%})")
+
+
+def one(world: str, sigma: float, seed: int, points: int, tests: int) -> None:
+    truth, base = load("AP_MAP.osm"), load("base_map.osm")
+    sim = simulate.simulate_survey(base, truth.access_points, points=points, sigma=sigma, seed=seed)
+    simulate.apply_survey(base, sim)
+    survey = OsmAgMap.from_document(base.document, warn=False)
+    for radio in sim.radios:  # the true AP map hears every radio the simulation gave
+        set_bssids(truth.access_points[radio.ap].element, radio.band, radio.bssids)
+    truth_map = OsmAgMap.from_document(truth.document, warn=False)
+    walls = build_walls(survey)
+    test_map = load("base_map.osm")
+    simulate.apply_survey(test_map, simulate.simulate_survey(test_map, truth_map.access_points, points=tests,
+                                                             sigma=sigma, seed=seed + 100))
+    scans = in_frame(OsmAgMap.from_document(test_map.document, warn=False).fingerprints, survey.require_frame())
+
+    def run(label: str, model: PropagationModel, fit_s: float, ap_map: OsmAgMap, **where: object) -> None:
+        t = time.process_time()
+        h = held_out(survey, model, walls=walls, **where)  # type: ignore[arg-type]
+        held_s = time.process_time() - t
+        loc = Localizer(ap_map, model=model, warm=True)
+        before = score(loc, scans)
+        after = score(loc.tuned(model.rx_offset, model.default.sigma_slope, h.fix_sigma_scale,
+                                h.level_temperature), scans)
+        print(row(f"{world[:30]}, seed {seed}, {label}", before, after, h, fit_s, held_s), flush=True)
+
+    t = time.process_time()
+    known_model = fit_model(survey, truth_map.access_points, walls).model()
+    run("known", known_model, time.process_time() - t, truth_map, known=truth_map.access_points)
+    t = time.process_time()
+    fit = self_calibrate(survey, walls=walls)
+    fit_s = time.process_time() - t
+    placed = localize_aps(survey, fit.model, walls=walls).estimates
+    ap_doc = OsmAgMap.from_document(survey.document, warn=False)
+    merge_access_points(ap_doc, [e.to_record() for e in placed])
+    run("self", fit.model, fit_s, OsmAgMap.from_document(ap_doc.document, warn=False), placed=fit.estimates)
+
+
+def real() -> None:
+    print("Real data: FingerprintedAreas.osm (66 scans) through the CLI")
+    tool = [sys.executable, "-m", "osmag_wifi_spec", "-q"]
+    fa, apm = str(DATA / "FingerprintedAreas.osm"), str(DATA / "AP_MAP.osm")
+    with tempfile.TemporaryDirectory() as tmp:
+        for label, extra, known in (("with --aps AP_MAP.osm", ["--aps", apm], ["--known", apm]),
+                                    ("without --aps", [], [])):
+            fitted, aps = f"{tmp}/fitted.osm", f"{tmp}/aps.osm"
+            out = subprocess.run([*tool, "fit-model", fa, *extra, "-o", fitted, "--overwrite", "-f", "json"],
+                                 capture_output=True, text=True, check=True)
+            h = json.loads(out.stdout)["held_out"]
+            subprocess.run([*tool, "localize-aps", fitted, *known, "-o", aps, "--overwrite"], check=True,
+                           capture_output=True)
+            figures = []
+            for cv in ([], ["--cv", "6"]):
+                ev = subprocess.run([*tool, "evaluate", "--map", aps, "--test", fa, *cv, "-f", "json"],
+                                    capture_output=True, text=True, check=True)
+                e = json.loads(ev.stdout)
+                figures.append(f"{'--cv 6' if cv else 'stored settings'}: mean {e['mean_m']:.2f} m, level "
+                               f"{e['floor_accuracy']:.1%}, within sigma {e['within_sigma']:.1%}")
+            print(f"  fit-model {label}: held out {h['fixes']} fixes in {h['folds']} fold(s), within sigma "
+                  f"{h['within_sigma_unscaled']:.1%} unscaled, fix_sigma_scale {h['fix_sigma_scale']}, level right "
+                  f"{h['level_accuracy']:.1%}, level_temperature {h['level_temperature']}; then localize-aps, "
+                  f"evaluate: " + "; ".join(figures), flush=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--points", type=int, default=1500, help="survey positions")
+    ap.add_argument("--tests", type=int, default=400, help="test scan positions")
+    ap.add_argument("--skip-real", action="store_true")
+    ap.add_argument("--only-real", action="store_true")
+    args = ap.parse_args()
+    if not args.skip_real:
+        real()
+    if args.only_real:
+        return
+    print("Simulated: within sigma before -> after; level right; near (own-level AP within 20 m) and far: "
+          "right / mean level probability before -> after (scans)")
+    default = simulate.TRUTH
+    try:
+        for world, (physics, sigma) in ALL_WORLDS.items():
+            simulate.TRUTH = physics or default
+            for seed in args.seeds:
+                one(world, sigma, seed, args.points, args.tests)
+    finally:
+        simulate.TRUTH = default
+
+
+if __name__ == "__main__":
+    np.seterr(all="ignore")
+    main()
