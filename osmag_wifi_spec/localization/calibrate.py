@@ -142,7 +142,7 @@ def calibrate(
 
 
 def _with_level_temperature(cal: Calibration, localizer: Localizer, scans: Sequence[Fingerprint]) -> Calibration:
-    """``cal`` with the level temperature the scans' levels give at its setting (the model's where too few are wrong)."""
+    """``cal`` with the level temperature its scans give at its setting (the model's where too few are wrong)."""
     from osmag_wifi_spec.localization.evaluate import scan_of
 
     located = localizer.tuned(cal.rx_offset, cal.sigma_slope, 1.0, 1.0)

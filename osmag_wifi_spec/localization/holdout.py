@@ -220,7 +220,7 @@ def _learn(fixes: list[HeldOutFix], levels: tuple[int, ...], folds: int) -> Held
 def learn_temperature(fixes: Sequence[HeldOutFix], levels: Sequence[int], default: float = 1.0) -> float:
     """The level temperature the fixes give, or ``default`` when too few got the level wrong."""
     rows = [f for f in fixes if f.level_true in levels]
-    truth = np.searchsorted(np.asarray(levels), [f.level_true for f in rows])
+    truth = np.searchsorted(np.asarray(levels), [int(f.level_true or 0) for f in rows])
     return learned_level_temperature(np.array([f.log_mass for f in rows]).reshape(len(rows), len(levels)), truth,
                                      default)
 

@@ -16,8 +16,8 @@ if TYPE_CHECKING:
     from osmag_wifi_spec.localization.holdout import HeldOut
     from osmag_wifi_spec.localization.propagation import PropagationModel
     from osmag_wifi_spec.localization.selfcal import SelfCalibration
-    from osmag_wifi_spec.model.walls import WallMap
     from osmag_wifi_spec.model.osmag import OsmAgMap
+    from osmag_wifi_spec.model.walls import WallMap
     from osmag_wifi_spec.model.wifi import AccessPoint
 
 
