@@ -1,6 +1,6 @@
 """Uncertainty from the survey: fit-model's held-out fix_sigma_scale and level_temperature, before and after.
 
-    python bench/bench_uncertainty.py [--seeds 1 2] [--points 1500] [--tests 400] [--skip-real] [--only-real]
+    python bench/bench_uncertainty.py [--seeds 1 2] [--points 1500] [--tests 400] [--skip-real] [--only-real] [--study]
 
 For each simulated world (bench_floors.py's two, and one more unlike the simulator's defaults) and
 seed: a 1,500-position survey of the real building hearing the 48 APs of AP_MAP.osm, and two
@@ -19,7 +19,9 @@ the level right and the mean level_probability for the scans with an AP of their
 20 m and for the others (an honest probability matches the share right; the split uses the truth,
 the localizer never does), the settings learned, and the CPU time of the held-out step against
 the fit's. Then the real data through the CLI: fit-model with and without --aps, localize-aps,
-evaluate without calibration and with --cv 6. Timings are CPU seconds of this process; the
+evaluate without calibration and with --cv 6. ``--study`` adds, per row, a correction that is not
+shipped: a temperature and a bias against the likelihood's winning level, fitted on the same held-out
+fixes, which can hand the level to the runner-up. Timings are CPU seconds of this process; the
 machine's load makes wall times noisy.
 """
 
@@ -46,7 +48,7 @@ from osmag_wifi_spec.localization.aps import localize_aps
 from osmag_wifi_spec.localization.evaluate import scan_of
 from osmag_wifi_spec.localization.fitting import fit_model
 from osmag_wifi_spec.localization.holdout import HeldOut, held_out
-from osmag_wifi_spec.localization.localizer import Localizer, NoFixError
+from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.selfcal import self_calibrate
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -68,42 +70,80 @@ def load(name: str) -> OsmAgMap:
     return OsmAgMap.from_document(read_map_document(DATA / name), warn=False)
 
 
-def score(loc: Localizer, scans: list[Fingerprint]) -> dict[str, float]:
-    """Within-sigma share, and per near/far group the level right and mean level probability."""
+def located(loc: Localizer, scans: list[Fingerprint]) -> dict[str, np.ndarray]:
+    """Per test scan: error / sigma_m (scale 1), the untempered level log-masses, the true level's column, near."""
     ap_xy = np.array([[a.x, a.y] for a in loc.aps])
     ap_level = np.array([a.level for a in loc.aps])
-    rows = []
+    ratio, masses, truth, near = [], [], [], []
     for fp in scans:
-        try:
-            fix = loc.locate(scan_of(fp))
-        except NoFixError:
+        evidence = loc.evidence(scan_of(fp))
+        if not evidence.observations or fp.level not in loc.levels:
             continue
+        fix = loc.fix_of(evidence, evidence.loglik)
         own = ap_level == fp.level
         d = float(np.hypot(*(ap_xy[own] - (fp.x, fp.y)).T).min()) if own.any() else math.inf
-        rows.append((math.hypot(fix.x - fp.x, fix.y - fp.y) <= fix.sigma_m, d <= NEAR_M, fix.level == fp.level,
-                     fix.level_probability))
-    a = np.array(rows, dtype=float)
-    near = a[:, 1] > 0
-    out = {"within": a[:, 0].mean(), "level": a[:, 2].mean(), "n_near": near.sum(), "n_far": (~near).sum()}
-    for name, g in (("near", near), ("far", ~near)):
-        out[f"{name}_right"] = a[g, 2].mean() if g.any() else math.nan
-        out[f"{name}_prob"] = a[g, 3].mean() if g.any() else math.nan
+        ratio.append(math.hypot(fix.x - fp.x, fix.y - fp.y) / fix.sigma_m)
+        masses.append(loc.level_log_mass(evidence.loglik))
+        truth.append(int(np.searchsorted(loc.levels, fp.level)))
+        near.append(d <= NEAR_M)
+    return {"ratio": np.array(ratio), "log_mass": np.array(masses), "truth": np.array(truth),
+            "near": np.array(near)}
+
+
+def level_probabilities(log_mass: np.ndarray, temperature: float, bias: float = 0.0) -> np.ndarray:
+    """Level probabilities: each level's log-mass over the temperature, the likelihood's winner shifted by ``bias``."""
+    z = np.where(np.isfinite(log_mass), log_mass, -1e300) / temperature
+    z = z - z.max(axis=1, keepdims=True)
+    z[np.arange(len(z)), np.argmax(z, axis=1)] += bias
+    p = np.exp(z - z.max(axis=1, keepdims=True))
+    out: np.ndarray = p / p.sum(axis=1, keepdims=True)
     return out
+
+
+def score(a: dict[str, np.ndarray], scale: float, temperature: float, bias: float = 0.0) -> dict[str, float]:
+    """Within-sigma share, level right, and per near/far group the level right and mean level probability."""
+    p = level_probabilities(a["log_mass"], temperature, bias)
+    chosen = np.argmax(p, axis=1)
+    right = chosen == a["truth"]
+    prob = p[np.arange(len(p)), chosen]
+    near = a["near"]
+    out = {"within": float(np.mean(a["ratio"] <= scale)), "level": float(right.mean()),
+           "n_near": float(near.sum()), "n_far": float((~near).sum())}
+    for name, g in (("near", near), ("far", ~near)):
+        out[f"{name}_right"] = float(right[g].mean()) if g.any() else math.nan
+        out[f"{name}_prob"] = float(prob[g].mean()) if g.any() else math.nan
+    return out
+
+
+def bias_study(h: HeldOut) -> tuple[float, float]:
+    """(temperature, winner bias) of least held-out log-loss: a study of a correction not shipped (it can
+    change the level chosen)."""
+    rows = [f for f in h.fixes if f.level_true in h.levels]
+    lm = np.array([f.log_mass for f in rows])
+    truth = np.searchsorted(h.levels, [f.level_true for f in rows])
+    best = (math.inf, 1.0, 0.0)
+    for t in np.geomspace(1.0, 30.0, 69):
+        for b in np.linspace(-6.0, 0.0, 25):
+            p = level_probabilities(lm, float(t), float(b))
+            loss = float(-np.mean(np.log(np.maximum(p[np.arange(len(truth)), truth], 1e-300))))
+            if loss < best[0] - 1e-9:
+                best = (loss, float(t), float(b))
+    return best[1], best[2]
 
 
 def row(label: str, before: dict[str, float], after: dict[str, float], h: HeldOut, fit_s: float,
         held_s: float) -> str:
     def group(name: str) -> str:
-        return (f"{after[f'{name}_right']:6.1%} / {before[f'{name}_prob']:.2f} -> {after[f'{name}_prob']:.2f}"
-                f" ({int(after[f'n_{name}'])})")
+        return (f"{before[f'{name}_right']:6.1%} / {before[f'{name}_prob']:.2f} -> {after[f'{name}_right']:6.1%} / "
+                f"{after[f'{name}_prob']:.2f} ({int(after[f'n_{name}'])})")
 
-    return (f"  {label:<46} {before['within']:6.1%} -> {after['within']:6.1%}  {after['level']:6.1%}  "
-            f"{group('near'):<28} {group('far'):<28} scale {h.fix_sigma_scale:5.3f} T {h.level_temperature:6.3f} "
-            f"({len(h.fixes)} held out; {held_s:4.1f} s CPU against the fit's {fit_s:4.1f} s, "
+    return (f"  {label:<42} {before['within']:6.1%} -> {after['within']:6.1%}  {before['level']:6.1%} -> "
+            f"{after['level']:6.1%}  {group('near'):<34} {group('far'):<34} scale {h.fix_sigma_scale:5.3f} "
+            f"T {h.level_temperature:6.3f} ({len(h.fixes)} held out; {held_s:4.1f} s CPU, the fit {fit_s:4.1f} s: "
             f"{held_s / fit_s:4.0%})")
 
 
-def one(world: str, sigma: float, seed: int, points: int, tests: int) -> None:
+def one(world: str, sigma: float, seed: int, points: int, tests: int, study: bool) -> None:
     truth, base = load("AP_MAP.osm"), load("base_map.osm")
     sim = simulate.simulate_survey(base, truth.access_points, points=points, sigma=sigma, seed=seed)
     simulate.apply_survey(base, sim)
@@ -121,11 +161,15 @@ def one(world: str, sigma: float, seed: int, points: int, tests: int) -> None:
         t = time.process_time()
         h = held_out(survey, model, walls=walls, **where)  # type: ignore[arg-type]
         held_s = time.process_time() - t
-        loc = Localizer(ap_map, model=model, warm=True)
-        before = score(loc, scans)
-        after = score(loc.tuned(model.rx_offset, model.default.sigma_slope, h.fix_sigma_scale,
-                                h.level_temperature), scans)
-        print(row(f"{world[:30]}, seed {seed}, {label}", before, after, h, fit_s, held_s), flush=True)
+        # The settings change sigma_m by their scale and the level masses by their temperature, nothing else.
+        a = located(Localizer(ap_map, model=model.with_uncertainty(1.0, 1.0), warm=True), scans)
+        before = score(a, 1.0, 1.0)
+        print(row(f"{world[:26]}, seed {seed}, {label}", before, score(a, h.fix_sigma_scale, h.level_temperature),
+                  h, fit_s, held_s), flush=True)
+        if study:
+            t_b, b = bias_study(h)
+            print(row(f"  study: T {t_b:.2f}, winner bias {b:+.2f}", before, score(a, h.fix_sigma_scale, t_b, b), h,
+                      fit_s, held_s), flush=True)
 
     t = time.process_time()
     known_model = fit_model(survey, truth_map.access_points, walls).model()
@@ -172,19 +216,21 @@ def main() -> None:
     ap.add_argument("--tests", type=int, default=400, help="test scan positions")
     ap.add_argument("--skip-real", action="store_true")
     ap.add_argument("--only-real", action="store_true")
+    ap.add_argument("--study", action="store_true", help="also fit a temperature and a bias against the winning "
+                    "level on the held-out fixes (not shipped: it can change the level chosen) and score it")
     args = ap.parse_args()
     if not args.skip_real:
         real()
     if args.only_real:
         return
-    print("Simulated: within sigma before -> after; level right; near (own-level AP within 20 m) and far: "
-          "right / mean level probability before -> after (scans)")
+    print("Simulated: within sigma before -> after; level right before -> after; near (own-level AP within 20 m) "
+          "and far: right / mean level probability before -> after (scans)")
     default = simulate.TRUTH
     try:
         for world, (physics, sigma) in ALL_WORLDS.items():
             simulate.TRUTH = physics or default
             for seed in args.seeds:
-                one(world, sigma, seed, args.points, args.tests)
+                one(world, sigma, seed, args.points, args.tests, args.study)
     finally:
         simulate.TRUTH = default
 
