@@ -4,10 +4,13 @@
 then learns how far the localizer's fixes on that model can be trusted,
 without scans of known position other than the survey's own:
 
-1. The fingerprints are dealt into :data:`FOLDS` folds of spatial blocks
-   (:data:`BLOCKS` k-means blocks on x, y, block ``b`` in fold ``b mod FOLDS``):
-   neighbouring readings share shadowing, so a fingerprint's neighbours are
-   held out with it, and every AP keeps readings from around it.
+1. The fingerprints are dealt into :data:`FOLDS` folds of small spatial
+   blocks (k-means on x, y, about :data:`BLOCK_FINGERPRINTS` fingerprints a
+   block, block ``b`` in fold ``b mod FOLDS``): neighbouring readings share
+   shadowing, so a fingerprint's neighbours are held out with it; and as
+   k-means++ numbers its blocks far apart in turn, each fold's blocks lie all
+   over the building, so that every AP keeps readings from around it (large
+   blocks would hold out a whole wing and its APs with it).
 2. For each fold, the APs are placed again without that fold's fingerprints
    (the model held fixed, refined from the fit's places, the search skipped);
    known APs stay where they are.  Without placed APs (the fits with known
@@ -49,9 +52,9 @@ from osmag_wifi_spec.model.wifi_edit import ap_tags
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Folds, and the spatial blocks dealt into them.
+#: Folds, and the fingerprints of a spatial block dealt into them (on average; at least two blocks a fold).
 FOLDS = 2
-BLOCKS = 12
+BLOCK_FINGERPRINTS = 25
 #: Held-out fingerprints located in all, at most (a fixed sample of each fold): enough for a 63 % quantile.
 MAX_FIXES = 300
 #: Spacing of the held-out localizer's candidates (m): a quarter of the robot's candidates, a quarter the work.
@@ -132,11 +135,12 @@ class HeldOut:
                 "level_probability": r(self.level_probability())}
 
 
-def fold_of(fingerprints: Sequence[Fingerprint], folds: int = FOLDS, blocks: int = BLOCKS) -> npt.NDArray[np.int64]:
-    """The fold of each fingerprint: spatial blocks (k-means on x, y, seeded) dealt round the folds."""
+def fold_of(fingerprints: Sequence[Fingerprint], folds: int = FOLDS) -> npt.NDArray[np.int64]:
+    """The fold of each fingerprint: small spatial blocks (k-means on x, y, seeded) dealt round the folds."""
     xy = np.array([[f.x, f.y] for f in fingerprints], dtype=float).reshape(-1, 2)
     if len(np.unique(xy, axis=0)) < 2:
         return np.zeros(len(fingerprints), dtype=np.int64)
+    blocks = max(2 * folds, len(xy) // BLOCK_FINGERPRINTS)
     out: npt.NDArray[np.int64] = block_labels(xy, blocks) % folds
     return out
 
