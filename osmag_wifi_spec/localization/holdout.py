@@ -4,13 +4,12 @@
 then learns how far the localizer's fixes on that model can be trusted,
 without scans of known position other than the survey's own:
 
-1. The fingerprints are dealt into :data:`FOLDS` folds of small spatial
-   blocks (k-means on x, y, about :data:`BLOCK_FINGERPRINTS` fingerprints a
-   block, block ``b`` in fold ``b mod FOLDS``): neighbouring readings share
-   shadowing, so a fingerprint's neighbours are held out with it; and as
-   k-means++ numbers its blocks far apart in turn, each fold's blocks lie all
-   over the building, so that every AP keeps readings from around it (large
-   blocks would hold out a whole wing and its APs with it).
+1. The fingerprints are dealt into :data:`FOLDS` folds as a checkerboard of
+   :data:`BLOCK_M` squares on x, y (every level above a square with it):
+   neighbouring readings share shadowing, so a fingerprint's neighbours are
+   held out with it, while each fold's squares lie all over the building, so
+   that every AP keeps readings from around it (large blocks would hold out a
+   whole wing and its APs with it).
 2. For each fold, the APs are placed again without that fold's fingerprints
    (the model held fixed, refined from the fit's places, the search skipped);
    known APs stay where they are.  Without placed APs (the fits with known
@@ -43,7 +42,6 @@ from osmag_wifi_spec.localization.calibrate import coverage_scale, learned_level
 from osmag_wifi_spec.localization.evaluate import scan_of
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
-from osmag_wifi_spec.localization.splits import block_labels
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
@@ -52,9 +50,10 @@ from osmag_wifi_spec.model.wifi_edit import ap_tags
 
 FloatArray = npt.NDArray[np.float64]
 
-#: Folds, and the fingerprints of a spatial block dealt into them (on average; at least two blocks a fold).
+#: Folds, and the side of the checkerboard's squares (m): a few times the distance over which indoor
+#: shadowing decorrelates (5 m in the simulator), and less than a wing.
 FOLDS = 2
-BLOCK_FINGERPRINTS = 25
+BLOCK_M = 12.0
 #: Held-out fingerprints located in all, at most (a fixed sample of each fold): enough for a 63 % quantile.
 MAX_FIXES = 300
 #: Spacing of the held-out localizer's candidates (m): a quarter of the robot's candidates, a quarter the work.
@@ -135,13 +134,11 @@ class HeldOut:
                 "level_probability": r(self.level_probability())}
 
 
-def fold_of(fingerprints: Sequence[Fingerprint], folds: int = FOLDS) -> npt.NDArray[np.int64]:
-    """The fold of each fingerprint: small spatial blocks (k-means on x, y, seeded) dealt round the folds."""
+def fold_of(fingerprints: Sequence[Fingerprint], folds: int = FOLDS, block_m: float = BLOCK_M) -> npt.NDArray[np.int64]:
+    """The fold of each fingerprint: the squares of a ``block_m`` checkerboard on x, y, dealt round the folds."""
     xy = np.array([[f.x, f.y] for f in fingerprints], dtype=float).reshape(-1, 2)
-    if len(np.unique(xy, axis=0)) < 2:
-        return np.zeros(len(fingerprints), dtype=np.int64)
-    blocks = max(2 * folds, len(xy) // BLOCK_FINGERPRINTS)
-    out: npt.NDArray[np.int64] = block_labels(xy, blocks) % folds
+    cell = np.floor(xy / block_m).astype(np.int64)
+    out: npt.NDArray[np.int64] = (cell[:, 0] + cell[:, 1]) % folds
     return out
 
 

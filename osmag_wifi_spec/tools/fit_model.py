@@ -48,7 +48,7 @@ def fit_model(
     joint fits against the known APs only. Either way it writes SURVEY with the
     chosen fit as osmAG:WiFi:model:* tags on its root node, which every later
     step (localize-aps, localize-scan) reads. After the fit, the survey's
-    fingerprints are located held out (2 folds of spatial blocks, each on the
+    fingerprints are located held out (2 folds, a checkerboard of 12 m squares, each on the
     APs placed without it; with --aps and another --method, on the known APs),
     which sets the localizer's fix_sigma_scale (63% of those fixes within
     sigma_m) and level_temperature (the level probability as often right as
@@ -146,10 +146,12 @@ def _held_out(m: OsmAgMap, model: PropagationModel, known: list[AccessPoint], se
 
 def _held_out_lines(h: HeldOut) -> list[str]:
     """What the held-out fixes gave, as text."""
+    from osmag_wifi_spec.localization.holdout import BLOCK_M
+
     if not h.learned:
         return [f"  held out: only {len(h.fixes)} fingerprints could be located on APs placed without them: "
                 "fix_sigma_scale and level_temperature left at 1 (calibrate on scans of known position sets them)"]
-    how = (f"{h.folds} folds of spatial blocks, each located on the APs placed without it" if h.folds > 1
+    how = (f"{h.folds} folds of {BLOCK_M:g} m squares, each located on the APs placed without it" if h.folds > 1
            else "located on the known APs")
     return [f"  held out: {len(h.fixes)} fingerprints ({how}): {h.within_sigma(1.0):.0%} within sigma_m, "
             f"{h.within_sigma():.0%} with fix_sigma_scale {h.fix_sigma_scale:.3f}",
