@@ -40,7 +40,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # this checkout, not an installed copy
 
-from bench_track import DATA, WORLDS
+from bench_track import DATA, WORLDS, errors, sim_walks, track
 
 from osmag_wifi_spec.io import read_map_document
 from osmag_wifi_spec.localization import simulate
@@ -51,6 +51,7 @@ from osmag_wifi_spec.localization.holdout import HeldOut, held_out
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.selfcal import self_calibrate
+from osmag_wifi_spec.localization.tracking import MotionModel
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import build_walls
 from osmag_wifi_spec.model.wifi import Fingerprint, in_frame
@@ -143,7 +144,7 @@ def row(label: str, before: dict[str, float], after: dict[str, float], h: HeldOu
             f"{held_s / fit_s:4.0%})")
 
 
-def one(world: str, sigma: float, seed: int, points: int, tests: int, study: bool) -> None:
+def one(world: str, sigma: float, seed: int, points: int, tests: int, study: bool, walks: int) -> None:
     truth, base = load("AP_MAP.osm"), load("base_map.osm")
     sim = simulate.simulate_survey(base, truth.access_points, points=points, sigma=sigma, seed=seed)
     simulate.apply_survey(base, sim)
@@ -166,6 +167,8 @@ def one(world: str, sigma: float, seed: int, points: int, tests: int, study: boo
         before = score(a, 1.0, 1.0)
         print(row(f"{world[:26]}, seed {seed}, {label}", before, score(a, h.fix_sigma_scale, h.level_temperature),
                   h, fit_s, held_s), flush=True)
+        if walks and label == "self":
+            tracked(Localizer(ap_map, model=model.with_uncertainty(1.0, 1.0), warm=True), h, seed, sigma, walks)
         if study:
             t_b, b = bias_study(h)
             print(row(f"  study: T {t_b:.2f}, winner bias {b:+.2f}", before, score(a, h.fix_sigma_scale, t_b, b), h,
@@ -181,6 +184,26 @@ def one(world: str, sigma: float, seed: int, points: int, tests: int, study: boo
     ap_doc = OsmAgMap.from_document(survey.document, warn=False)
     merge_access_points(ap_doc, [e.to_record() for e in placed])
     run("self", fit.model, fit_s, OsmAgMap.from_document(ap_doc.document, warn=False), placed=fit.estimates)
+
+
+def tracked(loc: Localizer, h: HeldOut, seed: int, sigma: float, walks: int) -> None:
+    """bench_track.py's simulated walks of this world tracked before and after: level right, within sigma, error."""
+    motion = MotionModel(loc)
+    ws = sim_walks(load("base_map.osm"), load("AP_MAP.osm"), seed, sigma, walks)
+    parts = []
+    for name, located in (("before", loc), ("after", loc.tuned(loc.model.rx_offset, loc.model.default.sigma_slope,
+                                                               h.fix_sigma_scale, h.level_temperature))):
+        out: dict[str, list[float]] = {"causal": [], "smoothed": []}
+        for w in ws:
+            causal, smoothed = track(located, motion, w)
+            for kind, fixes in (("causal", causal), ("smoothed", smoothed)):
+                e, lv, wi = errors(fixes, w)
+                out[kind] += [float(np.mean(e)), float(np.mean(lv)), float(np.mean(wi)), float(np.mean(
+                    [f.level_probability for f in fixes[5:]]))]
+        figures = {k: np.array(v).reshape(-1, 4).mean(axis=0) for k, v in out.items()}
+        parts.append(f"{name}: " + ", ".join(f"{k} mean {f[0]:.2f} m, level {f[1]:.1%} (probability {f[3]:.2f}), "
+                                            f"within sigma {f[2]:.0%}" for k, f in figures.items()))
+    print(f"    tracked, {walks} walks of 40 scans: " + "; ".join(parts), flush=True)
 
 
 def real() -> None:
@@ -216,6 +239,8 @@ def main() -> None:
     ap.add_argument("--tests", type=int, default=400, help="test scan positions")
     ap.add_argument("--skip-real", action="store_true")
     ap.add_argument("--only-real", action="store_true")
+    ap.add_argument("--walks", type=int, default=0, help="also track this many of bench_track.py's simulated walks "
+                    "per seed on the self-calibrated map, before and after")
     ap.add_argument("--study", action="store_true", help="also fit a temperature and a bias against the winning "
                     "level on the held-out fixes (not shipped: it can change the level chosen) and score it")
     args = ap.parse_args()
@@ -230,7 +255,7 @@ def main() -> None:
         for world, (physics, sigma) in ALL_WORLDS.items():
             simulate.TRUTH = physics or default
             for seed in args.seeds:
-                one(world, sigma, seed, args.points, args.tests, args.study)
+                one(world, sigma, seed, args.points, args.tests, args.study, args.walks)
     finally:
         simulate.TRUTH = default
 

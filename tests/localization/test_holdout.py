@@ -120,3 +120,19 @@ def test_calibrate_keeps_the_stored_temperature_when_every_level_is_right(
     loc = Localizer(sample_map, model=model)
     cal = calibrate(loc, sample_map.fingerprints, offsets=(0.0,), slopes=(0.0,))
     assert cal.wrong_levels == 0 and cal.apply(model).level_temperature == stored
+
+
+def test_calibrate_learns_a_temperature_from_scans_on_a_wrong_level(sample_map: OsmAgMap) -> None:
+    model = PropagationModel.of_map(sample_map)
+    loc = Localizer(sample_map, model=model)
+    levels = sorted(sample_map.levels)
+    # Five scans whose level tag says the other level: the localizer, sure of its own, is wrong for them.
+    scans = [replace(fp, level=levels[1] if fp.level == levels[0] else levels[0]) if k < 5 else fp
+             for k, fp in enumerate(sample_map.fingerprints)]
+    cal = calibrate(loc, scans, offsets=(0.0,), slopes=(0.0,))
+    assert cal.wrong_levels == 5 and cal.level_temperature is not None and cal.level_temperature > 1.0
+    few = calibrate(loc, scans[2:], offsets=(0.0,), slopes=(0.0,))
+    assert few.wrong_levels == 3 and few.level_temperature is not None and few.level_temperature > 1.0
+    # Two wrong are too few to learn from: the stored value stays.
+    two = calibrate(loc, scans[3:], offsets=(0.0,), slopes=(0.0,))
+    assert two.wrong_levels == 2 and two.apply(model).level_temperature == model.level_temperature
