@@ -168,6 +168,8 @@ def held_out(
     fps = [f for f in survey.fingerprints if len(f.rssi)]
     fold = fold_of(fps, folds) if placed is not None else np.zeros(len(fps), dtype=np.int64)
     ks = np.unique(fold)
+    if placed is not None and len(ks) < 2:  # every fingerprint in squares of one colour: nothing to hold out
+        return _learn([], (), 0)
     per_fold = math.ceil(max_fixes / max(len(ks), 1))
     neutral = model.with_uncertainty(1.0, 1.0)
     start = {b: (e.x, e.y, e.level) for e in placed or () for b in e.group.all}

@@ -149,7 +149,7 @@ def _held_out_lines(h: HeldOut) -> list[str]:
     from osmag_wifi_spec.localization.holdout import BLOCK_M
 
     if not h.learned:
-        return [f"  held out: only {len(h.fixes)} fingerprints could be located on APs placed without them: "
+        return [f"  held out: {len(h.fixes)} fingerprints located on APs placed without them, too few to learn from: "
                 "fix_sigma_scale and level_temperature left at 1 (calibrate on scans of known position sets them)"]
     how = (f"{h.folds} folds of {BLOCK_M:g} m squares, each located on the APs placed without it" if h.folds > 1
            else "located on the known APs")

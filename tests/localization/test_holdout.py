@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import replace
 from pathlib import Path
 
@@ -136,3 +137,15 @@ def test_calibrate_learns_a_temperature_from_scans_on_a_wrong_level(sample_map: 
     # Two wrong are too few to learn from: the stored value stays.
     two = calibrate(loc, scans[3:], offsets=(0.0,), slopes=(0.0,))
     assert two.wrong_levels == 2 and two.apply(model).level_temperature == model.level_temperature
+
+
+def test_a_survey_in_one_square_learns_nothing_and_stays_neutral(sample_map: OsmAgMap) -> None:
+    model = PropagationModel.of_map(sample_map)
+    placed = localize_aps(sample_map, model).estimates
+    fps = sample_map.fingerprints
+    one = [fp for fp, k in zip(fps, holdout.fold_of(fps), strict=True) if k == 0]
+    x0, y0 = (np.floor(np.array([one[0].x, one[0].y]) / holdout.BLOCK_M)).tolist()
+    square = [fp for fp in one if (math.floor(fp.x / holdout.BLOCK_M), math.floor(fp.y / holdout.BLOCK_M)) == (x0, y0)]
+    h = holdout.held_out(replace(sample_map, fingerprints=square), model, placed=placed)
+    assert not h.learned and (h.fix_sigma_scale, h.level_temperature) == (1.0, 1.0)
+    assert h.apply(model).to_tags() == model.to_tags()
