@@ -1,6 +1,6 @@
 """Uncertainty from the survey: fit-model's held-out fix_sigma_scale and level_temperature, before and after.
 
-    python bench/bench_uncertainty.py [--seeds 1 2] [--points 1500] [--tests 400] [--skip-real] [--only-real] [--study]
+    python bench/bench_uncertainty.py [--seeds 1 2] [--points 1500] [--tests 400] [--skip-real] [--only-real] [--study] [--walks 10] [--grid 2]
 
 For each simulated world (bench_floors.py's two, and one more unlike the simulator's defaults) and
 seed: a 1,500-position survey of the real building hearing the 48 APs of AP_MAP.osm, and two
@@ -47,6 +47,7 @@ from osmag_wifi_spec.localization import simulate
 from osmag_wifi_spec.localization.aps import localize_aps
 from osmag_wifi_spec.localization.evaluate import scan_of
 from osmag_wifi_spec.localization.fitting import fit_model
+from osmag_wifi_spec.localization import holdout
 from osmag_wifi_spec.localization.holdout import HeldOut, held_out
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
@@ -239,11 +240,14 @@ def main() -> None:
     ap.add_argument("--tests", type=int, default=400, help="test scan positions")
     ap.add_argument("--skip-real", action="store_true")
     ap.add_argument("--only-real", action="store_true")
+    ap.add_argument("--grid", type=float, default=holdout.GRID_M, help="candidate spacing of the held-out "
+                    "localizer (m; fit-model's is %(default)s): 1 is the robot's")
     ap.add_argument("--walks", type=int, default=0, help="also track this many of bench_track.py's simulated walks "
                     "per seed on the self-calibrated map, before and after")
     ap.add_argument("--study", action="store_true", help="also fit a temperature and a bias against the winning "
                     "level on the held-out fixes (not shipped: it can change the level chosen) and score it")
     args = ap.parse_args()
+    holdout.GRID_M = args.grid
     if not args.skip_real:
         real()
     if args.only_real:
