@@ -1,6 +1,7 @@
 """Uncertainty from the survey: fit-model's held-out fix_sigma_scale and level_temperature, before and after.
 
-    python bench/bench_uncertainty.py [--seeds 1 2] [--points 1500] [--tests 400] [--skip-real] [--only-real] [--study] [--walks 10] [--grid 2]
+    python bench/bench_uncertainty.py [--seeds 1 2] [--points 1500] [--tests 400] [--skip-real] [--only-real]
+                                      [--study] [--walks 10] [--grid 2]
 
 For each simulated world (bench_floors.py's two, and one more unlike the simulator's defaults) and
 seed: a 1,500-position survey of the real building hearing the 48 APs of AP_MAP.osm, and two
@@ -43,11 +44,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))  # this checkout
 from bench_track import DATA, WORLDS, errors, sim_walks, track
 
 from osmag_wifi_spec.io import read_map_document
-from osmag_wifi_spec.localization import simulate
+from osmag_wifi_spec.localization import holdout, simulate
 from osmag_wifi_spec.localization.aps import localize_aps
 from osmag_wifi_spec.localization.evaluate import scan_of
 from osmag_wifi_spec.localization.fitting import fit_model
-from osmag_wifi_spec.localization import holdout
 from osmag_wifi_spec.localization.holdout import HeldOut, held_out
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.propagation import PropagationModel
