@@ -16,8 +16,9 @@ without scans of known position other than the survey's own:
    APs only) the known APs are the map, and nothing is placed.
 3. A sample of the fold's fingerprints is located as scans, from their
    readings alone, on those APs (a grid of :data:`GRID_M`, coarser than the
-   robot's, which changes errors and ``sigma_m`` alike), and compared with
-   their recorded positions and levels.
+   robot's: it changes errors and ``sigma_m`` alike, and the scale learned by
+   less than 10 % either way on simulated surveys, at half the work), and
+   compared with their recorded positions and levels.
 
 From the held-out fixes: ``fix_sigma_scale`` by calibrate's rule (63 % of
 the errors within ``sigma_m``, :func:`~.calibrate.coverage_scale`) and the
@@ -56,7 +57,7 @@ FOLDS = 2
 BLOCK_M = 12.0
 #: Held-out fingerprints located in all, at most (a fixed sample of each fold): enough for a 63 % quantile.
 MAX_FIXES = 300
-#: Spacing of the held-out localizer's candidates (m): a quarter of the robot's candidates, a quarter the work.
+#: Spacing of the held-out localizer's candidates (m): a quarter of the robot's candidates, half the work.
 GRID_M = 2.0
 #: Fewer held-out fixes than this learn nothing: the settings stay neutral.
 MIN_FIXES = 10
@@ -169,6 +170,7 @@ def held_out(
     fold = fold_of(fps, folds) if placed is not None else np.zeros(len(fps), dtype=np.int64)
     ks = np.unique(fold)
     if placed is not None and len(ks) < 2:  # every fingerprint in squares of one colour: nothing to hold out
+        tick(folds)
         return _learn([], (), 0)
     per_fold = math.ceil(max_fixes / max(len(ks), 1))
     neutral = model.with_uncertainty(1.0, 1.0)
