@@ -11,6 +11,10 @@ Three settings are learnt, and stored on the root node with the model:
 * ``fix_sigma_scale``: the factor that makes ``sigma_m`` honest, so that 63 %
   of the calibration fixes fall within it (a 2-D Gaussian's share within
   sqrt(trace) of its covariance).
+* ``level_temperature``: divides each level's log-likelihood mass, chosen by
+  the log-loss of the scans' true levels, where at least
+  :data:`MIN_WRONG_LEVELS` scans come out on a wrong level; else the model's
+  (``fit-model`` learns one from the survey, held out) is kept.
 
 The first two are chosen by the mean localization error over the scans, by
 coordinate search on grids (offset, then slope, until neither moves); each
@@ -46,6 +50,10 @@ MAX_ROUNDS = 4
 COVERAGE = 1.0 - math.exp(-1.0)
 #: Fewer calibration scans than this give no usable calibration.
 MIN_SCANS = 5
+#: Level temperatures tried (1: the likelihood as it is), and the wrong levels needed to learn one:
+#: one or two mistakes among the calibration scans say too little about how sure the others should be.
+TEMPERATURES = tuple(float(v) for v in np.round(np.geomspace(1.0, 30.0, 69), 3))
+MIN_WRONG_LEVELS = 3
 
 #: (rx_offset, sigma_slope)
 Setting = tuple[float, float]
@@ -60,10 +68,15 @@ class Calibration:
     fix_sigma_scale: float
     scans: int
     mean_error_m: dict[Setting, float]
+    #: The level temperature learned from the scans' levels; None keeps the model's.
+    level_temperature: float | None = None
+    #: Scans located on another level than their own, with the chosen setting.
+    wrong_levels: int = 0
 
     def apply(self, model: PropagationModel) -> PropagationModel:
         """``model`` with these settings (the slope on every band)."""
-        return model.with_localizer_settings(self.rx_offset, self.sigma_slope, self.fix_sigma_scale)
+        return model.with_localizer_settings(self.rx_offset, self.sigma_slope, self.fix_sigma_scale,
+                                             self.level_temperature)
 
     def along(self, axis: int) -> dict[float, float]:
         """Mean error along one grid through the chosen setting: 0 offsets, 1 slopes."""
@@ -124,7 +137,28 @@ def calibrate(
     if len(scans) > max_scans:
         pick = np.sort(np.random.default_rng(0).choice(len(scans), max_scans, replace=False))
         scans = [scans[int(i)] for i in pick]
-    return _search(_Runs(localizer, scans, progress), np.ones(len(scans), dtype=bool), offsets, slopes)
+    cal = _search(_Runs(localizer, scans, progress), np.ones(len(scans), dtype=bool), offsets, slopes)
+    return _with_level_temperature(cal, localizer, scans)
+
+
+def _with_level_temperature(cal: Calibration, localizer: Localizer, scans: Sequence[Fingerprint]) -> Calibration:
+    """``cal`` with the level temperature its scans give at its setting (the model's where too few are wrong)."""
+    from osmag_wifi_spec.localization.evaluate import scan_of
+
+    located = localizer.tuned(cal.rx_offset, cal.sigma_slope, 1.0, 1.0)
+    levels = located.levels
+    rows, truth = [], []
+    for fp in scans:
+        if fp.level is None or fp.level not in levels:
+            continue
+        evidence = located.evidence(scan_of(fp))  # its readings only; the level only scores
+        if evidence.observations:
+            rows.append(located.level_log_mass(evidence.loglik))
+            truth.append(int(np.searchsorted(levels, fp.level)))
+    lm = np.array(rows).reshape(len(rows), len(levels))
+    wrong = int((np.argmax(lm, axis=1) != np.array(truth, dtype=np.int64)).sum()) if rows else 0
+    return replace(cal, level_temperature=learned_level_temperature(lm, truth, localizer.model.level_temperature),
+                   wrong_levels=wrong)
 
 
 def cross_validate(
@@ -217,6 +251,53 @@ def _search(runs: _Runs, mask: npt.NDArray[np.bool_], offsets: Sequence[float],
         if (offset, slope) == before:
             break
     best = runs.scored((offset, slope), mask)
-    # Within the range the spec stores, so that the calibrated map loads.
-    scale = float(np.clip(np.quantile(best[:, 0] / best[:, 1], COVERAGE), *model_ranges()["fix_sigma_scale"]))
-    return Calibration(offset, slope, scale, int(mask.sum()), mean)
+    return Calibration(offset, slope, coverage_scale(best[:, 0], best[:, 1]), int(mask.sum()), mean)
+
+
+def coverage_scale(errors: npt.ArrayLike, sigmas: npt.ArrayLike) -> float:
+    """The factor on ``sigmas`` that puts :data:`COVERAGE` of ``errors`` within them (1 without any).
+
+    Pairs with no error or no positive sigma are left out; the factor stays
+    within the range the spec stores, so that a map carrying it loads.
+    """
+    e, s = np.asarray(errors, dtype=float).ravel(), np.asarray(sigmas, dtype=float).ravel()
+    ok = np.isfinite(e) & np.isfinite(s) & (s > 0)
+    if not ok.any():
+        return 1.0
+    return float(np.clip(np.quantile(e[ok] / s[ok], COVERAGE), *model_ranges()["fix_sigma_scale"]))
+
+
+def learned_level_temperature(log_mass: npt.ArrayLike, truth: npt.ArrayLike, default: float = 1.0) -> float:
+    """:func:`level_temperature`, or ``default`` where fewer than :data:`MIN_WRONG_LEVELS` fixes chose a wrong level.
+
+    A fix's level is the one of most mass, as the localizer chooses it.
+    """
+    lm = np.asarray(log_mass, dtype=float)
+    t = np.asarray(truth, dtype=np.int64)
+    if lm.ndim != 2 or not len(t) or int((np.argmax(lm, axis=1) != t).sum()) < MIN_WRONG_LEVELS:
+        return default
+    return level_temperature(lm, t)
+
+
+def level_temperature(log_mass: npt.ArrayLike, truth: npt.ArrayLike) -> float:
+    """The level temperature (1 or more) with the least log-loss of the true levels.
+
+    ``log_mass`` holds per fix (a row) each level's log-likelihood mass
+    (:meth:`Localizer.level_log_mass`, untempered), ``truth`` the column of
+    the fix's true level.  Where every level was right, flattening only adds
+    loss, so the result is 1: neutral.
+    """
+    lm = np.asarray(log_mass, dtype=float)
+    t = np.asarray(truth, dtype=np.int64)
+    if not len(t):
+        return 1.0
+    lm = np.where(np.isfinite(lm), lm, -np.inf)
+    lm = lm - lm.max(axis=1, keepdims=True)
+    true = lm[np.arange(len(t)), t]
+    best, best_loss = 1.0, math.inf
+    for temp in TEMPERATURES:
+        z = lm / temp
+        loss = float(np.mean(np.log(np.exp(z).sum(axis=1)) - true / temp))
+        if loss < best_loss - 1e-9:  # ties go to the cooler (the first)
+            best, best_loss = float(temp), loss
+    return best
