@@ -175,6 +175,8 @@ def held_out(
     per_fold = math.ceil(max_fixes / max(len(ks), 1))
     neutral = model.with_uncertainty(1.0, 1.0)
     start = {b: (e.x, e.y, e.level) for e in placed or () for b in e.group.all}
+    # The fit's transmit offsets, as localize-aps writes its own on the AP nodes.
+    tx = {b: e.tx_offset_db for e in placed or () if e.tx_offset_db is not None for b in e.group.all}
     known_bssids = [b for a in known for b in a.all_bssids()]
     located: list[HeldOutFix] = []
     levels: tuple[int, ...] = ()
@@ -186,7 +188,10 @@ def held_out(
         if placed is not None:
             train = [f for f, fk in zip(fps, fold, strict=True) if fk != k]
             again = localize_aps(replace(survey, fingerprints=train), neutral, known_bssids=known_bssids,
-                                 walls=walls, start=start).estimates
+                                 walls=walls, start=start, tx_offsets=tx).estimates
+            for e in again:
+                sent = [tx[b] for b in e.group.all if b in tx]
+                e.tx_offset_db = float(np.mean(sent)) if sent else None
             aps += _access_points(frame, again)
         tick(1)
         if not aps:

@@ -200,6 +200,8 @@ def self_calibrate(
     lk = best.links
     heard = lk.heard
     tx_bound = np.abs(fit.tx_offset) >= 0.999 * _tx_bound()
+    for k, e in enumerate(est):
+        e.tx_offset_db, e.tx_se_db = float(fit.tx_offset[len(anchors) + k]), float(fit.tx_se[len(anchors) + k])
     result = SelfCalibration(
         model=best.model, bands=fit.bands, estimates=est, anchors=anchors, tx_offset=fit.tx_offset,
         tx_se=fit.tx_se, rounds=best.rounds, converged=converged, loss=fit.loss,
