@@ -244,7 +244,7 @@ class _Observations:
 
 #: The per-row fields of :class:`_Links`: what :meth:`_Links.replicate` copies for the rows it picks.
 _ROW_FIELDS = ("rssi", "band", "fingerprint", "fingerprint_xy", "fingerprint_level", "receiver_z",
-               "rssi0", "path_loss_exponent", "wall_loss", "floor_loss", "max_walls")
+               "rssi0", "path_loss_exponent", "wall_loss", "floor_loss", "max_walls", "kind_loss")
 
 
 @dataclass(eq=False)
@@ -274,6 +274,9 @@ class _Links:
     wall_loss: FloatArray
     floor_loss: FloatArray
     max_walls: FloatArray
+    #: Per row, dB per wall of each kind (WALL_KINDS) where the model gives kinds losses of their own: the walls
+    #: counted are then their loss in dB, and ``wall_loss`` is 1.  (N, 0) otherwise.
+    kind_loss: FloatArray
     n_aps: int = field(init=False)
     row_start: IntArray = field(init=False)
 
@@ -294,11 +297,16 @@ class _Links:
                            for p in (model.for_band(b if b in model.bands else None) for b in bands.tolist())]
                           ).reshape(-1, 5)[row_band]
         rssi0, exponent, wall_loss, floor_loss, max_walls = (params[:, k].copy() for k in range(5))
+        kind_loss = np.zeros((len(obs.ap), 0))
+        if model.has_wall_kinds:
+            kind_loss = np.array([model.for_band(b if b in model.bands else None).kind_losses()
+                                  for b in bands.tolist()]).reshape(len(bands), -1)[row_band]
+            wall_loss, max_walls = np.ones(len(obs.ap)), np.full(len(obs.ap), np.inf)
         return cls(m, walls, ap=obs.ap, fingerprint=obs.fp, band=obs.band, rssi=obs.rssi,
                    fingerprint_xy=fp_xy[obs.fp], fingerprint_level=level,
                    receiver_z=_elevations(m, level) + DEFAULT_RX_HEIGHT_M,
                    rssi0=rssi0, path_loss_exponent=exponent, wall_loss=wall_loss, floor_loss=floor_loss,
-                   max_walls=max_walls)
+                   max_walls=max_walls, kind_loss=kind_loss)
 
     def rows_of(self, a: int) -> IntArray:
         """Row indices of AP ``a``."""
@@ -336,16 +344,22 @@ class _Links:
 
     def count_links(self, xy: FloatArray, levels: IntArray, rows: IntArray | None = None,
                     origin: IntArray | None = None) -> tuple[FloatArray, FloatArray, FloatArray]:
-        """Distance, walls and floors of ``rows`` seen from AP positions ``xy`` (by ``origin``)."""
+        """Distance, walls and floors of ``rows`` seen from AP positions ``xy`` (by ``origin``).
+
+        Where walls have losses by kind, the walls are their loss in dB on each row's band.
+        """
         rows = np.arange(len(self.ap)) if rows is None else rows
         origin = self.ap[rows] if origin is None else origin
         # An AP's two bands at one fingerprint are one link: count its walls once.
         key = origin * (int(self.fingerprint.max(initial=0)) + 1) + self.fingerprint[rows]
         _, first, back = np.unique(key, return_index=True, return_inverse=True)
         unique_rows = rows[first]
-        geo = LinkGeometry(self.map, self.walls, xy, levels, self.ap_z(levels))
+        by_kind = self.kind_loss.shape[1] > 0
+        geo = LinkGeometry(self.map, self.walls, xy, levels, self.ap_z(levels), kinds=by_kind)
         dist, _, walls, floors = geo.links(origin[first], self.fingerprint_xy[unique_rows],
                                            self.fingerprint_level[unique_rows], self.receiver_z[unique_rows])
+        if by_kind:
+            return dist[back], np.einsum("ij,ij->i", walls[back], self.kind_loss[rows]), floors[back]
         return dist[back], walls[back], floors[back]
 
     def distance_floors(self, xy: FloatArray, levels: IntArray) -> tuple[FloatArray, FloatArray]:

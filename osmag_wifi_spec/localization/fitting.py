@@ -16,7 +16,11 @@ Three fits, per band (2.4 and 5 GHz) where the survey has enough links on it:
   far links are heard only when shadowing favours them; fitting the heard ones
   alone flattens n.  This is the fit stored by default.
 
-Every wall crossed counts.  A link is one survey position and one known AP on
+Every wall crossed counts.  The censored fit also tries a loss of its own
+for each kind of wall (:data:`~osmag_wifi_spec.model.walls.WALL_KINDS`:
+``outline`` walls against ``inner`` ones) and keeps it only where it
+improves a held-out fit (:func:`choose_wall_kinds`); the other two fits keep
+one loss for every wall.  A link is one survey position and one known AP on
 one band: its strongest reading over the AP's BSSIDs on that band.  An AP
 node may list one radio only: its other radio is found in the survey by the
 grouping rule (:func:`~.grouping.sibling_radios`).
@@ -38,7 +42,7 @@ from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry
 from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, BandModel, PropagationModel
 from osmag_wifi_spec.localization.readings import SurveyReadings
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.model.walls import WALL_KINDS, WallMap, build_walls
 from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
 
 FloatArray = npt.NDArray[np.float64]
@@ -51,6 +55,11 @@ F_SCALE_DB = 4.0
 #: Transmit offsets (dB) have a zero-mean normal prior this wide, and stay within the bound.
 TX_PRIOR_DB = 5.0
 TX_BOUND_DB = 20.0
+#: The held-out test of a kind of wall splits the survey into a checkerboard of squares this big (m), per level.
+HOLDOUT_BLOCK_M = 15.0
+#: A kind of wall keeps a loss of its own when it raises the held-out log-likelihood in each half, and by
+#: this much (nats) in all.
+KEEP_GAIN_NATS = 2.0
 
 
 @dataclass
@@ -65,6 +74,8 @@ class Links:
     dist: FloatArray
     walls: FloatArray
     floors: FloatArray
+    #: (N, kinds) walls of each kind of WALL_KINDS crossed (their sum is ``walls``); None where not counted.
+    kind_walls: FloatArray | None = None
 
     def __len__(self) -> int:
         return len(self.rssi)
@@ -78,7 +89,14 @@ class Links:
     def select(self, mask: npt.NDArray[np.bool_]) -> Links:
         """The links where ``mask`` is true."""
         return Links(self.fingerprint[mask], self.ap[mask], self.band[mask], self.rssi[mask], self.dist[mask],
-                     self.walls[mask], self.floors[mask])
+                     self.walls[mask], self.floors[mask], None if self.kind_walls is None else self.kind_walls[mask])
+
+    def of_kind(self, kind: str) -> FloatArray:
+        """Walls of ``kind`` each link crosses (none where kinds were not counted)."""
+        if self.kind_walls is None:
+            return np.zeros(len(self))
+        out: FloatArray = self.kind_walls[:, WALL_KINDS.index(kind)]
+        return out
 
 
 def survey_links(
@@ -152,9 +170,14 @@ def links_of(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings, owner: 
     ap_all = np.concatenate([who, m_ap])
     band = LINK_BANDS[np.concatenate([b_i, m_b])]
     rssi = np.concatenate([rssi_i, np.full(len(m_fp), math.nan)])
-    geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z)
+    # Walls per kind where the map has walls of more than one kind (their sum: every wall, as counted alone).
+    kinds = any(bool((lw.kind != 0).any()) for lw in walls.levels.values())
+    geometry = LinkGeometry(survey, walls, ap_xy, ap_lv, ap_z, kinds=kinds)
     dist, _, n_walls, floors = geometry.links(ap_all, fp_xy[fp_all], fp_lv[fp_all], fp_z[fp_all])
-    return Links(fp_all, ap_all, band.astype("<U3"), rssi, dist, n_walls, floors)
+    by_kind = n_walls if kinds else None
+    if by_kind is not None:
+        n_walls = by_kind.sum(axis=1)
+    return Links(fp_all, ap_all, band.astype("<U3"), rssi, dist, n_walls, floors, by_kind)
 
 
 #: Band tokens of links, sorted (a link's band index points here).
@@ -175,6 +198,9 @@ class BandFit:
     se: dict[str, float] = field(default_factory=dict)
     #: Parameters a joint fit left at a bound of its search: the survey does not determine them.
     at_bound: tuple[str, ...] = ()
+    #: Kinds of wall with a loss of their own (dB per wall; ``wall_loss`` is then the other walls'); their
+    #: standard errors are in ``se`` as ``wall_loss:<kind>``.
+    kind_loss: dict[str, float] = field(default_factory=dict)
 
     def band_model(self) -> BandModel:
         """The fit as model parameters (a loss not estimated counts as none)."""
@@ -182,13 +208,18 @@ class BandFit:
             return max(v, 0.0) if math.isfinite(v) else 0.0
 
         return BandModel(self.rssi0, self.n, loss(self.wall_loss), loss(self.floor_loss),
-                         max(self.sigma, 0.5) if math.isfinite(self.sigma) else 6.0)
+                         max(self.sigma, 0.5) if math.isfinite(self.sigma) else 6.0,
+                         kind_loss=tuple(sorted((k, loss(v)) for k, v in self.kind_loss.items())))
 
     def to_json(self) -> dict[str, object]:
         """The fit as ``fit-model --format json`` prints it."""
-        return {"links": self.links, "RSSI0": _r(self.rssi0), "n": _r(self.n), "wall_loss": _r(self.wall_loss),
-                "floor_loss": _r(self.floor_loss), "sigma": _r(self.sigma),
-                "se": {k: _r(v) for k, v in self.se.items()}, "at_bound": list(self.at_bound)}
+        out: dict[str, object] = {
+            "links": self.links, "RSSI0": _r(self.rssi0), "n": _r(self.n), "wall_loss": _r(self.wall_loss),
+            "floor_loss": _r(self.floor_loss), "sigma": _r(self.sigma),
+            "se": {k: _r(v) for k, v in self.se.items()}, "at_bound": list(self.at_bound)}
+        if self.kind_loss:
+            out["wall_loss_by_kind"] = {k: _r(v) for k, v in sorted(self.kind_loss.items())}
+        return out
 
 
 @dataclass
@@ -201,6 +232,8 @@ class FitResult:
     walled_links: int
     floor_links: int
     censored_links: int = 0
+    #: The kinds of wall the censored fit tried a loss of its own for, kept or not.
+    wall_kinds: list[WallKindTrial] = field(default_factory=list)
 
     def model(self, method: FitMethod = FitMethod.censored) -> PropagationModel:
         """One fit as a propagation model (every wall counts); the all-band values are the largest band's.
@@ -227,12 +260,15 @@ class FitResult:
         """The fits as ``fit-model --format json`` prints them."""
         return {"links": self.links, "los_links": self.los_links, "walled_links": self.walled_links,
                 "floor_links": self.floor_links, "censored_links": self.censored_links,
+                "wall_kinds": [t.to_json() for t in self.wall_kinds],
                 **{m.value: {band: b.to_json() for band, b in sorted(f.items())} for m, f in self.fits.items()}}
 
 
 def _param(name: str) -> str:
-    """The kind of a design slot: RSSI0, n, wall_loss, floor_loss, log_sigma or tx."""
-    return "tx" if name.startswith("tx:") else name.rsplit(":", 1)[-1]
+    """The kind of a design slot: RSSI0, n, wall_loss (of any kind of wall), floor_loss, log_sigma or tx."""
+    if name.startswith("tx:"):
+        return "tx"
+    return "wall_loss" if "wall_loss" in name.split(":") else name.rsplit(":", 1)[-1]
 
 
 def _r(v: float) -> float | None:
@@ -286,9 +322,13 @@ def _through_origin(x: FloatArray, y: FloatArray) -> float:
 
 
 class _Design:
-    """Which parameter each link uses: RSSI0, n, sigma per band; W, F per band or shared."""
+    """Which parameter each link uses: RSSI0, n, sigma per band; W, F (and W of each of ``kinds``) per band or shared.
 
-    def __init__(self, links: Links, tx_aps: int = 0) -> None:
+    With ``kinds``, ``wall_loss`` is the loss of the walls of no kind given, and each kind's walls have a
+    loss of their own (``<band>:wall_loss:<kind>``, or ``wall_loss:<kind>`` shared by the bands).
+    """
+
+    def __init__(self, links: Links, tx_aps: int = 0, kinds: tuple[str, ...] = ()) -> None:
         heard = links.heard
         bands = [b for b in sorted(set(links.band.tolist())) if ((links.band == b) & heard).sum() >= MIN_BAND_LINKS]
         self.bands = bands or sorted(set(links.band[heard].tolist()))
@@ -302,6 +342,12 @@ class _Design:
         w = {b: self._slot(f"{b}:wall_loss") if b in own_w else shared_w for b in self.bands}
         f = {b: self._slot(f"{b}:floor_loss") if b in own_f else shared_f for b in self.bands}
         sig = {b: self._slot(f"{b}:log_sigma") for b in self.bands}
+        kind_slots = []
+        for kind in kinds:
+            crossing = heard & (links.of_kind(kind) > 0)
+            own = {b for b in self.bands if ((links.band == b) & crossing).sum() >= MIN_TERM_LINKS}
+            shared = self._slot(f"wall_loss:{kind}") if len(own) < len(self.bands) else -1
+            kind_slots.append({b: self._slot(f"{b}:wall_loss:{kind}") if b in own else shared for b in self.bands})
         self.keep = np.isin(links.band, self.bands)
         code = np.searchsorted(self.bands, links.band[self.keep])  # per link, its band's index in self.bands
 
@@ -310,6 +356,14 @@ class _Design:
             return out
 
         self.i_r0, self.i_n, self.i_w, self.i_f, self.i_s = (per_link(x) for x in (r0, n, w, f, sig))
+        # The wall terms' regressors: the walls of no kind fitted, then each kind's walls.
+        kept = links if self.keep.all() else links.select(self.keep)
+        self.kinds = kinds
+        self.kind_name = {k: {b: self.names[slots[b]] for b in self.bands} for k, slots in zip(kinds, kind_slots,
+                                                                                                 strict=True)}
+        x_kind = [kept.of_kind(k) for k in kinds]
+        self.x_w = kept.walls - np.sum(x_kind, axis=0) if kinds else kept.walls
+        self.kind_terms = [(per_link(slots), x) for slots, x in zip(kind_slots, x_kind, strict=True)]
         # A transmit offset per AP (dB, all bands), where asked for: "tx:<AP index>".
         self.tx0 = len(self.names)
         self.names += [f"tx:{a}" for a in range(tx_aps)]
@@ -320,6 +374,15 @@ class _Design:
     def _slot(self, name: str) -> int:
         self.names.append(name)
         return len(self.names) - 1
+
+    def columns(self, lk: Links, logd: FloatArray) -> list[tuple[npt.NDArray[np.int64], FloatArray]]:
+        """(slot per link, derivative of the mean in that slot) of every term of the mean."""
+        cols = [(self.i_r0, np.ones(len(lk))), (self.i_n, -10.0 * logd), (self.i_w, -self.x_w),
+                (self.i_f, -lk.floors)]
+        cols += [(ix, -x) for ix, x in self.kind_terms]
+        if self.i_tx is not None:
+            cols.append((self.i_tx, np.ones(len(lk))))
+        return cols
 
     def bounds(self) -> tuple[FloatArray, FloatArray]:
         table = {"RSSI0": (-100.0, 20.0), "n": (0.5, 8.0), "wall_loss": (0.0, 40.0), "floor_loss": (0.0, 60.0),
@@ -333,6 +396,8 @@ class _Design:
         default = {"RSSI0": -35.0, "n": 2.5, "wall_loss": 5.0, "floor_loss": 15.0, "log_sigma": math.log(6.0)}
 
         def value(name: str) -> float:
+            if _param(name) == "wall_loss" and not name.endswith(":wall_loss") and name != "wall_loss":
+                name = name.rsplit(":", 1)[0]  # a kind's loss starts at every wall's
             band, _, param = name.rpartition(":")
             g = guess.get(band) or (next(iter(guess.values())) if guess else None)
             v = {"RSSI0": g.rssi0, "n": g.n, "wall_loss": g.wall_loss, "floor_loss": g.floor_loss,
@@ -346,8 +411,10 @@ class _Design:
 
     def mean(self, theta: FloatArray, logd: FloatArray, links: Links) -> FloatArray:
         """Model RSSI of each link."""
-        out: FloatArray = (theta[self.i_r0] - 10.0 * theta[self.i_n] * logd - theta[self.i_w] * links.walls
+        out: FloatArray = (theta[self.i_r0] - 10.0 * theta[self.i_n] * logd - theta[self.i_w] * self.x_w
                            - theta[self.i_f] * links.floors)
+        for ix, x in self.kind_terms:
+            out = out - theta[ix] * x
         if self.i_tx is not None:
             out = out + theta[self.i_tx]
         return out
@@ -358,7 +425,7 @@ class _Design:
         # A loss of 0 is physics, not the search's limit: only the other bounds mean "undetermined".
         near = [(v - a, b - v) for v, a, b in zip(theta.tolist(), lo.tolist(), hi.tolist(), strict=True)]
         return {n for n, v, (below, above) in zip(self.names, theta.tolist(), near, strict=True)
-                if min(above, math.inf if n.endswith("_loss") else below) <= 1e-6 * max(1.0, abs(v))}
+                if min(above, math.inf if _param(n).endswith("_loss") else below) <= 1e-6 * max(1.0, abs(v))}
 
     def band_fits(self, theta: FloatArray, se: FloatArray, links: Links) -> dict[str, BandFit]:
         value = dict(zip(self.names, theta.tolist(), strict=True))
@@ -368,11 +435,13 @@ class _Design:
         for b in self.bands:
             w, f = self.wall_name[b], self.floor_name[b]
             slots = {"RSSI0": f"{b}:RSSI0", "n": f"{b}:n", "wall_loss": w, "floor_loss": f}
+            slots.update({f"wall_loss:{k}": self.kind_name[k][b] for k in self.kinds})
             out[b] = BandFit(
                 b, int(((links.band == b) & links.heard).sum()), value[f"{b}:RSSI0"], value[f"{b}:n"], value[w],
                 value[f], math.exp(value[f"{b}:log_sigma"]),
-                se={"RSSI0": err[f"{b}:RSSI0"], "n": err[f"{b}:n"], "wall_loss": err[w], "floor_loss": err[f]},
+                se={p: err[slot] for p, slot in slots.items()},
                 at_bound=tuple(p for p, slot in slots.items() if slot in pinned),
+                kind_loss={k: value[self.kind_name[k][b]] for k in self.kinds},
             )
         return out
 
@@ -431,27 +500,28 @@ class CensoredFit:
 
 
 def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
-                 start: FloatArray | None = None, standard_errors: bool = True) -> CensoredFit:
+                 start: FloatArray | None = None, standard_errors: bool = True,
+                 kinds: tuple[str, ...] = (), cutoff: float | None = None) -> CensoredFit:
     """:func:`fit_censored`, with a transmit offset for each of ``tx_aps`` APs (``links.ap`` indexes them).
 
     The offsets have a zero-mean prior (:data:`TX_PRIOR_DB`) and are then
     shifted to zero mean, their mean going into each band's RSSI0: RSSI0 is
     the mean AP's.  ``start`` is a previous fit's ``theta`` to start from.
+    Each of ``kinds`` (of :data:`~osmag_wifi_spec.model.walls.WALL_KINDS`)
+    gets a wall loss of its own.  ``cutoff`` (dBm) is the detection floor,
+    found from the heard readings unless given.
     """
     from scipy.optimize import minimize  # slow to import; only fits need it
     from scipy.special import log_ndtr
 
-    design = _Design(links, tx_aps)
+    design = _Design(links, tx_aps, kinds)
     lk = links if design.keep.all() else links.select(design.keep)  # no copy of a large survey's links
     heard = lk.heard
     logd = np.log10(np.maximum(lk.dist, MIN_DISTANCE_M))
-    cutoff = float(np.percentile(lk.rssi[heard], 0.5))
+    cutoff = detection_cutoff(lk) if cutoff is None else cutoff
     x0 = start if start is not None and len(start) == len(design.names) else design.start(guess)
     lo, hi = design.bounds()
-    derivs = [(design.i_r0, np.ones(len(lk))), (design.i_n, -10.0 * logd), (design.i_w, -lk.walls),
-              (design.i_f, -lk.floors)]
-    if design.i_tx is not None:
-        derivs.append((design.i_tx, np.ones(len(lk))))
+    derivs = design.columns(lk, logd)
     tx = slice(design.tx0, len(design.names))
 
     def nll(theta: FloatArray) -> tuple[float, FloatArray]:
@@ -498,6 +568,11 @@ def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
                        iterations, x, design.names)
 
 
+def detection_cutoff(links: Links) -> float:
+    """The detection floor (dBm) the censored fit assumes: the 0.5th percentile of the heard readings."""
+    return float(np.percentile(links.rssi[links.heard], 0.5))
+
+
 def _curvature(design: _Design, lk: Links, logd: FloatArray, cutoff: float, heard: npt.NDArray[np.bool_]
                ) -> Callable[[FloatArray], FloatArray]:
     """The censored likelihood's Hessian in the parameters, less the cross terms of mean and sigma.
@@ -507,10 +582,7 @@ def _curvature(design: _Design, lk: Links, logd: FloatArray, cutoff: float, hear
     """
     from scipy.special import log_ndtr
 
-    cols = [(design.i_r0, np.ones(len(lk))), (design.i_n, -10.0 * logd), (design.i_w, -lk.walls),
-            (design.i_f, -lk.floors)]
-    if design.i_tx is not None:
-        cols.append((design.i_tx, np.ones(len(lk))))
+    cols = design.columns(lk, logd)
     k = len(design.names)
     tx = slice(design.tx0, k)
 
@@ -609,6 +681,140 @@ def _numeric_se(grad: Callable[[FloatArray], FloatArray], theta: FloatArray) -> 
     return out
 
 
+@dataclass
+class WallKindTrial:
+    """Whether a kind of wall got a loss of its own (:func:`choose_wall_kinds`)."""
+
+    kind: str
+    #: Links heard that cross at least one wall of the kind.
+    links: int
+    tried: bool
+    kept: bool
+    #: Held-out log-likelihood gained with the kind's own loss (nats): per half, and per held-out link heard.
+    gain_nats: tuple[float, ...] = ()
+    gain_per_link: float = math.nan
+    why: str = ""
+
+    def describe(self, bands: dict[str, BandFit]) -> str:
+        """One line for ``fit-model``'s text report: the kind's losses if kept, else why it has none."""
+        if not self.tried:
+            return f"{self.kind} walls: not tried ({self.why}); one loss for every wall"
+        gain = " and ".join(f"{g:+.1f}" for g in self.gain_nats)
+        if not self.kept:
+            return (f"{self.kind} walls: tried and dropped, held-out log-likelihood {gain} nats in the two halves "
+                    "(one loss for every wall)")
+        losses = ", ".join(f"{_pm_text(b.kind_loss[self.kind], b.se.get('wall_loss:' + self.kind, math.nan))} dB "
+                           f"({band}, other walls {b.wall_loss:.2f})"
+                           for band, b in sorted(bands.items()) if self.kind in b.kind_loss)
+        return (f"{self.kind} walls: a loss of their own, {losses}; kept for held-out log-likelihood {gain} nats "
+                f"in the two halves, over {self.links:,} links heard through them")
+
+    def to_json(self) -> dict[str, object]:
+        """The trial as ``fit-model --format json`` prints it."""
+        return {"kind": self.kind, "links": self.links, "tried": self.tried, "kept": self.kept,
+                "heldout_gain_nats": [_r(g) for g in self.gain_nats], "heldout_gain_per_link": _r(self.gain_per_link),
+                "why": self.why}
+
+
+def _pm_text(value: float, err: float) -> str:
+    return f"{value:.2f}" + (f" ± {err:.2f}" if math.isfinite(err) else "")
+
+
+def spatial_folds(xy: FloatArray, level: npt.NDArray[np.int64], block_m: float = HOLDOUT_BLOCK_M
+                  ) -> npt.NDArray[np.int64]:
+    """Half 0 or 1 of each position: a checkerboard of ``block_m`` squares, shifted by one square a level.
+
+    Examples
+    --------
+    >>> spatial_folds(np.array([[1.0, 1], [16, 1], [16, 16]]), np.array([1, 1, 1])).tolist()
+    [1, 0, 1]
+    """
+    cells = np.floor(np.asarray(xy, dtype=float) / block_m).astype(np.int64)
+    out: npt.NDArray[np.int64] = (cells[:, 0] + cells[:, 1] + np.asarray(level, dtype=np.int64)) % 2
+    return out
+
+
+def censored_nll(bands: dict[str, BandFit], tx_offset: FloatArray | None, links: Links, cutoff: float) -> float:
+    """Negative log-likelihood of ``links`` under fitted ``bands`` (and APs' offsets), heard or censored.
+
+    Links on bands without a fit are left out.
+    """
+    from scipy.special import log_ndtr
+
+    on = np.isin(links.band, list(bands))
+    lk = links if on.all() else links.select(on)
+    names = sorted(bands)
+    code = np.searchsorted(names, lk.band)
+    table = np.array([[b.rssi0, b.n, b.wall_loss, b.floor_loss, b.sigma] for b in (bands[n] for n in names)])
+    r0, n, w, f, sig = (table[code, j] for j in range(5))
+    kinds = sorted({k for b in bands.values() for k in b.kind_loss})
+    others = lk.walls - sum((lk.of_kind(k) for k in kinds), np.zeros(len(lk)))
+    mu = r0 - 10.0 * n * np.log10(np.maximum(lk.dist, MIN_DISTANCE_M)) - w * others - f * lk.floors
+    for k in kinds:
+        w_k = np.array([bands[b].kind_loss.get(k, bands[b].wall_loss) for b in names])[code]
+        mu = mu - w_k * lk.of_kind(k)
+    if tx_offset is not None and len(tx_offset):
+        mu = mu + tx_offset[lk.ap]
+    heard = lk.heard
+    r = (lk.rssi[heard] - mu[heard]) / sig[heard]
+    return float(np.sum(np.log(sig[heard]) + 0.5 * r * r + 0.5 * math.log(2 * math.pi))
+                 - np.sum(log_ndtr((cutoff - mu[~heard]) / sig[~heard])))
+
+
+def choose_wall_kinds(links: Links, guess: dict[str, BandFit], fold: npt.NDArray[np.int64], *, tx_aps: int = 0
+                      ) -> tuple[tuple[str, ...], list[WallKindTrial]]:
+    """The kinds of wall that earn a loss of their own, and a trial of each kind that could have one.
+
+    Each kind the survey supports (:data:`MIN_TERM_LINKS` heard links through
+    its walls) is tried in turn: the censored fit with and without the kind's
+    own loss on one half of the fingerprints (``fold[fingerprint]``, 0 or 1),
+    compared by the log-likelihood of the other half's links, heard and
+    censored, both ways round.  The kind is kept where it gains in both halves
+    and :data:`KEEP_GAIN_NATS` in all.  Deterministic.
+    """
+    from osmag_wifi_spec.localization.propagation import OWN_LOSS_KINDS
+
+    kept: tuple[str, ...] = ()
+    trials = []
+    half = np.asarray(fold)[links.fingerprint]
+    parts = [(links.select(half != h), links.select(half == h)) for h in (0, 1)]
+    heard = links.heard
+    for kind in OWN_LOSS_KINDS:
+        crossing = heard & (links.of_kind(kind) > 0)
+        support = int(crossing.sum())
+        if support < MIN_TERM_LINKS:
+            trials.append(WallKindTrial(kind, support, False, False,
+                                        why=f"only {support} heard links cross a wall of this kind "
+                                            f"(at least {MIN_TERM_LINKS} needed)"))
+            continue
+        if any(not (crossing & (half == h)).any() or not test.heard.any() or not train.heard.any()
+               for h, (train, test) in enumerate(parts)):
+            trials.append(WallKindTrial(kind, support, False, False,
+                                        why="the links through its walls lie in one half of the survey only"))
+            continue
+        gains, test_heard = [], 0
+        for train, test in parts:
+            cutoff = detection_cutoff(train)
+            nll = [censored_nll(fit.bands, fit.tx_offset if tx_aps else None, test, cutoff)
+                   for fit in (censored_fit(train, guess, tx_aps=tx_aps, kinds=k, standard_errors=False,
+                                            cutoff=cutoff) for k in (kept, (*kept, kind)))]
+            gains.append(nll[0] - nll[1])
+            test_heard += int(test.heard.sum())
+        keep = all(g > 0 for g in gains) and sum(gains) >= KEEP_GAIN_NATS
+        trials.append(WallKindTrial(kind, support, True, keep, tuple(gains), sum(gains) / max(test_heard, 1),
+                                    "" if keep else "no better on held-out links: one loss for these walls too"))
+        if keep:
+            kept = (*kept, kind)
+    return kept, trials
+
+
+def survey_folds(survey: OsmAgMap) -> npt.NDArray[np.int64]:
+    """:func:`spatial_folds` of the survey's fingerprints (those without a level on level 0)."""
+    fps = survey.fingerprints
+    xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
+    return spatial_folds(xy, np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64))
+
+
 def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None = None) -> FitResult:
     """All fits of a survey against APs of known position (the censored one only with links not heard).
 
@@ -625,11 +831,13 @@ def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None 
         raise InsufficientDataError("no reading of the survey belongs to one of the known APs")
     fits = {FitMethod.two_stage: fit_two_stage(links)}
     fits[FitMethod.robust] = fit_robust(links, fits[FitMethod.two_stage])
+    trials: list[WallKindTrial] = []
     if len(heard) < len(links):
-        fits[FitMethod.censored] = fit_censored(links, fits[FitMethod.two_stage])
+        kinds, trials = choose_wall_kinds(links, fits[FitMethod.two_stage], survey_folds(survey))
+        fits[FitMethod.censored] = censored_fit(links, fits[FitMethod.two_stage], kinds=kinds).bands
     return FitResult(
         fits, links=len(heard),
         los_links=int(((heard.walls == 0) & (heard.floors == 0)).sum()),
         walled_links=int(((heard.walls > 0) & (heard.floors == 0)).sum()),
-        floor_links=int((heard.floors > 0).sum()), censored_links=len(links) - len(heard),
+        floor_links=int((heard.floors > 0).sum()), censored_links=len(links) - len(heard), wall_kinds=trials,
     )

@@ -17,14 +17,14 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.localization.sweep import SweepCounter
 from osmag_wifi_spec.model.osmag import OsmAgMap
-from osmag_wifi_spec.model.walls import WallMap
+from osmag_wifi_spec.model.walls import WALL_KINDS, WallMap
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.int64]
 
 #: Version of how link geometry is computed (here, in .sweep and in model.walls): part of the
 #: on-disk cache's key, so bump it with any change that moves a distance, wall or floor count.
-GEOMETRY_VERSION = 2
+GEOMETRY_VERSION = 3
 #: Height of an access point above its level's floor when the map gives none (ceiling mount).
 DEFAULT_AP_HEIGHT_M = 3.0
 #: Links whose walls are counted at once (a few heard APs to every candidate of a large map).
@@ -55,24 +55,32 @@ class LinkGeometry:
     wall_weights
         Per level, a weight per wall: walls then count by their weight (the
         simulator's per-wall losses).
+    kinds
+        Count the walls of each kind (:data:`~osmag_wifi_spec.model.walls.WALL_KINDS`) apart: the
+        walls :meth:`links` and :meth:`fan` return are then an (N, kinds) array, a column per kind.
     """
 
     def __init__(self, m: OsmAgMap, walls: WallMap, ap_xy: FloatArray, ap_level: IntArray, ap_z: FloatArray,
-                 *, wall_weights: dict[int, FloatArray] | None = None) -> None:
+                 *, wall_weights: dict[int, FloatArray] | None = None, kinds: bool = False) -> None:
         self.map = m
         self.walls = walls
         self.ap_xy = np.asarray(ap_xy, dtype=float).reshape(-1, 2)
         self.ap_level = np.asarray(ap_level, dtype=np.int64)
         self.ap_z = np.asarray(ap_z, dtype=float)
         self.counter = SweepCounter(self.ap_xy, {lv: w.segments for lv, w in walls.levels.items()}, wall_weights,
-                                    {lv: w.tree for lv, w in walls.levels.items()})
+                                    {lv: w.tree for lv, w in walls.levels.items()},
+                                    {lv: w.kind for lv, w in walls.levels.items()} if kinds else None,
+                                    len(WALL_KINDS))
         self._storeys = sorted(
             (lv, walls.levels[lv].elevation_m, walls.levels[lv].elevation_m + walls.levels[lv].height_m)
             for lv in walls.levels
         )
 
     def links(self, ap: IntArray, xy: FloatArray, level: IntArray, z: FloatArray) -> tuple[FloatArray, ...]:
-        """(3-D distance, horizontal distance, walls, floors) of each link ``ap[i]`` -> ``xy[i]``."""
+        """(3-D distance, horizontal distance, walls, floors) of each link ``ap[i]`` -> ``xy[i]``.
+
+        With ``kinds``, the walls are an (N, kinds) array of the walls of each kind crossed.
+        """
         ap = np.asarray(ap, dtype=np.int64).ravel()
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         level = np.asarray(level, dtype=np.int64).ravel()
@@ -103,7 +111,10 @@ class LinkGeometry:
                 hi.append(t_hi[inside] * horiz[sel])
         li = np.concatenate(link)
         counted = self.counter.count(ap[li], np.concatenate(q_level), xy[li], np.concatenate(lo), np.concatenate(hi))
-        walls = np.bincount(li, weights=counted, minlength=len(ap)).astype(float)
+        if counted.ndim == 1:
+            walls = np.bincount(li, weights=counted, minlength=len(ap)).astype(float)
+        else:
+            walls = np.column_stack([np.bincount(li, weights=c, minlength=len(ap)) for c in counted.T])
         floors = np.abs(level - a_lv).astype(float)
         return dist, horiz, walls, floors
 

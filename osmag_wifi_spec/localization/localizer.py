@@ -324,7 +324,9 @@ class Localizer:
         # Each level's candidates, for the fix on the chosen level: no mask over all candidates per scan.
         self._level_rows = {int(lv): np.flatnonzero(self._cand_level == lv) for lv in self._levels}
         self._level_xy = {lv: self._cand_xy[rows] for lv, rows in self._level_rows.items()}
-        self._links = LinkGeometry(m, self.walls, self._ap_xy, self._ap_level, self._ap_z)
+        # Walls counted per kind only where the model gives a kind a loss of its own (a column more per AP).
+        self._kinds = self.model.has_wall_kinds
+        self._links = LinkGeometry(m, self.walls, self._ap_xy, self._ap_level, self._ap_z, kinds=self._kinds)
         self._cand_groups = receiver_groups(self._cand_level, self._cand_z)
         # Per AP, (distance, walls, floors) to every candidate: the same on every band.
         self._geometry: dict[int, tuple[FloatArray, FloatArray, FloatArray]] = {}
@@ -386,7 +388,9 @@ class Localizer:
             return True
         stored = load_arrays(key or self._geometry_key())
         shape = (len(self.aps), len(self._cand_xy))
-        if stored is None or any(name not in stored or stored[name].shape != shape for name in GEOMETRY_ARRAYS):
+        if stored is None or any(name not in stored or stored[name].shape[:2] != shape for name in GEOMETRY_ARRAYS):
+            return False
+        if (stored["walls"].ndim == 3) != self._kinds:
             return False
         for i in range(len(self.aps)):
             self._geometry.setdefault(i, (stored["dist"][i], stored["walls"][i].astype(np.float64),
@@ -401,13 +405,15 @@ class Localizer:
         from osmag_wifi_spec.localization.links import GEOMETRY_VERSION
 
         h = hashlib.sha256(f"localizer-geometry-{GEOMETRY_VERSION} {__version__} {self.grid_m!r} "
-                           f"{self.rx_height_m!r}".encode())
+                           f"{self.rx_height_m!r} kinds={self._kinds}".encode())
         for a in (self._cand_xy, self._cand_level, self._cand_z, self._ap_xy, self._ap_level, self._ap_z):
             h.update(np.ascontiguousarray(a).tobytes())
         for lv in sorted(self.walls.levels):
             w = self.walls.levels[lv]
             h.update(f"{lv} {w.elevation_m!r} {w.height_m!r}".encode())
             h.update(np.ascontiguousarray(w.segments).tobytes())
+            if self._kinds:
+                h.update(np.ascontiguousarray(w.kind).tobytes())
         return h.hexdigest()[:32]
 
     @classmethod

@@ -1,6 +1,6 @@
 """The multi-wall log-distance propagation model.
 
-    RSSI = RSSI0 - 10 n log10(d) - N_walls W - N_floors F      (d in metres, >= 1 m)
+    RSSI = RSSI0 - 10 n log10(d) - sum_k N_k W_k - N_floors F      (d in metres, >= 1 m)
 
 with one parameter set for all bands and, where fitted, one per band.  The
 parameters live on the map's root node (``osmAG:WiFi:model:*``, see the spec);
@@ -11,6 +11,11 @@ scans of known position (:mod:`~.calibrate`): ``rx_offset`` is added to
 every reading (a receiver's gain against the model's), ``sigma_slope`` lets a
 reading's spread grow with how far it lies below the scan's strongest
 reading, and ``fix_sigma_scale`` scales the reported position uncertainty.
+
+The walls are summed by kind (:data:`~osmag_wifi_spec.model.walls.WALL_KINDS`):
+``wall_loss`` is every wall's loss unless a kind has its own
+(``osmAG:WiFi:model:<band>:wall_loss:outline``, kept by ``fit-model`` only
+where it improves a held-out fit).
 
 A wall loss only means something with the wall count it was fitted with.
 The paper's published code counts at most one wall per link, so its
@@ -33,6 +38,11 @@ from osmag_wifi_spec.errors import ModelRangeError, OsmAgModelError
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX, model_range_problem, model_value_problem
 
+#: Kinds of wall that may have a loss of their own (``inner`` walls take ``wall_loss``).
+#: The order is :data:`osmag_wifi_spec.model.walls.WALL_KINDS`'s, which this must match.
+WALL_KINDS = ("inner", "outline")
+OWN_LOSS_KINDS = WALL_KINDS[1:]
+
 if TYPE_CHECKING:
     from osmag_wifi_spec.model.osmag import OsmAgMap
 
@@ -48,6 +58,8 @@ DEFAULT_SIGMA_DB = 6.0
 MIN_DISTANCE_M = 1.0
 
 _PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls", "sigma_slope")
+#: Each kind of wall's own loss, per band or for all.
+_KIND_PARAMS = tuple(f"wall_loss:{k}" for k in OWN_LOSS_KINDS)
 #: Parameters of the whole model, not per band.
 _GLOBAL = ("links", "fix_sigma_scale", "rx_offset")
 _KEY = MODEL_PREFIX
@@ -66,11 +78,18 @@ class BandModel:
     max_walls: int | None = None
     #: A reading's sigma grows by this fraction of ``sigma`` per 10 dB below the scan's strongest reading.
     sigma_slope: float = 0.0
+    #: (kind, dB per wall) of the kinds of wall with a loss of their own; the others take ``wall_loss``.
+    kind_loss: tuple[tuple[str, float], ...] = ()
 
     def __post_init__(self) -> None:
         problem = _invalid(self)
         if problem:
             raise ModelRangeError(problem)
+
+    def kind_losses(self) -> FloatArray:
+        """The loss (dB per wall) of each kind of :data:`WALL_KINDS`, in that order."""
+        own = dict(self.kind_loss)
+        return np.array([own.get(k, self.wall_loss) for k in WALL_KINDS], dtype=float)
 
     def reading_sigma(self, rssi: float, strongest: float) -> float:
         """Spread (dB) of a reading ``rssi`` in a scan whose strongest reading is ``strongest``.
@@ -82,8 +101,17 @@ class BandModel:
         return self.sigma * (1.0 + self.sigma_slope * max(strongest - rssi, 0.0) / 10.0)
 
     def wall_term(self, walls: npt.ArrayLike) -> FloatArray:
-        """Loss of the walls on a link (dB), with the count capped at ``max_walls``."""
+        """Loss of the walls on a link (dB), with the count capped at ``max_walls``.
+
+        ``walls`` is a count per link, or an (N, kinds) array of counts per kind of
+        :data:`WALL_KINDS` (the kinds' losses then apply; a cap counts every kind at ``wall_loss``).
+        """
         w = np.asarray(walls, dtype=float)
+        if w.ndim == 2:
+            if self.max_walls is None:
+                by_kind: FloatArray = w @ self.kind_losses()
+                return by_kind
+            w = w.sum(axis=1)
         if self.max_walls is not None:
             w = np.minimum(w, self.max_walls)
         out: FloatArray = self.wall_loss * w
@@ -119,6 +147,11 @@ class PropagationModel:
             if problem is not None:
                 raise ModelRangeError(f"{name}={getattr(self, name):g} {problem}")
 
+    @property
+    def has_wall_kinds(self) -> bool:
+        """Whether a kind of wall has a loss of its own on some band (links must then count walls per kind)."""
+        return any(b.kind_loss and b.max_walls is None for b in (self.default, *self.bands.values()))
+
     # -- construction ----------------------------------------------------------
 
     @classmethod
@@ -148,14 +181,16 @@ class PropagationModel:
 
         base = replace(cls.paper().default, max_walls=None)
         values = {p: number(_KEY + p) for p in _PARAMS}
+        values.update({p: number(_KEY + p) for p in _KIND_PARAMS})
         if all(v is None for v in values.values()) and not any(
-            tags.get(f"{_KEY}{b}:{p}") is not None for b in BAND_TOKENS for p in _PARAMS
+            tags.get(f"{_KEY}{b}:{p}") is not None for b in BAND_TOKENS for p in _PARAMS + _KIND_PARAMS
         ) and not any(tags.get(_KEY + k) is not None for k in _GLOBAL):
             return None
         default = _band(base, values, _KEY, path, line)
         bands = {}
         for band in BAND_TOKENS:
             vals = {p: number(f"{_KEY}{band}:{p}") for p in _PARAMS}
+            vals.update({p: number(f"{_KEY}{band}:{p}") for p in _KIND_PARAMS})
             if any(v is not None for v in vals.values()):
                 bands[band] = _band(default, vals, f"{_KEY}{band}:", path, line)
         links, scale, offset = (number(_KEY + k) for k in _GLOBAL)
@@ -246,7 +281,11 @@ class PropagationModel:
 def _invalid(b: BandModel) -> str | None:
     """What is wrong with a parameter set, or None: the spec's ranges, as for the tags, so what is stored loads."""
     values = {"RSSI0": b.rssi0, "n": b.n, "wall_loss": b.wall_loss, "floor_loss": b.floor_loss, "sigma": b.sigma,
-              "sigma_slope": b.sigma_slope, **({} if b.max_walls is None else {"max_walls": b.max_walls})}
+              "sigma_slope": b.sigma_slope, **({} if b.max_walls is None else {"max_walls": b.max_walls}),
+              **{f"wall_loss:{k}": v for k, v in b.kind_loss}}
+    unknown = [k for k, _ in b.kind_loss if k not in OWN_LOSS_KINDS]
+    if unknown:
+        return f"no kind of wall {unknown[0]!r} (kinds with a loss of their own: {', '.join(OWN_LOSS_KINDS)})"
     for name, v in values.items():
         problem = model_range_problem(name, float(v))
         if problem is not None:
@@ -268,12 +307,16 @@ def _band(base: BandModel, values: Mapping[str, float | None], prefix: str, path
         return fallback if v is None else v
 
     cap = values.get("max_walls")
+    # A band's own kind losses; kinds it does not set keep the all-band model's.
+    kinds = dict(base.kind_loss)
+    kinds.update({k: v for k in OWN_LOSS_KINDS if (v := values.get(f"wall_loss:{k}")) is not None})
     try:
         return BandModel(
             rssi0=pick("RSSI0", base.rssi0), n=pick("n", base.n), wall_loss=pick("wall_loss", base.wall_loss),
             floor_loss=pick("floor_loss", base.floor_loss), sigma=pick("sigma", base.sigma),
             max_walls=int(cap) if cap is not None else base.max_walls,
             sigma_slope=pick("sigma_slope", base.sigma_slope),
+            kind_loss=tuple(sorted(kinds.items())),
         )
     except ValueError as exc:
         raise _bad_tag(f"{prefix}*: {exc}", path, line) from None
@@ -289,4 +332,5 @@ def _band_tags(prefix: str, b: BandModel) -> list[tuple[str, str]]:
         out.append((prefix + "max_walls", str(b.max_walls)))
     if b.sigma_slope:
         out.append((prefix + "sigma_slope", f"{b.sigma_slope:.3f}"))
+    out += [(f"{prefix}wall_loss:{k}", f"{v:.2f}") for k, v in b.kind_loss]
     return out

@@ -44,9 +44,12 @@ from osmag_wifi_spec.localization.fitting import (
     CensoredFilter,
     CensoredFit,
     Links,
+    WallKindTrial,
     ap_owner,
     censored_fit,
+    choose_wall_kinds,
     links_of,
+    survey_folds,
 )
 from osmag_wifi_spec.localization.links import DEFAULT_AP_HEIGHT_M, ap_height
 from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
@@ -135,6 +138,8 @@ class SelfCalibration:
     contradictions: list[Contradiction] = field(default_factory=list)
     #: Estimates whose transmit offset stopped at the search's bound.
     offsets_at_bound: list[APEstimate] = field(default_factory=list)
+    #: The kinds of wall tried for a loss of their own, kept or not (:func:`~.fitting.choose_wall_kinds`).
+    wall_kinds: list[WallKindTrial] = field(default_factory=list)
 
     @property
     def median_sigma_m(self) -> float:
@@ -197,6 +202,15 @@ def self_calibrate(
         converged = best.settled
     tick(MAX_ROUNDS - len(best.rounds))
     best.restore_best()
+    # Kinds of wall with a loss of their own, where the held-out links say so; then the APs placed once more
+    # with those losses.
+    assert best.fit is not None
+    kinds, trials = choose_wall_kinds(best.links, best.fit.bands, survey_folds(survey), tx_aps=len(best.ap_xy))
+    if kinds:
+        best.kinds = kinds
+        best.step(standard_errors=False)
+        best.restore_best()
+    tick(1)
     fit = best.refit(standard_errors=standard_errors)
     assert best.estimates is not None
     est = best.estimates
@@ -215,6 +229,7 @@ def self_calibrate(
         one_sided=[e for e, one in zip(est, _one_sided(best.links, _fingerprint_xy(survey), best.ap_xy,
                                                         len(anchors)), strict=True) if one],
         offsets_at_bound=[e for k, e in enumerate(est) if tx_bound[len(anchors) + k]],
+        wall_kinds=trials,
     )
     two_sided = len(est) - len(result.one_sided)
     if two_sided < MIN_TWO_SIDED_APS and not anchors:
@@ -228,7 +243,7 @@ def self_calibrate(
 
 def progress_steps() -> int:
     """Steps :func:`self_calibrate` reports, for a progress bar."""
-    return TRIAL_ROUNDS * len(STARTS) + MAX_ROUNDS - TRIAL_ROUNDS
+    return TRIAL_ROUNDS * len(STARTS) + MAX_ROUNDS - TRIAL_ROUNDS + 1
 
 
 def _tx_bound() -> float:
@@ -253,6 +268,8 @@ class _Chain:
         self.settled = False
         self.best: tuple[float, list[APEstimate], CensoredFit, PropagationModel, FloatArray, Links] | None = None
         self.stale = 0
+        #: Kinds of wall with a loss of their own in the fit.
+        self.kinds: tuple[str, ...] = ()
         self.ap_xy = np.zeros((0, 2))
         self.links = _no_links()
 
@@ -315,7 +332,8 @@ class _Chain:
                               keep_censored=self._audible(tx))
         guess = self.fit.bands if self.fit is not None else _guess(self.model)
         start = self.fit.theta if self.fit is not None else None
-        fit = censored_fit(self.links, guess, tx_aps=len(ap_xy), start=start, standard_errors=standard_errors)
+        fit = censored_fit(self.links, guess, tx_aps=len(ap_xy), start=start, standard_errors=standard_errors,
+                           kinds=self.kinds)
         groups = [a.all_bssids() for a in anchors] + [e.group.all for e in est]
         self.tx = {b: float(o) for bs, o in zip(groups, fit.tx_offset.tolist(), strict=True) for b in bs}
         return fit

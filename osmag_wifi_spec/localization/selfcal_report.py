@@ -44,6 +44,7 @@ def report_json(r: SelfCalibration, frame: LocalFrame) -> dict[str, object]:
                                    for n, rssi0, loss in r.disagreeing_starts],
             "one_sided": sorted(_name(e) for e in r.one_sided),
             "tx_offset_at_bound": sorted(_name(e) for e in r.offsets_at_bound),
+            "wall_kinds": [t.to_json() for t in r.wall_kinds],
             "contradicting_known_aps": [{"node": c.anchor.id, "distance_m": _r(c.distance_m, 2), "level": c.level,
                                          "sigma_m": _r(c.sigma_m, 2)} for c in r.contradictions],
             "aps": aps,
@@ -64,6 +65,7 @@ def report_lines(survey: Path, output: Path, r: SelfCalibration) -> list[str]:
         lines.append(f"  {band:<4} {b.links:>6}  {_pm(b, 'RSSI0', b.rssi0, 2):<15} {_pm(b, 'n', b.n, 3):<14} "
                      f"{_pm(b, 'wall_loss', b.wall_loss, 2):<14} {_pm(b, 'floor_loss', b.floor_loss, 2):<14} "
                      f"{b.sigma:.2f}")
+    lines += [f"  {t.describe(r.bands)}" for t in r.wall_kinds]
     if len(r.tx_offset):
         lines.append(f"  transmit offsets: spread {np.std(r.tx_offset):.1f} dB over {len(r.tx_offset)} APs "
                      f"(zero mean: RSSI0 is the mean AP's), median standard error {np.nanmedian(r.tx_se):.1f} dB")

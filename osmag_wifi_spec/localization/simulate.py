@@ -35,7 +35,7 @@ from osmag_wifi_spec.io.recording import Recording
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.model.osmag import Area, OsmAgMap
 from osmag_wifi_spec.model.placement import NodePlacer
-from osmag_wifi_spec.model.walls import WallMap, build_walls
+from osmag_wifi_spec.model.walls import WALL_KINDS, WallMap, build_walls
 from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
 from osmag_wifi_spec.model.wifi_edit import add_fingerprint, set_bssids
 from osmag_wifi_spec.spec.bands import RSSI_VALID_DBM
@@ -69,26 +69,37 @@ class Physics:
 
     ``tx_offset_sd`` draws a transmit offset per AP (dB, shifted to zero mean
     over the APs, so that each band's RSSI0 stays the mean AP's);
-    ``rx_offset`` is added to every reading (the surveying receiver's gain).
+    ``rx_offset`` is added to every reading (the surveying receiver's gain);
+    ``outline_factor`` multiplies the loss of the building's outline walls
+    (kind ``outline`` of :data:`~osmag_wifi_spec.model.walls.WALL_KINDS`) on
+    every band.
     """
 
     bands: Mapping[str, TruthBand] = field(default_factory=lambda: dict(TRUTH))
     wall_spread: float = WALL_SPREAD
     tx_offset_sd: float = 0.0
     rx_offset: float = 0.0
+    outline_factor: float = 1.0
 
     @classmethod
     def of(cls, *, rssi0: float | None = None, n: float | None = None, wall_loss: float | None = None,
-           floor_loss: float | None = None, **kw: float) -> Physics:
+           floor_loss: float | None = None, outline_wall_loss: float | None = None, **kw: float) -> Physics:
         """The default world with the 5 GHz values given; 2.4 GHz keeps its default relation to 5 GHz.
 
         That is: RSSI0 5 dB stronger, n 0.1 lower, wall and floor losses scaled as by default.
+        ``outline_wall_loss`` is the 5 GHz loss of an outline wall (default: ``wall_loss``), in the
+        same relation to the other walls' on 2.4 GHz.  Raises ValueError for an outline loss with no
+        wall loss to relate it to.
         """
         five, two = TRUTH["5G"], TRUTH["2G4"]
         r0 = five.rssi0 if rssi0 is None else rssi0
         nn = five.n if n is None else n
         w = five.wall_loss if wall_loss is None else wall_loss
         f = five.floor_loss if floor_loss is None else floor_loss
+        if outline_wall_loss is not None and outline_wall_loss != w:
+            if w <= 0:
+                raise ValueError("an outline wall loss needs a wall loss above 0 to relate it to")
+            kw = {**kw, "outline_factor": outline_wall_loss / w}
         bands = {"5G": replace(five, rssi0=r0, n=nn, wall_loss=w, floor_loss=f),
                  "2G4": replace(two, rssi0=r0 + two.rssi0 - five.rssi0, n=nn + two.n - five.n,
                                 wall_loss=w * two.wall_loss / five.wall_loss,
@@ -101,7 +112,8 @@ class Physics:
         return [(SIMULATION_PREFIX + k, v) for k, v in (
             ("RSSI0", f"{five.rssi0:g}"), ("n", f"{five.n:g}"), ("wall_loss", f"{five.wall_loss:g}"),
             ("wall_spread", f"{self.wall_spread:g}"), ("floor_loss", f"{five.floor_loss:g}"),
-            ("tx_offset_sd", f"{self.tx_offset_sd:g}"), ("rx_offset", f"{self.rx_offset:g}"))]
+            ("tx_offset_sd", f"{self.tx_offset_sd:g}"), ("rx_offset", f"{self.rx_offset:g}"),
+            ("outline_wall_loss", f"{five.wall_loss * self.outline_factor:g}"))]
 
 
 #: Root-node tags that record how a survey was simulated.
@@ -316,6 +328,10 @@ def simulate_survey(
     # Each wall gets its own loss, a random factor of the band's mean (walls differ).
     factor = {lv: np.clip(1.0 + rng.normal(0.0, physics.wall_spread, len(w.segments)), 0.2, None)
               for lv, w in walls.levels.items()}
+    if physics.outline_factor != 1.0:
+        outline = WALL_KINDS.index("outline")
+        factor = {lv: np.where(walls.levels[lv].kind == outline, f * physics.outline_factor, f)
+                  for lv, f in factor.items()}
     # Their own stream, so that a world without offsets simulates as before.
     tx = np.random.default_rng([seed, 1]).normal(0.0, physics.tx_offset_sd, len(aps))
     tx -= tx.mean() if len(tx) else 0.0

@@ -42,7 +42,10 @@ class SweepCounter:
     """Wall crossings of rays from fixed origins, one batch of rays per call (see the module docstring).
 
     With ``weights`` (per level, one per wall), :meth:`count` sums the
-    crossed walls' weights instead of counting them.
+    crossed walls' weights instead of counting them.  With ``kinds`` (per
+    level, each wall's kind: 0 .. ``n_kinds`` - 1), :meth:`count` and
+    :meth:`fan` return one column per kind, each the count (or weighted sum)
+    of the crossed walls of that kind alone, from one sweep.
 
     Examples
     --------
@@ -52,10 +55,14 @@ class SweepCounter:
     """
 
     def __init__(self, origins: FloatArray, walls: dict[int, FloatArray],
-                 weights: dict[int, FloatArray] | None = None, trees: dict[int, shapely.STRtree] | None = None) -> None:
+                 weights: dict[int, FloatArray] | None = None, trees: dict[int, shapely.STRtree] | None = None,
+                 kinds: dict[int, npt.NDArray[np.integer]] | None = None, n_kinds: int = 1) -> None:
         self.origins = np.asarray(origins, dtype=float).reshape(-1, 2)
         self.walls = {int(lv): np.asarray(w, dtype=float).reshape(-1, 4) for lv, w in walls.items()}
         self.weights = weights
+        #: Per level, each wall's kind, or None (one count per ray).
+        self.kinds = None if kinds is None else {int(lv): np.asarray(k, dtype=np.int64) for lv, k in kinds.items()}
+        self.n_kinds = n_kinds if kinds is not None else 1
         #: STRtrees over each level's walls, in their order (built when first needed unless given).
         self._trees: dict[int, shapely.STRtree] = dict(trees or {})
         self._free: dict[int, tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]] = {}
@@ -82,7 +89,7 @@ class SweepCounter:
         dist = np.hypot(v[:, 0], v[:, 1])
         lo = np.zeros_like(dist) if r_lo is None else np.maximum(np.asarray(r_lo, dtype=float), 0.0)
         hi = dist if r_hi is None else np.asarray(r_hi, dtype=float)
-        out = np.zeros(len(origin))
+        out = self._zeros(len(origin))
         jobs = []
         low = int(level.min()) if len(level) else 0
         for lv in (np.flatnonzero(np.bincount(level - low)) + low).tolist():
@@ -124,7 +131,7 @@ class SweepCounter:
         ux, uy = v[:, 0] / np.maximum(dist, 1e-300), v[:, 1] / np.maximum(dist, 1e-300)
         phi = np.mod(np.arctan2(v[:, 1], v[:, 0]), 2 * np.pi)
         by_direction = np.argsort(phi)
-        out: FloatArray = np.zeros(len(xy))
+        out = self._zeros(len(xy))
         for level, (f0, f1) in stretches.items():
             seg = self.walls.get(int(level))
             if seg is None or len(seg) == 0:
@@ -182,13 +189,18 @@ class SweepCounter:
         np.maximum.at(hi_y, o_row, end_y)
         row, wall = self._tree(level).query(shapely.box(lo_x, lo_y, hi_x, hi_y))
         rays = np.take(np.column_stack([ux, uy, lo, hi]), order, axis=0)
-        out: FloatArray = np.zeros(len(origin))
+        out = self._zeros(len(origin))
         out[order] = self._crossings(level, key, rays, o, row, wall, weight)
+        return out
+
+    def _zeros(self, n: int) -> FloatArray:
+        """A result of ``n`` rays: a count each, or a column per kind."""
+        out: FloatArray = np.zeros(n) if self.kinds is None else np.zeros((n, self.n_kinds))
         return out
 
     def _crossings(self, level: int, key: FloatArray, rays: FloatArray, o: FloatArray, row: IntArray,
                    wall: IntArray, weight: FloatArray | None) -> FloatArray:
-        """Walls (or their weights) crossed by each ray, rays in ``key`` order.
+        """Walls (or their weights) crossed by each ray, rays in ``key`` order (per kind, with kinds).
 
         ``key`` is each ray's origin row x 8 + direction, ascending, and every row has rays; ``rays``
         holds each ray's unit direction and reach [lo, hi) in that order (or only hi, where every lo is
@@ -240,17 +252,24 @@ class SweepCounter:
             crossed &= np.take(np.maximum.reduceat(lo, starts), r) < near
             missed |= np.take(np.minimum.reduceat(lo, starts), r) > far
         crossed &= n > 0
+        # With kinds, each ray has a slot per kind (ray * K + kind): the same sums, one per kind.
+        k_n = self.n_kinds
+        kind = None if self.kinds is None else np.take(self.kinds[level], wall[pair])
+        slot_first, slot_last = (first, last) if kind is None else (first * k_n + kind, last * k_n + kind)
+        size = (len(key) + 1) * k_n
         settled: FloatArray = np.cumsum(
-            np.bincount(first[crossed], weights=None if w is None else w[crossed], minlength=len(key) + 1)
-            - np.bincount(last[crossed], weights=None if w is None else w[crossed], minlength=len(key) + 1))[:-1]
+            (np.bincount(slot_first[crossed], weights=None if w is None else w[crossed], minlength=size)
+             - np.bincount(slot_last[crossed], weights=None if w is None else w[crossed], minlength=size)
+             ).reshape(len(key) + 1, k_n), axis=0)[:-1]
         test = np.flatnonzero(~(crossed | missed) & (n > 0))
         first, last, n, num, sx, sy = first[test], last[test], n[test], num[test], sx[test], sy[test]
         w = None if w is None else w[test]
+        kind = None if kind is None else kind[test]
         # In blocks of pairs whose rays' working arrays stay in the cache; the hits in pair order, so that
         # weighted sums add up in the same order as at once.
         ends = np.cumsum(n)
         cuts = np.searchsorted(ends, np.arange(_BLOCK_RAYS, int(ends[-1]) if len(ends) else 0, _BLOCK_RAYS))
-        hits, weights = [], []
+        hits, weights, kinds = [], [], []
         for k0, k1 in zip(np.r_[0, cuts], np.r_[cuts, len(test)], strict=True):
             pos, runs = _runs(first[k0:k1], last[k0:k1])
             ray = np.take(rays, pos, axis=0)
@@ -269,9 +288,15 @@ class SweepCounter:
             hits.append(pos[hit])
             if w is not None:
                 weights.append(np.repeat(w[k0:k1], runs)[hit])
-        return settled + np.bincount(np.concatenate(hits) if hits else np.zeros(0, np.int64),
-                                     weights=np.concatenate(weights) if w is not None and weights else None,
-                                     minlength=len(key))
+            if kind is not None:
+                kinds.append(np.repeat(kind[k0:k1], runs)[hit])
+        slots = np.concatenate(hits) if hits else np.zeros(0, np.int64)
+        if kind is not None and kinds:
+            slots = slots * k_n + np.concatenate(kinds)
+        found = np.bincount(slots, weights=np.concatenate(weights) if w is not None and weights else None,
+                            minlength=len(key) * k_n).reshape(len(key), k_n)
+        out: FloatArray = settled + found
+        return out if self.kinds is not None else out[:, 0]
 
     def _free_ends(self, level: int) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
         """Whether each wall's first and second end is free: no other wall of the level ends there."""

@@ -7,7 +7,11 @@ The walls of a level are the boundary segments of its areas, with
   edges a wall's thickness apart (about 0.2 m in the ShanghaiTech map); either
   way a ray through that wall must count it once;
 * doors cut out: a passage's two nodes lie on the wall it opens, and the
-  part of the wall between them is removed.
+  part of the wall between them is removed;
+* a kind (:data:`WALL_KINDS`) per wall: ``outline`` where the wall bounds the
+  level's mapped building (one side of it lies outside every area of the
+  level: an exterior wall), ``inner`` elsewhere; an area tagged
+  ``osmAG:WiFi:wall=<kind>`` gives its own walls that kind instead.
 
 Floors are the horizontal slabs between levels, at each level's elevation,
 under the footprint of that level's areas.
@@ -16,6 +20,7 @@ under the footprint of that level's areas.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -35,6 +40,13 @@ MERGE_GAP_M = 0.03
 DOOR_TOLERANCE_M = 0.3
 #: Wall pieces shorter than this (left over by cuts and merges) are dropped.
 MIN_WALL_M = 0.02
+#: Kinds of wall; a wall's kind is its index here.  ``inner`` (0) is every wall of no other kind.
+WALL_KINDS = ("inner", "outline")
+#: The area tag by which a mapper chooses the kind of that area's walls.
+WALL_KIND_KEY = "osmAG:WiFi:wall"
+#: A wall bounds the building where a point this far (m) to one side of it lies outside every area:
+#: beyond the gap between the two faces of a wall traced from a CAD plan.
+OUTLINE_PROBE_M = 0.5
 
 
 @dataclass(frozen=True)
@@ -49,12 +61,24 @@ class LevelWalls:
     #: Floor height above the lowest level's floor, and floor-to-floor height.
     elevation_m: float
     height_m: float
+    #: Per segment, its kind: an index into :data:`WALL_KINDS` (None: every wall ``inner``).
+    kinds: npt.NDArray[np.int8] | None = field(default=None, repr=False, compare=False)
     #: Spatial index over :attr:`segments` (as line strings, in their order).
     tree: shapely.STRtree = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         lines = shapely.linestrings(self.segments.reshape(-1, 2, 2)) if len(self.segments) else []
         object.__setattr__(self, "tree", shapely.STRtree(lines))
+        kinds = np.zeros(len(self.segments), np.int8) if self.kinds is None else np.asarray(self.kinds, np.int8)
+        if kinds.shape != (len(self.segments),):
+            raise ValueError(f"{kinds.shape} wall kinds for {len(self.segments)} walls")
+        object.__setattr__(self, "kinds", kinds)
+
+    @property
+    def kind(self) -> npt.NDArray[np.int8]:
+        """Per segment, its kind (an index into :data:`WALL_KINDS`)."""
+        assert self.kinds is not None  # set in __post_init__
+        return self.kinds
 
 
 @dataclass(frozen=True)
@@ -67,6 +91,15 @@ class WallMap:
     def wall_count(self) -> int:
         """Number of wall segments on all levels."""
         return sum(len(lv.segments) for lv in self.levels.values())
+
+    def kind_lengths(self) -> dict[int, dict[str, tuple[int, float]]]:
+        """Per level and kind, the walls of that kind: (segments, metres)."""
+        out = {}
+        for level, lw in sorted(self.levels.items()):
+            length = np.hypot(lw.segments[:, 2] - lw.segments[:, 0], lw.segments[:, 3] - lw.segments[:, 1])
+            out[level] = {name: (int((lw.kind == k).sum()), float(length[lw.kind == k].sum()))
+                          for k, name in enumerate(WALL_KINDS)}
+        return out
 
 
 def grid_points(walls: WallMap, spacing: float) -> tuple[FloatArray, npt.NDArray[np.int64]]:
@@ -111,8 +144,54 @@ def build_walls(m: OsmAgMap) -> WallMap:
         footprint = shapely.union_all(polys) if polys else None
         if footprint is not None:
             shapely.prepare(footprint)
-        out[number] = LevelWalls(number, segs, footprint, level.elevation_m, level.height_m)
+        kinds = wall_kinds(segs, footprint, [(a.xy, a.element.tag_dict().get(WALL_KIND_KEY)) for a in areas])
+        out[number] = LevelWalls(number, segs, footprint, level.elevation_m, level.height_m, kinds)
     return WallMap(out)
+
+
+def wall_kinds(segs: FloatArray, footprint: shapely.Geometry | None,
+               tagged: Sequence[tuple[FloatArray, str | None]] = ()) -> npt.NDArray[np.int8]:
+    """The kind of each wall (an index into :data:`WALL_KINDS`).
+
+    ``outline`` where, at most of three points along the wall, a point
+    :data:`OUTLINE_PROBE_M` to one side lies outside ``footprint`` (the union
+    of the level's areas); ``inner`` elsewhere.  ``tagged`` holds each area's
+    ring and its ``osmAG:WiFi:wall`` value (None, or a value that is no kind:
+    no effect): a wall whose midpoint lies on an edge of such a ring, within
+    a wall's thickness and parallel to it, takes that kind.
+
+    Examples
+    --------
+    >>> box = shapely.box(0, 0, 10, 4)
+    >>> wall_kinds(np.array([[0, 0, 10, 0], [5, 0, 5, 4.0]]), box).tolist()  # the box's edge, a wall across it
+    [1, 0]
+    """
+    kinds = np.zeros(len(segs), np.int8)
+    if len(segs) == 0:
+        return kinds
+    d = segs[:, 2:] - segs[:, :2]
+    normal = np.column_stack([-d[:, 1], d[:, 0]]) / np.maximum(np.hypot(d[:, 0], d[:, 1]), 1e-12)[:, None]
+    if footprint is not None and not footprint.is_empty:
+        outside = np.zeros(len(segs), np.int64)
+        for t in (0.25, 0.5, 0.75):
+            p = segs[:, :2] + t * d
+            sides = [p + s * OUTLINE_PROBE_M * normal for s in (1.0, -1.0)]
+            out = [~shapely.contains_xy(footprint, q[:, 0], q[:, 1]) for q in sides]
+            outside += out[0] ^ out[1]  # open on one side; both sides outside is a stray wall, not the outline
+        kinds[outside >= 2] = WALL_KINDS.index("outline")
+    rings = [(xy, WALL_KINDS.index(v)) for xy, v in tagged if v in WALL_KINDS and len(xy) >= 2]
+    if rings:
+        edges = np.vstack([np.hstack([xy, np.roll(xy, -1, axis=0)]) for xy, _ in rings])
+        edge_kind = np.concatenate([np.full(len(xy), k, np.int8) for xy, k in rings])
+        mid = segs[:, :2] + 0.5 * d
+        probe = np.column_stack([mid, mid + 1e-3 * d])  # the midpoint, as a short piece along the wall
+        t = WALL_THICKNESS_M
+        near_s, near_e = shapely.STRtree(shapely.linestrings(edges.reshape(-1, 2, 2))).query(
+            shapely.buffer(shapely.points(mid), t))
+        on = _same_line(edges[near_e], probe[near_s])
+        # A later area's tag wins where two tagged areas share a wall (the order is the file's).
+        kinds[near_s[on]] = edge_kind[near_e[on]]
+    return kinds
 
 
 def _on_level(p: Passage, number: int) -> bool:

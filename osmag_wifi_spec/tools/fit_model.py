@@ -160,6 +160,8 @@ def _print_text(survey: Path, output: Path, known: int, result: FitResult, store
             typer.echo(f"  {fit_method.value:<16} {band:<4} {b.links:>6}  {pm(b, 'RSSI0', b.rssi0, 2):<15} "
                        f"{pm(b, 'n', b.n, 3):<14} {pm(b, 'wall_loss', b.wall_loss, 2):<14} "
                        f"{pm(b, 'floor_loss', b.floor_loss, 2):<14} {b.sigma:.2f}")
+    for trial in result.wall_kinds:
+        typer.echo(f"  censored fit, {trial.describe(result.fits.get(FitMethod.censored, {}))}")
     typer.echo(f"  stored the {stored} fit on the root node of {output}")
     pinned = [f"{', '.join(b.at_bound)} ({band})" for band, b in sorted(result.stored(method).items()) if b.at_bound]
     if pinned:

@@ -55,6 +55,10 @@ def simulate(
     wall_loss: Annotated[float | None, typer.Option(
         "--wall-loss", callback=number_in(0.0, 40.0, "dB"), show_default=False,
         help="5 GHz mean loss per wall (dB; default 6).")] = None,
+    outline_wall_loss: Annotated[float | None, typer.Option(
+        "--outline-wall-loss", callback=number_in(0.0, 60.0, "dB"), show_default=False,
+        help="5 GHz mean loss per wall of the building's outline (dB; default: --wall-loss), in the same "
+        "relation to the other walls' on 2.4 GHz.")] = None,
     wall_spread: Annotated[float, typer.Option(
         "--wall-spread", callback=number_in(0.0, 2.0, ""),
         help="Spread of the loss from wall to wall, relative to the mean.")] = 0.35,
@@ -131,8 +135,12 @@ def simulate(
         raise OsmAgModelError("has no AP nodes", path=aps, hint="give the AP nodes the survey should hear")
     m.require_frame()
     warn_about(m, truth_map)
+    if outline_wall_loss is not None and wall_loss == 0 and outline_wall_loss > 0:
+        raise typer.BadParameter("needs a --wall-loss above 0 to relate the outline walls' loss to",
+                                 param_hint="--outline-wall-loss")
     physics = Physics.of(rssi0=rssi0, n=exponent, wall_loss=wall_loss, floor_loss=floor_loss,
-                         wall_spread=wall_spread, tx_offset_sd=tx_offsets, rx_offset=rx_offset)
+                         outline_wall_loss=outline_wall_loss, wall_spread=wall_spread, tx_offset_sd=tx_offsets,
+                         rx_offset=rx_offset)
     try:
         survey = simulate_survey(m, truth, points=points, sigma=sigma, seed=seed, levels=wanted, physics=physics,
                                  corridors_only=corridors_only)

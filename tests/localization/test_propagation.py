@@ -116,7 +116,7 @@ def test_out_of_range_models_cannot_be_built() -> None:
 
 
 def test_every_model_parameter_has_a_range() -> None:
-    assert set(model_ranges()) == set(propagation._PARAMS + propagation._GLOBAL)
+    assert set(model_ranges()) == set(propagation._PARAMS + propagation._GLOBAL + propagation._KIND_PARAMS)
 
 
 @pytest.mark.parametrize("text", [" 2.5", "+2.5", "2_5", "\uff10.5", "2.5 ", "0x2", "inf", ""])
