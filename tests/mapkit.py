@@ -68,3 +68,25 @@ def two_rooms(kit: MapKit | None = None, *, level: int = 1) -> MapKit:
     kit.area(f"B{level}", [(5, 0), (10, 0), (10, 5), (5, 5), (5, 3), (5, 2)], level=level, parent=f)
     kit.passage(f"D{level}", (5, 2), (5, 3), f"A{level}", f"B{level}", level=level)
     return kit
+
+
+def two_buildings(kit: MapKit | None = None) -> MapKit:
+    """Two buildings 40 m x 20 m, 8 m apart, of 4 x 2 rooms (10 m square, a door to the next in a row), 4 APs each.
+
+    A link from one building to the other leaves through an outline wall and enters through another.
+    """
+    kit = kit or MapKit()
+    macs = iter(f"02:00:00:00:{i:02x}:01" for i in range(1, 99))
+    for b, x0 in (("W", 0.0), ("E", 48.0)):
+        for r in range(4):
+            for q in range(2):
+                a, c, y0 = x0 + 10 * r, x0 + 10 * (r + 1), 10.0 * q
+                kit.area(f"{b}{r}{q}", [(a, y0), (c, y0), (c, y0 + 4), (c, y0 + 5), (c, y0 + 10), (a, y0 + 10),
+                                        (a, y0 + 5), (a, y0 + 4)])
+        for r in range(3):
+            for q in range(2):
+                c = x0 + 10 * (r + 1)
+                kit.passage(f"{b}d{r}{q}", (c, 10.0 * q + 4), (c, 10.0 * q + 5), f"{b}{r}{q}", f"{b}{r + 1}{q}")
+        for x, y in ((5, 5), (15, 15), (25, 5), (35, 15)):
+            kit.ap((x0 + x, y), 1, {"5G": [next(macs)], "2G4": [next(macs)]})
+    return kit

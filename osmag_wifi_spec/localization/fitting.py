@@ -56,10 +56,10 @@ F_SCALE_DB = 4.0
 TX_PRIOR_DB = 5.0
 TX_BOUND_DB = 20.0
 #: The held-out test of a kind of wall splits the survey into a checkerboard of squares this big (m), per level.
-HOLDOUT_BLOCK_M = 15.0
-#: A kind of wall keeps a loss of its own when it raises the held-out log-likelihood in each half, and by
-#: this much (nats) in all.
-KEEP_GAIN_NATS = 2.0
+HOLDOUT_BLOCK_M = 10.0
+#: A kind of wall keeps a loss of its own when it raises the held-out log-likelihood in each half, and its gain
+#: per square of the checkerboard is this many standard errors above zero.
+KEEP_T = 2.0
 
 
 @dataclass
@@ -649,8 +649,11 @@ def _newton(nll: Callable[[FloatArray], tuple[float, FloatArray]], hessian: Call
 def _gauge_se(hessian: FloatArray, design: _Design) -> FloatArray:
     """Standard errors of the parameters as reported: offsets less their mean, RSSI0s plus it."""
     k = len(hessian)
+    # As in _numeric_se: a parameter no link informs has no curvature, and no error.
+    live = np.abs(np.diag(hessian)) > 0
+    cov = np.zeros((k, k))
     try:
-        cov = np.linalg.inv(hessian)
+        cov[np.ix_(live, live)] = np.linalg.inv(hessian[np.ix_(live, live)])
     except np.linalg.LinAlgError:
         return np.full(k, math.nan)
     # Each reported value is a linear map of the fitted ones: a row of g.
@@ -660,6 +663,7 @@ def _gauge_se(hessian: FloatArray, design: _Design) -> FloatArray:
     for b in design.bands:
         g[design.names.index(f"{b}:RSSI0"), design.tx0:] += 1.0 / n_tx
     out: FloatArray = np.sqrt(np.clip(np.einsum("ij,jk,ik->i", g, cov, g), 0.0, None))
+    out[~live] = math.nan
     return out
 
 
@@ -674,10 +678,14 @@ def _numeric_se(grad: Callable[[FloatArray], FloatArray], theta: FloatArray) -> 
         down[i] -= step
         h[:, i] = (grad(up) - grad(down)) / (2 * step)
     h = 0.5 * (h + h.T)
+    # A parameter no link informs (a floor loss on a map of one level) has no curvature: it gets no error,
+    # and leaves the others theirs.
+    live = np.abs(np.diag(h)) > 0
+    out: FloatArray = np.full(k, math.nan)
     try:
-        out: FloatArray = np.sqrt(np.clip(np.diag(np.linalg.inv(h)), 0.0, None))
+        out[live] = np.sqrt(np.clip(np.diag(np.linalg.inv(h[np.ix_(live, live)])), 0.0, None))
     except np.linalg.LinAlgError:
-        out = np.full(k, math.nan)
+        pass
     return out
 
 
@@ -693,54 +701,71 @@ class WallKindTrial:
     #: Held-out log-likelihood gained with the kind's own loss (nats): per half, and per held-out link heard.
     gain_nats: tuple[float, ...] = ()
     gain_per_link: float = math.nan
+    #: The gain per square of the checkerboard, in standard errors over the squares, and the squares.
+    gain_t: float = math.nan
+    squares: int = 0
     why: str = ""
 
     def describe(self, bands: dict[str, BandFit]) -> str:
         """One line for ``fit-model``'s text report: the kind's losses if kept, else why it has none."""
         if not self.tried:
             return f"{self.kind} walls: not tried ({self.why}); one loss for every wall"
-        gain = " and ".join(f"{g:+.1f}" for g in self.gain_nats)
+        gain = (" and ".join(f"{g:+.1f}" for g in self.gain_nats)
+                + f" nats in the two halves, {self.gain_t:.1f} standard errors over {self.squares} squares")
         if not self.kept:
-            return (f"{self.kind} walls: tried and dropped, held-out log-likelihood {gain} nats in the two halves "
-                    "(one loss for every wall)")
+            return f"{self.kind} walls: tried and dropped, held-out log-likelihood {gain} (one loss for every wall)"
         losses = ", ".join(f"{_pm_text(b.kind_loss[self.kind], b.se.get('wall_loss:' + self.kind, math.nan))} dB "
                            f"({band}, other walls {b.wall_loss:.2f})"
                            for band, b in sorted(bands.items()) if self.kind in b.kind_loss)
-        return (f"{self.kind} walls: a loss of their own, {losses}; kept for held-out log-likelihood {gain} nats "
-                f"in the two halves, over {self.links:,} links heard through them")
+        return (f"{self.kind} walls: a loss of their own, {losses}; kept for held-out log-likelihood {gain}, "
+                f"over {self.links:,} links heard through them")
 
     def to_json(self) -> dict[str, object]:
         """The trial as ``fit-model --format json`` prints it."""
         return {"kind": self.kind, "links": self.links, "tried": self.tried, "kept": self.kept,
                 "heldout_gain_nats": [_r(g) for g in self.gain_nats], "heldout_gain_per_link": _r(self.gain_per_link),
-                "why": self.why}
+                "heldout_t": _r(self.gain_t), "squares": self.squares, "why": self.why}
 
 
 def _pm_text(value: float, err: float) -> str:
     return f"{value:.2f}" + (f" ± {err:.2f}" if math.isfinite(err) else "")
 
 
-def spatial_folds(xy: FloatArray, level: npt.NDArray[np.int64], block_m: float = HOLDOUT_BLOCK_M
-                  ) -> npt.NDArray[np.int64]:
-    """Half 0 or 1 of each position: a checkerboard of ``block_m`` squares, shifted by one square a level.
+def spatial_blocks(xy: FloatArray, level: npt.NDArray[np.int64], block_m: float = HOLDOUT_BLOCK_M
+                   ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """The square (``block_m``) each position lies in, as a number, and its half, 0 or 1, of a checkerboard.
+
+    The checkerboard shifts by one square a level, so that the halves alternate up a building too.
 
     Examples
     --------
-    >>> spatial_folds(np.array([[1.0, 1], [16, 1], [16, 16]]), np.array([1, 1, 1])).tolist()
-    [1, 0, 1]
+    >>> block, half = spatial_blocks(np.array([[1.0, 1], [11, 1], [11, 11], [2, 3]]), np.array([1, 1, 1, 1]))
+    >>> half.tolist(), len(set(block.tolist()))
+    ([1, 0, 1, 1], 3)
     """
     cells = np.floor(np.asarray(xy, dtype=float) / block_m).astype(np.int64)
-    out: npt.NDArray[np.int64] = (cells[:, 0] + cells[:, 1] + np.asarray(level, dtype=np.int64)) % 2
-    return out
+    level = np.asarray(level, dtype=np.int64)
+    half: npt.NDArray[np.int64] = (cells[:, 0] + cells[:, 1] + level) % 2
+    _, block = np.unique(np.column_stack([cells, level]), axis=0, return_inverse=True)
+    return block.ravel().astype(np.int64), half
 
 
-def censored_nll(bands: dict[str, BandFit], tx_offset: FloatArray | None, links: Links, cutoff: float) -> float:
-    """Negative log-likelihood of ``links`` under fitted ``bands`` (and APs' offsets), heard or censored.
+def survey_blocks(survey: OsmAgMap) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """:func:`spatial_blocks` of the survey's fingerprints (those without a level on level 0)."""
+    fps = survey.fingerprints
+    xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
+    return spatial_blocks(xy, np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64))
 
-    Links on bands without a fit are left out.
+
+def censored_nll(bands: dict[str, BandFit], tx_offset: FloatArray | None, links: Links, cutoff: float
+                 ) -> FloatArray:
+    """Negative log-likelihood of each of ``links`` under fitted ``bands`` (and APs' offsets), heard or censored.
+
+    Links on bands without a fit get 0.
     """
     from scipy.special import log_ndtr
 
+    out: FloatArray = np.zeros(len(links))
     on = np.isin(links.band, list(bands))
     lk = links if on.all() else links.select(on)
     names = sorted(bands)
@@ -756,28 +781,36 @@ def censored_nll(bands: dict[str, BandFit], tx_offset: FloatArray | None, links:
     if tx_offset is not None and len(tx_offset):
         mu = mu + tx_offset[lk.ap]
     heard = lk.heard
+    terms = np.empty(len(lk))
     r = (lk.rssi[heard] - mu[heard]) / sig[heard]
-    return float(np.sum(np.log(sig[heard]) + 0.5 * r * r + 0.5 * math.log(2 * math.pi))
-                 - np.sum(log_ndtr((cutoff - mu[~heard]) / sig[~heard])))
+    terms[heard] = np.log(sig[heard]) + 0.5 * r * r + 0.5 * math.log(2 * math.pi)
+    terms[~heard] = -log_ndtr((cutoff - mu[~heard]) / sig[~heard])
+    out[on] = terms
+    return out
 
 
-def choose_wall_kinds(links: Links, guess: dict[str, BandFit], fold: npt.NDArray[np.int64], *, tx_aps: int = 0
+def choose_wall_kinds(links: Links, guess: dict[str, BandFit],
+                      blocks: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]], *, tx_aps: int = 0
                       ) -> tuple[tuple[str, ...], list[WallKindTrial]]:
     """The kinds of wall that earn a loss of their own, and a trial of each kind that could have one.
 
     Each kind the survey supports (:data:`MIN_TERM_LINKS` heard links through
     its walls) is tried in turn: the censored fit with and without the kind's
-    own loss on one half of the fingerprints (``fold[fingerprint]``, 0 or 1),
-    compared by the log-likelihood of the other half's links, heard and
-    censored, both ways round.  The kind is kept where it gains in both halves
-    and :data:`KEEP_GAIN_NATS` in all.  Deterministic.
+    own loss on one half of the fingerprints, compared by the log-likelihood
+    of the other half's links, heard and censored, both ways round.
+    ``blocks`` gives each fingerprint's square and half
+    (:func:`spatial_blocks`).  Shadowing is correlated in space, so links are
+    not independent but squares nearly are: the kind is kept where it gains
+    in both halves and the gain per square is positive by
+    :data:`KEEP_T` standard errors over the squares.  Deterministic.
     """
     from osmag_wifi_spec.localization.propagation import OWN_LOSS_KINDS
 
     kept: tuple[str, ...] = ()
     trials = []
-    half = np.asarray(fold)[links.fingerprint]
-    parts = [(links.select(half != h), links.select(half == h)) for h in (0, 1)]
+    block = np.asarray(blocks[0])[links.fingerprint]
+    half = np.asarray(blocks[1])[links.fingerprint]
+    parts = [(links.select(half != h), links.select(half == h), block[half == h]) for h in (0, 1)]
     heard = links.heard
     for kind in OWN_LOSS_KINDS:
         crossing = heard & (links.of_kind(kind) > 0)
@@ -788,31 +821,30 @@ def choose_wall_kinds(links: Links, guess: dict[str, BandFit], fold: npt.NDArray
                                             f"(at least {MIN_TERM_LINKS} needed)"))
             continue
         if any(not (crossing & (half == h)).any() or not test.heard.any() or not train.heard.any()
-               for h, (train, test) in enumerate(parts)):
+               for h, (train, test, _) in enumerate(parts)):
             trials.append(WallKindTrial(kind, support, False, False,
                                         why="the links through its walls lie in one half of the survey only"))
             continue
-        gains, test_heard = [], 0
-        for train, test in parts:
+        gains, per_block, test_heard = [], [], 0
+        for train, test, test_block in parts:
             cutoff = detection_cutoff(train)
-            nll = [censored_nll(fit.bands, fit.tx_offset if tx_aps else None, test, cutoff)
-                   for fit in (censored_fit(train, guess, tx_aps=tx_aps, kinds=k, standard_errors=False,
-                                            cutoff=cutoff) for k in (kept, (*kept, kind)))]
-            gains.append(nll[0] - nll[1])
+            base, more = (censored_nll(fit.bands, fit.tx_offset if tx_aps else None, test, cutoff)
+                          for fit in (censored_fit(train, guess, tx_aps=tx_aps, kinds=k, standard_errors=False,
+                                                   cutoff=cutoff) for k in (kept, (*kept, kind))))
+            gain = base - more
+            gains.append(float(gain.sum()))
+            sums = np.bincount(test_block, weights=gain)
+            per_block.append(sums[np.bincount(test_block) > 0])
             test_heard += int(test.heard.sum())
-        keep = all(g > 0 for g in gains) and sum(gains) >= KEEP_GAIN_NATS
-        trials.append(WallKindTrial(kind, support, True, keep, tuple(gains), sum(gains) / max(test_heard, 1),
-                                    "" if keep else "no better on held-out links: one loss for these walls too"))
+        g = np.concatenate(per_block)
+        t = float(g.sum() / (math.sqrt(len(g)) * g.std(ddof=1))) if len(g) > 1 and g.std() > 0 else math.nan
+        keep = all(x > 0 for x in gains) and t >= KEEP_T
+        trials.append(WallKindTrial(kind, support, True, keep, tuple(gains), sum(gains) / max(test_heard, 1), t,
+                                    len(g), "" if keep else "no better on held-out links: one loss for these walls "
+                                                            "too"))
         if keep:
             kept = (*kept, kind)
     return kept, trials
-
-
-def survey_folds(survey: OsmAgMap) -> npt.NDArray[np.int64]:
-    """:func:`spatial_folds` of the survey's fingerprints (those without a level on level 0)."""
-    fps = survey.fingerprints
-    xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
-    return spatial_folds(xy, np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64))
 
 
 def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None = None) -> FitResult:
@@ -833,7 +865,7 @@ def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None 
     fits[FitMethod.robust] = fit_robust(links, fits[FitMethod.two_stage])
     trials: list[WallKindTrial] = []
     if len(heard) < len(links):
-        kinds, trials = choose_wall_kinds(links, fits[FitMethod.two_stage], survey_folds(survey))
+        kinds, trials = choose_wall_kinds(links, fits[FitMethod.two_stage], survey_blocks(survey))
         fits[FitMethod.censored] = censored_fit(links, fits[FitMethod.two_stage], kinds=kinds).bands
     return FitResult(
         fits, links=len(heard),

@@ -49,7 +49,7 @@ from osmag_wifi_spec.localization.fitting import (
     censored_fit,
     choose_wall_kinds,
     links_of,
-    survey_folds,
+    survey_blocks,
 )
 from osmag_wifi_spec.localization.links import DEFAULT_AP_HEIGHT_M, ap_height
 from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
@@ -205,7 +205,7 @@ def self_calibrate(
     # Kinds of wall with a loss of their own, where the held-out links say so; then the APs placed once more
     # with those losses.
     assert best.fit is not None
-    kinds, trials = choose_wall_kinds(best.links, best.fit.bands, survey_folds(survey), tx_aps=len(best.ap_xy))
+    kinds, trials = choose_wall_kinds(best.links, best.fit.bands, survey_blocks(survey), tx_aps=len(best.ap_xy))
     if kinds:
         best.kinds = kinds
         best.step(standard_errors=False)

@@ -158,7 +158,9 @@ def wall_kinds(segs: FloatArray, footprint: shapely.Geometry | None,
     of the level's areas); ``inner`` elsewhere.  ``tagged`` holds each area's
     ring and its ``osmAG:WiFi:wall`` value (None, or a value that is no kind:
     no effect): a wall whose midpoint lies on an edge of such a ring, within
-    a wall's thickness and parallel to it, takes that kind.
+    a wall's thickness and parallel to it, takes that kind (so one straight
+    wall along areas of different kinds takes the kind of its middle; where
+    two tagged rings share it, the later one's).
 
     Examples
     --------

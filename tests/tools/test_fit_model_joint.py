@@ -33,7 +33,7 @@ def test_simulate_records_its_world_on_the_root_node(world: dict[str, Path]) -> 
             if k.startswith("osmAG:WiFi:simulation:")}
     assert tags == {"RSSI0": "-42", "n": "2.8", "wall_loss": "6", "wall_spread": "0.35", "floor_loss": "20",
                     "tx_offset_sd": "3", "rx_offset": "-2", "sigma": "6", "seed": "4", "points": "300",
-                    "survey": "all"}
+                    "survey": "all", "outline_wall_loss": "6"}
 
 
 def test_simulate_hears_the_world_it_is_given(samples: Path, runner: CliRunner, tmp_path: Path) -> None:
