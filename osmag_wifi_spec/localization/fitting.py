@@ -847,8 +847,12 @@ def choose_wall_kinds(links: Links, guess: dict[str, BandFit],
     return kept, trials
 
 
-def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None = None) -> FitResult:
+def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None = None, *,
+              wall_kinds: bool = True) -> FitResult:
     """All fits of a survey against APs of known position (the censored one only with links not heard).
+
+    The censored fit gives kinds of wall a loss of their own where held-out links say so
+    (:func:`choose_wall_kinds`; not with ``wall_kinds=False``).
 
     Raises
     ------
@@ -865,7 +869,9 @@ def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None 
     fits[FitMethod.robust] = fit_robust(links, fits[FitMethod.two_stage])
     trials: list[WallKindTrial] = []
     if len(heard) < len(links):
-        kinds, trials = choose_wall_kinds(links, fits[FitMethod.two_stage], survey_blocks(survey))
+        kinds: tuple[str, ...] = ()
+        if wall_kinds:
+            kinds, trials = choose_wall_kinds(links, fits[FitMethod.two_stage], survey_blocks(survey))
         fits[FitMethod.censored] = censored_fit(links, fits[FitMethod.two_stage], kinds=kinds).bands
     return FitResult(
         fits, links=len(heard),

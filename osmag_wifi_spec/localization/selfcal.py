@@ -160,10 +160,13 @@ def self_calibrate(
     walls: WallMap | None = None,
     progress: Callable[[int], None] | None = None,
     standard_errors: bool = True,
+    wall_kinds: bool = True,
 ) -> SelfCalibration:
     """Fit the model and place every AP from ``survey``, with ``anchors`` (known APs) held fixed.
 
-    ``progress`` is called with the rounds just done (:func:`progress_steps` in all).
+    ``progress`` is called with the rounds just done (:func:`progress_steps` in all).  Kinds of wall
+    get a loss of their own where held-out links say so (:func:`.fitting.choose_wall_kinds`; not with
+    ``wall_kinds=False``), and the APs are then placed once more with them.
 
     Raises
     ------
@@ -205,7 +208,10 @@ def self_calibrate(
     # Kinds of wall with a loss of their own, where the held-out links say so; then the APs placed once more
     # with those losses.
     assert best.fit is not None
-    kinds, trials = choose_wall_kinds(best.links, best.fit.bands, survey_blocks(survey), tx_aps=len(best.ap_xy))
+    kinds: tuple[str, ...] = ()
+    trials: list[WallKindTrial] = []
+    if wall_kinds:
+        kinds, trials = choose_wall_kinds(best.links, best.fit.bands, survey_blocks(survey), tx_aps=len(best.ap_xy))
     if kinds:
         best.kinds = kinds
         best.step(standard_errors=False)
