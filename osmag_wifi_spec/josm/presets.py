@@ -30,6 +30,7 @@ NAMESPACE = "http://josm.openstreetmap.de/tagging-preset-1.0"
 LABELS = {
     "name": "Name (parents and passages refer to it)",
     "osmAG:areaType": "Area type",
+    "osmAG:WiFi:wall": "Kind of its walls (radio model; unset: from the map)",
     "osmAG:parent": "Parent area (name)",
     "osmAG:from": "From area (name)",
     "osmAG:to": "To area (name)",
@@ -77,6 +78,7 @@ MODEL_PARAMETERS = {
     "RSSI0": "RSSI0, dBm at 1 m",
     "n": "n, path-loss exponent",
     "wall_loss": "wall_loss, dB per wall",
+    "wall_loss:outline": "wall_loss:outline, dB per wall of the outline",
     "floor_loss": "floor_loss, dB per floor",
     "sigma": "sigma, residual dB",
     "links": "links fitted",

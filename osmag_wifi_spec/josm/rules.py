@@ -337,6 +337,11 @@ def _structure() -> Iterator[Check]:
         "{1.key}={1.value}",
         (area.example({at.key: "office"}), area.example({at.key: None, at.aliases[0]: "office"})),
         (area.example(), area.example({at.key: "stair"})))
+    wall = key_table().spec_for("osmAG:WiFi:wall")
+    yield Check("WALL_KIND_UNKNOWN",
+                (area.select(f"[{string(wall.key)}]", f"[{string(wall.key)}!~{regex(keys_pattern(wall.values))}]"),),
+                "{1.key}={1.value}",
+                (area.example({wall.key: "concrete"}),), (area.example(), area.example({wall.key: "outline"})))
     yield Check("LEVEL_MISSING", (area.select(_not("level")), passage.select(_not("level"))), "",
                 (area.example({"level": None}), passage.example({"level": None})), (area.example(),))
     # parse_level: ASCII digits within -999..999, Unicode white space around them.

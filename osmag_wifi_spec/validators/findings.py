@@ -72,6 +72,9 @@ RULES: dict[str, Rule] = {
          "tag osmAG:areaType=room, corridor, structure, stairs or elevator"),
         ("AREA_TYPE_UNKNOWN", E, "unknown osmAG:areaType value",
          "use room, corridor, structure, stairs or elevator"),
+        ("WALL_KIND_UNKNOWN", W, "unknown osmAG:WiFi:wall value",
+         "use osmAG:WiFi:wall=outline (walls like the building's exterior) or inner, or delete the tag to let the "
+         "map's geometry decide; the radio model ignores other values"),
         ("AREA_NAME_AMBIGUOUS", W, "two areas on one level share a name",
          "give each area a unique name; osmAG:parent/from/to refer to areas by name"),
         ("VERTICAL_ONE_LEVEL", W, "a stairs or elevator area on only one level",

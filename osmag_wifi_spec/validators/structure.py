@@ -21,6 +21,7 @@ import shapely
 from osmag_wifi_spec.errors import clip
 from osmag_wifi_spec.io.osm_xml import MAX_TAG_LENGTH, MAX_WAY_NODES, OsmElement
 from osmag_wifi_spec.model.osmag import AREA_TYPES, VERTICAL_AREA_TYPES, Area, OsmAgMap, Passage, position_text
+from osmag_wifi_spec.model.walls import WALL_KIND_KEY, WALL_KINDS
 from osmag_wifi_spec.model.wifi import MAX_LEVEL, is_integer_text, parse_level
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table
 from osmag_wifi_spec.validators.findings import FURNITURE_KEYS, Finding, Severity
@@ -268,6 +269,12 @@ def _check_areas(m: OsmAgMap) -> list[Finding]:
             out.append(Finding.of(
                 "AREA_TYPE_UNKNOWN", f"osmAG:areaType={a.area_type!r} on area {a.label} is not one of "
                 f"{', '.join(AREA_TYPES)}", el,
+            ))
+        wall = el.tag_dict().get(WALL_KIND_KEY)
+        if wall is not None and wall not in WALL_KINDS:
+            out.append(Finding.of(
+                "WALL_KIND_UNKNOWN", f"{WALL_KIND_KEY}={wall!r} on area {a.label} is not one of "
+                f"{', '.join(WALL_KINDS)}", el,
             ))
         if a.name is not None:
             first = names.setdefault((a.name, a.level), a)

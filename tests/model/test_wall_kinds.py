@@ -120,3 +120,15 @@ def test_link_geometry_by_kind_sums_to_every_wall(tmp_path: Path) -> None:
     to_e2 = (xy[:, 0] > 17) & (xy[:, 1] > 11)
     assert (kinds[to_e2, OUTLINE] == 2).all()
     assert set(kinds[to_e2, INNER].tolist()) <= {0.0, 1.0} and kinds[to_e2, INNER].max() == 1.0
+
+
+def test_validate_warns_of_a_wall_kind_that_is_none(tmp_path: Path) -> None:
+    from osmag_wifi_spec.validators import validate_map
+
+    kit = two_rooms()
+    kit.area("C", [(20, 0), (25, 0), (25, 5), (20, 5)], extra=[("osmAG:WiFi:wall", "concrete")])
+    kit.area("D", [(30, 0), (35, 0), (35, 5), (30, 5)], extra=[("osmAG:WiFi:wall", "outline")])
+    findings = [f for f in validate_map(_map(kit, tmp_path)).findings if f.code == "WALL_KIND_UNKNOWN"]
+    assert len(findings) == 1 and findings[0].severity == "warning"
+    assert "osmAG:WiFi:wall='concrete' on area C" in findings[0].message
+    assert "outline" in findings[0].hint

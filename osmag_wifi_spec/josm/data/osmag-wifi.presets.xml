@@ -7,6 +7,7 @@
       <key key="osmAG:type" value="area"/>
       <text key="name" text="Name (parents and passages refer to it)"/>
       <combo key="osmAG:areaType" text="Area type" values="room,corridor,structure,stairs,elevator" values_searchable="true"/>
+      <combo key="osmAG:WiFi:wall" text="Kind of its walls (radio model; unset: from the map)" values="outline,inner" values_searchable="true"/>
       <text key="osmAG:parent" text="Parent area (name)"/>
       <text key="level" text="Level (an integer)" auto_increment="-1,+1"/>
       <text key="height" text="Storey height (m)"/>
@@ -78,6 +79,7 @@
       <text key="osmAG:WiFi:model:RSSI0" text="Model: RSSI0, dBm at 1 m"/>
       <text key="osmAG:WiFi:model:n" text="Model: n, path-loss exponent"/>
       <text key="osmAG:WiFi:model:wall_loss" text="Model: wall_loss, dB per wall"/>
+      <text key="osmAG:WiFi:model:wall_loss:outline" text="Model: wall_loss:outline, dB per wall of the outline"/>
       <text key="osmAG:WiFi:model:floor_loss" text="Model: floor_loss, dB per floor"/>
       <text key="osmAG:WiFi:model:sigma" text="Model: sigma, residual dB"/>
       <text key="osmAG:WiFi:model:links" text="Model: links fitted"/>
@@ -88,6 +90,7 @@
       <text key="osmAG:WiFi:simulation:RSSI0" text="Simulation: RSSI0"/>
       <text key="osmAG:WiFi:simulation:n" text="Simulation: n"/>
       <text key="osmAG:WiFi:simulation:wall_loss" text="Simulation: wall_loss"/>
+      <text key="osmAG:WiFi:simulation:outline_wall_loss" text="Simulation: outline_wall_loss"/>
       <text key="osmAG:WiFi:simulation:wall_spread" text="Simulation: wall_spread"/>
       <text key="osmAG:WiFi:simulation:floor_loss" text="Simulation: floor_loss"/>
       <text key="osmAG:WiFi:simulation:tx_offset_sd" text="Simulation: tx_offset_sd"/>
@@ -546,6 +549,7 @@
         <text key="osmAG:WiFi:model:2G4:RSSI0" text="2.4 GHz model: RSSI0, dBm at 1 m"/>
         <text key="osmAG:WiFi:model:2G4:n" text="2.4 GHz model: n, path-loss exponent"/>
         <text key="osmAG:WiFi:model:2G4:wall_loss" text="2.4 GHz model: wall_loss, dB per wall"/>
+        <text key="osmAG:WiFi:model:2G4:wall_loss:outline" text="2.4 GHz model: wall_loss:outline, dB per wall of the outline"/>
         <text key="osmAG:WiFi:model:2G4:floor_loss" text="2.4 GHz model: floor_loss, dB per floor"/>
         <text key="osmAG:WiFi:model:2G4:sigma" text="2.4 GHz model: sigma, residual dB"/>
         <text key="osmAG:WiFi:model:2G4:links" text="2.4 GHz model: links fitted"/>
@@ -556,6 +560,7 @@
         <text key="osmAG:WiFi:model:5G:RSSI0" text="5 GHz model: RSSI0, dBm at 1 m"/>
         <text key="osmAG:WiFi:model:5G:n" text="5 GHz model: n, path-loss exponent"/>
         <text key="osmAG:WiFi:model:5G:wall_loss" text="5 GHz model: wall_loss, dB per wall"/>
+        <text key="osmAG:WiFi:model:5G:wall_loss:outline" text="5 GHz model: wall_loss:outline, dB per wall of the outline"/>
         <text key="osmAG:WiFi:model:5G:floor_loss" text="5 GHz model: floor_loss, dB per floor"/>
         <text key="osmAG:WiFi:model:5G:sigma" text="5 GHz model: sigma, residual dB"/>
         <text key="osmAG:WiFi:model:5G:links" text="5 GHz model: links fitted"/>
@@ -566,6 +571,7 @@
         <text key="osmAG:WiFi:model:6G:RSSI0" text="6 GHz model: RSSI0, dBm at 1 m"/>
         <text key="osmAG:WiFi:model:6G:n" text="6 GHz model: n, path-loss exponent"/>
         <text key="osmAG:WiFi:model:6G:wall_loss" text="6 GHz model: wall_loss, dB per wall"/>
+        <text key="osmAG:WiFi:model:6G:wall_loss:outline" text="6 GHz model: wall_loss:outline, dB per wall of the outline"/>
         <text key="osmAG:WiFi:model:6G:floor_loss" text="6 GHz model: floor_loss, dB per floor"/>
         <text key="osmAG:WiFi:model:6G:sigma" text="6 GHz model: sigma, residual dB"/>
         <text key="osmAG:WiFi:model:6G:links" text="6 GHz model: links fitted"/>
