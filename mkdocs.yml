@@ -30,6 +30,7 @@ nav:
       - The localizer, the walls and the sweep: design/localizer.md
       - Lossless files and JOSM's conventions: design/files.md
       - Tracking on the osmAG: design/tracking.md
+      - Kinds of wall: design/wall-kinds.md
   - Reference:
       - Commands: reference/cli.md
       - Validation rules: reference/rules.md

@@ -138,3 +138,21 @@ def test_self_calibration_learns_the_outline_loss_without_known_aps(campus: Path
     true = np.array([[a.x, a.y] for a in truth.access_points])
     nearest = np.min(np.hypot(*(placed[:, None, :] - true[None, :, :]).transpose(2, 0, 1)), axis=1)
     assert np.median(nearest) < 3.0
+
+
+def test_the_geometry_cache_keeps_counts_per_kind_apart(campus: Path) -> None:
+    m = OsmAgMap.from_document(read_osm(campus))
+    plain_model = PropagationModel(BandModel(-36.0, 2.4, 5.0, 16.0))
+    kinds_model = PropagationModel(BandModel(-36.0, 2.4, 5.0, 16.0, kind_loss=(("outline", 14.0),)))
+    kinds = Localizer(m, model=kinds_model)
+    plain = Localizer(m, model=plain_model)
+    assert kinds._geometry_key() != plain._geometry_key()
+    kinds.warm()
+    plain.warm()
+    again = Localizer(m, model=kinds_model)
+    assert again.load_cached_geometry(), "the entry written by the first localizer with kinds"
+    np.testing.assert_array_equal(again.predicted_rssi(0), kinds.predicted_rssi(0))
+    again_plain = Localizer(m, model=plain_model)
+    assert again_plain.load_cached_geometry()
+    np.testing.assert_array_equal(again_plain.predicted_rssi(0), plain.predicted_rssi(0))
+    assert not np.array_equal(again.predicted_rssi(0), again_plain.predicted_rssi(0))
