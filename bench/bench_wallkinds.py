@@ -19,6 +19,10 @@
     survey of 600 positions, with and without kinds: kept, losses, AP error of
     the fit, robot error with its AP map.
 
+* **Speed** of the localizer on AP_MAP.osm with a model that gives outline
+  walls a loss of their own against one without (same code, same map): the
+  warm-up (link geometry of 48 APs to every candidate, no cache) and the
+  per-fix median over the 66 real scans.
 * **Real data**: fit-model on FingerprintedAreas.osm with and without
   ``--aps AP_MAP.osm`` (is the outline kind tried, kept, what losses), and
   ``evaluate --cv 6`` on the AP map localize-aps makes from the fit with
@@ -235,6 +239,34 @@ def real() -> None:
             print(f"  evaluate exits {ev.returncode}: {ev.stderr.strip()}")
 
 
+def speed(repeat: int) -> None:
+    from dataclasses import replace
+
+    from osmag_wifi_spec.localization.evaluate import scan_of
+
+    m = load("AP_MAP.osm")
+    walls = build_walls(m)
+    scans = [scan_of(fp) for fp in load("FingerprintedAreas.osm").fingerprints]
+    plain = PropagationModel.paper()
+    plain = replace(plain, default=replace(plain.default, max_walls=None))
+    kinds = replace(plain, default=replace(plain.default, kind_loss=(("outline", 20.0),)))
+    print(f"Localizer on AP_MAP.osm, 48 APs (best of {repeat}; noisy machine):")
+    for label, model in (("one W", plain), ("outline kind", kinds)):
+        warm, per_fix = [], []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            loc = Localizer(m, model=model, walls=walls)
+            loc.warm(cache=False)
+            warm.append(time.perf_counter() - t0)
+            times = []
+            for scan in scans:
+                t1 = time.perf_counter()
+                loc.locate(scan)
+                times.append(time.perf_counter() - t1)
+            per_fix.append(statistics.median(times))
+        print(f"  {label:<13} warm-up {min(warm):.2f} s, per fix median {min(per_fix) * 1e3:.2f} ms", flush=True)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seeds", type=int, default=3)
@@ -243,8 +275,11 @@ def main() -> None:
     ap.add_argument("--skip-selfcal", action="store_true")
     ap.add_argument("--skip-real", action="store_true")
     ap.add_argument("--plot", type=Path, default=None)
+    ap.add_argument("--speed", type=int, default=3, help="repeats of the speed part (0: skip it)")
     args = ap.parse_args()
     the_map(args.plot)
+    if args.speed:
+        speed(args.speed)
     if not args.skip_real:
         real()
     if not args.skip_sim:

@@ -207,7 +207,8 @@ def predicted_rssi(
     xy = np.asarray(xy, dtype=float).reshape(-1, 2)
     level = np.asarray(level, dtype=np.int64).ravel()
     ap_z = np.array([m.elevation(ap.level) + ap_height(ap.tags)])
-    links = LinkGeometry(m, walls, np.array([[ap.x, ap.y]]), np.array([ap.level], dtype=np.int64), ap_z)
+    links = LinkGeometry(m, walls, np.array([[ap.x, ap.y]]), np.array([ap.level], dtype=np.int64), ap_z,
+                         kinds=model.has_wall_kinds)
     floor = {lv: m.elevation(lv) for lv in np.unique(level).tolist()}
     z = np.array([floor[lv] for lv in level.tolist()], dtype=float) + rx_height_m
     dist, _, n_walls, n_floors = links.links(np.zeros(len(xy), dtype=np.int64), xy, level, z)
