@@ -790,8 +790,8 @@ def censored_nll(bands: dict[str, BandFit], tx_offset: FloatArray | None, links:
 
 
 def choose_wall_kinds(links: Links, guess: dict[str, BandFit],
-                      blocks: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]], *, tx_aps: int = 0
-                      ) -> tuple[tuple[str, ...], list[WallKindTrial]]:
+                      blocks: tuple[npt.NDArray[np.int64], npt.NDArray[np.int64]], *, tx_aps: int = 0,
+                      start: FloatArray | None = None) -> tuple[tuple[str, ...], list[WallKindTrial]]:
     """The kinds of wall that earn a loss of their own, and a trial of each kind that could have one.
 
     Each kind the survey supports (:data:`MIN_TERM_LINKS` heard links through
@@ -803,6 +803,8 @@ def choose_wall_kinds(links: Links, guess: dict[str, BandFit],
     not independent but squares nearly are: the kind is kept where it gains
     in both halves and the gain per square is positive by
     :data:`KEEP_T` standard errors over the squares.  Deterministic.
+    ``start`` is the whole survey's fit without kinds (its ``theta``), where
+    the halves' fits without kinds start.
     """
     from osmag_wifi_spec.localization.propagation import OWN_LOSS_KINDS
 
@@ -830,7 +832,8 @@ def choose_wall_kinds(links: Links, guess: dict[str, BandFit],
             cutoff = detection_cutoff(train)
             base, more = (censored_nll(fit.bands, fit.tx_offset if tx_aps else None, test, cutoff)
                           for fit in (censored_fit(train, guess, tx_aps=tx_aps, kinds=k, standard_errors=False,
-                                                   cutoff=cutoff) for k in (kept, (*kept, kind))))
+                                                   cutoff=cutoff, start=None if kept or k else start)
+                                      for k in (kept, (*kept, kind))))
             gain = base - more
             gains.append(float(gain.sum()))
             sums = np.bincount(test_block, weights=gain)
@@ -869,10 +872,13 @@ def fit_model(survey: OsmAgMap, known: list[AccessPoint], walls: WallMap | None 
     fits[FitMethod.robust] = fit_robust(links, fits[FitMethod.two_stage])
     trials: list[WallKindTrial] = []
     if len(heard) < len(links):
-        kinds: tuple[str, ...] = ()
+        one_w = censored_fit(links, fits[FitMethod.two_stage])
+        fits[FitMethod.censored] = one_w.bands
         if wall_kinds:
-            kinds, trials = choose_wall_kinds(links, fits[FitMethod.two_stage], survey_blocks(survey))
-        fits[FitMethod.censored] = censored_fit(links, fits[FitMethod.two_stage], kinds=kinds).bands
+            kinds, trials = choose_wall_kinds(links, fits[FitMethod.two_stage], survey_blocks(survey),
+                                              start=one_w.theta)
+            if kinds:
+                fits[FitMethod.censored] = censored_fit(links, fits[FitMethod.two_stage], kinds=kinds).bands
     return FitResult(
         fits, links=len(heard),
         los_links=int(((heard.walls == 0) & (heard.floors == 0)).sum()),

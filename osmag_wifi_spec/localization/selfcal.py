@@ -211,7 +211,8 @@ def self_calibrate(
     kinds: tuple[str, ...] = ()
     trials: list[WallKindTrial] = []
     if wall_kinds:
-        kinds, trials = choose_wall_kinds(best.links, best.fit.bands, survey_blocks(survey), tx_aps=len(best.ap_xy))
+        kinds, trials = choose_wall_kinds(best.links, best.fit.bands, survey_blocks(survey), tx_aps=len(best.ap_xy),
+                                          start=best.fit.theta)
     if kinds:
         best.kinds = kinds
         best.step(standard_errors=False)
