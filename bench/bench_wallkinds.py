@@ -109,7 +109,7 @@ def losses(model: PropagationModel) -> str:
 def known_aps(seeds: int, tests: int) -> None:
     print("Known APs: fit-model --aps with all 48, full survey of 1,500 positions, sigma 6 dB "
           "(losses: 5 GHz, 2.4 GHz, inner/outline dB; errors in m):")
-    print(f"  {'world':<40} {'seed':>4} {'kept':>5} {'t':>6} {'kinds 5G':>9} {'2G4':>9} {'one W 5G':>9} {'2G4':>9}"
+    print(f"  {'world':<40} {'seed':>4} {'outline':>7} {'t':>6} {'kinds 5G':>9} {'2G4':>9} {'one W 5G':>9} {'2G4':>9}"
           f" {'AP kinds':>8} {'one W':>6} {'robot kinds':>11} {'one W':>6} {'fit s':>6}")
     for w in WORLDS:
         rows = []
@@ -129,7 +129,7 @@ def known_aps(seeds: int, tests: int) -> None:
             robot = [evaluate(Localizer(truth, model=m, walls=build_walls(truth)), scans).metrics()["mean_m"]
                      for m in models]
             rows.append((trial.kept, *ap, *robot))
-            print(f"  {w.label:<40} {seed:>4} {'yes' if trial.kept else 'no':>5} {trial.gain_t:>6.1f} "
+            print(f"  {w.label:<40} {seed:>4} {_state(trial):>7} {trial.gain_t:>6.1f} "
                   f"{losses(models[0])} {losses(models[1])} {ap[0]:>8.2f} {ap[1]:>6.2f} {robot[0]:>11.2f} "
                   f"{robot[1]:>6.2f} {secs:>6.1f}", flush=True)
         _mean_row(w.label, rows)
@@ -137,7 +137,7 @@ def known_aps(seeds: int, tests: int) -> None:
 
 def selfcal(seeds: int, tests: int) -> None:
     print("Self-calibration: fit-model without --aps, corridors-only survey of 600 positions, sigma 6 dB:")
-    print(f"  {'world':<40} {'seed':>4} {'kept':>5} {'t':>6} {'kinds 5G':>9} {'2G4':>9} {'one W 5G':>9} {'2G4':>9}"
+    print(f"  {'world':<40} {'seed':>4} {'outline':>7} {'t':>6} {'kinds 5G':>9} {'2G4':>9} {'one W 5G':>9} {'2G4':>9}"
           f" {'AP kinds':>8} {'one W':>6} {'robot kinds':>11} {'one W':>6} {'fit s':>6}")
     for w in WORLDS:
         rows = []
@@ -159,10 +159,15 @@ def selfcal(seeds: int, tests: int) -> None:
                 robot.append(evaluate(Localizer(placed, model=r.model, walls=walls), scans).metrics()["mean_m"])
             assert trial is not None
             rows.append((trial.kept, *ap, *robot))
-            print(f"  {w.label:<40} {seed:>4} {'yes' if trial.kept else 'no':>5} {trial.gain_t:>6.1f} "
+            print(f"  {w.label:<40} {seed:>4} {_state(trial):>7} {trial.gain_t:>6.1f} "
                   f"{losses(models[0])} {losses(models[1])} {ap[0]:>8.2f} {ap[1]:>6.2f} {robot[0]:>11.2f} "
                   f"{robot[1]:>6.2f} {secs:>6.1f}", flush=True)
         _mean_row(w.label, rows)
+
+
+def _state(trial) -> str:  # type: ignore[no-untyped-def]
+    """kept, dropped, or not tried (with the heard links through outline walls)."""
+    return "kept" if trial.kept else "dropped" if trial.tried else f"n/a {trial.links}"
 
 
 def _mean_row(label: str, rows: list[tuple[bool, float, float, float, float]]) -> None:
