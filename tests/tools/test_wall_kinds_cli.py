@@ -95,3 +95,18 @@ def test_a_bad_outline_loss_on_the_root_node_exits_2(worlds: dict[str, Path], ru
     assert result.exit_code == 2, result.output
     assert "wall_loss:outline=lots" in result.output and "Traceback" not in result.output
     assert not (tmp_path / "aps.osm").exists()
+
+
+@pytest.mark.parametrize(("value", "why"), [("-3", "not a non-negative number"), ("250", "outside 0..100")])
+def test_validate_reports_a_bad_outline_loss(worlds: dict[str, Path], runner: CliRunner, tmp_path: Path,
+                                             value: str, why: str) -> None:
+    text = worlds["fitted"].read_text("utf-8")
+    key = "k='osmAG:WiFi:model:5G:wall_loss:outline' v='"
+    start = text.index(key) + len(key)
+    bad = tmp_path / "bad.osm"
+    bad.write_text(text[:start] + value + text[text.index("'", start):], "utf-8")
+    result = runner.invoke(app, ["validate", str(bad), "--format", "json"])
+    doc = json.loads(result.stdout)
+    found = [f for f in doc["files"][0]["findings"] if f["code"] == "MODEL_INVALID"]
+    assert len(found) == 1 and "osmAG:WiFi:model:5G:wall_loss:outline" in found[0]["message"], found
+    assert why in found[0]["message"] and value in found[0]["message"]
