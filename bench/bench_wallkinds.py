@@ -43,7 +43,9 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from osmag_wifi_spec.io import read_map_document
+# The same surveys as bench_selfcal.py's (run from bench/, which is then on the path).
+from bench_selfcal import DATA, load, simulated  # type: ignore[import-not-found]
+
 from osmag_wifi_spec.localization.aps import localize_aps
 from osmag_wifi_spec.localization.evaluate import compare_aps, evaluate
 from osmag_wifi_spec.localization.fitting import FitMethod, fit_model
@@ -53,9 +55,8 @@ from osmag_wifi_spec.localization.selfcal import self_calibrate
 from osmag_wifi_spec.localization.simulate import Physics, apply_survey, simulate_survey
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WALL_KINDS, build_walls
-from osmag_wifi_spec.model.wifi_edit import merge_access_points, set_bssids
+from osmag_wifi_spec.model.wifi_edit import merge_access_points
 
-DATA = Path(__file__).resolve().parent.parent.parent / "shared" / "data" / "shanghaitech"
 ISSUE = {"rssi0": -38.0, "n": 3.0, "floor_loss": 22.0, "tx_offset_sd": 3.0}
 
 
@@ -71,22 +72,6 @@ WORLDS = [
     World("equal 6 dB, default", Physics()),
     World("equal 6 dB, issue's", Physics.of(**ISSUE)),
 ]
-
-
-def load(name: str) -> OsmAgMap:
-    return OsmAgMap.from_document(read_map_document(DATA / name))
-
-
-def simulated(physics: Physics, seed: int, points: int, *, corridors_only: bool) -> tuple[OsmAgMap, OsmAgMap]:
-    """(survey, truth map with the simulated BSSIDs on its AP nodes)."""
-    truth = load("AP_MAP.osm")
-    m = load("base_map.osm")
-    sim = simulate_survey(m, truth.access_points, points=points, sigma=6.0, seed=seed, physics=physics,
-                          corridors_only=corridors_only)
-    apply_survey(m, sim)
-    for radio in sim.radios:
-        set_bssids(truth.access_points[radio.ap].element, radio.band, radio.bssids)
-    return OsmAgMap.from_document(m.document), OsmAgMap.from_document(truth.document)
 
 
 def test_scans(truth: OsmAgMap, physics: Physics, seed: int, tests: int) -> list:  # type: ignore[type-arg]
