@@ -146,9 +146,10 @@ def transmit_offsets(links: Links, model: PropagationModel, n_aps: int) -> tuple
     cutoff = float(np.percentile(links.rssi[heard], CUTOFF_PERCENTILE))
     mu = np.empty(len(links))
     sig = np.empty(len(links))
+    walls = links.walls if links.kind_walls is None else links.kind_walls  # per kind, where counted
     for band in np.unique(links.band).tolist():
         rows = links.band == band
-        mu[rows] = model.rssi(links.dist[rows], links.walls[rows], links.floors[rows], band or None)
+        mu[rows] = model.rssi(links.dist[rows], walls[rows], links.floors[rows], band or None)
         sig[rows] = model.for_band(band or None).sigma
     ap_h, ap_c = links.ap[heard], links.ap[~heard]
     y, mu_h, s_h = links.rssi[heard], mu[heard], sig[heard]

@@ -91,3 +91,26 @@ def test_the_localizer_adds_an_aps_offset(sample_map: OsmAgMap) -> None:
     shifted = Localizer(OsmAgMap.from_document(m.document), warm=False)
     np.testing.assert_allclose(shifted.predicted_rssi(1), base.predicted_rssi(1) - 4.5, atol=1e-4)
     np.testing.assert_array_equal(shifted.predicted_rssi(0), base.predicted_rssi(0))
+
+
+def test_outline_walls_cost_their_own_loss() -> None:
+    from dataclasses import replace
+
+    from osmag_wifi_spec.model.walls import WALL_KINDS
+
+    links, paper = _links(4)
+    # A model whose outline walls cost 15 dB, the inner ones the paper's 10.77, every wall counted.
+    band = replace(paper.default, kind_loss=(("outline", 15.0),), max_walls=None)
+    model = replace(paper, default=band, bands={})
+    kinds = np.zeros((len(links), len(WALL_KINDS)))
+    kinds[:, WALL_KINDS.index("outline")] = links.walls % 2  # some links through the outline too
+    kinds[:, WALL_KINDS.index("inner")] = links.walls
+    rng = np.random.default_rng(4)
+    rssi = model.rssi(links.dist, kinds, links.floors) + TRUE_OFFSETS[links.ap] + rng.normal(0.0, band.sigma, len(links))
+    rssi[rssi < -85.0] = np.nan
+    walled = replace(links, rssi=rssi, walls=kinds.sum(axis=1), kind_walls=kinds)
+    offset, _ = transmit_offsets(walled, model, 3)
+    np.testing.assert_allclose(offset, TRUE_OFFSETS, atol=0.6)
+    # Counted as walls of one kind, the outline's extra 4 dB would go into the offsets.
+    blind, _ = transmit_offsets(replace(walled, kind_walls=None), model, 3)
+    assert np.all(blind < offset - 0.5)
