@@ -545,8 +545,9 @@ def _access_points() -> Iterator[Check]:
                 (ap.example({"osmAG:WiFi:BSSID:5G:0": None}),),
                 (ap.example(), ap.example({"osmAG:WiFi:BSSID:5G:0": None, "osmAG:WIFI:BSSID:5.8G:0": MAC})))
     tx = string(TX_OFFSET_KEY)
-    yield Check("AP_TX_OFFSET_RANGE", (ap.select(f"[{tx} < {-TX_OFFSET_LIMIT_DB:g}]"),
-                                       ap.select(f"[{tx} > {TX_OFFSET_LIMIT_DB:g}]")),
+    number, _ = _pattern("ap-node", TX_OFFSET_KEY)
+    yield Check("AP_TX_OFFSET_RANGE", tuple(ap.select(f"[{tx}]", f"[{tx}=~{regex(number)}]", f"[{tx} {op}]")
+                                            for op in (f"< {-TX_OFFSET_LIMIT_DB:g}", f"> {TX_OFFSET_LIMIT_DB:g}")),
                 "{1.key}={1.value}",
                 (ap.example({TX_OFFSET_KEY: "31"}), ap.example({TX_OFFSET_KEY: "-30.5"})),
                 (ap.example(), ap.example({TX_OFFSET_KEY: "-30"}), ap.example({TX_OFFSET_KEY: "12.5"})))

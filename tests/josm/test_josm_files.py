@@ -211,7 +211,7 @@ def test_presets_use_canonical_keys_and_the_spec_values() -> None:
         f"osmAG:WiFi:{k}:{i}" for i in range(MAX_READING_INDEX + 1) for k in ("BSSID", "RSSI", "Freq")]
     assert every["WiFi access point: BSSIDs 0-15 per band"] == [
         f"osmAG:WiFi:BSSID:{band}:{k}" for band in ("2G4", "5G", "6G") for k in range(MAX_LIST_INDEX + 1)]
-    assert len(every["Map origin (root): per-band model"]) == 3 * 11
+    assert len(every["Map origin (root): per-band model"]) == 3 * 12
     for name in every_index:
         # Free text without a default: JOSM checks no values of these keys against the presets.
         assert all(set(f.attrib) == {"key", "text"} for f in items[name].iterfind("p:text", ns)), name
