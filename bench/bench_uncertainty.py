@@ -45,11 +45,11 @@ from bench_track import DATA, WORLDS, errors, sim_walks, track
 
 from osmag_wifi_spec.io import read_map_document
 from osmag_wifi_spec.localization import holdout, simulate
-from osmag_wifi_spec.localization.aps import localize_aps
 from osmag_wifi_spec.localization.evaluate import scan_of
 from osmag_wifi_spec.localization.fitting import fit_model
 from osmag_wifi_spec.localization.holdout import HeldOut, held_out
 from osmag_wifi_spec.localization.localizer import Localizer
+from osmag_wifi_spec.localization.offsets import place_aps
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.selfcal import self_calibrate
 from osmag_wifi_spec.localization.tracking import MotionModel
@@ -181,7 +181,7 @@ def one(world: str, sigma: float, seed: int, points: int, tests: int, study: boo
     t = time.process_time()
     fit = self_calibrate(survey, walls=walls)
     fit_s = time.process_time() - t
-    placed = localize_aps(survey, fit.model, walls=walls).estimates
+    placed = place_aps(survey, fit.model, walls=walls).estimates  # localize-aps, with its transmit offsets
     ap_doc = OsmAgMap.from_document(survey.document, warn=False)
     merge_access_points(ap_doc, [e.to_record() for e in placed])
     run("self", fit.model, fit_s, OsmAgMap.from_document(ap_doc.document, warn=False), placed=fit.estimates)
