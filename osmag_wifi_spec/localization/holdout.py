@@ -42,7 +42,9 @@ from osmag_wifi_spec.localization.aps import APEstimate, localize_aps
 from osmag_wifi_spec.localization.calibrate import coverage_scale, learned_level_temperature
 from osmag_wifi_spec.localization.evaluate import scan_of
 from osmag_wifi_spec.localization.localizer import Localizer
+from osmag_wifi_spec.localization.offsets import estimate_offsets
 from osmag_wifi_spec.localization.propagation import PropagationModel
+from osmag_wifi_spec.localization.readings import SurveyReadings
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
@@ -175,8 +177,6 @@ def held_out(
     per_fold = math.ceil(max_fixes / max(len(ks), 1))
     neutral = model.with_uncertainty(1.0, 1.0)
     start = {b: (e.x, e.y, e.level) for e in placed or () for b in e.group.all}
-    # The fit's transmit offsets, as localize-aps writes its own on the AP nodes.
-    tx = {b: e.tx_offset_db for e in placed or () if e.tx_offset_db is not None for b in e.group.all}
     known_bssids = [b for a in known for b in a.all_bssids()]
     located: list[HeldOutFix] = []
     levels: tuple[int, ...] = ()
@@ -187,11 +187,13 @@ def held_out(
         aps = list(known)
         if placed is not None:
             train = [f for f, fk in zip(fps, fold, strict=True) if fk != k]
-            again = localize_aps(replace(survey, fingerprints=train), neutral, known_bssids=known_bssids,
-                                 walls=walls, start=start, tx_offsets=tx).estimates
-            for e in again:
-                sent = [tx[b] for b in e.group.all if b in tx]
-                e.tx_offset_db = float(np.mean(sent)) if sent else None
+            part = replace(survey, fingerprints=train)
+            again = localize_aps(part, neutral, known_bssids=known_bssids, walls=walls, start=start).estimates
+            # Their transmit offsets too, as localize-aps writes them, from this fold's training part
+            # only (the fit's own offsets saw the fingerprints held out).
+            offset, _ = estimate_offsets(part, walls, SurveyReadings.of(train), neutral, again, {})
+            for e, o in zip(again, offset.tolist(), strict=True):
+                e.tx_offset_db = o
             aps += _access_points(frame, again)
         tick(1)
         if not aps:

@@ -45,23 +45,29 @@ def test_held_out_folds_never_place_aps_from_the_fingerprints_they_locate(
     model = PropagationModel.of_map(survey)
     placed = localize_aps(survey, model).estimates
     used: list[set[int]] = []
+    sent: list[set[int]] = []
     located: list[set[int]] = []
-    real_place, real_locate = holdout.localize_aps, holdout._locate
+    real_place, real_offsets, real_locate = holdout.localize_aps, holdout.estimate_offsets, holdout._locate
 
     def place(m: OsmAgMap, *args: object, **kw: object):  # type: ignore[no-untyped-def]
         used.append({fp.id for fp in m.fingerprints})
         return real_place(m, *args, **kw)  # type: ignore[arg-type]
+
+    def offsets(m: OsmAgMap, *args: object, **kw: object):  # type: ignore[no-untyped-def]
+        sent.append({fp.id for fp in m.fingerprints})
+        return real_offsets(m, *args, **kw)  # type: ignore[arg-type]
 
     def locate(loc: Localizer, fps):  # type: ignore[no-untyped-def]
         located.append({fp.id for fp in fps})
         return real_locate(loc, fps)
 
     monkeypatch.setattr(holdout, "localize_aps", place)
+    monkeypatch.setattr(holdout, "estimate_offsets", offsets)
     monkeypatch.setattr(holdout, "_locate", locate)
     h = holdout.held_out(survey, model, placed=placed)
-    assert len(used) == len(located) == holdout.FOLDS == h.folds
-    for train, test in zip(used, located, strict=True):
-        assert test and not train & test
+    assert len(used) == len(sent) == len(located) == holdout.FOLDS == h.folds
+    for train, tx, test in zip(used, sent, located, strict=True):
+        assert test and not train & test and not tx & test  # places and transmit offsets alike
     # Every fold is located, and together they cover the sample of the survey.
     assert len(set().union(*located)) == len(h.fixes) > 100
 
