@@ -67,8 +67,10 @@ def report_lines(survey: Path, output: Path, r: SelfCalibration) -> list[str]:
                      f"{b.sigma:.2f}")
     lines += [f"  {t.describe(r.bands)}" for t in r.wall_kinds]
     if len(r.tx_offset):
+        known_se = r.tx_se[np.isfinite(r.tx_se)]  # all NaN where the curvature could not be inverted
+        se = f", median standard error {np.median(known_se):.1f} dB" if len(known_se) else ""
         lines.append(f"  transmit offsets: spread {np.std(r.tx_offset):.1f} dB over {len(r.tx_offset)} APs "
-                     f"(zero mean: RSSI0 is the mean AP's), median standard error {np.nanmedian(r.tx_se):.1f} dB")
+                     f"(zero mean: RSSI0 is the mean AP's){se}")
     lines.append(f"  convergence: {plural(len(r.rounds), 'round', grouped=False)} from the start with n = "
                  f"{r.rounds[0].start:g} (of {', '.join(f'{s:g}' for s in r.starts)}), "
                  + ("settled" if r.converged else "not settled: the best round is kept")

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import warnings
 from dataclasses import replace
 from pathlib import Path
 
@@ -15,6 +16,7 @@ from osmag_wifi_spec.localization.evaluate import compare_aps
 from osmag_wifi_spec.localization.grouping import APIndex
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.selfcal import self_calibrate
+from osmag_wifi_spec.localization.selfcal_report import report_lines
 from osmag_wifi_spec.localization.simulate import Physics, apply_survey, simulate_survey
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.wifi_edit import set_bssids
@@ -62,6 +64,12 @@ def test_known_aps_are_held_fixed_and_the_others_placed(samples: Path) -> None:
     third = compare_aps(result.estimates, truth.access_points, survey.require_frame())[0].metrics()
     assert third["n"] == 1 and third["mean_m"] < 3.0 and third["floor_accuracy"] == 1.0
     assert len(result.tx_offset) == 3 and result.contradictions == []
+    # Without standard errors for the offsets the report leaves theirs out, with no warning.
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        lines = report_lines(Path("s.osm"), Path("o.osm"), replace(result, tx_se=np.full(3, np.nan)))
+    offsets = next(line for line in lines if "transmit offsets" in line)
+    assert offsets.endswith("(zero mean: RSSI0 is the mean AP's)")
 
 
 def test_an_anchor_far_from_its_readings_is_named(samples: Path) -> None:
