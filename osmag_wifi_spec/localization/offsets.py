@@ -39,7 +39,7 @@ ROUNDS = 2
 CENSORED_SIGMAS = 4.0
 #: Percentile of the heard readings taken as the detection floor (dBm).
 CUTOFF_PERCENTILE = 0.5
-#: Newton steps per offset at most, and the step (dB) below which they stop.
+#: Newton steps per offset at most, the step (dB) below which they stop, and the longest step taken.
 NEWTON_STEPS = 30
 NEWTON_TOL_DB = 1e-3
 MAX_STEP_DB = 5.0
