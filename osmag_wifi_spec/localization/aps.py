@@ -155,6 +155,7 @@ def localize_aps(
     progress: Callable[[int], None] | None = None,
     tx_offsets: Mapping[str, float] | None = None,
     start: Mapping[str, tuple[float, float, int]] | None = None,
+    readings: SurveyReadings | None = None,
 ) -> APResult:
     """Place every AP the survey hears (see the module docstring).
 
@@ -162,10 +163,11 @@ def localize_aps(
     :func:`progress_steps` in all.  ``tx_offsets`` are transmit offsets (dB,
     added to RSSI0) by BSSID; an AP takes the mean of its BSSIDs' offsets.
     ``start`` gives, by an AP's smallest BSSID, where to refine it from (x, y,
-    level): when every AP has one, the wall-aware search is skipped.
+    level): when every AP has one, the wall-aware search is skipped.  ``readings`` are the
+    survey's fingerprints' (:meth:`SurveyReadings.of`), where a caller has them already.
     """
     walls = walls if walls is not None else build_walls(survey)
-    readings = SurveyReadings.of(survey.fingerprints)
+    readings = readings if readings is not None else SurveyReadings.of(survey.fingerprints)
     groups = group_survey(readings, known_bssids)
     obs = _Observations.of(readings, groups, set(model.bands) or None)
     tick = progress or (lambda _n: None)

@@ -55,6 +55,8 @@ F_SCALE_DB = 4.0
 #: Transmit offsets (dB) have a zero-mean normal prior this wide, and stay within the bound.
 TX_PRIOR_DB = 5.0
 TX_BOUND_DB = 20.0
+#: Percentile of the heard readings taken as the receiver's detection floor (links not heard lie below it).
+CUTOFF_PERCENTILE = 0.5
 #: The held-out test of a kind of wall splits the survey into a checkerboard of squares this big (m), per level.
 HOLDOUT_BLOCK_M = 10.0
 #: A kind of wall keeps a loss of its own when it raises the held-out log-likelihood in each half, and its gain
@@ -569,8 +571,8 @@ def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
 
 
 def detection_cutoff(links: Links) -> float:
-    """The detection floor (dBm) the censored fit assumes: the 0.5th percentile of the heard readings."""
-    return float(np.percentile(links.rssi[links.heard], 0.5))
+    """The detection floor (dBm) the censored fit assumes: the :data:`CUTOFF_PERCENTILE` of the heard readings."""
+    return float(np.percentile(links.rssi[links.heard], CUTOFF_PERCENTILE))
 
 
 def _curvature(design: _Design, lk: Links, logd: FloatArray, cutoff: float, heard: npt.NDArray[np.bool_]

@@ -187,11 +187,12 @@ def held_out(
         aps = list(known)
         if placed is not None:
             train = [f for f, fk in zip(fps, fold, strict=True) if fk != k]
-            part = replace(survey, fingerprints=train)
-            again = localize_aps(part, neutral, known_bssids=known_bssids, walls=walls, start=start).estimates
+            part, readings = replace(survey, fingerprints=train), SurveyReadings.of(train)
+            again = localize_aps(part, neutral, known_bssids=known_bssids, walls=walls, start=start,
+                                 readings=readings).estimates
             # Their transmit offsets too, as localize-aps writes them, from this fold's training part
             # only (the fit's own offsets saw the fingerprints held out).
-            offset, _ = estimate_offsets(part, walls, SurveyReadings.of(train), neutral, again, {})
+            offset, _ = estimate_offsets(part, walls, readings, neutral, again, {})
             for e, o in zip(again, offset.tolist(), strict=True):
                 e.tx_offset_db = o
             aps += _access_points(frame, again)

@@ -24,7 +24,16 @@ import numpy as np
 import numpy.typing as npt
 
 from osmag_wifi_spec.localization.aps import APEstimate, APResult, localize_aps
-from osmag_wifi_spec.localization.fitting import LINK_BANDS, TX_BOUND_DB, TX_PRIOR_DB, CensoredFilter, Links, links_of
+from osmag_wifi_spec.localization.fitting import (
+    CUTOFF_PERCENTILE,
+    LINK_BANDS,
+    TX_BOUND_DB,
+    TX_PRIOR_DB,
+    CensoredFilter,
+    Links,
+    detection_cutoff,
+    links_of,
+)
 from osmag_wifi_spec.localization.links import DEFAULT_AP_HEIGHT_M
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.readings import SurveyReadings
@@ -37,8 +46,6 @@ FloatArray = npt.NDArray[np.float64]
 ROUNDS = 2
 #: Links not heard are left out where the model, walls aside, puts them this many sigmas below the cut-off.
 CENSORED_SIGMAS = 4.0
-#: Percentile of the heard readings taken as the detection floor (dBm).
-CUTOFF_PERCENTILE = 0.5
 #: Newton steps per offset at most, the step (dB) below which they stop, and the longest step taken.
 NEWTON_STEPS = 30
 NEWTON_TOL_DB = 1e-3
@@ -59,8 +66,8 @@ def place_aps(
     """
     walls = walls if walls is not None else build_walls(survey)
     tick = progress or (lambda _n: None)
-    result = localize_aps(survey, model, known_bssids=known_bssids, walls=walls, progress=tick)
     readings = SurveyReadings.of(survey.fingerprints)
+    result = localize_aps(survey, model, known_bssids=known_bssids, walls=walls, progress=tick, readings=readings)
     offsets: dict[str, float] = {}
     for _ in range(ROUNDS):
         if not result.estimates:
@@ -70,7 +77,7 @@ def place_aps(
         offsets = {b: found[min(e.group.all)][0] for e in result.estimates for b in e.group.all}
         start = {min(e.group.all): (e.x, e.y, e.level) for e in result.estimates}
         result = localize_aps(survey, model, known_bssids=known_bssids, walls=walls, tx_offsets=offsets,
-                              start=start)
+                              start=start, readings=readings)
         # The places were refined for these offsets: the pair is the result (a fresh estimate would
         # move the offsets by a few tenths of a dB and cost another count of every link's walls).
         for e in result.estimates:
@@ -143,7 +150,7 @@ def transmit_offsets(links: Links, model: PropagationModel, n_aps: int) -> tuple
     heard = links.heard
     if not heard.any():
         return np.zeros(n_aps), np.full(n_aps, TX_PRIOR_DB)
-    cutoff = float(np.percentile(links.rssi[heard], CUTOFF_PERCENTILE))
+    cutoff = detection_cutoff(links)
     mu = np.empty(len(links))
     sig = np.empty(len(links))
     walls = links.walls if links.kind_walls is None else links.kind_walls  # per kind, where counted
@@ -163,7 +170,8 @@ def transmit_offsets(links: Links, model: PropagationModel, n_aps: int) -> tuple
         z = (cutoff - mu_c - o[ap_c]) / s_c
         ratio = np.exp(-0.5 * z * z - 0.5 * math.log(2 * math.pi) - log_ndtr(z))  # phi(z) / Phi(z)
         g = prec_h * o - pull_h + np.bincount(ap_c, weights=ratio / s_c, minlength=n_aps) + o / TX_PRIOR_DB ** 2
-        h = prec_h + np.bincount(ap_c, weights=ratio * (z + ratio) / s_c ** 2, minlength=n_aps) + 1.0 / TX_PRIOR_DB ** 2
+        h = (prec_h + np.bincount(ap_c, weights=ratio * (z + ratio) / s_c ** 2, minlength=n_aps)
+             + 1.0 / TX_PRIOR_DB ** 2).astype(np.float64)
         step = np.clip(g / h, -MAX_STEP_DB, MAX_STEP_DB)
         o = np.clip(o - step, -TX_BOUND_DB, TX_BOUND_DB)
         if np.max(np.abs(step)) < NEWTON_TOL_DB:

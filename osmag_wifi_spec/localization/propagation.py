@@ -38,12 +38,11 @@ import numpy.typing as npt
 
 from osmag_wifi_spec.defaults import PAPER_N, PAPER_RSSI0_DBM, PAPER_WALL_DB
 from osmag_wifi_spec.errors import ModelRangeError, OsmAgModelError
+from osmag_wifi_spec.model.walls import WALL_KINDS
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
 from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX, model_range_problem, model_value_problem
 
 #: Kinds of wall that may have a loss of their own (``inner`` walls take ``wall_loss``).
-#: The order is :data:`osmag_wifi_spec.model.walls.WALL_KINDS`'s, which this must match.
-WALL_KINDS = ("inner", "outline")
 OWN_LOSS_KINDS = WALL_KINDS[1:]
 
 if TYPE_CHECKING:

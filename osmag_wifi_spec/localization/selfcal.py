@@ -285,7 +285,7 @@ class _Chain:
         warm = ({min(e.group.all): (e.x, e.y, e.level) for e in before}
                 if before is not None and len(self.rounds) >= SEARCH_ROUNDS else None)
         placed = localize_aps(self.survey, self.model, known_bssids=self.known, walls=self.walls,
-                              tx_offsets=self.tx, start=warm)
+                              tx_offsets=self.tx, start=warm, readings=self.readings)
         self.estimates = placed.estimates
         if len(self.anchors) + len(self.estimates) < MIN_TWO_SIDED_APS:
             raise InsufficientDataError(
@@ -422,7 +422,7 @@ def _contradictions(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings,
     except InsufficientDataError:
         return []
     chain.restore_best()
-    placed = localize_aps(survey, chain.model, walls=walls, tx_offsets=chain.tx).estimates
+    placed = localize_aps(survey, chain.model, walls=walls, tx_offsets=chain.tx, readings=readings).estimates
     owner = ap_owner(anchors, readings)
     code = {b: i for i, b in enumerate(readings.bssids)}
     out = []

@@ -61,6 +61,7 @@ def fit_model(
 
     from osmag_wifi_spec.errors import InsufficientDataError, ModelRangeError, OsmAgModelError
     from osmag_wifi_spec.io.atomic import check_writable
+    from osmag_wifi_spec.model.walls import build_walls
     from osmag_wifi_spec.model.wifi_edit import keep_off_openstreetmap, set_model, surveyed_access_points
     from osmag_wifi_spec.tools.common import load_map, warn_about
 
@@ -85,8 +86,6 @@ def fit_model(
     m.require_frame()
     assert m.root is not None
     warn_about(m, aps_map)
-    from osmag_wifi_spec.model.walls import build_walls
-
     walls = build_walls(m)
     if method is FitMethod.joint:
         selfcal = _self_calibrate(survey, m, known, walls)
