@@ -148,26 +148,21 @@ def links_of(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings, owner: 
         return Links(*(np.zeros(0, dtype=t) for t in (np.int64, np.int64, "<U3", float, float, float, float)))
     who, fp_i, rssi_i = who[heard], fp_i[heard], rssi_i[heard]
     b_i = np.searchsorted(LINK_BANDS, band_i[heard])
-    n_ap, n_b = int(ap_xy.shape[0]), len(LINK_BANDS)
-    key = (fp_i * n_ap + who) * n_b + b_i
-    # Links not heard: the product of the fingerprints and the (AP, band) pairs heard, less the heard.
-    heard_fp = np.unique(fp_i)
-    ap_band = np.unique(who * n_b + b_i)
-    every = (heard_fp[:, None] * n_ap * n_b + ap_band[None, :]).ravel()
-    missing = every[~np.isin(every, key)]
     fps = survey.fingerprints
     # Per fingerprint once, then per link by index (links outnumber fingerprints a hundredfold).
     fp_xy = np.array([[f.x, f.y] for f in fps]).reshape(-1, 2)
     fp_lv = np.array([f.level if f.level is not None else 0 for f in fps], dtype=np.int64)
-    elevation = {int(v): survey.elevation(int(v)) for v in np.unique(fp_lv[heard_fp])}
+    elevation = {int(v): survey.elevation(int(v)) for v in np.unique(fp_lv[np.unique(fp_i)])}
     fp_z = np.array([elevation.get(int(v), 0.0) for v in fp_lv]) + DEFAULT_RX_HEIGHT_M
-    m_fp, m_rest = np.divmod(missing, n_ap * n_b)
-    m_ap, m_b = np.divmod(m_rest, n_b)
-    if keep_censored is not None and len(missing):
-        horiz = np.hypot(*(fp_xy[m_fp] - ap_xy[m_ap]).T)
-        d3 = np.sqrt(horiz ** 2 + (fp_z[m_fp] - ap_z[m_ap]) ** 2)
-        keep = keep_censored(m_ap, m_b, d3, np.abs(fp_lv[m_fp] - ap_lv[m_ap]).astype(float))
-        m_fp, m_ap, m_b = m_fp[keep], m_ap[keep], m_b[keep]
+
+    def audible(f: npt.NDArray[np.int64], a: npt.NDArray[np.int64], b: npt.NDArray[np.int64]
+                ) -> npt.NDArray[np.bool_]:
+        assert keep_censored is not None
+        horiz = np.hypot(*(fp_xy[f] - ap_xy[a]).T)
+        return keep_censored(a, b, np.sqrt(horiz ** 2 + (fp_z[f] - ap_z[a]) ** 2),
+                             np.abs(fp_lv[f] - ap_lv[a]).astype(float))
+
+    m_fp, m_ap, m_b = _not_heard(fp_i, who, b_i, int(ap_xy.shape[0]), audible if keep_censored else None)
     fp_all = np.concatenate([fp_i, m_fp])
     ap_all = np.concatenate([who, m_ap])
     band = LINK_BANDS[np.concatenate([b_i, m_b])]
@@ -182,8 +177,41 @@ def links_of(survey: OsmAgMap, walls: WallMap, readings: SurveyReadings, owner: 
     return Links(fp_all, ap_all, band.astype("<U3"), rssi, dist, n_walls, floors, by_kind)
 
 
+def _not_heard(fp_i: npt.NDArray[np.int64], who: npt.NDArray[np.int64], b_i: npt.NDArray[np.int64], n_ap: int,
+               keep: Callable[[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]],
+                              npt.NDArray[np.bool_]] | None
+               ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """(fingerprint, AP, band index) of the links not heard, those ``keep`` keeps of them.
+
+    They are the product of the fingerprints and the (AP, band) pairs heard, less the heard.
+    """
+    n_b = len(LINK_BANDS)
+    key = (fp_i * n_ap + who) * n_b + b_i
+    ap_band = np.unique(who * n_b + b_i)
+    every = (np.unique(fp_i)[:, None] * n_ap * n_b + ap_band[None, :]).ravel()
+    missing = every[~np.isin(every, key)]
+    m_fp, m_rest = np.divmod(missing, n_ap * n_b)
+    m_ap, m_b = np.divmod(m_rest, n_b)
+    if keep is not None and len(missing):
+        kept = keep(m_fp, m_ap, m_b)
+        return m_fp[kept], m_ap[kept], m_b[kept]
+    return m_fp, m_ap, m_b
+
+
 #: Band tokens of links, sorted (a link's band index points here).
 LINK_BANDS = np.array(["", "2G4", "5G", "6G"])
+
+
+def _band_codes(band: npt.NDArray[np.str_]) -> tuple[list[str], npt.NDArray[np.intp]]:
+    """The distinct band tokens of ``band``, sorted, and each link's index into them."""
+    token = np.searchsorted(LINK_BANDS, band)
+    if len(band) and not (LINK_BANDS[np.minimum(token, len(LINK_BANDS) - 1)] == band).all():
+        names, inverse = np.unique(band, return_inverse=True)
+        return [str(b) for b in names.tolist()], inverse.ravel()
+    present = np.flatnonzero(np.bincount(token, minlength=len(LINK_BANDS)))
+    remap = np.zeros(len(LINK_BANDS), dtype=np.intp)
+    remap[present] = np.arange(len(present))
+    return [str(LINK_BANDS[t]) for t in present.tolist()], remap[token]
 
 
 @dataclass
@@ -332,11 +360,19 @@ class _Design:
 
     def __init__(self, links: Links, tx_aps: int = 0, kinds: tuple[str, ...] = ()) -> None:
         heard = links.heard
-        bands = [b for b in sorted(set(links.band.tolist())) if ((links.band == b) & heard).sum() >= MIN_BAND_LINKS]
-        self.bands = bands or sorted(set(links.band[heard].tolist()))
+        tokens, token = _band_codes(links.band)
+
+        def per_band(mask: npt.NDArray[np.bool_]) -> dict[str, int]:
+            counts = np.bincount(token[mask], minlength=len(tokens))
+            return {t: int(c) for t, c in zip(tokens, counts.tolist(), strict=True)}
+
+        heard_n = per_band(heard)
+        bands = [b for b in tokens if heard_n[b] >= MIN_BAND_LINKS]
+        self.bands = bands or [b for b in tokens if heard_n[b]]
         self.names: list[str] = []
-        own_w = {b for b in self.bands if ((links.band == b) & heard & (links.walls > 0)).sum() >= MIN_TERM_LINKS}
-        own_f = {b for b in self.bands if ((links.band == b) & heard & (links.floors > 0)).sum() >= MIN_TERM_LINKS}
+        walled, cross = per_band(heard & (links.walls > 0)), per_band(heard & (links.floors > 0))
+        own_w = {b for b in self.bands if walled[b] >= MIN_TERM_LINKS}
+        own_f = {b for b in self.bands if cross[b] >= MIN_TERM_LINKS}
         r0 = {b: self._slot(f"{b}:RSSI0") for b in self.bands}
         n = {b: self._slot(f"{b}:n") for b in self.bands}
         shared_w = self._slot("wall_loss") if len(own_w) < len(self.bands) else -1
@@ -346,18 +382,22 @@ class _Design:
         sig = {b: self._slot(f"{b}:log_sigma") for b in self.bands}
         kind_slots = []
         for kind in kinds:
-            crossing = heard & (links.of_kind(kind) > 0)
-            own = {b for b in self.bands if ((links.band == b) & crossing).sum() >= MIN_TERM_LINKS}
+            crossing = per_band(heard & (links.of_kind(kind) > 0))
+            own = {b for b in self.bands if crossing[b] >= MIN_TERM_LINKS}
             shared = self._slot(f"wall_loss:{kind}") if len(own) < len(self.bands) else -1
             kind_slots.append({b: self._slot(f"{b}:wall_loss:{kind}") if b in own else shared for b in self.bands})
-        self.keep = np.isin(links.band, self.bands)
-        code = np.searchsorted(self.bands, links.band[self.keep])  # per link, its band's index in self.bands
+        used = [tokens.index(b) for b in self.bands]
+        self.keep = np.isin(token, used)
+        remap = np.full(len(tokens), -1, dtype=np.intp)
+        remap[used] = np.arange(len(used))
+        #: Per link, its band's index in self.bands; the slot of each term per band (per link on demand:
+        #: a large survey's links are many).
+        self.code = remap[token if self.keep.all() else token[self.keep]]
 
-        def per_link(slots: dict[str, int]) -> npt.NDArray[np.int64]:
-            out: npt.NDArray[np.int64] = np.array([slots[b] for b in self.bands], dtype=np.int64)[code]
-            return out
+        def table(slots: dict[str, int]) -> npt.NDArray[np.int64]:
+            return np.array([slots[b] for b in self.bands], dtype=np.int64)
 
-        self.i_r0, self.i_n, self.i_w, self.i_f, self.i_s = (per_link(x) for x in (r0, n, w, f, sig))
+        self._r0, self._n, self._w, self._f, self._s = (table(x) for x in (r0, n, w, f, sig))
         # The wall terms' regressors: the walls of no kind fitted, then each kind's walls.
         kept = links if self.keep.all() else links.select(self.keep)
         self.kinds = kinds
@@ -365,11 +405,12 @@ class _Design:
                                                                                                  strict=True)}
         x_kind = [kept.of_kind(k) for k in kinds]
         self.x_w = kept.walls - np.sum(x_kind, axis=0) if kinds else kept.walls
-        self.kind_terms = [(per_link(slots), x) for slots, x in zip(kind_slots, x_kind, strict=True)]
+        self._kind_terms = [(table(slots), x) for slots, x in zip(kind_slots, x_kind, strict=True)]
         # A transmit offset per AP (dB, all bands), where asked for: "tx:<AP index>".
         self.tx0 = len(self.names)
         self.names += [f"tx:{a}" for a in range(tx_aps)]
-        self.i_tx = self.tx0 + links.ap[self.keep] if tx_aps else None
+        self.tx_aps = tx_aps
+        self.ap = kept.ap
         self.wall_name = {b: self.names[w[b]] for b in self.bands}
         self.floor_name = {b: self.names[f[b]] for b in self.bands}
 
@@ -377,13 +418,50 @@ class _Design:
         self.names.append(name)
         return len(self.names) - 1
 
+    @property
+    def i_r0(self) -> npt.NDArray[np.int64]:
+        return self._r0[self.code]
+
+    @property
+    def i_n(self) -> npt.NDArray[np.int64]:
+        return self._n[self.code]
+
+    @property
+    def i_w(self) -> npt.NDArray[np.int64]:
+        return self._w[self.code]
+
+    @property
+    def i_f(self) -> npt.NDArray[np.int64]:
+        return self._f[self.code]
+
+    @property
+    def i_s(self) -> npt.NDArray[np.int64]:
+        return self._s[self.code]
+
+    @property
+    def kind_terms(self) -> list[tuple[npt.NDArray[np.int64], FloatArray]]:
+        return [(t[self.code], x) for t, x in self._kind_terms]
+
+    @property
+    def i_tx(self) -> npt.NDArray[np.int64] | None:
+        return self.tx0 + self.ap if self.tx_aps else None
+
+    def sigma_slot(self, rows: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """The log-sigma slot of each of ``rows``."""
+        return self._s[self.code[rows]]
+
+    def cell(self) -> npt.NDArray[np.int64]:
+        """Per link, its cell: the links of one band (and AP, with offsets) share every parameter."""
+        out: npt.NDArray[np.int64] = (self.code * self.tx_aps + self.ap if self.tx_aps else self.code).astype(np.int64)
+        return out
+
     def columns(self, lk: Links, logd: FloatArray) -> list[tuple[npt.NDArray[np.int64], FloatArray]]:
         """(slot per link, derivative of the mean in that slot) of every term of the mean."""
         cols = [(self.i_r0, np.ones(len(lk))), (self.i_n, -10.0 * logd), (self.i_w, -self.x_w),
                 (self.i_f, -lk.floors)]
         cols += [(ix, -x) for ix, x in self.kind_terms]
-        if self.i_tx is not None:
-            cols.append((self.i_tx, np.ones(len(lk))))
+        if (i_tx := self.i_tx) is not None:
+            cols.append((i_tx, np.ones(len(lk))))
         return cols
 
     def bounds(self) -> tuple[FloatArray, FloatArray]:
@@ -417,8 +495,8 @@ class _Design:
                            - theta[self.i_f] * links.floors)
         for ix, x in self.kind_terms:
             out = out - theta[ix] * x
-        if self.i_tx is not None:
-            out = out + theta[self.i_tx]
+        if (i_tx := self.i_tx) is not None:
+            out = out + theta[i_tx]
         return out
 
     def pinned(self, theta: FloatArray) -> set[str]:
@@ -514,7 +592,6 @@ def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
     found from the heard readings unless given.
     """
     from scipy.optimize import minimize  # slow to import; only fits need it
-    from scipy.special import log_ndtr
 
     design = _Design(links, tx_aps, kinds)
     lk = links if design.keep.all() else links.select(design.keep)  # no copy of a large survey's links
@@ -523,38 +600,26 @@ def censored_fit(links: Links, guess: dict[str, BandFit], *, tx_aps: int = 0,
     cutoff = detection_cutoff(lk) if cutoff is None else cutoff
     x0 = start if start is not None and len(start) == len(design.names) else design.start(guess)
     lo, hi = design.bounds()
-    derivs = design.columns(lk, logd)
+    cells = _Cells(design, lk, logd, cutoff)
     tx = slice(design.tx0, len(design.names))
 
     def nll(theta: FloatArray) -> tuple[float, FloatArray]:
-        mu = design.mean(theta, logd, lk)
-        sig = np.exp(theta[design.i_s])
-        grad_mu = np.zeros(len(lk))
-        grad_ls = np.zeros(len(lk))  # d/d log sigma
-        r = (lk.rssi[heard] - mu[heard]) / sig[heard]
-        total = float(np.sum(np.log(sig[heard]) + 0.5 * r * r))
-        grad_mu[heard] = -r / sig[heard]
-        grad_ls[heard] = 1.0 - r * r
-        z = (cutoff - mu[~heard]) / sig[~heard]
-        log_cdf = log_ndtr(z)
-        total -= float(np.sum(log_cdf))
-        ratio = np.exp(-0.5 * z * z - 0.5 * math.log(2 * math.pi) - log_cdf)  # phi(z) / Phi(z)
-        grad_mu[~heard] = ratio / sig[~heard]
-        grad_ls[~heard] = ratio * z
-        g = np.zeros(len(theta))
-        for ix, deriv in derivs:
-            g += np.bincount(ix, weights=grad_mu * deriv, minlength=len(theta))
-        g += np.bincount(design.i_s, weights=grad_ls, minlength=len(theta))
+        total, g = cells.nll(theta)
         # The offsets' prior: the gauge that defines RSSI0.
         total += 0.5 * float(np.sum(theta[tx] ** 2)) / TX_PRIOR_DB ** 2
         g[tx] += theta[tx] / TX_PRIOR_DB ** 2
         return total, g
 
+    def hessian(theta: FloatArray) -> FloatArray:
+        h = cells.curvature(theta)
+        h[tx, tx] += np.eye(len(design.names) - design.tx0) / TX_PRIOR_DB ** 2
+        return h
+
     if tx_aps:
         # Many offsets, each tied to RSSI0: Newton's method with the exact curvature converges
         # in a few steps where a quasi-Newton one takes hundreds.
-        x, loss, iterations, hessian = _newton(nll, _curvature(design, lk, logd, cutoff, heard), x0, lo, hi)
-        se = _gauge_se(hessian, design) if standard_errors else np.full(len(x0), math.nan)
+        x, loss, iterations, curvature = _newton(nll, hessian, x0, lo, hi)
+        se = _gauge_se(curvature, design) if standard_errors else np.full(len(x0), math.nan)
     else:
         fit = minimize(nll, x0, jac=True, method="L-BFGS-B", bounds=list(zip(lo, hi, strict=True)))
         x, loss, iterations = fit.x, float(fit.fun), int(fit.nit)
@@ -575,44 +640,118 @@ def detection_cutoff(links: Links) -> float:
     return float(np.percentile(links.rssi[links.heard], CUTOFF_PERCENTILE))
 
 
-def _curvature(design: _Design, lk: Links, logd: FloatArray, cutoff: float, heard: npt.NDArray[np.bool_]
-               ) -> Callable[[FloatArray], FloatArray]:
-    """The censored likelihood's Hessian in the parameters, less the cross terms of mean and sigma.
+class _Cells:
+    """A censored fit's links grouped in cells: heard or not, band and AP.
 
-    The mean is linear in RSSI0, n, the losses and the offsets, so their block
-    is X' diag(h) X with h the second derivative per link in its mean.
+    Every term of the mean has one parameter per cell (RSSI0, n, the losses
+    and sigma per band, the offset per AP), so the likelihood's gradient and
+    curvature are sums over each cell's links: one dense product a cell, not
+    a scatter per link and term.  The links are kept in cell order, the heard
+    ones first.
     """
-    from scipy.special import log_ndtr
 
-    cols = design.columns(lk, logd)
-    k = len(design.names)
-    tx = slice(design.tx0, k)
+    def __init__(self, design: _Design, lk: Links, logd: FloatArray, cutoff: float) -> None:
+        from scipy.special import log_ndtr
 
-    def hessian(theta: FloatArray) -> FloatArray:
-        mu = design.mean(theta, logd, lk)
-        sig = np.exp(theta[design.i_s])
-        h_mu = np.empty(len(lk))
-        h_ls = np.empty(len(lk))
-        r = (lk.rssi[heard] - mu[heard]) / sig[heard]
-        h_mu[heard] = 1.0 / sig[heard] ** 2
-        h_ls[heard] = 2.0 * r * r
-        z = (cutoff - mu[~heard]) / sig[~heard]
-        ratio = np.exp(-0.5 * z * z - 0.5 * math.log(2 * math.pi) - log_ndtr(z))
-        h_mu[~heard] = ratio * (z + ratio) / sig[~heard] ** 2
-        h_ls[~heard] = np.maximum(z * ratio * (z * (z + ratio) - 1.0), 0.0)
-        out = np.zeros(k * k)
-        for a, (ia, va) in enumerate(cols):
-            for ib, vb in cols[a:]:
-                block = np.bincount(ia * k + ib, weights=h_mu * va * vb, minlength=k * k)
-                out += block
-                if ib is not ia:
-                    out += block.reshape(k, k).T.ravel()
-        h = out.reshape(k, k)
-        h[np.diag_indices(k)] += np.bincount(design.i_s, weights=h_ls, minlength=k)
-        h[tx, tx] += np.eye(k - design.tx0) / TX_PRIOR_DB ** 2
-        return h
+        self._log_ndtr = log_ndtr
+        self.cutoff = cutoff
+        self.k = len(design.names)
+        cols = design.columns(lk, logd)
+        heard = lk.heard
+        cell = design.cell()
+        key = np.where(heard, 0, int(cell.max(initial=0)) + 1) + cell
+        # A radix sort where the keys fit 16 bits (a few hundred APs).
+        order = np.argsort(key.astype(np.int16) if key.max(initial=0) < 2 ** 15 else key, kind="stable")
+        key = key[order]
+        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]]) if len(key) else np.zeros(0, dtype=np.int64)
+        self.starts = starts
+        self.counts = np.diff(np.r_[starts, len(key)])
+        first = order[starts]
+        #: Per cell, the parameter of each term, and of sigma; per term, each link's derivative of the mean.
+        self.slots = np.column_stack([ix[first] for ix, _ in cols]).astype(np.int64)
+        self.sigma_slot = design.sigma_slot(first)
+        self.x = np.empty((len(cols), len(key)))
+        for t, (_, v) in enumerate(cols):
+            np.take(v, order, out=self.x[t])
+        self.heard = int(heard.sum())
+        self.rssi = np.take(lk.rssi, order[: self.heard])
+        self._last: tuple[bytes, tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]] | None = None
 
-    return hessian
+    def _mean(self, theta: FloatArray) -> FloatArray:
+        coef = theta[self.slots]
+        out = np.empty(self.x.shape[1])
+        for c, (a, n) in enumerate(zip(self.starts.tolist(), self.counts.tolist(), strict=True)):
+            np.dot(coef[c], self.x[:, a:a + n], out=out[a:a + n])
+        return out
+
+    def _sigma(self, theta: FloatArray) -> FloatArray:
+        out: FloatArray = np.repeat(np.exp(theta[self.sigma_slot]), self.counts)
+        return out
+
+    def _per_cell(self, values: FloatArray) -> FloatArray:
+        """Sums over each cell's links of ``values`` times each term's derivative: (cells, terms)."""
+        out = np.empty((len(self.starts), len(self.x)))
+        for c, (a, n) in enumerate(zip(self.starts.tolist(), self.counts.tolist(), strict=True)):
+            np.dot(self.x[:, a:a + n], values[a:a + n], out=out[c])
+        return out
+
+    def _scatter(self, per_term: FloatArray, per_sigma: FloatArray) -> FloatArray:
+        g: FloatArray = np.bincount(self.slots.ravel(), weights=per_term.ravel(), minlength=self.k).astype(float)
+        g += np.bincount(self.sigma_slot, weights=per_sigma, minlength=self.k)
+        return g
+
+    def _terms(self, theta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Sigma per link, the heard links' residuals r, the others' z, log Phi(z) and phi(z) / Phi(z).
+
+        Newton's method asks for the gradient and the curvature at the same point: the last is kept.
+        """
+        key = theta.tobytes()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        mu, sig = self._mean(theta), self._sigma(theta)
+        h = self.heard
+        r = (self.rssi - mu[:h]) / sig[:h]
+        z = (self.cutoff - mu[h:]) / sig[h:]
+        log_cdf = self._log_ndtr(z)
+        ratio = np.exp(-0.5 * z * z - 0.5 * math.log(2 * math.pi) - log_cdf)
+        out = (sig, r, z, log_cdf, ratio)
+        self._last = (key, out)
+        return out
+
+    def nll(self, theta: FloatArray) -> tuple[float, FloatArray]:
+        """Negative log-likelihood and its gradient (without the offsets' prior)."""
+        if not self.x.shape[1]:
+            return 0.0, np.zeros(self.k)
+        sig, r, z, log_cdf, ratio = self._terms(theta)
+        h = self.heard
+        total = float(np.sum(np.log(sig[:h]) + 0.5 * r * r)) - float(np.sum(log_cdf))
+        grad_mu = np.concatenate([-r / sig[:h], ratio / sig[h:]])
+        grad_ls = np.add.reduceat(np.concatenate([1.0 - r * r, ratio * z]), self.starts)  # d/d log sigma
+        return total, self._scatter(self._per_cell(grad_mu), grad_ls)
+
+    def curvature(self, theta: FloatArray) -> FloatArray:
+        """The likelihood's Hessian, less the cross terms of mean and sigma.
+
+        The mean is linear in RSSI0, n, the losses and the offsets, so their
+        block is X' diag(h) X with h the second derivative per link in its
+        mean: per cell, a dense terms-by-terms product.
+        """
+        k = self.k
+        out = np.zeros((k, k))
+        if not self.x.shape[1]:
+            return out
+        sig, r, z, _, ratio = self._terms(theta)
+        h = self.heard
+        h_mu = np.concatenate([1.0 / sig[:h] ** 2, ratio * (z + ratio) / sig[h:] ** 2])
+        h_ls = np.concatenate([2.0 * r * r, np.maximum(z * ratio * (z * (z + ratio) - 1.0), 0.0)])
+        blocks = np.empty((len(self.starts), len(self.x), len(self.x)))
+        for c, (a, n) in enumerate(zip(self.starts.tolist(), self.counts.tolist(), strict=True)):
+            xc = self.x[:, a:a + n]
+            np.dot(xc * h_mu[a:a + n], xc.T, out=blocks[c])
+        np.add.at(out, (self.slots[:, :, None], self.slots[:, None, :]), blocks)
+        out[np.diag_indices(k)] += np.bincount(self.sigma_slot, weights=np.add.reduceat(h_ls, self.starts),
+                                               minlength=k)
+        return out
 
 
 def _newton(nll: Callable[[FloatArray], tuple[float, FloatArray]], hessian: Callable[[FloatArray], FloatArray],

@@ -93,3 +93,49 @@ def test_known_aps_from_a_file_with_another_root_are_placed_by_lat_lon(tmp_path)
     assert survey_links(survey, [shifted]).dist.tolist() == pytest.approx(survey_links(survey, [ap]).dist.tolist())
     no_level = replace(ap, level=None)
     assert len(survey_links(survey, [no_level]).dist) == 0
+
+
+def _censored_links(rng: np.random.Generator, n: int = 4000, aps: int = 6) -> Links:
+    """Links of ``aps`` APs on two bands, some crossing outline walls, the weakest not heard."""
+    dist = rng.uniform(1.5, 60.0, n)
+    ap = rng.integers(0, aps, n)
+    band = np.where(rng.random(n) < 0.6, "2G4", "5G")
+    kind_walls = np.column_stack([rng.integers(0, 4, n), rng.integers(0, 2, n)]).astype(float)
+    walls, floors = kind_walls.sum(axis=1), rng.integers(0, 2, n).astype(float)
+    tx = rng.normal(0, 3, aps)
+    rssi = (np.where(band == "5G", -40.0, -34.0) - 10 * 2.8 * np.log10(dist) - 4.0 * walls - 15.0 * floors
+            + tx[ap] + rng.normal(0, 5, n))
+    rssi[rssi < -92.0] = np.nan
+    return Links(np.arange(n), ap, band, rssi, dist, walls, floors, kind_walls)
+
+
+def test_censored_fit_curvature_is_the_likelihoods_second_derivative() -> None:
+    # The fit sums its gradient and curvature per (band, AP) cell: they must be the likelihood's own.
+    from osmag_wifi_spec.localization.fitting import _Cells, _Design, detection_cutoff
+
+    lk = _censored_links(np.random.default_rng(3))
+    design = _Design(lk, tx_aps=6, kinds=("outline",))
+    logd = np.log10(np.maximum(lk.dist, 1.0))
+    cells = _Cells(design, lk, logd, detection_cutoff(lk))
+    theta = design.start({}) + np.random.default_rng(4).normal(0, 0.05, len(design.names))
+    _, grad = cells.nll(theta)
+    h = cells.curvature(theta)
+    mean_terms = [i for i, name in enumerate(design.names) if not name.endswith("log_sigma")]
+    for i in mean_terms:
+        step = np.zeros(len(theta))
+        step[i] = 1e-5
+        (up, g_up), (down, g_down) = cells.nll(theta + step), cells.nll(theta - step)
+        assert (up - down) / 2e-5 == pytest.approx(grad[i], rel=1e-4, abs=1e-3)
+        assert ((g_up - g_down) / 2e-5)[mean_terms] == pytest.approx(h[i, mean_terms], rel=1e-4, abs=1e-3)
+
+
+def test_censored_fit_recovers_offsets_and_kinds_on_two_bands() -> None:
+    from osmag_wifi_spec.localization.fitting import censored_fit
+
+    lk = _censored_links(np.random.default_rng(5), n=20000)
+    fit = censored_fit(lk, {}, tx_aps=6, kinds=("outline",))
+    assert fit.bands["5G"].n == pytest.approx(2.8, abs=0.1)
+    assert fit.bands["5G"].rssi0 - fit.bands["2G4"].rssi0 == pytest.approx(-6.0, abs=0.6)
+    assert fit.bands["2G4"].kind_loss["outline"] == pytest.approx(4.0, abs=0.6)
+    assert fit.tx_offset.mean() == pytest.approx(0.0, abs=1e-9)
+    assert np.all(np.isfinite(fit.tx_se)) and np.all(fit.tx_se > 0)
