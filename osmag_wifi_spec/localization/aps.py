@@ -67,6 +67,9 @@ SETTLED_M = 0.05
 F_SCALE_DB = 4.0
 #: The paper's loop runs this many times.
 PAPER_ITERATIONS = 10
+#: An AP's residual correlation (its sigma's inflation) is measured on at most this many of its readings, taken
+#: evenly: the pairs within 2 m grow with the square of a survey's density, their correlation does not.
+CORRELATION_ROWS = 1000
 
 
 @dataclass
@@ -599,11 +602,14 @@ def _path_inflation(links: _Links, res: FloatArray) -> FloatArray:
     """Per AP, (1 + rho) / (1 - rho) for the correlation rho of residuals up to 2 m apart on one level."""
     # One index for all APs: each AP's rows, and each level, shifted far apart so pairs stay within both.
     span = 1e4
-    f = links.fingerprint_xy
-    pos = shapely.points(f[:, 0] + links.ap * span, f[:, 1] + links.fingerprint_level * span)
+    count = np.diff(links.row_start)
+    stride = np.maximum(-(-count // CORRELATION_ROWS), 1)
+    rows = np.flatnonzero((np.arange(len(links.ap)) - links.row_start[links.ap]) % stride[links.ap] == 0)
+    f = links.fingerprint_xy[rows]
+    pos = shapely.points(f[:, 0] + links.ap[rows] * span, f[:, 1] + links.fingerprint_level[rows] * span)
     i, j = shapely.STRtree(pos).query(pos, predicate="dwithin", distance=2.0)
     keep = i < j
-    i, j = i[keep], j[keep]
+    i, j = rows[i[keep]], rows[j[keep]]
     n = links.n_aps
     out = np.ones(n)
     pairs = np.bincount(links.ap[i], minlength=n)

@@ -147,3 +147,27 @@ def test_placement_is_unchanged_on_a_seeded_survey(samples: Path, method: Method
         x, y, level, sigma, evidence, rms = row[1:]
         assert (level, evidence) == (want[2], want[4]), row
         assert [x, y, sigma, rms] == pytest.approx([want[0], want[1], want[3], want[5]], rel=1e-9, abs=1e-9), row
+
+
+def test_a_dense_survey_measures_an_aps_residual_correlation_on_a_sample(monkeypatch: pytest.MonkeyPatch) -> None:
+    # A survey ten times as dense has a hundred times the pairs within 2 m, not another correlation: the
+    # inflation of an AP's sigma comes from an even sample of its readings, and matches all of them.
+    import numpy as np
+
+    from osmag_wifi_spec.localization import aps
+
+    rng = np.random.default_rng(2)
+    n = 6000
+    x = np.sort(rng.uniform(0, 600, n))
+    # Shadowing that varies over a few metres along the path, plus noise of its own at each reading.
+    res = 4 * np.sin(x / 3.0) + 3 * np.sin(x / 1.3 + 1) + rng.normal(0, 3, n)
+    ap = np.repeat([0, 1], n // 2)
+    fields = {name: np.zeros(n) for name in aps._ROW_FIELDS}
+    fields.update(fingerprint=np.arange(n), band=np.full(n, "5G"), fingerprint_xy=np.column_stack([x, np.zeros(n)]),
+                  fingerprint_level=np.ones(n, dtype=np.int64), kind_loss=np.zeros((n, 0)))
+    links = aps._Links(None, None, ap=ap, **fields)  # type: ignore[arg-type]
+    sampled = aps._path_inflation(links, res)
+    monkeypatch.setattr(aps, "CORRELATION_ROWS", 10 ** 9)
+    every = aps._path_inflation(links, res)
+    assert np.all(every > 1.5)  # correlated: the readings are worth fewer than they are
+    assert sampled == pytest.approx(every, rel=0.15)
