@@ -86,10 +86,18 @@ class LinkGeometry:
         level = np.asarray(level, dtype=np.int64).ravel()
         z = np.asarray(z, dtype=float).ravel()
         if len(ap) > LINK_CHUNK:
-            # In slices: the wall count's working arrays (some 100s of bytes a link) grow with the links asked at once.
-            parts = [self.links(ap[k:k + LINK_CHUNK], xy[k:k + LINK_CHUNK], level[k:k + LINK_CHUNK],
-                                z[k:k + LINK_CHUNK]) for k in range(0, len(ap), LINK_CHUNK)]
-            return tuple(np.concatenate([p[i] for p in parts]) for i in range(4))
+            # In slices: the wall count's working arrays (some 100s of bytes a link) grow with the links asked at
+            # once.  Each slice's values go straight into the result.
+            out: tuple[FloatArray, ...] | None = None
+            for k in range(0, len(ap), LINK_CHUNK):
+                part = self.links(ap[k:k + LINK_CHUNK], xy[k:k + LINK_CHUNK], level[k:k + LINK_CHUNK],
+                                  z[k:k + LINK_CHUNK])
+                if out is None:
+                    out = tuple(np.empty((len(ap), *p.shape[1:])) for p in part)
+                for whole, p in zip(out, part, strict=True):
+                    whole[k:k + LINK_CHUNK] = p
+            assert out is not None
+            return out
         a_xy, a_lv, a_z = np.take(self.ap_xy, ap, axis=0), np.take(self.ap_level, ap), np.take(self.ap_z, ap)
         horiz = np.hypot(xy[:, 0] - a_xy[:, 0], xy[:, 1] - a_xy[:, 1])
         dist = np.sqrt(horiz ** 2 + (z - a_z) ** 2)

@@ -183,18 +183,23 @@ def self_calibrate(
     anchor_owner = ap_owner(anchors, readings) if anchors else np.full(len(readings.bssids), -1, dtype=np.int64)
     known = [readings.bssids[i] for i in np.flatnonzero(anchor_owner >= 0)]
     known += [b for a in anchors for b in a.all_bssids()]
-    chains = {}
+    chains: dict[float, _Chain] = {}
     for n in STARTS:
         state = _Chain(survey, walls, readings, anchors, anchor_owner, known, start_model(n), n)
         for _ in range(TRIAL_ROUNDS):
             state.step(standard_errors=False)
             tick(1)
         chains[n] = state
-    best = min(chains.values(), key=lambda c: c.best[0] if c.best is not None else math.inf)
+        # A large survey's links are large: a chain waiting keeps its best round's, and only the best chain so
+        # far keeps any.
+        leader = min(chains.values(), key=_chain_loss)
+        for c in chains.values():
+            c.release_links(keep_best=c is leader)
+    best = min(chains.values(), key=_chain_loss)
     disagreeing = [(c.start, c.rounds[-1].rssi0.get("5G", math.nan), c.fit.loss) for c in chains.values()
                    if c is not best and c.fit is not None and best.fit is not None
                    and abs(c.rounds[-1].rssi0.get("5G", 0.0) - best.rounds[-1].rssi0.get("5G", 0.0)) > DISAGREE_DB]
-    chains = {}  # the others' links are large on a large survey
+    chains = {}
     converged = best.settled
     while not converged and len(best.rounds) < MAX_ROUNDS:
         best.step(standard_errors=False)
@@ -245,6 +250,10 @@ def self_calibrate(
             "the APs, or give some known APs")
     result.contradictions = contradictions
     return result
+
+
+def _chain_loss(chain: _Chain) -> float:
+    return chain.best[0] if chain.best is not None else math.inf
 
 
 def progress_steps() -> int:
@@ -305,6 +314,14 @@ class _Chain:
         else:
             self.stale += 1
         self.settled = (moved <= SETTLED_M and drift <= SETTLED_DB) or self.stale >= STALE_ROUNDS
+
+    def release_links(self, *, keep_best: bool = False) -> None:
+        """Drop the links of the last round (the next builds its own), and unless ``keep_best`` the best round's."""
+        if self.best is None or self.best[5] is not self.links:
+            self.links = _no_links()
+        if self.best is not None and not keep_best:
+            self.links = _no_links()
+            self.best = (*self.best[:5], self.links)
 
     def restore_best(self) -> None:
         """Go back to the round of the lowest loss."""

@@ -71,7 +71,7 @@ def fit_model(
         raise typer.BadParameter(f"{method.value} fits the model to known APs: give them with --aps, or use "
                                  "--method joint", param_hint="--method")
     check_writable(output, overwrite=overwrite, inputs=[survey, aps])
-    m = load_map(survey, written=True, needs="fingerprint", warn=False)
+    m = load_map(survey, written=True, needs="fingerprint", warn=False, keep_bytes=False)  # written back from the file
     aps_map = load_map(aps, needs="AP", warn=False) if aps is not None else None
     found = surveyed_access_points(aps_map) if aps_map is not None else None
     known = found.aps if found is not None else []
