@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import chain
 
 import numpy as np
@@ -56,14 +57,26 @@ class SurveyReadings:
         for none.  Readings without a band count as ``default_band``;
         with ``bands``, only those bands are kept.
         """
-        band = np.where(self.band == "", default_band, self.band)
+        tokens, token = self._band_tokens
+        # Bands by number, in the order of their names: sorting numbers is faster than sorting strings.
+        names, rank = np.unique(np.where(tokens == "", default_band, tokens), return_inverse=True)
+        band = rank.ravel()[token]
         who = owner[self.bssid] if len(self.bssid) else np.zeros(0, dtype=np.int64)
         keep = self.valid & (who >= 0)
         if bands is not None:
-            keep &= np.isin(band, sorted(bands))
+            keep &= np.isin(names, sorted(bands))[band]
         who, fp, band, rssi = who[keep], self.fp[keep], band[keep], self.rssi[keep]
-        order = np.lexsort((-rssi, band, fp, who))
-        who, fp, band, rssi = who[order], fp[order], band[order], rssi[order]
-        first = np.ones(len(who), dtype=bool)
-        first[1:] = (who[1:] != who[:-1]) | (fp[1:] != fp[:-1]) | (band[1:] != band[:-1])
-        return who[first], fp[first], band[first], rssi[first]
+        # One key for (owner, fingerprint, band), strongest first within each.
+        key = (who * (int(fp.max(initial=0)) + 1) + fp) * len(names) + band
+        order = np.lexsort((-rssi, key))
+        key = key[order]
+        first = np.ones(len(key), dtype=bool)
+        first[1:] = key[1:] != key[:-1]
+        pick = order[first]
+        return who[pick], fp[pick], names[band[pick]], rssi[pick]
+
+    @cached_property
+    def _band_tokens(self) -> tuple[npt.NDArray[np.str_], IntArray]:
+        """The distinct band tokens of the readings, and each reading's index into them."""
+        tokens, inverse = np.unique(self.band, return_inverse=True)
+        return tokens, inverse.ravel().astype(np.int64)
