@@ -4,7 +4,7 @@ lxml (libxml2) parses and checks the file.  Every top-level item then gets
 the exact bytes it spans in the file (when each item starts on a line of its
 own, as JOSM writes them), so unchanged items are written back verbatim; the
 items hold views of the file's bytes, so those are in memory once. Commands
-that write little or nothing (validate, info, compact) read with
+that change little or nothing (validate, info, compact, fit-model) read with
 ``keep_bytes=False``: the file is read a slice at a time, and items hold
 where their bytes are in it.
 
