@@ -75,7 +75,7 @@ def calibrate(
         keep_off_openstreetmap(m.document)
     m.document.write(output, overwrite=overwrite)
     if format is OutputFormat.json:
-        typer.echo(json.dumps({"map": str(ap_map), "scans": str(scans), "output": str(output),
+        typer.echo(json.dumps({"map": str(ap_map), "output": str(output),
                                "model": localizer.model.source, **cal.to_json(),
                                "level_temperature": round(stored_temperature, 3),
                                "level_temperature_learned": cal.wrong_levels >= MIN_WRONG_LEVELS,
