@@ -75,3 +75,8 @@ DEFAULT_WINDOW_S, DEFAULT_RADIUS_M, DEFAULT_MAX_SPEED = 4.0, 1.0, 1.5
 WALK_MAX_GAP_S = 60.0
 #: Tracking: the receiver's default top speed (m/s), a brisk walk.
 TRACK_MAX_SPEED = 2.0
+
+#: ``simulate``'s default radio world per band: RSSI at 1 m (dBm), path-loss exponent, loss per wall and
+#: per floor (dB); and the spread of the loss from wall to wall, relative to the band's mean.
+SIMULATED_BANDS = {"5G": (-36.0, 2.4, 6.0, 16.0), "2G4": (-31.0, 2.3, 4.5, 13.0)}
+SIMULATED_WALL_SPREAD = 0.35

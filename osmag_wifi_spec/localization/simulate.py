@@ -30,6 +30,7 @@ import numpy as np
 import numpy.typing as npt
 import shapely
 
+from osmag_wifi_spec.defaults import SIMULATED_BANDS, SIMULATED_WALL_SPREAD
 from osmag_wifi_spec.errors import InsufficientDataError
 from osmag_wifi_spec.io.recording import Recording
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
@@ -56,11 +57,11 @@ class TruthBand:
 
 #: The simulation's truth, per band (channel centre frequencies in MHz).
 TRUTH = {
-    "5G": TruthBand(-36.0, 2.4, 6.0, 16.0, (5180, 5200, 5220, 5240, 5260, 5280, 5300, 5320)),
-    "2G4": TruthBand(-31.0, 2.3, 4.5, 13.0, (2412, 2437, 2462)),
+    "5G": TruthBand(*SIMULATED_BANDS["5G"], (5180, 5200, 5220, 5240, 5260, 5280, 5300, 5320)),
+    "2G4": TruthBand(*SIMULATED_BANDS["2G4"], (2412, 2437, 2462)),
 }
 #: Spread of the per-wall loss, relative to the band's mean wall loss.
-WALL_SPREAD = 0.35
+WALL_SPREAD = SIMULATED_WALL_SPREAD
 
 
 @dataclass(frozen=True)

@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
+from osmag_wifi_spec.defaults import SIMULATED_BANDS, SIMULATED_WALL_SPREAD
 from osmag_wifi_spec.errors import clip
 from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import AllowUpload, MapFile, Output, Overwrite
@@ -16,6 +17,12 @@ if TYPE_CHECKING:
     from osmag_wifi_spec.localization.simulate import Physics, SimulatedSurvey
     from osmag_wifi_spec.model.osmag import OsmAgMap
     from osmag_wifi_spec.model.wifi import AccessPoint
+
+_R0, _N, _WALL, _FLOOR = SIMULATED_BANDS["5G"]
+_R0_2, _N_2, _WALL_2, _FLOOR_2 = SIMULATED_BANDS["2G4"]
+#: How 2.4 GHz follows 5 GHz when a 5 GHz value is given (Physics.of).
+_RELATION = (f"RSSI0 {_R0_2 - _R0:g} dB stronger, n {_N - _N_2:g} lower, wall loss x{_WALL_2 / _WALL:g}, "
+             f"floor loss x{_FLOOR_2 / _FLOOR:g}")
 
 #: Indoor shadowing is 2-12 dB; the bound leaves room for stress tests and stops nonsense such as
 #: 1e300, whose readings would not fit in a tag.
@@ -47,24 +54,24 @@ def simulate(
         "OUT.walk-K.odometry.csv (the path with drift, in a frame of its own).")] = 0,
     rssi0: Annotated[float | None, typer.Option(
         "--rssi0", callback=number_in(-100.0, 0.0, "dBm"), show_default=False,
-        help="5 GHz RSSI at 1 m (dBm; default -36). 2.4 GHz keeps its default relation to 5 GHz in this and "
-        "the next three options: RSSI0 5 dB stronger, n 0.1 lower, wall loss 3/4, floor loss 13/16.")] = None,
+        help=f"5 GHz RSSI at 1 m (dBm; default {_R0:g}). 2.4 GHz keeps its default relation to 5 GHz in this "
+        f"and the next three options: {_RELATION}.")] = None,
     exponent: Annotated[float | None, typer.Option(
         "--exponent", callback=number_in(1.0, 6.0, ""), show_default=False,
-        help="5 GHz path-loss exponent n (default 2.4).")] = None,
+        help=f"5 GHz path-loss exponent n (default {_N:g}).")] = None,
     wall_loss: Annotated[float | None, typer.Option(
         "--wall-loss", callback=number_in(0.0, 40.0, "dB"), show_default=False,
-        help="5 GHz mean loss per wall (dB; default 6).")] = None,
+        help=f"5 GHz mean loss per wall (dB; default {_WALL:g}).")] = None,
     outline_wall_loss: Annotated[float | None, typer.Option(
         "--outline-wall-loss", callback=number_in(0.0, 60.0, "dB"), show_default=False,
         help="5 GHz mean loss per wall of the building's outline (dB; default: --wall-loss), in the same "
         "relation to the other walls' on 2.4 GHz.")] = None,
     wall_spread: Annotated[float, typer.Option(
         "--wall-spread", callback=number_in(0.0, 2.0, ""),
-        help="Spread of the loss from wall to wall, relative to the mean.")] = 0.35,
+        help="Spread of the loss from wall to wall, relative to the mean.")] = SIMULATED_WALL_SPREAD,
     floor_loss: Annotated[float | None, typer.Option(
         "--floor-loss", callback=number_in(0.0, 60.0, "dB"), show_default=False,
-        help="5 GHz loss per floor (dB; default 16).")] = None,
+        help=f"5 GHz loss per floor (dB; default {_FLOOR:g}).")] = None,
     tx_offsets: Annotated[float, typer.Option(
         "--tx-offsets", callback=number_in(0.0, 15.0, "dB"),
         help="Standard deviation of a transmit offset drawn per AP (dB; zero mean over the APs).")] = 0.0,
