@@ -41,6 +41,7 @@ from osmag_wifi_spec.localization.grouping import APIndex, sibling_radios
 from osmag_wifi_spec.localization.links import DEFAULT_RX_HEIGHT_M, LinkGeometry, ap_height
 from osmag_wifi_spec.localization.propagation import MIN_DISTANCE_M, BandModel, PropagationModel
 from osmag_wifi_spec.localization.readings import SurveyReadings
+from osmag_wifi_spec.localization.splits import checkerboard
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WALL_KINDS, WallMap, build_walls
 from osmag_wifi_spec.model.wifi import AccessPoint, in_frame
@@ -884,9 +885,8 @@ def spatial_blocks(xy: FloatArray, level: npt.NDArray[np.int64], block_m: float 
     >>> half.tolist(), len(set(block.tolist()))
     ([1, 0, 1, 1], 3)
     """
-    cells = np.floor(np.asarray(xy, dtype=float) / block_m).astype(np.int64)
     level = np.asarray(level, dtype=np.int64)
-    half: npt.NDArray[np.int64] = (cells[:, 0] + cells[:, 1] + level) % 2
+    cells, half = checkerboard(xy, block_m, 2, level)
     _, block = np.unique(np.column_stack([cells, level]), axis=0, return_inverse=True)
     return block.ravel().astype(np.int64), half
 

@@ -45,6 +45,7 @@ from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.offsets import estimate_offsets
 from osmag_wifi_spec.localization.propagation import PropagationModel
 from osmag_wifi_spec.localization.readings import SurveyReadings
+from osmag_wifi_spec.localization.splits import checkerboard
 from osmag_wifi_spec.model.frame import LocalFrame
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.walls import WallMap, build_walls
@@ -139,10 +140,7 @@ class HeldOut:
 
 def fold_of(fingerprints: Sequence[Fingerprint], folds: int = FOLDS, block_m: float = BLOCK_M) -> npt.NDArray[np.int64]:
     """The fold of each fingerprint: the squares of a ``block_m`` checkerboard on x, y, dealt round the folds."""
-    xy = np.array([[f.x, f.y] for f in fingerprints], dtype=float).reshape(-1, 2)
-    cell = np.floor(xy / block_m).astype(np.int64)
-    out: npt.NDArray[np.int64] = (cell[:, 0] + cell[:, 1]) % folds
-    return out
+    return checkerboard([[f.x, f.y] for f in fingerprints], block_m, folds)[1]
 
 
 def held_out(

@@ -134,3 +134,23 @@ def block_labels(xy: npt.NDArray[np.float64], k: int) -> IntArray:
         _, raw = kmeans2(xy, k, minit="++", seed=np.random.default_rng(SPLIT_SEED))
     _, labels = np.unique(raw, return_inverse=True)
     return labels.astype(np.int64)
+
+
+def checkerboard(xy: npt.ArrayLike, block_m: float, folds: int = 2, level: npt.ArrayLike | None = None
+                 ) -> tuple[IntArray, IntArray]:
+    """The square of a ``block_m`` checkerboard each position lies in, and its fold: the squares dealt round.
+
+    The squares are (column, row) pairs, and with ``level`` (per position)
+    one set a level, the fold shifting by one square a level, so that the
+    folds alternate up a building too.
+
+    Examples
+    --------
+    >>> cell, fold = checkerboard([[1.0, 1], [11, 1], [11, 11], [2, 3]], 10.0)
+    >>> fold.tolist(), cell.tolist()
+    ([0, 1, 0, 0], [[0, 0], [1, 0], [1, 1], [0, 0]])
+    """
+    cell = np.floor(np.asarray(xy, dtype=float).reshape(-1, 2) / block_m).astype(np.int64)
+    shift = np.zeros(len(cell), dtype=np.int64) if level is None else np.asarray(level, dtype=np.int64)
+    fold: IntArray = (cell[:, 0] + cell[:, 1] + shift) % folds
+    return cell, fold
