@@ -419,33 +419,9 @@ class _Design:
         self.names.append(name)
         return len(self.names) - 1
 
-    @property
-    def i_r0(self) -> npt.NDArray[np.int64]:
-        return self._r0[self.code]
-
-    @property
-    def i_n(self) -> npt.NDArray[np.int64]:
-        return self._n[self.code]
-
-    @property
-    def i_w(self) -> npt.NDArray[np.int64]:
-        return self._w[self.code]
-
-    @property
-    def i_f(self) -> npt.NDArray[np.int64]:
-        return self._f[self.code]
-
-    @property
-    def i_s(self) -> npt.NDArray[np.int64]:
-        return self._s[self.code]
-
-    @property
-    def kind_terms(self) -> list[tuple[npt.NDArray[np.int64], FloatArray]]:
-        return [(t[self.code], x) for t, x in self._kind_terms]
-
-    @property
-    def i_tx(self) -> npt.NDArray[np.int64] | None:
-        return self.tx0 + self.ap if self.tx_aps else None
+    def _per_link(self, table: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+        """Each link's slot from ``table``, a slot per band."""
+        return table[self.code]
 
     def sigma_slot(self, rows: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         """The log-sigma slot of each of ``rows``."""
@@ -458,11 +434,12 @@ class _Design:
 
     def columns(self, lk: Links, logd: FloatArray) -> list[tuple[npt.NDArray[np.int64], FloatArray]]:
         """(slot per link, derivative of the mean in that slot) of every term of the mean."""
-        cols = [(self.i_r0, np.ones(len(lk))), (self.i_n, -10.0 * logd), (self.i_w, -self.x_w),
-                (self.i_f, -lk.floors)]
-        cols += [(ix, -x) for ix, x in self.kind_terms]
-        if (i_tx := self.i_tx) is not None:
-            cols.append((i_tx, np.ones(len(lk))))
+        slot = self._per_link
+        cols = [(slot(self._r0), np.ones(len(lk))), (slot(self._n), -10.0 * logd), (slot(self._w), -self.x_w),
+                (slot(self._f), -lk.floors)]
+        cols += [(slot(table), -x) for table, x in self._kind_terms]
+        if self.tx_aps:
+            cols.append((self.tx0 + self.ap, np.ones(len(lk))))
         return cols
 
     def bounds(self) -> tuple[FloatArray, FloatArray]:
@@ -492,12 +469,13 @@ class _Design:
 
     def mean(self, theta: FloatArray, logd: FloatArray, links: Links) -> FloatArray:
         """Model RSSI of each link."""
-        out: FloatArray = (theta[self.i_r0] - 10.0 * theta[self.i_n] * logd - theta[self.i_w] * self.x_w
-                           - theta[self.i_f] * links.floors)
-        for ix, x in self.kind_terms:
-            out = out - theta[ix] * x
-        if (i_tx := self.i_tx) is not None:
-            out = out + theta[i_tx]
+        per_link = [theta[t][self.code] for t in (self._r0, self._n, self._w, self._f)]
+        out: FloatArray = (per_link[0] - 10.0 * per_link[1] * logd - per_link[2] * self.x_w
+                           - per_link[3] * links.floors)
+        for table, x in self._kind_terms:
+            out = out - theta[table][self.code] * x
+        if self.tx_aps:
+            out = out + theta[self.tx0 + self.ap]
         return out
 
     def pinned(self, theta: FloatArray) -> set[str]:
