@@ -14,7 +14,7 @@ Prints, for the issue's targets:
   given, then ``localize-aps``), on several seeds and in a second world with
   other physics (8 dB shadowing); causal without and
   with odometry (``simulate --walks``'s: true steps with 3 % scale error and
-  5 cm noise, rotated by an unknown heading), and smoothed;
+  5 cm noise, rotated by an unknown heading), and smoothed without and with odometry;
 * the median time of one update on the real AP map, the share of errors
   within sigma_m, and a kidnapping test (the receiver jumps mid-walk; scans
   until the track is back within 3 m).
@@ -49,7 +49,7 @@ SPEED = 0.7
 PERIOD_S = 2.0
 WALK = 40
 SKIP = 5  # the issue's simulated targets count errors after the first 5 scans of a walk
-NAMES = ("single", "causal", "smoothed", "odometry")
+NAMES = ("single", "causal", "smoothed", "odometry", "odometry smoothed")
 
 
 def stats(e: list[float] | np.ndarray) -> str:
@@ -148,16 +148,28 @@ def located_alone(loc: Localizer, scans: list[Scan]) -> list:
     return out
 
 
-def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int) -> dict[str, Localizer]:
+def cached_ap_map(cache: Path | None, world: int, seed: int, sigma: float) -> OsmAgMap:
+    """:func:`world_ap_map`, kept in ``cache`` (one directory a world and seed) when given."""
+    if cache is None:
+        with tempfile.TemporaryDirectory() as tmp:
+            return world_ap_map(seed, sigma, Path(tmp))
+    d = cache / f"w{world}-s{seed}"
+    if not (d / "aps.osm").is_file():
+        d.mkdir(parents=True, exist_ok=True)
+        world_ap_map(seed, sigma, d)
+    return OsmAgMap.from_document(read_map_document(d / "aps.osm"), warn=False)
+
+
+def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int,
+              cache: Path | None = None) -> dict[str, Localizer]:
     """Print the table of each world; return the AP-map localizer of each world's first seed."""
     default = simulate.TRUTH
     first: dict[str, Localizer] = {}
-    for world, (physics, sigma) in WORLDS.items():
+    for k, (world, (physics, sigma)) in enumerate(WORLDS.items()):
         simulate.TRUTH = physics or default
         print(f"simulated walks, {world}: {walks} walks of {WALK} scans a seed, errors after the first {SKIP}:")
         for seed in seeds:
-            with tempfile.TemporaryDirectory() as tmp:
-                loc = Localizer(world_ap_map(seed, sigma, Path(tmp)))
+            loc = Localizer(cached_ap_map(cache, k, seed, sigma))
             first.setdefault(world, loc)
             motion = MotionModel(loc)
             ws = sim_walks(base, truth_map, seed, sigma, walks)
@@ -167,15 +179,15 @@ def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int)
             for w in ws:
                 single = located_alone(loc, w.scans)
                 causal, smoothed = track(loc, motion, w)
-                odo, _ = track(loc, motion, w, odometry=True)
+                odo, odo_smoothed = track(loc, motion, w, odometry=True)
                 for name, fixes in (("single", single), ("causal", causal), ("smoothed", smoothed),
-                                    ("odometry", odo)):
+                                    ("odometry", odo), ("odometry smoothed", odo_smoothed)):
                     e, lv, wi = errors(fixes, w)
                     for acc, v in zip(res[name], (e, lv, wi), strict=True):
                         acc.extend(v)  # type: ignore[arg-type]
             print(f"  seed {seed}:")
             for name, (e, lv, wi) in res.items():
-                print(f"    {name:<9} {stats(e)}  level {np.mean(lv):6.1%}  within sigma {np.mean(wi):4.0%}")
+                print(f"    {name:<17} {stats(e)}  level {np.mean(lv):6.1%}  within sigma {np.mean(wi):4.0%}")
     simulate.TRUTH = default
     return first
 
@@ -223,6 +235,8 @@ def main() -> None:
     ap.add_argument("--walks", type=int, default=10, help="simulated walks per seed")
     ap.add_argument("--skip-real", action="store_true", help="leave out the real data's table")
     ap.add_argument("--skip-sim", action="store_true", help="leave out the simulated walks and kidnapping")
+    ap.add_argument("--cache", type=Path,
+                    help="keep the simulated AP maps here (they depend on the offline phase's code)")
     args = ap.parse_args()
     if not (DATA / "AP_MAP.osm").is_file():
         raise SystemExit(f"needs the real data in {DATA}")
@@ -230,7 +244,7 @@ def main() -> None:
     base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
     loc = Localizer(ap_map) if args.skip_real else real(ap_map)
     if not args.skip_sim:
-        worlds = simulated(base, ap_map, args.seeds, args.walks)
+        worlds = simulated(base, ap_map, args.seeds, args.walks, args.cache)
         for name, world_loc in worlds.items():
             kidnap(name, world_loc, base, ap_map, args.seeds[0])
     speed(loc, base, ap_map)

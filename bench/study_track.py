@@ -14,7 +14,15 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``still``, ``vel1``: the belief moved by none (the tracker before its velocity prior) or all of
   the recent fixes' velocity before it spreads, instead of half;
 * ``res05``, ``res1``: smoothing twice, the second pass moving the belief by half or all of the
-  first pass's velocity instead of the filter's.
+  first pass's velocity instead of the filter's;
+* ``t07``: the causal filter's likelihood raised to the power 0.7 (with ``--odometry``);
+* ``odo005``: the odometry's declared noise 0.05 m a step instead of 0.1 (with ``--odometry``).
+
+``--odometry`` gives the simulated walks' odometry to the tracker.  ``correlation`` prints the
+correlation of single-scan position errors between scans ``lag`` apart in a walk, which
+``tracking.SHARED_ERROR`` stands for:
+
+    python bench/study_track.py correlation --seeds 3 4
 
 ``--every 5`` keeps every fifth scan of the simulated walks (scans 10 s and about 7 m apart, as
 the real walks' median), errors after the first scan; otherwise errors after the first 5, as in
@@ -30,13 +38,13 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from bench_track import DATA, WORLDS, SimWalk, errors, sim_walks, world_ap_map
+from bench_track import DATA, WORLDS, SimWalk, errors, located_alone, sim_walks, world_ap_map
 
 import osmag_wifi_spec.localization.evaluate as evaluate_module
 import osmag_wifi_spec.localization.tracking as tracking
 from osmag_wifi_spec.io import read_map_document
 from osmag_wifi_spec.localization import simulate
-from osmag_wifi_spec.localization.evaluate import evaluate_walks, evaluate_walks_cv
+from osmag_wifi_spec.localization.evaluate import evaluate_walks, evaluate_walks_cv, scan_of
 from osmag_wifi_spec.localization.localizer import Evidence, Fix, Localizer
 from osmag_wifi_spec.localization.walks import split_walks
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -46,11 +54,14 @@ Default = tracking.Tracker
 
 
 def variant(mode_m: float | None = None, spread: Callable[[float, float], float] | None = None,
-            temper: float = 1.0, velocity_gain: float = tracking.VELOCITY_GAIN) -> type[tracking.Tracker]:
+            temper: float = 1.0, velocity_gain: float = tracking.VELOCITY_GAIN,
+            **options: float) -> type[tracking.Tracker]:
     class Variant(Default):  # type: ignore[misc, valid-type]
         def __init__(self, *args, **kw) -> None:  # type: ignore[no-untyped-def]
             kw.setdefault("temper", temper)
             kw.setdefault("velocity_gain", velocity_gain)
+            for k, v in options.items():
+                kw.setdefault(k, v)
             super().__init__(*args, **kw)
 
         def spread_rms(self, dt: float) -> float:
@@ -114,6 +125,8 @@ VARIANTS = {
     "res1": resmooth(1.0),
     "still": variant(velocity_gain=0.0),
     "vel1": variant(velocity_gain=1.0),
+    "t07": variant(temper=0.7),
+    "odo005": variant(odometry_noise_m=0.05),
 }
 
 
@@ -137,7 +150,51 @@ def real(names: list[str]) -> None:
         print(f"real {name:<7} " + "  ".join(out), flush=True)
 
 
-def sim(names: list[str], world: int, seeds: list[int], walks: int, every: int, cache: Path | None) -> None:
+def _aps(world: int, seed: int, sigma: float, cache: Path | None) -> OsmAgMap:
+    tmp = (cache or Path("/tmp")) / f"study_track-w{world}-s{seed}"
+    tmp.mkdir(parents=True, exist_ok=True)
+    return (OsmAgMap.from_document(read_map_document(tmp / "aps.osm"), warn=False)
+            if (tmp / "aps.osm").is_file() else world_ap_map(seed, sigma, tmp))
+
+
+def _correlation(walk_errors: list[np.ndarray], lag: int) -> float:
+    """Correlation of the error vectors of scans ``lag`` apart, over all walks."""
+    pairs = [(e[:-lag], e[lag:]) for e in walk_errors if len(e) > lag]
+    num = sum(float(np.sum(a * b)) for a, b in pairs)
+    a2 = sum(float(np.sum(a * a)) for a, _ in pairs)
+    b2 = sum(float(np.sum(b * b)) for _, b in pairs)
+    return num / math.sqrt(a2 * b2) if a2 > 0 and b2 > 0 else math.nan
+
+
+def correlation(seeds: list[int], walks: int, cache: Path | None) -> None:
+    """Correlation of single-scan errors along walks: the real ones and simulated ones of both worlds."""
+    lags = (1, 2, 3, 5, 8)
+    loc = Localizer(OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False))
+    tests = in_frame(OsmAgMap.from_document(read_map_document(DATA / "FingerprintedAreas.osm"),
+                                            warn=False).fingerprints, loc.frame)
+    errs = []
+    for w in split_walks(tests):
+        fixes = [loc.locate(scan_of(fp)) for fp in w]
+        errs.append(np.array([[f.x - fp.x, f.y - fp.y] for f, fp in zip(fixes, w, strict=True)]))
+    print("real walks, AP_MAP.osm, lag " + "  ".join(f"{j}: {_correlation(errs, j):.2f}" for j in lags))
+    base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
+    truth = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False)
+    default = simulate.TRUTH
+    for world, (physics, sigma) in enumerate(WORLDS.values()):
+        simulate.TRUTH = physics or default
+        for seed in seeds:
+            loc = Localizer(_aps(world, seed, sigma, cache))
+            errs = []
+            for w in sim_walks(base, truth, seed, sigma, walks):
+                fixes = located_alone(loc, w.scans)
+                errs.append(np.array([[f.x - x, f.y - y] for f, (x, y) in zip(fixes, w.xy, strict=True)]))
+            print(f"world {world} seed {seed}, lag (2 s a scan) "
+                  + "  ".join(f"{j}: {_correlation(errs, j):.2f}" for j in lags), flush=True)
+    simulate.TRUTH = default
+
+
+def sim(names: list[str], world: int, seeds: list[int], walks: int, every: int, cache: Path | None,
+        odometry: bool = False) -> None:
     base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
     truth = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False)
     physics, sigma = list(WORLDS.values())[world]
@@ -145,11 +202,7 @@ def sim(names: list[str], world: int, seeds: list[int], walks: int, every: int, 
     simulate.TRUTH = physics or default
     period, skip = 2.0 * every, (1 if every > 1 else 5)
     for seed in seeds:
-        tmp = (cache or Path("/tmp")) / f"study_track-w{world}-s{seed}"
-        tmp.mkdir(parents=True, exist_ok=True)
-        aps = (OsmAgMap.from_document(read_map_document(tmp / "aps.osm"), warn=False)
-               if (tmp / "aps.osm").is_file() else world_ap_map(seed, sigma, tmp))
-        loc = Localizer(aps)
+        loc = Localizer(_aps(world, seed, sigma, cache))
         motion = tracking.MotionModel(loc)
         ws = [SimWalk(w.xy[::every], w.level[::every], w.scans[::every], w.odometry[::every])
               for w in sim_walks(base, truth, seed, sigma, walks)]
@@ -157,10 +210,11 @@ def sim(names: list[str], world: int, seeds: list[int], walks: int, every: int, 
             res: dict[str, list[float]] = {"causal": [], "smoothed": []}
             for w in ws:
                 tr = VARIANTS[name](loc, motion=motion)
-                causal = [tr.update(s, k * period) for k, s in enumerate(w.scans)]
+                causal = [tr.update(s, k * period, tracking.Odometry(*(w.odometry[k] - w.odometry[k - 1]).tolist())
+                                    if odometry and k else None) for k, s in enumerate(w.scans)]
                 for key, fixes in (("causal", causal), ("smoothed", tr.smooth())):
                     res[key] += errors(fixes, w, skip)[0]
-            print(f"world {world} seed {seed} every {every} {name:<7} "
+            print(f"world {world} seed {seed} every {every}{' odometry' if odometry else ''} {name:<7} "
                   + "  ".join(f"{k} {np.mean(v):5.2f} / {np.percentile(v, 95):5.2f}" for k, v in res.items()),
                   flush=True)
     simulate.TRUTH = default
@@ -168,18 +222,21 @@ def sim(names: list[str], world: int, seeds: list[int], walks: int, every: int, 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("part", choices=["real", "sim"])
+    ap.add_argument("part", choices=["real", "sim", "correlation"])
     ap.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=list(VARIANTS))
     ap.add_argument("--world", type=int, default=0, choices=[0, 1])
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4])
     ap.add_argument("--walks", type=int, default=6)
     ap.add_argument("--every", type=int, default=1, help="keep every n-th scan of the simulated walks")
+    ap.add_argument("--odometry", action="store_true", help="give the simulated walks' odometry to the tracker")
     ap.add_argument("--cache", type=Path, help="directory for the simulated AP maps (default /tmp)")
     args = ap.parse_args()
     if args.part == "real":
         real(args.variants)
+    elif args.part == "correlation":
+        correlation(args.seeds, args.walks, args.cache)
     else:
-        sim(args.variants, args.world, args.seeds, args.walks, args.every, args.cache)
+        sim(args.variants, args.world, args.seeds, args.walks, args.every, args.cache, args.odometry)
 
 
 if __name__ == "__main__":

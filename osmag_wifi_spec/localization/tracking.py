@@ -66,20 +66,20 @@ DEFAULT_MIX = 0.02
 #: share shadowing, so they are not independent evidence (chosen on simulated walks, bench_track.py).
 TEMPER = 1.0
 SMOOTH_TEMPER = 0.7
-#: Factors on the posterior's sigma (over the localizer's own ``fix_sigma_scale``): fusing correlated
-#: scans narrows the posterior more than the errors shrink.  The ratio of the 63 % quantile of
-#: error / sigma_m of tracked fixes to that of single scans, on simulated walks (bench_track.py study).
-FILTER_SIGMA_SCALE = 1.4
-SMOOTH_SIGMA_SCALE = 1.2
+#: Correlation of the position errors of a walk's neighbouring scans located alone: they hear the same
+#: APs through the same walls, so the map's AP position and model errors are in all of them.  Fusing n
+#: scans of error variance s² and correlation rho leaves s² (rho + (1 - rho) / n), not s² / n
+#: (measured on real and simulated walks: bench/study_track.py correlation).
+SHARED_ERROR = 0.5
 #: Without odometry the belief moves by this share of the velocity of the recent fixes before it
 #: spreads (a damped constant-velocity prior; chosen on simulated walks of seeds 3-4, bench/study_track.py).
 VELOCITY_GAIN = 0.5
 #: The recent fixes: those of the last this many seconds on the latest fix's level.
 VELOCITY_WINDOW_S = 20.0
-#: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
-ODOMETRY_DRIFT = 0.15
-#: The least spread after an odometry shift (m): the odometry's drift and the grid's rounding.
-ODOMETRY_MIN_SPREAD_M = 1.5
+#: The odometry's declared noise: its error per metre travelled (m/m, along the step) and per step
+#: (m, on each axis).  Wheel odometry drifts by a few per cent; both are settable.
+ODOMETRY_DRIFT = 0.05
+ODOMETRY_NOISE_M = 0.1
 #: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
 MIN_HEADING_SPREAD_M = 3.0
 
@@ -91,9 +91,10 @@ class TrackFix(Fix):
     t: float = 0.0
 
     @classmethod
-    def at(cls, fix: Fix, t: float, sigma_scale: float = 1.0) -> TrackFix:
-        """``fix`` at time ``t``, its covariance scaled by ``sigma_scale`` squared."""
+    def at(cls, fix: Fix, t: float, sigma_m: float | None = None) -> TrackFix:
+        """``fix`` at time ``t``, its covariance scaled to ``sigma_m`` (default: as it is)."""
         values = {f.name: getattr(fix, f.name) for f in fields(Fix)}
+        sigma_scale = 1.0 if sigma_m is None or fix.sigma_m <= 0 else sigma_m / fix.sigma_m
         k = sigma_scale * sigma_scale
         values["cov"] = tuple(tuple(v * k for v in row) for row in fix.cov)
         values["sigma_m"] = fix.sigma_m * sigma_scale
@@ -135,6 +136,27 @@ class MotionModel:
         #: Mean squared displacement per application (m²), measured over MAX_STEPS from spread-out
         #: starts: rooms and corridors confine the spread below the kernel's own step.
         self.step_ms = _confined_step(self.p, xy)
+        self._levels, self._level_index = np.unique(level, return_inverse=True)
+        rows = [np.flatnonzero(self._level_index == k) for k in range(len(self._levels))]
+        # Per level, contiguous: x, y and x² + y² of its candidates (a weighted spread is then two dot products).
+        self._rows = [(r, np.ascontiguousarray(xy[r].T), np.sum(xy[r] ** 2, axis=1)) for r in rows]
+        self._cell_var = localizer.grid_m ** 2 / 12.0
+        self._scale = localizer.model.fix_sigma_scale
+
+    def own_fix(self, loglik: FloatArray) -> tuple[float, float, float]:
+        """x, y and sigma_m of a scan located alone: as :meth:`Localizer.fix_of` gives them, without its extras.
+
+        The level of most mass, the mean and spread on it (a grid cell's own
+        spread and the localizer's ``fix_sigma_scale`` included).
+        """
+        post = np.exp(loglik - loglik.max())
+        rows, xy, r2 = self._rows[int(np.argmax(np.bincount(self._level_index, weights=post,
+                                                            minlength=len(self._levels))))]
+        w = post[rows]
+        w /= w.sum()
+        x, y = float(xy[0] @ w), float(xy[1] @ w)
+        var = max(float(r2 @ w) - x * x - y * y, 0.0) + 2.0 * self._cell_var
+        return x, y, math.sqrt(var) * self._scale
 
     def steps(self, rms_m: float) -> tuple[int, float]:
         """Kernel applications for a spread of RMS ``rms_m``, and the share left to spread evenly."""
@@ -150,6 +172,8 @@ class _Step:
 
     t: float
     evidence: Evidence
+    #: The scan's own fix's sigma_m (located alone; None without a reading of a map AP).
+    single_sigma: float | None
     m: int
     jump: float
     shift: _Shift | None
@@ -175,13 +199,19 @@ class Tracker:
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
-                 history: bool = True, velocity_gain: float = VELOCITY_GAIN) -> None:
+                 history: bool = True, velocity_gain: float = VELOCITY_GAIN,
+                 odometry_drift: float = ODOMETRY_DRIFT, odometry_noise_m: float = ODOMETRY_NOISE_M) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
             raise OsmAgParameterError(f"mix {mix:g}: give 0 to below 1", param="mix")
         if not 0.0 <= velocity_gain <= 1.0:
             raise OsmAgParameterError(f"velocity_gain {velocity_gain:g}: give 0 to 1", param="velocity_gain")
+        for name, v in (("odometry_drift", odometry_drift), ("odometry_noise_m", odometry_noise_m)):
+            if not (math.isfinite(v) and v >= 0):
+                raise OsmAgParameterError(f"{name} {v:g}: give 0 or more", param=name)
+        self.odometry_drift = odometry_drift
+        self.odometry_noise_m = odometry_noise_m
         self.localizer = localizer
         self.max_speed = max_speed
         self.mix = mix
@@ -195,8 +225,12 @@ class Tracker:
         self._steps: list[_Step] = []
         self._belief: npt.NDArray[np.float32] | None = None
         self._odo_path: list[tuple[float, float]] = []  # the odometry's positions, in its frame
-        self._fix_path: list[tuple[float, float]] = []
+        self._fix_path: list[tuple[float, float, float]] = []  # (x, y, weight) of the scans' own fixes
+        self._odo_at_fix: list[tuple[float, float]] = []  # the odometry's position at each of those
         self._heading: float | None = None
+        self._heading_var = 0.0  # the heading estimate's variance (rad²)
+        self._carry = np.zeros(2)  # the part of the odometry's path not yet moved on the grid (m)
+        self._owed = 0.0  # the odometry's drift not yet spread by the kernel (mean squared displacement, m²)
         self._cells: _Cells | None = None
 
     @property
@@ -212,7 +246,11 @@ class Tracker:
         self._recent.clear()
         self._odo_path.clear()
         self._fix_path.clear()
+        self._odo_at_fix.clear()
         self._heading = None
+        self._heading_var = 0.0
+        self._carry = np.zeros(2)
+        self._owed = 0.0
 
     def update(self, scan: Scan, t: float, odometry: Odometry | None = None) -> TrackFix:
         """The fix of ``scan``, taken at ``t`` seconds, from this and the earlier scans only.
@@ -227,23 +265,26 @@ class Tracker:
             dt = t - self._last_t
             if dt < 0:
                 raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._last_t:g} s", param="t")
-            rms = self.spread_rms(dt)
+            m, rest = self.motion.steps(self.spread_rms(dt))
             if odometry is not None:
                 shift = self._odometry_shift(odometry)
                 if shift is not None:
-                    rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), ODOMETRY_MIN_SPREAD_M)
+                    m, rest = self._odometry_steps(odometry), 0.0
             elif (d := self.drift(dt)) is not None:
                 shift = self._shift_by(d)
-            m, rest = self.motion.steps(rms)
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
-        step = _Step(t, ev, m, jump, shift)
-        self._belief = self._filter(self._belief, step, self.temper)
+        own = self.motion.own_fix(ev.loglik) if ev.observations else None
+        # With odometry the belief keeps every scan (nothing diffuses it away), so each is discounted by
+        # the share of its error the others have too.
+        power = self.temper if shift is None or odometry is None else min(self.temper, 1.0 - SHARED_ERROR)
+        step = _Step(t, ev, None if own is None else own[2], m, jump, shift)
+        self._belief = self._filter(self._belief, step, power)
         self._last_t = t
         if self.history:
             self._steps.append(step)
-        fix = TrackFix.at(self.fix_of(ev, _log(self._belief)), t, FILTER_SIGMA_SCALE)
+        fix = self._tracked(self.fix_of(ev, _log(self._belief)), step, power)
         if odometry is not None:
-            self._learn_heading(odometry, fix)
+            self._learn_heading(odometry, own)
         self._recent = [r for r in self._recent if t - r[0] <= VELOCITY_WINDOW_S and r[3] == fix.level]
         self._recent.append((t, fix.x, fix.y, fix.level))
         return fix
@@ -275,7 +316,7 @@ class Tracker:
             st = self._steps[k]
             post = filtered[k] * beta
             post /= post.sum()
-            out.append(TrackFix.at(self.fix_of(st.evidence, _log(post)), st.t, SMOOTH_SIGMA_SCALE))
+            out.append(self._tracked(self.fix_of(st.evidence, _log(post)), st, self.smooth_temper))
             if k == 0:
                 break
             # beta_{k-1} = T_k (lik_k * beta_k); T_k shifts by the odometry, then diffuses, or jumps anywhere.
@@ -319,6 +360,20 @@ class Tracker:
 
     # -- steps ----------------------------------------------------------------------
 
+    @staticmethod
+    def _tracked(fix: Fix, step: _Step, temper: float) -> TrackFix:
+        """``fix`` of the belief with an honest ``sigma_m``: the shared part of the scans' errors kept.
+
+        The belief is the product of the scans' likelihoods (each to the power ``temper``): its
+        spread, times ``sqrt(temper)``, is that of n independent scans' mean (the localizer's
+        ``fix_sigma_scale`` is in both).  Their errors are correlated by :data:`SHARED_ERROR`, so
+        the mean's variance is that share of one scan's own variance plus the rest of the
+        belief's.  A scan without readings shares the belief's.
+        """
+        own = fix.sigma_m if step.single_sigma is None else step.single_sigma
+        var = (1.0 - SHARED_ERROR) * temper * fix.sigma_m ** 2 + SHARED_ERROR * own ** 2
+        return TrackFix.at(fix, step.t, math.sqrt(var))
+
     def _filter(self, belief: npt.NDArray[np.float32] | None, step: _Step,
                 temper: float) -> npt.NDArray[np.float32]:
         """The belief after ``step``'s motion and scan."""
@@ -338,35 +393,73 @@ class Tracker:
         return ((1.0 - jump) * b + jump / len(b)).astype(np.float32)
 
     def _odometry_shift(self, odo: Odometry) -> _Shift | None:
-        """Where each candidate's mass goes by the odometry step in the map, once the heading is known."""
+        """Where each candidate's mass goes by the odometry step in the map, once the heading is known.
+
+        Whole grid cells, the remainder carried to the next step: the belief
+        keeps the odometry's shape exactly (within half a cell), where
+        splitting the mass between cells would blur it by up to a quarter
+        cell² a step, far more than the odometry drifts.
+        """
         if self._heading is None:
             return None
         c, s = math.cos(self._heading), math.sin(self._heading)
-        return self._shift_by(np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy]))
+        if self._cells is None:
+            self._cells = _Cells(self.localizer)
+        g = self._cells.grid_m
+        total = self._carry + np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
+        cells = np.round(total / g)
+        self._carry = total - cells * g
+        return _Shift.whole(self._cells, cells.astype(np.int64))
+
+    def _odometry_steps(self, odo: Odometry) -> int:
+        """Kernel applications owed to the odometry's drift over this step.
+
+        The declared drift and noise and the heading's uncertainty add up to a
+        mean squared displacement; the kernel is applied once each time that
+        reaches one application's (the rest is carried), so the belief spreads
+        as the odometry's error grows and no faster.
+        """
+        d2 = odo.dx * odo.dx + odo.dy * odo.dy
+        self._owed += (self.odometry_drift ** 2 + self._heading_var) * d2 + 2.0 * self.odometry_noise_m ** 2
+        m = int(min(self._owed // max(self.motion.step_ms, 1e-9), MAX_STEPS))
+        self._owed -= m * self.motion.step_ms
+        return m
 
     def _shift_by(self, d: FloatArray) -> _Shift:
         if self._cells is None:
             self._cells = _Cells(self.localizer)
         return _Shift.of(self._cells, d)
 
-    def _learn_heading(self, odo: Odometry, fix: TrackFix) -> None:
-        """Estimate the odometry's rotation: the odometry path against the fixes' path (2-D Procrustes).
+    def _learn_heading(self, odo: Odometry, fix: tuple[float, float, float] | None) -> None:
+        """Estimate the odometry's rotation: its path against the scans' own fixes (weighted 2-D Procrustes).
 
         Whole paths, not single steps: a step is shorter than a fix's error,
-        a path of several steps is not.
+        a path of several steps is not.  The scans' own fixes, not the
+        tracked ones: those already follow the estimated heading, so a wrong
+        first estimate would confirm itself.  Each fix weighs by its 1/sigma².
         """
         last = self._odo_path[-1] if self._odo_path else (0.0, 0.0)
-        self._odo_path.append((last[0] + odo.dx, last[1] + odo.dy))
-        self._fix_path.append((fix.x, fix.y))
-        o = np.array(self._odo_path)
-        f = np.array(self._fix_path)
-        o = o - o.mean(axis=0)
-        f = f - f.mean(axis=0)
-        if len(o) < 3 or math.sqrt(float(np.mean(np.sum(o * o, axis=1)))) < MIN_HEADING_SPREAD_M:
+        here = (last[0] + odo.dx, last[1] + odo.dy)
+        self._odo_path.append(here)
+        if fix is None:
             return
-        cross = float(np.sum(o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
-        dot = float(np.sum(o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
+        self._fix_path.append((fix[0], fix[1], 1.0 / max(fix[2], 0.1) ** 2))
+        self._odo_at_fix.append(here)
+        f = np.array(self._fix_path)
+        w = f[:, 2] / f[:, 2].sum()
+        o = np.array(self._odo_at_fix)
+        o = o - w @ o
+        f = f[:, :2] - w @ f[:, :2]
+        if len(o) < 3 or math.sqrt(float(w @ np.sum(o * o, axis=1))) < MIN_HEADING_SPREAD_M:
+            return
+        cross = float(w @ (o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
+        dot = float(w @ (o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
         self._heading = math.atan2(cross, dot)
+        # Its variance: the fixes' scatter about the turned path (per axis) over the path's spread.
+        c, s = math.cos(self._heading), math.sin(self._heading)
+        res = f - o @ np.array([[c, s], [-s, c]])
+        n_eff = 1.0 / float(np.sum(w * w))
+        self._heading_var = float(w @ np.sum(res * res, axis=1)) / 2.0 / n_eff / float(w @ np.sum(o * o, axis=1))
 
 
 class _Cells:
@@ -424,6 +517,15 @@ class _Shift:
         target = np.concatenate([target, stuck])
         weight = np.concatenate([weight / np.maximum(total[source[:len(weight)]], 1e-12), np.ones(len(stuck))])
         return cls(source, target, weight.astype(np.float32))
+
+    @classmethod
+    def whole(cls, cells: _Cells, step: npt.NDArray[np.int64]) -> _Shift:
+        """Each candidate's mass moved by ``step`` whole cells; where that is off the map it stays."""
+        ij = np.round(cells.xy / cells.grid_m).astype(np.int64)
+        target = cells.at(ij[:, 0] + step[0], ij[:, 1] + step[1])
+        source = np.arange(len(target))
+        target = np.where(target >= 0, target, source)
+        return cls(source, target, np.ones(len(target), dtype=np.float32))
 
     def forward(self, b: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         out: npt.NDArray[np.float32] = np.bincount(self.target, weights=b[self.source] * self.weight,

@@ -10,6 +10,7 @@ import pytest
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.localizer import Localizer, Reading, Scan
 from osmag_wifi_spec.localization.tracking import (
+    SHARED_ERROR,
     MotionModel,
     Odometry,
     OdometryTrack,
@@ -88,6 +89,21 @@ def test_fixes_carry_their_time_and_the_fix_fields(localizer: Localizer, motion:
     assert [f.t for f in fixes] == [10.0, 13.0, 16.0, 19.0, 22.0]
     assert [f.t for f in tracker.smooth()] == [f.t for f in fixes]
     assert all(f.sigma_m > 0 and len(f.aps_used) > 0 for f in fixes)
+
+
+def test_tracked_sigma_keeps_the_error_the_scans_share(localizer: Localizer, motion: MotionModel) -> None:
+    # Fusing scans narrows the belief, but the errors its scans share do not average out: a tracked
+    # fix is never surer than that share of its scan's own fix, and no less often right than single scans.
+    tracked, single = [], []
+    for seed in range(1, 7):
+        scans = _walk(localizer, seed)
+        tracker = Tracker(localizer, motion=motion)
+        for k, (scan, (x, y)) in enumerate(zip(scans, CORRIDOR, strict=True)):
+            f, alone = tracker.update(scan, 2.0 * k), localizer.locate(scan)
+            assert f.sigma_m >= math.sqrt(SHARED_ERROR) * alone.sigma_m * 0.999
+            tracked.append(math.hypot(f.x - x, f.y - y) <= f.sigma_m)
+            single.append(math.hypot(alone.x - x, alone.y - y) <= alone.sigma_m)
+    assert np.mean(tracked) >= np.mean(single)
 
 
 def test_time_going_back_is_refused(localizer: Localizer, motion: MotionModel) -> None:
@@ -174,6 +190,24 @@ def test_odometry_heading_is_estimated_and_helps(localizer: Localizer, motion: M
     assert tracker.heading_offset is not None
     assert abs(math.remainder(tracker.heading_offset - heading, 2 * math.pi)) < math.radians(20)
     assert np.mean(e_odo[10:]) < np.mean(e_plain[10:])
+
+
+def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
+    # Scans that hear no AP of the map, 1.4 m apart east: with odometry the prediction moves with the
+    # receiver and stays about as sure as its drift allows; without, it only spreads where it was.
+    scans = _walk(localizer, 9)
+    blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
+    runs = {}
+    for odometry in (True, False):
+        tracker = Tracker(localizer, motion=motion)
+        for k in range(15):
+            tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
+        fixes = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None) for j in range(5)]
+        runs[odometry] = fixes
+    moved = runs[True][-1].x - runs[True][0].x
+    assert 4.6 <= moved <= 6.6, "four steps of 1.4 m"
+    assert runs[True][-1].sigma_m < runs[False][-1].sigma_m
+    assert runs[True][-1].sigma_m - runs[True][0].sigma_m < 1.5
 
 
 def test_timed_scans_are_sorted_and_merged() -> None:
