@@ -84,6 +84,8 @@ class SimWalk:
     level: np.ndarray
     scans: list[Scan]
     odometry: np.ndarray
+    #: The odometry frame's rotation to the map (rad): what the tracker estimates.
+    heading: float = 0.0
 
 
 #: The worlds simulated: the simulator's own physics, and one with stronger walls, floors and shadowing.
@@ -116,7 +118,7 @@ def sim_walks(base: OsmAgMap, aps_map: OsmAgMap, seed: int, sigma: float, count:
     for w in simulate.simulate_walks(base, aps_map.access_points, count, sigma=sigma, seed=seed):
         scans = [Scan.of(Reading(bs, rs, float(fr)) for bs, rs, fr in fp.readings) if fp is not None
                  else Scan.of([]) for fp in w.fingerprints]
-        out.append(SimWalk(w.xy, w.level, scans, w.odometry))
+        out.append(SimWalk(w.xy, w.level, scans, w.odometry, w.heading))
     return out
 
 
@@ -235,6 +237,8 @@ def main() -> None:
     ap.add_argument("--walks", type=int, default=10, help="simulated walks per seed")
     ap.add_argument("--skip-real", action="store_true", help="leave out the real data's table")
     ap.add_argument("--skip-sim", action="store_true", help="leave out the simulated walks and kidnapping")
+    ap.add_argument("--ap-map", type=Path, default=DATA / "AP_MAP.osm",
+                    help="the AP map of the real data's table (e.g. one fit-model and localize-aps made)")
     ap.add_argument("--cache", type=Path,
                     help="keep the simulated AP maps here (they depend on the offline phase's code)")
     args = ap.parse_args()
@@ -242,7 +246,8 @@ def main() -> None:
         raise SystemExit(f"needs the real data in {DATA}")
     ap_map = OsmAgMap.from_document(read_map_document(DATA / "AP_MAP.osm"), warn=False)
     base = OsmAgMap.from_document(read_map_document(DATA / "base_map.osm"), warn=False)
-    loc = Localizer(ap_map) if args.skip_real else real(ap_map)
+    loc = Localizer(ap_map) if args.skip_real else real(
+        OsmAgMap.from_document(read_map_document(args.ap_map), warn=False))
     if not args.skip_sim:
         worlds = simulated(base, ap_map, args.seeds, args.walks, args.cache)
         for name, world_loc in worlds.items():

@@ -16,7 +16,15 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``res05``, ``res1``: smoothing twice, the second pass moving the belief by half or all of the
   first pass's velocity instead of the filter's;
 * ``t07``: the causal filter's likelihood raised to the power 0.7 (with ``--odometry``);
-* ``odo005``: the odometry's declared noise 0.05 m a step instead of 0.1 (with ``--odometry``).
+* ``odo005``: the odometry's declared noise 0.05 m a step instead of 0.1 (with ``--odometry``);
+* ``odo_t1``: with odometry, the likelihood at power 1 instead of ``1 - SHARED_ERROR``;
+* ``truehead``: the tracker is given the odometry's true heading instead of estimating it;
+* ``bilinear``: the odometry step split bilinearly between the four cells around each target (no
+  remainder carried), as a first version did;
+* ``wide``: the spread after an odometry step of a first version, 15 % of the step and at least
+  1.5 m, instead of the declared drift;
+* ``odo_levels``: the odometry's discount applied to the level odds too, not only to the shape on
+  each level.
 
 ``--odometry`` gives the simulated walks' odometry to the tracker.  ``correlation`` prints the
 correlation of single-scan position errors between scans ``lag`` apart in a walk, which
@@ -38,7 +46,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-from bench_track import DATA, WORLDS, SimWalk, errors, located_alone, sim_walks, world_ap_map
+from bench_track import DATA, WORLDS, SimWalk, cached_ap_map, errors, located_alone, sim_walks
 
 import osmag_wifi_spec.localization.evaluate as evaluate_module
 import osmag_wifi_spec.localization.tracking as tracking
@@ -109,6 +117,23 @@ def resmooth(gain: float, half_window_s: float = 10.0) -> type[tracking.Tracker]
     return Resmooth
 
 
+def first_odometry(bilinear: bool = False, wide: bool = False) -> type[tracking.Tracker]:
+    """The odometry step of a first version: split bilinearly, or spread by 15 % of the step (at least 1.5 m)."""
+    class First(Default):  # type: ignore[misc, valid-type]
+        def _odometry_shift(self, odo):  # type: ignore[no-untyped-def]
+            if not bilinear or self._heading is None:
+                return super()._odometry_shift(odo)
+            c, s = math.cos(self._heading), math.sin(self._heading)
+            return self._shift_by(np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy]))
+
+        def _odometry_steps(self, odo):  # type: ignore[no-untyped-def]
+            if not wide:
+                return super()._odometry_steps(odo)
+            return self.motion.steps(max(0.15 * math.hypot(odo.dx, odo.dy), 1.5))[0]
+
+    return First
+
+
 def diffusion(tau: float) -> Callable[[float, float], float]:
     return lambda top, dt: min(top * dt / math.sqrt(3.0), 1.0 * math.sqrt(tau * dt))
 
@@ -127,7 +152,13 @@ VARIANTS = {
     "vel1": variant(velocity_gain=1.0),
     "t07": variant(temper=0.7),
     "odo005": variant(odometry_noise_m=0.05),
+    "odo_t1": variant(odometry_temper=1.0),
+    "truehead": variant(),
+    "bilinear": first_odometry(bilinear=True),
+    "wide": first_odometry(wide=True),
+    "odo_levels": variant(),
 }
+VARIANTS["odo_levels"].keep_level_odds = False
 
 
 def use(name: str) -> None:
@@ -151,10 +182,7 @@ def real(names: list[str]) -> None:
 
 
 def _aps(world: int, seed: int, sigma: float, cache: Path | None) -> OsmAgMap:
-    tmp = (cache or Path("/tmp")) / f"study_track-w{world}-s{seed}"
-    tmp.mkdir(parents=True, exist_ok=True)
-    return (OsmAgMap.from_document(read_map_document(tmp / "aps.osm"), warn=False)
-            if (tmp / "aps.osm").is_file() else world_ap_map(seed, sigma, tmp))
+    return cached_ap_map(cache or Path("/tmp/study_track"), world, seed, sigma)
 
 
 def _correlation(walk_errors: list[np.ndarray], lag: int) -> float:
@@ -204,19 +232,27 @@ def sim(names: list[str], world: int, seeds: list[int], walks: int, every: int, 
     for seed in seeds:
         loc = Localizer(_aps(world, seed, sigma, cache))
         motion = tracking.MotionModel(loc)
-        ws = [SimWalk(w.xy[::every], w.level[::every], w.scans[::every], w.odometry[::every])
+        ws = [SimWalk(w.xy[::every], w.level[::every], w.scans[::every], w.odometry[::every], w.heading)
               for w in sim_walks(base, truth, seed, sigma, walks)]
         for name in names:
             res: dict[str, list[float]] = {"causal": [], "smoothed": []}
+            level: dict[str, list[bool]] = {"causal": [], "smoothed": []}
+            within: dict[str, list[bool]] = {"causal": [], "smoothed": []}
             for w in ws:
                 tr = VARIANTS[name](loc, motion=motion)
+                if name == "truehead":
+                    tr._heading, tr._learn_heading = w.heading, lambda *_: None
                 causal = [tr.update(s, k * period, tracking.Odometry(*(w.odometry[k] - w.odometry[k - 1]).tolist())
                                     if odometry and k else None) for k, s in enumerate(w.scans)]
                 for key, fixes in (("causal", causal), ("smoothed", tr.smooth())):
-                    res[key] += errors(fixes, w, skip)[0]
-            print(f"world {world} seed {seed} every {every}{' odometry' if odometry else ''} {name:<7} "
-                  + "  ".join(f"{k} {np.mean(v):5.2f} / {np.percentile(v, 95):5.2f}" for k, v in res.items()),
-                  flush=True)
+                    e, lv, wi = errors(fixes, w, skip)
+                    res[key] += e
+                    level[key] += lv
+                    within[key] += wi
+            print(f"world {world} seed {seed} every {every}{' odometry' if odometry else ''} {name:<8} "
+                  + "  ".join(f"{k} {np.mean(v):5.2f} / {np.percentile(v, 95):5.2f} (level {np.mean(level[k]):.0%}, "
+                              f"on it {np.mean(np.array(v)[level[k]]):.2f}, within sigma {np.mean(within[k]):.0%})"
+                              for k, v in res.items()), flush=True)
     simulate.TRUTH = default
 
 
@@ -229,7 +265,7 @@ def main() -> None:
     ap.add_argument("--walks", type=int, default=6)
     ap.add_argument("--every", type=int, default=1, help="keep every n-th scan of the simulated walks")
     ap.add_argument("--odometry", action="store_true", help="give the simulated walks' odometry to the tracker")
-    ap.add_argument("--cache", type=Path, help="directory for the simulated AP maps (default /tmp)")
+    ap.add_argument("--cache", type=Path, help="directory for the simulated AP maps (default /tmp/study_track)")
     args = ap.parse_args()
     if args.part == "real":
         real(args.variants)

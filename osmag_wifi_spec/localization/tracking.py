@@ -143,6 +143,22 @@ class MotionModel:
         self._cell_var = localizer.grid_m ** 2 / 12.0
         self._scale = localizer.model.fix_sigma_scale
 
+    def shape_tempered(self, loglik: FloatArray, temper: float) -> npt.NDArray[np.float32]:
+        """The likelihood with its shape on each level to the power ``temper`` and each level's mass kept."""
+        lm = self._level_log_mass(loglik)
+        t = temper * loglik
+        shift = (lm - self._level_log_mass(t))[self._level_index]
+        out = t + shift
+        res: npt.NDArray[np.float32] = np.exp(out - out.max()).astype(np.float32)
+        return res
+
+    def _level_log_mass(self, loglik: FloatArray) -> FloatArray:
+        top = float(loglik.max())
+        mass = np.bincount(self._level_index, weights=np.exp(loglik - top), minlength=len(self._levels))
+        with np.errstate(divide="ignore"):
+            out: FloatArray = np.log(mass) + top
+        return out
+
     def own_fix(self, loglik: FloatArray) -> tuple[float, float, float]:
         """x, y and sigma_m of a scan located alone: as :meth:`Localizer.fix_of` gives them, without its extras.
 
@@ -195,12 +211,22 @@ class Tracker:
     velocity_gain
         Without odometry, the share of the recent fixes' velocity the belief moves by before it
         spreads (0: it only spreads).
+    odometry_drift, odometry_noise_m
+        The odometry's declared error: per metre travelled (along the step) and per step (m, on
+        each axis).  The belief spreads by these after an odometry step.
+    odometry_temper
+        The power on each scan's likelihood once odometry moves the belief (the filter keeps
+        every scan then; their errors are correlated).
     """
+
+    #: Whether the odometry's discount (``odometry_temper``) spares the level odds (a study turns it off).
+    keep_level_odds = True
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
                  history: bool = True, velocity_gain: float = VELOCITY_GAIN,
-                 odometry_drift: float = ODOMETRY_DRIFT, odometry_noise_m: float = ODOMETRY_NOISE_M) -> None:
+                 odometry_drift: float = ODOMETRY_DRIFT, odometry_noise_m: float = ODOMETRY_NOISE_M,
+                 odometry_temper: float = 1.0 - SHARED_ERROR) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
@@ -211,6 +237,7 @@ class Tracker:
             if not (math.isfinite(v) and v >= 0):
                 raise OsmAgParameterError(f"{name} {v:g}: give 0 or more", param=name)
         self.odometry_drift = odometry_drift
+        self.odometry_temper = odometry_temper
         self.odometry_noise_m = odometry_noise_m
         self.localizer = localizer
         self.max_speed = max_speed
@@ -275,10 +302,11 @@ class Tracker:
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
         own = self.motion.own_fix(ev.loglik) if ev.observations else None
         # With odometry the belief keeps every scan (nothing diffuses it away), so each is discounted by
-        # the share of its error the others have too.
-        power = self.temper if shift is None or odometry is None else min(self.temper, 1.0 - SHARED_ERROR)
+        # the share of its error the others have too: its shape on each level, not the level odds, which
+        # the localizer already tempers (level_temperature) and which must add up to leave a wrong level.
+        power = self.temper if shift is None or odometry is None else min(self.temper, self.odometry_temper)
         step = _Step(t, ev, None if own is None else own[2], m, jump, shift)
-        self._belief = self._filter(self._belief, step, power)
+        self._belief = self._filter(self._belief, step, power, self.keep_level_odds and power != self.temper)
         self._last_t = t
         if self.history:
             self._steps.append(step)
@@ -375,9 +403,10 @@ class Tracker:
         return TrackFix.at(fix, step.t, math.sqrt(var))
 
     def _filter(self, belief: npt.NDArray[np.float32] | None, step: _Step,
-                temper: float) -> npt.NDArray[np.float32]:
-        """The belief after ``step``'s motion and scan."""
-        lik = _likelihood(step.evidence, temper)
+                temper: float, keep_levels: bool = False) -> npt.NDArray[np.float32]:
+        """The belief after ``step``'s motion and scan; ``keep_levels`` tempers the shape on each level only."""
+        lik = self.motion.shape_tempered(step.evidence.loglik, temper) if keep_levels else _likelihood(
+            step.evidence, temper)
         post = lik if belief is None else self._predict(belief, step.m, step.jump, step.shift) * lik
         total = float(post.sum())
         # A scan that contradicts the whole belief restarts from the scan alone.
