@@ -75,3 +75,5 @@ DEFAULT_WINDOW_S, DEFAULT_RADIUS_M, DEFAULT_MAX_SPEED = 4.0, 1.0, 1.5
 WALK_MAX_GAP_S = 60.0
 #: Tracking: the receiver's default top speed (m/s), a brisk walk.
 TRACK_MAX_SPEED = 2.0
+#: Tracking with odometry: its declared error per metre travelled (m/m) and per step between scans (m, each axis).
+ODOMETRY_DRIFT, ODOMETRY_NOISE_M = 0.05, 0.1

@@ -46,6 +46,8 @@ import scipy.sparse as sp
 import shapely
 from scipy.spatial import cKDTree
 
+from osmag_wifi_spec.defaults import ODOMETRY_DRIFT as DEFAULT_ODOMETRY_DRIFT
+from osmag_wifi_spec.defaults import ODOMETRY_NOISE_M as DEFAULT_ODOMETRY_NOISE_M
 from osmag_wifi_spec.defaults import TRACK_MAX_SPEED
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.localizer import Evidence, Fix, Localizer, Scan
@@ -78,8 +80,8 @@ VELOCITY_GAIN = 0.5
 VELOCITY_WINDOW_S = 20.0
 #: The odometry's declared noise: its error per metre travelled (m/m, along the step) and per step
 #: (m, on each axis).  Wheel odometry drifts by a few per cent; both are settable.
-ODOMETRY_DRIFT = 0.05
-ODOMETRY_NOISE_M = 0.1
+ODOMETRY_DRIFT = DEFAULT_ODOMETRY_DRIFT
+ODOMETRY_NOISE_M = DEFAULT_ODOMETRY_NOISE_M
 #: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
 MIN_HEADING_SPREAD_M = 3.0
 
@@ -728,12 +730,14 @@ class Track:
 
 def track_scans(
     localizer: Localizer, scans: TimedScans, *, max_gap_s: float, max_speed: float = DEFAULT_MAX_SPEED,
-    smooth: bool = False, odometry: OdometryTrack | None = None, progress: Callable[[], None] | None = None,
+    smooth: bool = False, odometry: OdometryTrack | None = None, odometry_drift: float = ODOMETRY_DRIFT,
+    odometry_noise_m: float = ODOMETRY_NOISE_M, progress: Callable[[], None] | None = None,
 ) -> list[Track]:
     """Track time-ordered scans: a new track after each gap longer than ``max_gap_s``.
 
     ``odometry`` gives each scan the odometry step since the previous scan
-    (steps outside the odometry's time span are left out).  ``progress`` is
+    (steps outside the odometry's time span are left out); ``odometry_drift``
+    and ``odometry_noise_m`` are its declared error (see :class:`Tracker`).  ``progress`` is
     called once per scan.
     """
     t = scans.time_ns
@@ -745,7 +749,8 @@ def track_scans(
     covered = ((t >= odometry.time_ns[0]) & (t <= odometry.time_ns[-1])) if odometry is not None else None
     out = []
     for a, b in pairwise(starts.tolist()):
-        tracker = Tracker(localizer, max_speed=max_speed, motion=motion, history=smooth)
+        tracker = Tracker(localizer, max_speed=max_speed, motion=motion, history=smooth,
+                          odometry_drift=odometry_drift, odometry_noise_m=odometry_noise_m)
         fixes, blind = [], 0
         for i in range(a, b):
             step = None

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Annotated
 
 import typer
 
-from osmag_wifi_spec.defaults import TRACK_MAX_SPEED, WALK_MAX_GAP_S, ScanFormat
+from osmag_wifi_spec.defaults import ODOMETRY_DRIFT, ODOMETRY_NOISE_M, TRACK_MAX_SPEED, WALK_MAX_GAP_S, ScanFormat
 from osmag_wifi_spec.tools.common import number_in
 from osmag_wifi_spec.tools.options import ApMapFile, Overwrite, SendToJosm
 from osmag_wifi_spec.words import plural
@@ -33,6 +33,12 @@ def track(
         "--odometry", help="Odometry: a CSV (t or timestamp_ns, x, y) or TUM trajectory in its own frame; only "
         "its relative steps are used, its rotation to the map is estimated.", show_default=False,
         readable=False)] = None,
+    odometry_drift: Annotated[float, typer.Option(
+        "--odometry-drift", callback=number_in(0.0, 1.0, ""),
+        help="The odometry's error per metre travelled (0.05: 5 %); the track spreads by it.")] = ODOMETRY_DRIFT,
+    odometry_noise: Annotated[float, typer.Option(
+        "--odometry-noise", callback=number_in(0.0, 10.0, "m"),
+        help="The odometry's error per step between scans, on each axis (m).")] = ODOMETRY_NOISE_M,
     smooth: Annotated[bool, typer.Option(
         "--smooth", help="Write smoothed fixes, each given the whole track (offline), not the causal ones.")] = False,
     max_speed: Annotated[float, typer.Option(
@@ -88,7 +94,8 @@ def track(
     try:
         with progress("tracking", len(timed.scans), quiet=is_quiet()) as advance:
             tracks = track_scans(localizer, timed, max_gap_s=max_gap, max_speed=max_speed, smooth=smooth,
-                                 odometry=odo, progress=advance)
+                                 odometry=odo, odometry_drift=odometry_drift, odometry_noise_m=odometry_noise,
+                                 progress=advance)
     except OsmAgParameterError as exc:
         if exc.param == "odometry" and odometry is not None:
             exc.with_path(odometry).with_hint("give the odometry recorded with these scans")

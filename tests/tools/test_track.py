@@ -128,6 +128,16 @@ def test_odometry_of_the_walk_is_used(samples: Path, runner: CliRunner, tmp_path
     assert len(out.read_text().splitlines()) == 35
 
 
+@pytest.mark.parametrize(("option", "value"), [("--odometry-drift", "nan"), ("--odometry-drift", "2"),
+                                               ("--odometry-noise", "-0.1")])
+def test_a_bad_odometry_error_exits_2(samples: Path, runner: CliRunner, tmp_path: Path, option: str, value: str,
+                                      sample_scans: tuple[Path, list[tuple[int, float, float]]]) -> None:
+    result = _track(runner, samples, sample_scans[0], tmp_path / "t.csv", option, value)
+    assert result.exit_code == 2, result.output
+    assert option in result.output and "Traceback" not in result.output
+    assert not (tmp_path / "t.csv").exists()
+
+
 def test_an_output_of_another_kind_is_refused(samples: Path, runner: CliRunner, tmp_path: Path,
                                               sample_scans: tuple[Path, list[tuple[int, float, float]]]) -> None:
     result = _track(runner, samples, sample_scans[0], tmp_path / "t.txt")
