@@ -19,8 +19,8 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``odo005``: the odometry's declared noise 0.05 m a step instead of 0.1 (with ``--odometry``);
 * ``odo_t1``: with odometry, the likelihood at power 1 instead of ``1 - SHARED_ERROR``;
 * ``truehead``: the tracker is given the odometry's true heading instead of estimating it;
-* ``bilinear``: the odometry step split bilinearly between the four cells around each target (no
-  remainder carried), as a first version did;
+* ``whole``: the odometry step moves the belief by whole grid cells, the remainder carried to the
+  next step, instead of splitting it bilinearly between the four cells around each target;
 * ``wide``: the spread after an odometry step of a first version, 15 % of the step and at least
   1.5 m, instead of the declared drift;
 * ``odo_levels``: the odometry's discount applied to the level odds too, not only to the shape on
@@ -117,18 +117,10 @@ def resmooth(gain: float, half_window_s: float = 10.0) -> type[tracking.Tracker]
     return Resmooth
 
 
-def first_odometry(bilinear: bool = False, wide: bool = False) -> type[tracking.Tracker]:
-    """The odometry step of a first version: split bilinearly, or spread by 15 % of the step (at least 1.5 m)."""
+def first_odometry() -> type[tracking.Tracker]:
+    """The odometry spread of a first version: 15 % of the step, at least 1.5 m."""
     class First(Default):  # type: ignore[misc, valid-type]
-        def _odometry_shift(self, odo):  # type: ignore[no-untyped-def]
-            if not bilinear or self._heading is None:
-                return super()._odometry_shift(odo)
-            c, s = math.cos(self._heading), math.sin(self._heading)
-            return self._shift_by(np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy]))
-
         def _odometry_steps(self, odo):  # type: ignore[no-untyped-def]
-            if not wide:
-                return super()._odometry_steps(odo)
             return self.motion.steps(max(0.15 * math.hypot(odo.dx, odo.dy), 1.5))[0]
 
     return First
@@ -154,11 +146,12 @@ VARIANTS = {
     "odo005": variant(odometry_noise_m=0.05),
     "odo_t1": variant(odometry_temper=1.0),
     "truehead": variant(),
-    "bilinear": first_odometry(bilinear=True),
-    "wide": first_odometry(wide=True),
+    "whole": variant(),
+    "wide": first_odometry(),
     "odo_levels": variant(),
 }
 VARIANTS["odo_levels"].keep_level_odds = False
+VARIANTS["whole"].whole_cells = True
 
 
 def use(name: str) -> None:

@@ -223,6 +223,8 @@ class Tracker:
 
     #: Whether the odometry's discount (``odometry_temper``) spares the level odds (a study turns it off).
     keep_level_odds = True
+    #: Whether an odometry step moves the belief by whole cells, the remainder carried (a study turns it on).
+    whole_cells = False
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
@@ -426,18 +428,22 @@ class Tracker:
     def _odometry_shift(self, odo: Odometry) -> _Shift | None:
         """Where each candidate's mass goes by the odometry step in the map, once the heading is known.
 
-        Whole grid cells, the remainder carried to the next step: the belief
-        keeps the odometry's shape exactly (within half a cell), where
-        splitting the mass between cells would blur it by up to a quarter
-        cell² a step, far more than the odometry drifts.
+        Split bilinearly between the four cells around each target.  Whole
+        cells with the remainder carried (:attr:`whole_cells`) keep the
+        belief's shape exactly, but were worse on simulated walks: the split's
+        slight blur (up to a quarter cell² a step) takes up part of the
+        heading's error, which the declared spread does not.
         """
         if self._heading is None:
             return None
         c, s = math.cos(self._heading), math.sin(self._heading)
+        d = np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
+        if not self.whole_cells:
+            return self._shift_by(d)
         if self._cells is None:
             self._cells = _Cells(self.localizer)
         g = self._cells.grid_m
-        total = self._carry + np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
+        total = self._carry + d
         cells = np.round(total / g)
         self._carry = total - cells * g
         return _Shift.whole(self._cells, cells.astype(np.int64))
