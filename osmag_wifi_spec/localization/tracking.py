@@ -138,7 +138,8 @@ class MotionModel:
         #: Mean squared displacement per application (m²), measured over MAX_STEPS from spread-out
         #: starts: rooms and corridors confine the spread below the kernel's own step.
         self.step_ms = _confined_step(self.p, xy)
-        self._levels, self._level_index = np.unique(level, return_inverse=True)
+        self._levels, self._level_index = np.unique(level, return_inverse=True)  # the localizer's order of levels
+        self._level_log_mass = localizer.level_log_mass
         rows = [np.flatnonzero(self._level_index == k) for k in range(len(self._levels))]
         # Per level, contiguous: x, y and x² + y² of its candidates (a weighted spread is then two dot products).
         self._rows = [(r, np.ascontiguousarray(xy[r].T), np.sum(xy[r] ** 2, axis=1)) for r in rows]
@@ -153,13 +154,6 @@ class MotionModel:
         out = t + shift
         res: npt.NDArray[np.float32] = np.exp(out - out.max()).astype(np.float32)
         return res
-
-    def _level_log_mass(self, loglik: FloatArray) -> FloatArray:
-        top = float(loglik.max())
-        mass = np.bincount(self._level_index, weights=np.exp(loglik - top), minlength=len(self._levels))
-        with np.errstate(divide="ignore"):
-            out: FloatArray = np.log(mass) + top
-        return out
 
     def own_fix(self, loglik: FloatArray) -> tuple[float, float, float]:
         """x, y and sigma_m of a scan located alone: as :meth:`Localizer.fix_of` gives them, without its extras.
