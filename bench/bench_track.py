@@ -210,6 +210,8 @@ def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
             t = time.perf_counter()
             loc.evidence(scan)
             single.append(time.perf_counter() - t)
+    print(f"motion kernel: {motion.p.nnz} entries ({motion.p.nnz / motion.n:.0f} a candidate), "
+          f"{motion.step_ms:.2f} m² mean squared displacement per application")
     print(f"one update on the real AP map ({loc.candidates} candidates, a scan every {PERIOD_S:g} s): median "
           f"{statistics.median(times) * 1000:.2f} ms over {len(times)} updates; the scan's likelihood alone "
           f"{statistics.median(single) * 1000:.2f} ms")

@@ -144,7 +144,6 @@ class MotionModel:
         # Per level, contiguous: x, y and x² + y² of its candidates (a weighted spread is then two dot products).
         self._rows = [(r, np.ascontiguousarray(xy[r].T), np.sum(xy[r] ** 2, axis=1)) for r in rows]
         self._cell_var = localizer.grid_m ** 2 / 12.0
-        self._scale = localizer.model.fix_sigma_scale
 
     def shape_tempered(self, loglik: FloatArray, temper: float) -> npt.NDArray[np.float32]:
         """The likelihood with its shape on each level to the power ``temper`` and each level's mass kept."""
@@ -155,11 +154,11 @@ class MotionModel:
         res: npt.NDArray[np.float32] = np.exp(out - out.max()).astype(np.float32)
         return res
 
-    def own_fix(self, loglik: FloatArray) -> tuple[float, float, float]:
+    def own_fix(self, loglik: FloatArray, fix_sigma_scale: float) -> tuple[float, float, float]:
         """x, y and sigma_m of a scan located alone: as :meth:`Localizer.fix_of` gives them, without its extras.
 
         The level of most mass, the mean and spread on it (a grid cell's own
-        spread and the localizer's ``fix_sigma_scale`` included).
+        spread included), the spread times the localizer's ``fix_sigma_scale``.
         """
         post = np.exp(loglik - loglik.max())
         rows, xy, r2 = self._rows[int(np.argmax(np.bincount(self._level_index, weights=post,
@@ -168,7 +167,7 @@ class MotionModel:
         w /= w.sum()
         x, y = float(xy[0] @ w), float(xy[1] @ w)
         var = max(float(r2 @ w) - x * x - y * y, 0.0) + 2.0 * self._cell_var
-        return x, y, math.sqrt(var) * self._scale
+        return x, y, math.sqrt(var) * fix_sigma_scale
 
     def steps(self, rms_m: float) -> tuple[int, float]:
         """Kernel applications for a spread of RMS ``rms_m``, and the share left to spread evenly."""
@@ -234,6 +233,9 @@ class Tracker:
         for name, v in (("odometry_drift", odometry_drift), ("odometry_noise_m", odometry_noise_m)):
             if not (math.isfinite(v) and v >= 0):
                 raise OsmAgParameterError(f"{name} {v:g}: give 0 or more", param=name)
+        if not 0.0 < odometry_temper <= 1.0:
+            raise OsmAgParameterError(f"odometry_temper {odometry_temper:g}: give above 0 to 1",
+                                      param="odometry_temper")
         self.odometry_drift = odometry_drift
         self.odometry_temper = odometry_temper
         self.odometry_noise_m = odometry_noise_m
@@ -298,7 +300,7 @@ class Tracker:
             elif (d := self.drift(dt)) is not None:
                 shift = self._shift_by(d)
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
-        own = self.motion.own_fix(ev.loglik) if ev.observations else None
+        own = self.motion.own_fix(ev.loglik, loc.model.fix_sigma_scale) if ev.observations else None
         # With odometry the belief keeps every scan (nothing diffuses it away), so each is discounted by
         # the share of its error the others have too: its shape on each level, not the level odds, which
         # the localizer already tempers (level_temperature) and which must add up to leave a wrong level.
