@@ -24,7 +24,9 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``wide``: the spread after an odometry step of a first version, 15 % of the step and at least
   1.5 m, instead of the declared drift;
 * ``odo_levels``: the odometry's discount applied to the level odds too, not only to the shape on
-  each level.
+  each level;
+* ``robust``: the heading's fit reweighted twice, fixes far off the turned path by their own sigma
+  weighing less (Cauchy).
 
 ``--odometry`` gives the simulated walks' odometry to the tracker.  ``correlation`` prints the
 correlation of single-scan position errors between scans ``lag`` apart in a walk, which
@@ -149,7 +151,9 @@ VARIANTS = {
     "whole": variant(),
     "wide": first_odometry(),
     "odo_levels": variant(),
+    "robust": variant(),
 }
+VARIANTS["robust"].robust_heading_rounds = 2
 VARIANTS["odo_levels"].keep_level_odds = False
 VARIANTS["whole"].whole_cells = True
 

@@ -218,6 +218,8 @@ class Tracker:
     keep_level_odds = True
     #: Whether an odometry step moves the belief by whole cells, the remainder carried (a study turns it on).
     whole_cells = False
+    #: Reweighting rounds of the heading's fit that weigh down fixes far off the path (a study sets them).
+    robust_heading_rounds = 0
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
@@ -476,21 +478,28 @@ class Tracker:
         self._odo_path.append(here)
         if fix is None:
             return
-        self._fix_path.append((fix[0], fix[1], 1.0 / max(fix[2], 0.1) ** 2))
+        self._fix_path.append((fix[0], fix[1], max(fix[2], 0.1)))
         self._odo_at_fix.append(here)
-        f = np.array(self._fix_path)
-        w = f[:, 2] / f[:, 2].sum()
-        o = np.array(self._odo_at_fix)
-        o = o - w @ o
-        f = f[:, :2] - w @ f[:, :2]
-        if len(o) < 3 or math.sqrt(float(w @ np.sum(o * o, axis=1))) < MIN_HEADING_SPREAD_M:
-            return
-        cross = float(w @ (o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
-        dot = float(w @ (o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
-        self._heading = math.atan2(cross, dot)
+        fx = np.array(self._fix_path)
+        sigma = fx[:, 2]
+        w = 1.0 / sigma ** 2
+        o_all = np.array(self._odo_at_fix)
+        for k in range(1 + self.robust_heading_rounds):
+            w = w / w.sum()
+            o = o_all - w @ o_all
+            f = fx[:, :2] - w @ fx[:, :2]
+            if k == 0 and (len(o) < 3 or math.sqrt(float(w @ np.sum(o * o, axis=1))) < MIN_HEADING_SPREAD_M):
+                return
+            cross = float(w @ (o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
+            dot = float(w @ (o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
+            heading = math.atan2(cross, dot)
+            c, s = math.cos(heading), math.sin(heading)
+            res = f - o @ np.array([[c, s], [-s, c]])
+            if k < self.robust_heading_rounds:
+                # A fix far off the turned path by its own sigma (a wrong room or level) weighs less (Cauchy).
+                w = 1.0 / sigma ** 2 / (1.0 + np.sum(res * res, axis=1) / (2.0 * sigma) ** 2)
+        self._heading = heading
         # Its variance: the fixes' scatter about the turned path (per axis) over the path's spread.
-        c, s = math.cos(self._heading), math.sin(self._heading)
-        res = f - o @ np.array([[c, s], [-s, c]])
         n_eff = 1.0 / float(np.sum(w * w))
         self._heading_var = float(w @ np.sum(res * res, axis=1)) / 2.0 / n_eff / float(w @ np.sum(o * o, axis=1))
 
