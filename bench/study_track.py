@@ -26,7 +26,9 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``odo_levels``: the odometry's discount applied to the level odds too, not only to the shape on
   each level;
 * ``robust``: the heading's fit reweighted twice, fixes far off the turned path by their own sigma
-  weighing less (Cauchy).
+  weighing less (Cauchy);
+* ``respread``: a revised heading spreads the belief by the change times the odometry path's
+  spread (what the old heading misplaced).
 
 ``--odometry`` gives the simulated walks' odometry to the tracker.  ``correlation`` prints the
 correlation of single-scan position errors between scans ``lag`` apart in a walk, which
@@ -154,6 +156,8 @@ VARIANTS = {
     "robust": variant(),
 }
 VARIANTS["robust"].robust_heading_rounds = 2
+VARIANTS["respread"] = variant()
+VARIANTS["respread"].respread_on_heading_change = True
 VARIANTS["odo_levels"].keep_level_odds = False
 VARIANTS["whole"].whole_cells = True
 

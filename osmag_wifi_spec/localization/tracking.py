@@ -220,6 +220,8 @@ class Tracker:
     whole_cells = False
     #: Reweighting rounds of the heading's fit that weigh down fixes far off the path (a study sets them).
     robust_heading_rounds = 0
+    #: Whether a revised heading spreads the belief by how far it misplaced the path (a study turns it on).
+    respread_on_heading_change = False
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
@@ -498,6 +500,10 @@ class Tracker:
             if k < self.robust_heading_rounds:
                 # A fix far off the turned path by its own sigma (a wrong room or level) weighs less (Cauchy).
                 w = 1.0 / sigma ** 2 / (1.0 + np.sum(res * res, axis=1) / (2.0 * sigma) ** 2)
+        if self.respread_on_heading_change and self._heading is not None:
+            # The belief's past was moved with the old heading: misplaced by the change times the path's spread.
+            turn = math.remainder(heading - self._heading, 2.0 * math.pi)
+            self._owed += turn * turn * float(w @ np.sum(o * o, axis=1))
         self._heading = heading
         # Its variance: the fixes' scatter about the turned path (per axis) over the path's spread.
         n_eff = 1.0 / float(np.sum(w * w))
