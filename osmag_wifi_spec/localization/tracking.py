@@ -84,6 +84,8 @@ ODOMETRY_DRIFT = DEFAULT_ODOMETRY_DRIFT
 ODOMETRY_NOISE_M = DEFAULT_ODOMETRY_NOISE_M
 #: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
 MIN_HEADING_SPREAD_M = 3.0
+#: Cell offsets whose neighbour lookups a map keeps (80 kB each on the real map): steps repeat them.
+NEAR_CACHE = 64
 
 
 @dataclass(frozen=True)
@@ -521,6 +523,13 @@ class _Cells:
         self.levels, self.lv = np.unique(localizer.candidate_level, return_inverse=True)
         self.table = np.full((len(self.levels), *(ij.max(axis=0) + 1)), -1, dtype=np.int64)
         self.table[self.lv, ij[:, 0], ij[:, 1]] = np.arange(len(self.xy))
+        self.ij = ij + self.lo
+        # On the localizer's grid every candidate sits at the same place in its cell, so a step moves
+        # each by the same cells and fractions, and each cell offset's neighbours can be kept.
+        place = self.xy / self.grid_m - self.ij
+        aligned = len(place) > 0 and bool(np.allclose(place, place[0], atol=1e-9))
+        self.place: FloatArray | None = place[0] if aligned else None
+        self._near: dict[tuple[int, int], npt.NDArray[np.int64]] = {}
 
     def at(self, i: npt.NDArray[np.int64], j: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         """The candidate in cell (i, j) (grid units) on each candidate's own level, or -1."""
@@ -529,6 +538,15 @@ class _Cells:
         out = np.full(len(i), -1, dtype=np.int64)
         out[ok] = self.table[self.lv[ok], i[ok], j[ok]]
         return out
+
+    def near(self, di: int, dj: int) -> npt.NDArray[np.int64]:
+        """Each candidate's neighbour ``(di, dj)`` cells away on its level, or -1 (kept for the last offsets)."""
+        hit = self._near.get((di, dj))
+        if hit is None:
+            if len(self._near) >= NEAR_CACHE:
+                self._near.pop(next(iter(self._near)))
+            hit = self._near[(di, dj)] = self.at(self.ij[:, 0] + di, self.ij[:, 1] + dj)
+        return hit
 
 
 @dataclass(frozen=True)
@@ -545,6 +563,8 @@ class _Shift:
 
     @classmethod
     def of(cls, cells: _Cells, d: FloatArray) -> _Shift:
+        if cells.place is not None:
+            return cls._aligned(cells, d, cells.place)
         p = (cells.xy + d) / cells.grid_m
         f = np.floor(p)
         u = p - f
@@ -565,6 +585,32 @@ class _Shift:
         target = np.concatenate([target, stuck])
         weight = np.concatenate([weight / np.maximum(total[source[:len(weight)]], 1e-12), np.ones(len(stuck))])
         return cls(source, target, weight.astype(np.float32))
+
+    @classmethod
+    def _aligned(cls, cells: _Cells, d: FloatArray, place: FloatArray) -> _Shift:
+        """:meth:`of` where every candidate sits at ``place`` in its cell: four weights, four neighbour lookups."""
+        p = place + d / cells.grid_m
+        f = np.floor(p)
+        ux, uy = (float(v) for v in p - f)
+        fi, fj = int(f[0]), int(f[1])
+        n = len(cells.xy)
+        total = np.zeros(n)
+        parts = []
+        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            w = (ux if dx else 1.0 - ux) * (uy if dy else 1.0 - uy)
+            if not w > 0:
+                continue
+            idx = cells.near(fi + dx, fj + dy)
+            ok = np.flatnonzero(idx >= 0)
+            total[ok] += w
+            parts.append((ok, idx[ok], w))
+        source = np.concatenate([part[0] for part in parts])
+        target = np.concatenate([part[1] for part in parts])
+        weight = np.concatenate([np.full(len(part[0]), part[2]) for part in parts]) / np.maximum(total[source], 1e-12)
+        # Mass whose target is off the map stays where it is (a wall stops the robot).
+        stuck = np.flatnonzero(total == 0)
+        return cls(np.concatenate([source, stuck]), np.concatenate([target, stuck]),
+                   np.concatenate([weight, np.ones(len(stuck))]).astype(np.float32))
 
     @classmethod
     def whole(cls, cells: _Cells, step: npt.NDArray[np.int64]) -> _Shift:

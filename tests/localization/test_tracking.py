@@ -210,6 +210,24 @@ def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, mo
     assert runs[True][-1].sigma_m - runs[True][0].sigma_m < 1.5
 
 
+def test_a_step_moves_the_belief_by_its_length_split_between_cells(localizer: Localizer) -> None:
+    from osmag_wifi_spec.localization.tracking import _Cells, _Shift
+
+    cells = _Cells(localizer)
+    assert cells.place is not None, "the localizer's candidates sit on one grid"
+    xy = localizer.candidate_xy
+    start = _index(localizer, 20.0, 10.0, 1)
+    b = np.zeros(len(xy), dtype=np.float32)
+    b[start] = 1.0
+    general = _Cells(localizer)
+    general.place = None  # the per-candidate path, for maps whose candidates are not on one grid
+    for d in (np.array([1.4, 0.0]), np.array([0.3, -0.6])):
+        moved = _Shift.of(cells, d).forward(b)
+        assert float(moved.sum()) == pytest.approx(1.0)
+        assert moved @ xy == pytest.approx(xy[start] + d, abs=1e-4), "the mass's centre moves by the step"
+        assert np.allclose(moved, _Shift.of(general, d).forward(b), atol=1e-6)
+
+
 def test_timed_scans_are_sorted_and_merged() -> None:
     a, b, c = (Scan.of([Reading(f"aa:bb:cc:dd:ee:0{i}", -50.0)]) for i in range(3))
     timed = TimedScans.of([30, 10, 30], [a, b, c])
