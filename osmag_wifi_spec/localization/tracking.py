@@ -46,6 +46,8 @@ import scipy.sparse as sp
 import shapely
 from scipy.spatial import cKDTree
 
+from osmag_wifi_spec.defaults import ODOMETRY_DRIFT as DEFAULT_ODOMETRY_DRIFT
+from osmag_wifi_spec.defaults import ODOMETRY_NOISE_M as DEFAULT_ODOMETRY_NOISE_M
 from osmag_wifi_spec.defaults import TRACK_MAX_SPEED
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.localizer import Evidence, Fix, Localizer, Scan
@@ -66,22 +68,24 @@ DEFAULT_MIX = 0.02
 #: share shadowing, so they are not independent evidence (chosen on simulated walks, bench_track.py).
 TEMPER = 1.0
 SMOOTH_TEMPER = 0.7
-#: Factors on the posterior's sigma (over the localizer's own ``fix_sigma_scale``): fusing correlated
-#: scans narrows the posterior more than the errors shrink.  The ratio of the 63 % quantile of
-#: error / sigma_m of tracked fixes to that of single scans, on simulated walks (bench_track.py study).
-FILTER_SIGMA_SCALE = 1.4
-SMOOTH_SIGMA_SCALE = 1.2
+#: Correlation of the position errors of a walk's neighbouring scans located alone: they hear the same
+#: APs through the same walls, so the map's AP position and model errors are in all of them.  Fusing n
+#: scans of error variance s² and correlation rho leaves s² (rho + (1 - rho) / n), not s² / n
+#: (measured on real and simulated walks: bench/study_track.py correlation).
+SHARED_ERROR = 0.5
 #: Without odometry the belief moves by this share of the velocity of the recent fixes before it
 #: spreads (a damped constant-velocity prior; chosen on simulated walks of seeds 3-4, bench/study_track.py).
 VELOCITY_GAIN = 0.5
 #: The recent fixes: those of the last this many seconds on the latest fix's level.
 VELOCITY_WINDOW_S = 20.0
-#: Odometry drift per metre travelled (m/m): the diffusion left after an odometry shift.
-ODOMETRY_DRIFT = 0.15
-#: The least spread after an odometry shift (m): the odometry's drift and the grid's rounding.
-ODOMETRY_MIN_SPREAD_M = 1.5
+#: The odometry's declared noise: its error per metre travelled (m/m, along the step) and per step
+#: (m, on each axis).  Wheel odometry drifts by a few per cent; both are settable.
+ODOMETRY_DRIFT = DEFAULT_ODOMETRY_DRIFT
+ODOMETRY_NOISE_M = DEFAULT_ODOMETRY_NOISE_M
 #: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
 MIN_HEADING_SPREAD_M = 3.0
+#: Cell offsets whose neighbour lookups a map keeps (80 kB each on the real map): steps repeat them.
+NEAR_CACHE = 64
 
 
 @dataclass(frozen=True)
@@ -91,9 +95,10 @@ class TrackFix(Fix):
     t: float = 0.0
 
     @classmethod
-    def at(cls, fix: Fix, t: float, sigma_scale: float = 1.0) -> TrackFix:
-        """``fix`` at time ``t``, its covariance scaled by ``sigma_scale`` squared."""
+    def at(cls, fix: Fix, t: float, sigma_m: float | None = None) -> TrackFix:
+        """``fix`` at time ``t``, its covariance scaled to ``sigma_m`` (default: as it is)."""
         values = {f.name: getattr(fix, f.name) for f in fields(Fix)}
+        sigma_scale = 1.0 if sigma_m is None or fix.sigma_m <= 0 else sigma_m / fix.sigma_m
         k = sigma_scale * sigma_scale
         values["cov"] = tuple(tuple(v * k for v in row) for row in fix.cov)
         values["sigma_m"] = fix.sigma_m * sigma_scale
@@ -135,6 +140,36 @@ class MotionModel:
         #: Mean squared displacement per application (m²), measured over MAX_STEPS from spread-out
         #: starts: rooms and corridors confine the spread below the kernel's own step.
         self.step_ms = _confined_step(self.p, xy)
+        self._levels, self._level_index = np.unique(level, return_inverse=True)  # the localizer's order of levels
+        self._level_log_mass = localizer.level_log_mass
+        rows = [np.flatnonzero(self._level_index == k) for k in range(len(self._levels))]
+        # Per level, contiguous: x, y and x² + y² of its candidates (a weighted spread is then two dot products).
+        self._rows = [(r, np.ascontiguousarray(xy[r].T), np.sum(xy[r] ** 2, axis=1)) for r in rows]
+        self._cell_var = localizer.grid_m ** 2 / 12.0
+
+    def shape_tempered(self, loglik: FloatArray, temper: float) -> npt.NDArray[np.float32]:
+        """The likelihood with its shape on each level to the power ``temper`` and each level's mass kept."""
+        lm = self._level_log_mass(loglik)
+        t = temper * loglik
+        shift = (lm - self._level_log_mass(t))[self._level_index]
+        out = t + shift
+        res: npt.NDArray[np.float32] = np.exp(out - out.max()).astype(np.float32)
+        return res
+
+    def own_fix(self, loglik: FloatArray, fix_sigma_scale: float) -> tuple[float, float, float]:
+        """x, y and sigma_m of a scan located alone: as :meth:`Localizer.fix_of` gives them, without its extras.
+
+        The level of most mass, the mean and spread on it (a grid cell's own
+        spread included), the spread times the localizer's ``fix_sigma_scale``.
+        """
+        post = np.exp(loglik - loglik.max())
+        rows, xy, r2 = self._rows[int(np.argmax(np.bincount(self._level_index, weights=post,
+                                                            minlength=len(self._levels))))]
+        w = post[rows]
+        w /= w.sum()
+        x, y = float(xy[0] @ w), float(xy[1] @ w)
+        var = max(float(r2 @ w) - x * x - y * y, 0.0) + 2.0 * self._cell_var
+        return x, y, math.sqrt(var) * fix_sigma_scale
 
     def steps(self, rms_m: float) -> tuple[int, float]:
         """Kernel applications for a spread of RMS ``rms_m``, and the share left to spread evenly."""
@@ -150,6 +185,8 @@ class _Step:
 
     t: float
     evidence: Evidence
+    #: The scan's own fix's sigma_m (located alone; None without a reading of a map AP).
+    single_sigma: float | None
     m: int
     jump: float
     shift: _Shift | None
@@ -171,17 +208,43 @@ class Tracker:
     velocity_gain
         Without odometry, the share of the recent fixes' velocity the belief moves by before it
         spreads (0: it only spreads).
+    odometry_drift, odometry_noise_m
+        The odometry's declared error: per metre travelled (along the step) and per step (m, on
+        each axis).  The belief spreads by these after an odometry step.
+    odometry_temper
+        The power on each scan's likelihood once odometry moves the belief (the filter keeps
+        every scan then; their errors are correlated).
     """
+
+    #: Whether the odometry's discount (``odometry_temper``) spares the level odds (a study turns it off).
+    keep_level_odds = True
+    #: Whether an odometry step moves the belief by whole cells, the remainder carried (a study turns it on).
+    whole_cells = False
+    #: Reweighting rounds of the heading's fit that weigh down fixes far off the path (a study sets them).
+    robust_heading_rounds = 0
+    #: Whether a revised heading spreads the belief by how far it misplaced the path (a study turns it on).
+    respread_on_heading_change = False
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
-                 history: bool = True, velocity_gain: float = VELOCITY_GAIN) -> None:
+                 history: bool = True, velocity_gain: float = VELOCITY_GAIN,
+                 odometry_drift: float = ODOMETRY_DRIFT, odometry_noise_m: float = ODOMETRY_NOISE_M,
+                 odometry_temper: float = 1.0 - SHARED_ERROR) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
             raise OsmAgParameterError(f"mix {mix:g}: give 0 to below 1", param="mix")
         if not 0.0 <= velocity_gain <= 1.0:
             raise OsmAgParameterError(f"velocity_gain {velocity_gain:g}: give 0 to 1", param="velocity_gain")
+        for name, v in (("odometry_drift", odometry_drift), ("odometry_noise_m", odometry_noise_m)):
+            if not (math.isfinite(v) and v >= 0):
+                raise OsmAgParameterError(f"{name} {v:g}: give 0 or more", param=name)
+        if not 0.0 < odometry_temper <= 1.0:
+            raise OsmAgParameterError(f"odometry_temper {odometry_temper:g}: give above 0 to 1",
+                                      param="odometry_temper")
+        self.odometry_drift = odometry_drift
+        self.odometry_temper = odometry_temper
+        self.odometry_noise_m = odometry_noise_m
         self.localizer = localizer
         self.max_speed = max_speed
         self.mix = mix
@@ -195,8 +258,12 @@ class Tracker:
         self._steps: list[_Step] = []
         self._belief: npt.NDArray[np.float32] | None = None
         self._odo_path: list[tuple[float, float]] = []  # the odometry's positions, in its frame
-        self._fix_path: list[tuple[float, float]] = []
+        self._fix_path: list[tuple[float, float, float]] = []  # (x, y, weight) of the scans' own fixes
+        self._odo_at_fix: list[tuple[float, float]] = []  # the odometry's position at each of those
         self._heading: float | None = None
+        self._heading_var = 0.0  # the heading estimate's variance (rad²)
+        self._carry = np.zeros(2)  # the part of the odometry's path not yet moved on the grid (m)
+        self._owed = 0.0  # the odometry's drift not yet spread by the kernel (mean squared displacement, m²)
         self._cells: _Cells | None = None
 
     @property
@@ -212,7 +279,11 @@ class Tracker:
         self._recent.clear()
         self._odo_path.clear()
         self._fix_path.clear()
+        self._odo_at_fix.clear()
         self._heading = None
+        self._heading_var = 0.0
+        self._carry = np.zeros(2)
+        self._owed = 0.0
 
     def update(self, scan: Scan, t: float, odometry: Odometry | None = None) -> TrackFix:
         """The fix of ``scan``, taken at ``t`` seconds, from this and the earlier scans only.
@@ -227,23 +298,27 @@ class Tracker:
             dt = t - self._last_t
             if dt < 0:
                 raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._last_t:g} s", param="t")
-            rms = self.spread_rms(dt)
+            m, rest = self.motion.steps(self.spread_rms(dt))
             if odometry is not None:
                 shift = self._odometry_shift(odometry)
                 if shift is not None:
-                    rms = max(ODOMETRY_DRIFT * math.hypot(odometry.dx, odometry.dy), ODOMETRY_MIN_SPREAD_M)
+                    m, rest = self._odometry_steps(odometry), 0.0
             elif (d := self.drift(dt)) is not None:
                 shift = self._shift_by(d)
-            m, rest = self.motion.steps(rms)
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
-        step = _Step(t, ev, m, jump, shift)
-        self._belief = self._filter(self._belief, step, self.temper)
+        own = self.motion.own_fix(ev.loglik, loc.model.fix_sigma_scale) if ev.observations else None
+        # With odometry the belief keeps every scan (nothing diffuses it away), so each is discounted by
+        # the share of its error the others have too: its shape on each level, not the level odds, which
+        # the localizer already tempers (level_temperature) and which must add up to leave a wrong level.
+        power = self.temper if shift is None or odometry is None else min(self.temper, self.odometry_temper)
+        step = _Step(t, ev, None if own is None else own[2], m, jump, shift)
+        self._belief = self._filter(self._belief, step, power, self.keep_level_odds and power != self.temper)
         self._last_t = t
         if self.history:
             self._steps.append(step)
-        fix = TrackFix.at(self.fix_of(ev, _log(self._belief)), t, FILTER_SIGMA_SCALE)
+        fix = self._tracked(self.fix_of(ev, _log(self._belief)), step, power)
         if odometry is not None:
-            self._learn_heading(odometry, fix)
+            self._learn_heading(odometry, own)
         self._recent = [r for r in self._recent if t - r[0] <= VELOCITY_WINDOW_S and r[3] == fix.level]
         self._recent.append((t, fix.x, fix.y, fix.level))
         return fix
@@ -275,7 +350,7 @@ class Tracker:
             st = self._steps[k]
             post = filtered[k] * beta
             post /= post.sum()
-            out.append(TrackFix.at(self.fix_of(st.evidence, _log(post)), st.t, SMOOTH_SIGMA_SCALE))
+            out.append(self._tracked(self.fix_of(st.evidence, _log(post)), st, self.smooth_temper))
             if k == 0:
                 break
             # beta_{k-1} = T_k (lik_k * beta_k); T_k shifts by the odometry, then diffuses, or jumps anywhere.
@@ -319,10 +394,25 @@ class Tracker:
 
     # -- steps ----------------------------------------------------------------------
 
+    @staticmethod
+    def _tracked(fix: Fix, step: _Step, temper: float) -> TrackFix:
+        """``fix`` of the belief with an honest ``sigma_m``: the shared part of the scans' errors kept.
+
+        The belief is the product of the scans' likelihoods (each to the power ``temper``): its
+        spread, times ``sqrt(temper)``, is that of n independent scans' mean (the localizer's
+        ``fix_sigma_scale`` is in both).  Their errors are correlated by :data:`SHARED_ERROR`, so
+        the mean's variance is that share of one scan's own variance plus the rest of the
+        belief's.  A scan without readings shares the belief's.
+        """
+        own = fix.sigma_m if step.single_sigma is None else step.single_sigma
+        var = (1.0 - SHARED_ERROR) * temper * fix.sigma_m ** 2 + SHARED_ERROR * own ** 2
+        return TrackFix.at(fix, step.t, math.sqrt(var))
+
     def _filter(self, belief: npt.NDArray[np.float32] | None, step: _Step,
-                temper: float) -> npt.NDArray[np.float32]:
-        """The belief after ``step``'s motion and scan."""
-        lik = _likelihood(step.evidence, temper)
+                temper: float, keep_levels: bool = False) -> npt.NDArray[np.float32]:
+        """The belief after ``step``'s motion and scan; ``keep_levels`` tempers the shape on each level only."""
+        lik = self.motion.shape_tempered(step.evidence.loglik, temper) if keep_levels else _likelihood(
+            step.evidence, temper)
         post = lik if belief is None else self._predict(belief, step.m, step.jump, step.shift) * lik
         total = float(post.sum())
         # A scan that contradicts the whole belief restarts from the scan alone.
@@ -338,35 +428,88 @@ class Tracker:
         return ((1.0 - jump) * b + jump / len(b)).astype(np.float32)
 
     def _odometry_shift(self, odo: Odometry) -> _Shift | None:
-        """Where each candidate's mass goes by the odometry step in the map, once the heading is known."""
+        """Where each candidate's mass goes by the odometry step in the map, once the heading is known.
+
+        Split bilinearly between the four cells around each target.  Whole
+        cells with the remainder carried (:attr:`whole_cells`) keep the
+        belief's shape exactly, but were worse on simulated walks: the split's
+        slight blur (up to a quarter cell² a step) takes up part of the
+        heading's error, which the declared spread does not.
+        """
         if self._heading is None:
             return None
         c, s = math.cos(self._heading), math.sin(self._heading)
-        return self._shift_by(np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy]))
+        d = np.array([c * odo.dx - s * odo.dy, s * odo.dx + c * odo.dy])
+        if not self.whole_cells:
+            return self._shift_by(d)
+        if self._cells is None:
+            self._cells = _Cells(self.localizer)
+        g = self._cells.grid_m
+        total = self._carry + d
+        cells = np.round(total / g)
+        self._carry = total - cells * g
+        return _Shift.whole(self._cells, cells.astype(np.int64))
+
+    def _odometry_steps(self, odo: Odometry) -> int:
+        """Kernel applications owed to the odometry's drift over this step.
+
+        The declared drift and noise and the heading's uncertainty add up to a
+        mean squared displacement; the kernel is applied once each time that
+        reaches one application's (the rest is carried), so the belief spreads
+        as the odometry's error grows and no faster.
+        """
+        d2 = odo.dx * odo.dx + odo.dy * odo.dy
+        self._owed += (self.odometry_drift ** 2 + self._heading_var) * d2 + 2.0 * self.odometry_noise_m ** 2
+        m = int(min(self._owed // max(self.motion.step_ms, 1e-9), MAX_STEPS))
+        self._owed -= m * self.motion.step_ms
+        return m
 
     def _shift_by(self, d: FloatArray) -> _Shift:
         if self._cells is None:
             self._cells = _Cells(self.localizer)
         return _Shift.of(self._cells, d)
 
-    def _learn_heading(self, odo: Odometry, fix: TrackFix) -> None:
-        """Estimate the odometry's rotation: the odometry path against the fixes' path (2-D Procrustes).
+    def _learn_heading(self, odo: Odometry, fix: tuple[float, float, float] | None) -> None:
+        """Estimate the odometry's rotation: its path against the scans' own fixes (weighted 2-D Procrustes).
 
         Whole paths, not single steps: a step is shorter than a fix's error,
-        a path of several steps is not.
+        a path of several steps is not.  The scans' own fixes, not the
+        tracked ones: those already follow the estimated heading, so a wrong
+        first estimate would confirm itself.  Each fix weighs by its 1/sigma².
         """
         last = self._odo_path[-1] if self._odo_path else (0.0, 0.0)
-        self._odo_path.append((last[0] + odo.dx, last[1] + odo.dy))
-        self._fix_path.append((fix.x, fix.y))
-        o = np.array(self._odo_path)
-        f = np.array(self._fix_path)
-        o = o - o.mean(axis=0)
-        f = f - f.mean(axis=0)
-        if len(o) < 3 or math.sqrt(float(np.mean(np.sum(o * o, axis=1)))) < MIN_HEADING_SPREAD_M:
+        here = (last[0] + odo.dx, last[1] + odo.dy)
+        self._odo_path.append(here)
+        if fix is None:
             return
-        cross = float(np.sum(o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
-        dot = float(np.sum(o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
-        self._heading = math.atan2(cross, dot)
+        self._fix_path.append((fix[0], fix[1], max(fix[2], 0.1)))
+        self._odo_at_fix.append(here)
+        fx = np.array(self._fix_path)
+        sigma = fx[:, 2]
+        w = 1.0 / sigma ** 2
+        o_all = np.array(self._odo_at_fix)
+        for k in range(1 + self.robust_heading_rounds):
+            w = w / w.sum()
+            o = o_all - w @ o_all
+            f = fx[:, :2] - w @ fx[:, :2]
+            if k == 0 and (len(o) < 3 or math.sqrt(float(w @ np.sum(o * o, axis=1))) < MIN_HEADING_SPREAD_M):
+                return
+            cross = float(w @ (o[:, 0] * f[:, 1] - o[:, 1] * f[:, 0]))
+            dot = float(w @ (o[:, 0] * f[:, 0] + o[:, 1] * f[:, 1]))
+            heading = math.atan2(cross, dot)
+            c, s = math.cos(heading), math.sin(heading)
+            res = f - o @ np.array([[c, s], [-s, c]])
+            if k < self.robust_heading_rounds:
+                # A fix far off the turned path by its own sigma (a wrong room or level) weighs less (Cauchy).
+                w = 1.0 / sigma ** 2 / (1.0 + np.sum(res * res, axis=1) / (2.0 * sigma) ** 2)
+        if self.respread_on_heading_change and self._heading is not None:
+            # The belief's past was moved with the old heading: misplaced by the change times the path's spread.
+            turn = math.remainder(heading - self._heading, 2.0 * math.pi)
+            self._owed += turn * turn * float(w @ np.sum(o * o, axis=1))
+        self._heading = heading
+        # Its variance: the fixes' scatter about the turned path (per axis) over the path's spread.
+        n_eff = 1.0 / float(np.sum(w * w))
+        self._heading_var = float(w @ np.sum(res * res, axis=1)) / 2.0 / n_eff / float(w @ np.sum(o * o, axis=1))
 
 
 class _Cells:
@@ -380,6 +523,13 @@ class _Cells:
         self.levels, self.lv = np.unique(localizer.candidate_level, return_inverse=True)
         self.table = np.full((len(self.levels), *(ij.max(axis=0) + 1)), -1, dtype=np.int64)
         self.table[self.lv, ij[:, 0], ij[:, 1]] = np.arange(len(self.xy))
+        self.ij = ij + self.lo
+        # On the localizer's grid every candidate sits at the same place in its cell, so a step moves
+        # each by the same cells and fractions, and each cell offset's neighbours can be kept.
+        place = self.xy / self.grid_m - self.ij
+        aligned = len(place) > 0 and bool(np.allclose(place, place[0], atol=1e-9))
+        self.place: FloatArray | None = place[0] if aligned else None
+        self._near: dict[tuple[int, int], npt.NDArray[np.int64]] = {}
 
     def at(self, i: npt.NDArray[np.int64], j: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         """The candidate in cell (i, j) (grid units) on each candidate's own level, or -1."""
@@ -388,6 +538,15 @@ class _Cells:
         out = np.full(len(i), -1, dtype=np.int64)
         out[ok] = self.table[self.lv[ok], i[ok], j[ok]]
         return out
+
+    def near(self, di: int, dj: int) -> npt.NDArray[np.int64]:
+        """Each candidate's neighbour ``(di, dj)`` cells away on its level, or -1 (kept for the last offsets)."""
+        hit = self._near.get((di, dj))
+        if hit is None:
+            if len(self._near) >= NEAR_CACHE:
+                self._near.pop(next(iter(self._near)))
+            hit = self._near[(di, dj)] = self.at(self.ij[:, 0] + di, self.ij[:, 1] + dj)
+        return hit
 
 
 @dataclass(frozen=True)
@@ -404,6 +563,8 @@ class _Shift:
 
     @classmethod
     def of(cls, cells: _Cells, d: FloatArray) -> _Shift:
+        if cells.place is not None:
+            return cls._aligned(cells, d, cells.place)
         p = (cells.xy + d) / cells.grid_m
         f = np.floor(p)
         u = p - f
@@ -424,6 +585,41 @@ class _Shift:
         target = np.concatenate([target, stuck])
         weight = np.concatenate([weight / np.maximum(total[source[:len(weight)]], 1e-12), np.ones(len(stuck))])
         return cls(source, target, weight.astype(np.float32))
+
+    @classmethod
+    def _aligned(cls, cells: _Cells, d: FloatArray, place: FloatArray) -> _Shift:
+        """:meth:`of` where every candidate sits at ``place`` in its cell: four weights, four neighbour lookups."""
+        p = place + d / cells.grid_m
+        f = np.floor(p)
+        ux, uy = (float(v) for v in p - f)
+        fi, fj = int(f[0]), int(f[1])
+        n = len(cells.xy)
+        total = np.zeros(n)
+        parts = []
+        for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
+            w = (ux if dx else 1.0 - ux) * (uy if dy else 1.0 - uy)
+            if not w > 0:
+                continue
+            idx = cells.near(fi + dx, fj + dy)
+            ok = np.flatnonzero(idx >= 0)
+            total[ok] += w
+            parts.append((ok, idx[ok], w))
+        source = np.concatenate([part[0] for part in parts])
+        target = np.concatenate([part[1] for part in parts])
+        weight = np.concatenate([np.full(len(part[0]), part[2]) for part in parts]) / np.maximum(total[source], 1e-12)
+        # Mass whose target is off the map stays where it is (a wall stops the robot).
+        stuck = np.flatnonzero(total == 0)
+        return cls(np.concatenate([source, stuck]), np.concatenate([target, stuck]),
+                   np.concatenate([weight, np.ones(len(stuck))]).astype(np.float32))
+
+    @classmethod
+    def whole(cls, cells: _Cells, step: npt.NDArray[np.int64]) -> _Shift:
+        """Each candidate's mass moved by ``step`` whole cells; where that is off the map it stays."""
+        ij = np.round(cells.xy / cells.grid_m).astype(np.int64)
+        target = cells.at(ij[:, 0] + step[0], ij[:, 1] + step[1])
+        source = np.arange(len(target))
+        target = np.where(target >= 0, target, source)
+        return cls(source, target, np.ones(len(target), dtype=np.float32))
 
     def forward(self, b: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         out: npt.NDArray[np.float32] = np.bincount(self.target, weights=b[self.source] * self.weight,
@@ -597,12 +793,14 @@ class Track:
 
 def track_scans(
     localizer: Localizer, scans: TimedScans, *, max_gap_s: float, max_speed: float = DEFAULT_MAX_SPEED,
-    smooth: bool = False, odometry: OdometryTrack | None = None, progress: Callable[[], None] | None = None,
+    smooth: bool = False, odometry: OdometryTrack | None = None, odometry_drift: float = ODOMETRY_DRIFT,
+    odometry_noise_m: float = ODOMETRY_NOISE_M, progress: Callable[[], None] | None = None,
 ) -> list[Track]:
     """Track time-ordered scans: a new track after each gap longer than ``max_gap_s``.
 
     ``odometry`` gives each scan the odometry step since the previous scan
-    (steps outside the odometry's time span are left out).  ``progress`` is
+    (steps outside the odometry's time span are left out); ``odometry_drift``
+    and ``odometry_noise_m`` are its declared error (see :class:`Tracker`).  ``progress`` is
     called once per scan.
     """
     t = scans.time_ns
@@ -614,7 +812,8 @@ def track_scans(
     covered = ((t >= odometry.time_ns[0]) & (t <= odometry.time_ns[-1])) if odometry is not None else None
     out = []
     for a, b in pairwise(starts.tolist()):
-        tracker = Tracker(localizer, max_speed=max_speed, motion=motion, history=smooth)
+        tracker = Tracker(localizer, max_speed=max_speed, motion=motion, history=smooth,
+                          odometry_drift=odometry_drift, odometry_noise_m=odometry_noise_m)
         fixes, blind = [], 0
         for i in range(a, b):
             step = None
