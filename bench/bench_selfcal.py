@@ -1,6 +1,6 @@
 """Self-calibration (``fit-model`` without ``--aps``) on the real ShanghaiTech floor plan: issue 15's targets.
 
-    python bench/bench_selfcal.py [--seeds 3] [--tests 100] [--big 20000] [--skip-real]
+    python bench/bench_selfcal.py [--seeds 3] [--tests 100] [--big 20000] [--only worlds|anchors|speed|real|bias ...]
 
 Each world is simulated on the real building with the 48 published APs as the
 truth, a corridors-only survey of 600 positions, sigma 6 dB, on seeds 1..N:
@@ -18,6 +18,9 @@ truth, a corridors-only survey of 600 positions, sigma 6 dB, on seeds 1..N:
 * **8 anchors**, on the default (near the paper's) world and a full survey of
   1,500 positions: AP mean of the joint fit with 8 hand-placed APs held fixed,
   against today's way (fit on the 8, then ``localize-aps``).
+* **Where RSSI0's error comes from** (``--only bias``): the issue's world with and
+  without transmit offsets and per-wall spread, self-calibrated against fitted with
+  every AP known (the censored fit), corridors-only, seeds 1..N.
 * **Speed and memory** of the ``osmag-tool fit-model`` command (no --aps) on
   1,500 and ``--big`` fingerprints (the peak resident memory of the process).
 * **Real data**: fit-model on FingerprintedAreas.osm's 66 scans without
@@ -48,6 +51,7 @@ from osmag_wifi_spec.localization.evaluate import compare_aps, evaluate
 from osmag_wifi_spec.localization.fitting import fit_model
 from osmag_wifi_spec.localization.localizer import Localizer
 from osmag_wifi_spec.localization.offsets import place_aps
+from osmag_wifi_spec.localization.propagation import BandModel, PropagationModel
 from osmag_wifi_spec.localization.selfcal import self_calibrate
 from osmag_wifi_spec.localization.simulate import Physics, apply_survey, hand_placed, simulate_survey
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -166,10 +170,39 @@ def anchors(seeds: int) -> None:
                             truth.access_points, frame)[0].metrics()
         no_tx = compare_aps(localize_aps(s, model, known_bssids=sorted(eight_bssids), walls=walls).estimates,
                             truth.access_points, frame)[0].metrics()
+        # The simulated world's own model: how far placing alone gets (the fit is not the limit if this is no better).
+        exact = compare_aps(place_aps(s, _truth_model(Physics()), known_bssids=sorted(eight_bssids),
+                                      walls=walls).estimates, truth.access_points, frame)[0].metrics()
         print(f"  seed {seed}: joint fit {joint['mean_m']:.2f} (p95 {joint['p95_m']:.2f}, level "
               f"{joint['floor_accuracy']:.1%}); fit on the 8 then localize-aps {today['mean_m']:.2f} "
               f"(p95 {today['p95_m']:.2f}, level {today['floor_accuracy']:.1%}; without transmit offsets "
-              f"{no_tx['mean_m']:.2f}); {len(r.contradictions)} anchors flagged", flush=True)
+              f"{no_tx['mean_m']:.2f}); localize-aps with the simulated model {exact['mean_m']:.2f}; "
+              f"{len(r.contradictions)} anchors flagged", flush=True)
+
+
+def _truth_model(physics: Physics) -> PropagationModel:
+    """The model a world was simulated with (sigma: the survey's 6 dB)."""
+    bands = {b: BandModel(t.rssi0, t.n, t.wall_loss, t.floor_loss, 6.0) for b, t in physics.bands.items()}
+    return PropagationModel(bands["5G"], bands, source="map")
+
+
+def bias(seeds: int) -> None:
+    print("5 GHz model error (fitted - simulated), corridors-only survey of 600 positions, sigma 6 dB:")
+    print(f"  {'world':<44} {'seed':>4} {'self-calibrated: dRSSI0':>23} {'dn':>7} {'dW':>6} "
+          f"{'every AP known: dRSSI0':>22} {'dn':>7} {'dW':>6}")
+    variants = [("issue's, no offsets, no wall spread", Physics.of(rssi0=-38, n=3.0, floor_loss=22, wall_spread=0.0)),
+                ("issue's, no offsets", Physics.of(rssi0=-38, n=3.0, floor_loss=22)),
+                ("issue's (offsets 3 dB)", WORLDS[0].physics),
+                ("default (no offsets)", WORLDS[2].physics)]
+    for label, physics in variants:
+        for seed in range(1, seeds + 1):
+            s, truth = simulated(physics, seed, 600, corridors_only=True)
+            t = physics.bands["5G"]
+            own = self_calibrate(s).bands["5G"]
+            known = fit_model(s, truth.access_points).model().bands["5G"]
+            print(f"  {label:<44} {seed:>4} {own.rssi0 - t.rssi0:>+23.2f} {own.n - t.n:>+7.3f} "
+                  f"{own.wall_loss - t.wall_loss:>+6.2f} {known.rssi0 - t.rssi0:>+22.2f} {known.n - t.n:>+7.3f} "
+                  f"{known.wall_loss - t.wall_loss:>+6.2f}", flush=True)
 
 
 def _run(argv: list[str]) -> tuple[float, float]:
@@ -255,7 +288,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--tests", type=int, default=100)
     ap.add_argument("--big", type=int, default=20000)
-    ap.add_argument("--only", choices=["worlds", "anchors", "speed", "real"], action="append")
+    ap.add_argument("--only", choices=["worlds", "anchors", "speed", "real", "bias"], action="append")
     args = ap.parse_args()
     if not (DATA / "AP_MAP.osm").is_file():
         raise SystemExit(f"needs the real data in {DATA}")
@@ -268,6 +301,8 @@ def main() -> None:
         anchors(args.seeds)
     if "speed" in parts:
         speed(args.big)
+    if "bias" in parts:
+        bias(args.seeds)
 
 
 if __name__ == "__main__":

@@ -34,11 +34,12 @@ def track(
         "its relative steps are used, its rotation to the map is estimated.", show_default=False,
         readable=False)] = None,
     odometry_drift: Annotated[float, typer.Option(
-        "--odometry-drift", callback=number_in(0.0, 1.0, ""),
-        help="The odometry's error per metre travelled (0.05: 5 %); the track spreads by it.")] = ODOMETRY_DRIFT,
+        "--odometry-drift", callback=number_in(0.0, 0.5, ""),
+        help="With --odometry: its error per metre travelled (0.05: 5 %), from 0 to 0.5; the track spreads by "
+        "it.")] = ODOMETRY_DRIFT,
     odometry_noise: Annotated[float, typer.Option(
-        "--odometry-noise", callback=number_in(0.0, 10.0, "m"),
-        help="The odometry's error per step between scans, on each axis (m).")] = ODOMETRY_NOISE_M,
+        "--odometry-noise", callback=number_in(0.0, 2.0, "m"),
+        help="With --odometry: its error per step between scans, on each axis (m), from 0 to 2.")] = ODOMETRY_NOISE_M,
     smooth: Annotated[bool, typer.Option(
         "--smooth", help="Write smoothed fixes, each given the whole track (offline), not the causal ones.")] = False,
     max_speed: Annotated[float, typer.Option(
@@ -75,6 +76,9 @@ def track(
         raise typer.BadParameter(f"{output.name}: give a file ending in {', '.join(SUFFIXES)}", param_hint="-o")
     if josm and suffix != ".osm":
         raise typer.BadParameter("--josm opens .osm outputs only", param_hint="--josm")
+    if odometry is None and (odometry_drift, odometry_noise) != (ODOMETRY_DRIFT, ODOMETRY_NOISE_M):
+        raise typer.BadParameter("they describe the odometry: give it with --odometry",
+                                 param_hint="--odometry-drift/--odometry-noise")
     check_writable(output, overwrite=overwrite, inputs=[scans, map_file, odometry])
     log = read_scans(scans, format=scan_format)
     if len(log) == 0:

@@ -138,6 +138,16 @@ def test_a_bad_odometry_error_exits_2(samples: Path, runner: CliRunner, tmp_path
     assert not (tmp_path / "t.csv").exists()
 
 
+def test_an_odometry_error_without_odometry_is_refused(samples: Path, runner: CliRunner, tmp_path: Path,
+                                                       sample_scans: tuple[Path, list[tuple[int, float, float]]]
+                                                       ) -> None:
+    # Without --odometry the figure would be ignored: the user would think the track used it.
+    result = _track(runner, samples, sample_scans[0], tmp_path / "t.csv", "--odometry-noise", "0.3")
+    assert result.exit_code == 2, result.output
+    assert "--odometry" in result.output and "Traceback" not in result.output
+    assert not (tmp_path / "t.csv").exists()
+
+
 def test_an_output_of_another_kind_is_refused(samples: Path, runner: CliRunner, tmp_path: Path,
                                               sample_scans: tuple[Path, list[tuple[int, float, float]]]) -> None:
     result = _track(runner, samples, sample_scans[0], tmp_path / "t.txt")
