@@ -314,8 +314,9 @@ def evaluate_walks_cv(
     The tracker reads the other folds' scans of a walk too (their readings
     and times, never their positions): a robot hears every scan it takes.
     Each fold's ``sigma_m`` is scaled so that 63 % of the other folds'
-    tracked errors fall within it (tracking fuses correlated scans, so the
-    single-scan ``fix_sigma_scale`` makes it too small).
+    tracked errors fall within it, as calibrate does for single scans: the
+    tracker's share of error shared along a walk is a default, this is the
+    receiver's and the map's own.
     """
     from osmag_wifi_spec.localization.calibrate import calibrations_per_fold
 
