@@ -79,6 +79,7 @@ PYTHON_ONLY: dict[str, str] = {
     "FINGERPRINT_OUTSIDE": "geometry of a fingerprint and the areas of its level",
     "AP_OUTSIDE": "geometry of an AP and the whole map",
     "MODEL_INVALID": "applies to the map's root node, the first of the nodes tagged name=root",
+    "MODEL_SETTING_PER_BAND": "applies to the map's root node, the first of the nodes tagged name=root",
     "SPEC_NEWER": "applies to the map's root node, the first of the nodes tagged name=root",
 }
 

@@ -40,7 +40,12 @@ from osmag_wifi_spec.defaults import PAPER_N, PAPER_RSSI0_DBM, PAPER_WALL_DB
 from osmag_wifi_spec.errors import ModelRangeError, OsmAgModelError
 from osmag_wifi_spec.model.walls import WALL_KINDS
 from osmag_wifi_spec.spec.bands import BAND_TOKENS
-from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX, model_range_problem, model_value_problem
+from osmag_wifi_spec.spec.model_ranges import (
+    MODEL_PREFIX,
+    WHOLE_MODEL_SETTINGS,
+    model_range_problem,
+    model_value_problem,
+)
 
 #: Kinds of wall that may have a loss of their own (``inner`` walls take ``wall_loss``).
 OWN_LOSS_KINDS = WALL_KINDS[1:]
@@ -63,7 +68,7 @@ _PARAMS = ("RSSI0", "n", "wall_loss", "floor_loss", "sigma", "max_walls", "sigma
 #: Each kind of wall's own loss, per band or for all.
 _KIND_PARAMS = tuple(f"wall_loss:{k}" for k in OWN_LOSS_KINDS)
 #: Parameters of the whole model, not per band.
-_GLOBAL = ("links", "fix_sigma_scale", "rx_offset", "level_temperature")
+_GLOBAL = WHOLE_MODEL_SETTINGS
 _KEY = MODEL_PREFIX
 
 

@@ -22,6 +22,8 @@ from osmag_wifi_spec.spec.keys import raw_spec
 MODEL_PREFIX = "osmAG:WiFi:model:"
 #: Parameters that count something: whole numbers only.
 WHOLE_PARAMS = ("links", "max_walls")
+#: Settings of the whole model, never of one band (``osmAG:WiFi:model:<band>:<setting>`` is not read).
+WHOLE_MODEL_SETTINGS = ("links", "fix_sigma_scale", "rx_offset", "level_temperature")
 
 
 @cache

@@ -170,6 +170,9 @@ RULES: dict[str, Rule] = {
          "move it into the area where the access point hangs, or check its level and lat/lon"),
         ("MODEL_INVALID", E, "propagation-model tags on the root node are malformed",
          "rerun osmag-tool fit-model, or fix the value"),
+        ("MODEL_SETTING_PER_BAND", W, "a model setting of the whole map (links, rx_offset, fix_sigma_scale, "
+         "level_temperature) given for one band, where nothing reads it",
+         "tag it without the band: osmAG:WiFi:model:<setting>"),
         ("SPEC_NEWER", W, "map written for a newer version of this spec",
          "update osmag-wifi"),
     ]),

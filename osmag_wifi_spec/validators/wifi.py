@@ -30,9 +30,9 @@ from osmag_wifi_spec.model.wifi import (
     parse_level,
     reading_blocks,
 )
-from osmag_wifi_spec.spec.bands import RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, is_channel_centre
+from osmag_wifi_spec.spec.bands import BAND_TOKENS, RSSI_MAX_DBM, RSSI_MIN_DBM, RSSI_WARN_DBM, is_channel_centre
 from osmag_wifi_spec.spec.keys import KeyStatus, key_table, spec_version
-from osmag_wifi_spec.spec.model_ranges import model_value_problem
+from osmag_wifi_spec.spec.model_ranges import MODEL_PREFIX, WHOLE_MODEL_SETTINGS, model_value_problem
 from osmag_wifi_spec.spec.schemas import TagSchema, tag_schema
 from osmag_wifi_spec.validators.findings import Finding, Severity
 
@@ -334,6 +334,11 @@ def _check_root_model(m: OsmAgMap) -> list[Finding]:
     reported = {v.key for v in violations}
     out += [Finding.of("MODEL_INVALID", problem, root) for k, v in relevant.items()
             if k not in reported and (problem := model_value_problem(k, v)) is not None]
+    for k in relevant:
+        band, _, setting = k.removeprefix(MODEL_PREFIX).partition(":")
+        if k.startswith(MODEL_PREFIX) and band in BAND_TOKENS and setting in WHOLE_MODEL_SETTINGS:
+            out.append(Finding.of("MODEL_SETTING_PER_BAND", f"{k}: {setting} is a setting of the whole model, and "
+                                  "no band's is read", root, hint=f"tag {MODEL_PREFIX}{setting} instead"))
     version = tags.get("osmAG:WiFi:spec_version")
     if version is not None and _major(version) > _major(spec_version()):
         out.append(Finding.of("SPEC_NEWER", f"map follows spec {version}; this osmag-wifi knows "

@@ -127,6 +127,18 @@ def test_model_tags_on_the_root(tmp_path: Path) -> None:
     assert codes(kit, tmp_path) == ["MODEL_INVALID", "SPEC_NEWER"]
 
 
+def test_a_whole_model_setting_given_for_one_band_is_named(tmp_path: Path) -> None:
+    # Nothing reads osmAG:WiFi:model:5G:fix_sigma_scale: a mapper who set it would see no effect.
+    kit = MapKit(root=False)
+    kit.node((0, 0), [("name", "root"), ("osmAG:WiFi:model:5G:fix_sigma_scale", "1.3"),
+                      ("osmAG:WiFi:model:fix_sigma_scale", "1.1"), ("osmAG:WiFi:model:5G:sigma", "6")], shared=False)
+    two_rooms(kit)
+    found = validate_path(kit.write(tmp_path / "m.osm")).findings
+    assert [f.code for f in found] == ["MODEL_SETTING_PER_BAND"]
+    assert "osmAG:WiFi:model:5G:fix_sigma_scale" in found[0].message
+    assert found[0].hint == "tag osmAG:WiFi:model:fix_sigma_scale instead"
+
+
 def test_deprecated_and_alias_keys_on_aps(tmp_path: Path) -> None:
     kit = two_rooms()
     kit.node((3, 3), [("osmAG:node:type", "AP"), ("osmAG:WiFi:AP:level", "1"),
