@@ -170,3 +170,26 @@ def test_validate_checks_the_simulation_tags(world: dict[str, Path], runner: Cli
     doc.write(tmp_path / "bad.osm")
     result = runner.invoke(app, ["validate", str(tmp_path / "bad.osm")])
     assert result.exit_code == 1 and "osmAG:WiFi:simulation:survey='hallways' is not one of all, corridors" in result.output
+
+
+def test_a_survey_changed_during_the_fit_is_not_written_over(world: dict[str, Path], runner: CliRunner,
+                                                             tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # fit-model writes the survey back from its file (no copy held): a file edited meanwhile must stop it.
+    import shutil
+
+    from osmag_wifi_spec.localization import selfcal
+
+    survey = tmp_path / "survey.osm"
+    shutil.copy(world["survey"], survey)
+    fit = selfcal.self_calibrate
+
+    def edited_meanwhile(*args, **kwargs):  # type: ignore[no-untyped-def]
+        survey.write_bytes(survey.read_bytes().replace(b"</osm>", b"<!-- saved in JOSM -->\n</osm>"))
+        return fit(*args, **kwargs)
+
+    monkeypatch.setattr(selfcal, "self_calibrate", edited_meanwhile)
+    out = tmp_path / "fitted.osm"
+    result = runner.invoke(app, ["fit-model", str(survey), "-o", str(out)])
+    assert result.exit_code == 2, result.output
+    assert "changed since it was read" in result.output and "Traceback" not in result.output
+    assert [p.name for p in tmp_path.iterdir()] == ["survey.osm"]  # no output, no temporary file
