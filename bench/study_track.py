@@ -149,14 +149,26 @@ VARIANTS = {
     "t07": variant(temper=0.7),
     "odo005": variant(odometry_noise_m=0.05),
     "odo_t1": variant(odometry_temper=1.0),
-    "truehead": variant(),
+    "truehead": variant(heading_hypotheses=0),
+    "fit": variant(heading_hypotheses=0),
+    "bank8": variant(heading_hypotheses=8),
+    "bank16": variant(heading_hypotheses=16),
+    "bank24": variant(heading_hypotheses=24),
+    "c09": variant(),
+    "c0999": variant(),
+    "fine6": variant(),
+    "noprune": variant(),
     "whole": variant(),
     "wide": first_odometry(),
     "odo_levels": variant(),
-    "robust": variant(),
+    "robust": variant(heading_hypotheses=0),
 }
+VARIANTS["c09"].heading_collapse = 0.9
+VARIANTS["c0999"].heading_collapse = 0.999
+VARIANTS["fine6"].heading_finest = math.radians(6.0)
+VARIANTS["noprune"].heading_prune = 0.0
 VARIANTS["robust"].robust_heading_rounds = 2
-VARIANTS["respread"] = variant()
+VARIANTS["respread"] = variant(heading_hypotheses=0)
 VARIANTS["respread"].respread_on_heading_change = True
 VARIANTS["odo_levels"].keep_level_odds = False
 VARIANTS["whole"].whole_cells = True

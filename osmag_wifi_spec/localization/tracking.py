@@ -84,6 +84,16 @@ ODOMETRY_DRIFT = DEFAULT_ODOMETRY_DRIFT
 ODOMETRY_NOISE_M = DEFAULT_ODOMETRY_NOISE_M
 #: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
 MIN_HEADING_SPREAD_M = 3.0
+#: Odometry headings the filter starts from, evenly spaced: each has its own belief, moved by the odometry
+#: turned by it and weighed by how well it predicts the scans (chosen on simulated walks of seeds 3-4,
+#: bench/study_track.py).  0 fits the heading to the scans' own fixes instead (:meth:`Tracker._learn_heading`).
+HEADING_HYPOTHESES = 12
+#: A heading carrying this share of the weight wins: the others are dropped and its bin is split in three.
+HEADING_COLLAPSE = 0.99
+#: Bins are split until narrower than this (rad); the last winner is then followed alone.
+HEADING_FINEST = math.radians(2.0)
+#: A heading whose weight falls below this is dropped (its belief is no longer moved).
+HEADING_PRUNE = 1e-4
 #: Cell offsets whose neighbour lookups a map keeps (80 kB each on the real map): steps repeat them.
 NEAR_CACHE = 64
 
@@ -190,6 +200,19 @@ class _Step:
     m: int
     jump: float
     shift: _Shift | None
+    #: The odometry step (its own frame) when headings are weighed in the filter: each heading's shift is its turn.
+    odometry: tuple[float, float] | None = None
+
+
+@dataclass
+class _Heading:
+    """One hypothesis of the odometry frame's rotation to the map, with its own belief."""
+
+    angle: float
+    belief: npt.NDArray[np.float32]
+    log_weight: float
+    #: Its angle (or its ancestor's) at each step of the track it moved, by step index: what the smoother replays.
+    path: dict[int, float]
 
 
 class Tracker:
@@ -214,6 +237,9 @@ class Tracker:
     odometry_temper
         The power on each scan's likelihood once odometry moves the belief (the filter keeps
         every scan then; their errors are correlated).
+    heading_hypotheses
+        Odometry headings weighed in the filter, evenly spaced (0: fit the heading to the scans'
+        own fixes instead).
     """
 
     #: Whether the odometry's discount (``odometry_temper``) spares the level odds (a study turns it off).
@@ -224,12 +250,16 @@ class Tracker:
     robust_heading_rounds = 0
     #: Whether a revised heading spreads the belief by how far it misplaced the path (a study turns it on).
     respread_on_heading_change = False
+    #: The weight at which one of the headings weighed in the filter wins, and the finest bin (rad; a study sets them).
+    heading_collapse = HEADING_COLLAPSE
+    heading_finest = HEADING_FINEST
+    heading_prune = HEADING_PRUNE
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
                  history: bool = True, velocity_gain: float = VELOCITY_GAIN,
                  odometry_drift: float = ODOMETRY_DRIFT, odometry_noise_m: float = ODOMETRY_NOISE_M,
-                 odometry_temper: float = 1.0 - SHARED_ERROR) -> None:
+                 odometry_temper: float = 1.0 - SHARED_ERROR, heading_hypotheses: int = HEADING_HYPOTHESES) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
@@ -242,6 +272,10 @@ class Tracker:
         if not 0.0 < odometry_temper <= 1.0:
             raise OsmAgParameterError(f"odometry_temper {odometry_temper:g}: give above 0 to 1",
                                       param="odometry_temper")
+        if not 0 <= heading_hypotheses <= 360:
+            raise OsmAgParameterError(f"heading_hypotheses {heading_hypotheses}: give 0 to 360",
+                                      param="heading_hypotheses")
+        self.heading_hypotheses = int(heading_hypotheses)
         self.odometry_drift = odometry_drift
         self.odometry_temper = odometry_temper
         self.odometry_noise_m = odometry_noise_m
@@ -265,11 +299,26 @@ class Tracker:
         self._carry = np.zeros(2)  # the part of the odometry's path not yet moved on the grid (m)
         self._owed = 0.0  # the odometry's drift not yet spread by the kernel (mean squared displacement, m²)
         self._cells: _Cells | None = None
+        self._bank: list[_Heading] | None = None  # the headings weighed in the filter, once odometry came
+        self._bank_width = 2.0 * math.pi  # the width of each heading's bin (rad)
 
     @property
     def heading_offset(self) -> float | None:
-        """The estimated rotation (rad) from the odometry frame to the map, once odometry was given."""
+        """The estimated rotation (rad) from the odometry frame to the map, once odometry was given.
+
+        With headings weighed in the filter: the heading of most weight.
+        """
+        if self._bank:
+            return max(self._bank, key=lambda h: h.log_weight).angle
         return self._heading
+
+    @property
+    def heading_weights(self) -> list[tuple[float, float]]:
+        """The headings the filter weighs (rad) and their weights, largest first (empty before odometry)."""
+        if not self._bank:
+            return []
+        return sorted(((h.angle, float(v)) for h, v in zip(self._bank, self._weights(), strict=True)),
+                      key=lambda p: -p[1])
 
     def reset(self) -> None:
         """Forget the track: the next scan starts a new one."""
@@ -284,6 +333,8 @@ class Tracker:
         self._heading_var = 0.0
         self._carry = np.zeros(2)
         self._owed = 0.0
+        self._bank = None
+        self._bank_width = 2.0 * math.pi
 
     def update(self, scan: Scan, t: float, odometry: Odometry | None = None) -> TrackFix:
         """The fix of ``scan``, taken at ``t`` seconds, from this and the earlier scans only.
@@ -294,12 +345,18 @@ class Tracker:
         loc = self.localizer
         ev = loc.evidence(scan)
         m, jump, shift = 0, 1.0, None
+        weighed = False  # whether the headings weighed in the filter move the belief this step
         if self._last_t is not None:
             dt = t - self._last_t
             if dt < 0:
                 raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._last_t:g} s", param="t")
             m, rest = self.motion.steps(self.spread_rms(dt))
-            if odometry is not None:
+            if odometry is not None and self.heading_hypotheses > 0:
+                if self._bank is None:
+                    self._start_bank()
+                weighed = True
+                m, rest = self._odometry_steps(odometry), 0.0
+            elif odometry is not None:
                 shift = self._odometry_shift(odometry)
                 if shift is not None:
                     m, rest = self._odometry_steps(odometry), 0.0
@@ -310,14 +367,20 @@ class Tracker:
         # With odometry the belief keeps every scan (nothing diffuses it away), so each is discounted by
         # the share of its error the others have too: its shape on each level, not the level odds, which
         # the localizer already tempers (level_temperature) and which must add up to leave a wrong level.
-        power = self.temper if shift is None or odometry is None else min(self.temper, self.odometry_temper)
-        step = _Step(t, ev, None if own is None else own[2], m, jump, shift)
-        self._belief = self._filter(self._belief, step, power, self.keep_level_odds and power != self.temper)
+        moved = weighed or (shift is not None and odometry is not None)
+        power = min(self.temper, self.odometry_temper) if moved else self.temper
+        step = _Step(t, ev, None if own is None else own[2], m, jump, shift,
+                     (odometry.dx, odometry.dy) if weighed and odometry is not None else None)
+        keep = self.keep_level_odds and power != self.temper
+        if self._bank is not None:
+            self._belief = self._weigh_headings(step, power, keep, len(self._steps))
+        else:
+            self._belief = self._filter(self._belief, step, power, keep)
         self._last_t = t
         if self.history:
             self._steps.append(step)
         fix = self._tracked(self.fix_of(ev, _log(self._belief)), step, power)
-        if odometry is not None:
+        if odometry is not None and self.heading_hypotheses == 0:
             self._learn_heading(odometry, own)
         self._recent = [r for r in self._recent if t - r[0] <= VELOCITY_WINDOW_S and r[3] == fix.level]
         self._recent.append((t, fix.x, fix.y, fix.level))
@@ -339,18 +402,36 @@ class Tracker:
             raise OsmAgParameterError("this tracker keeps no history to smooth", param="history")
         if not self._steps:
             return []
+        # With headings weighed in the filter, each surviving heading's own history, mixed by its weight.
+        lineages: list[tuple[float, dict[int, float]]] = [(1.0, {})]
+        if self._bank:
+            kept = [(float(w), h.path) for h, w in zip(self._bank, self._weights(), strict=True) if w > 1e-3]
+            total = sum(w for w, _ in kept)
+            lineages = [(w / total, path) for w, path in kept]
+        mixed = self._smoothed(lineages[0][1])
+        if len(lineages) > 1:
+            mixed = [lineages[0][0] * p for p in mixed]
+            for w, path in lineages[1:]:
+                mixed = [a + w * p for a, p in zip(mixed, self._smoothed(path), strict=True)]
+        return [self._tracked(self.fix_of(st.evidence, _log(p)), st, self.smooth_temper)
+                for st, p in zip(self._steps, mixed, strict=True)]
+
+    def _smoothed(self, path: dict[int, float]) -> list[npt.NDArray[np.float32]]:
+        """Each step's posterior given all the scans, the odometry turned by ``path``'s heading at each step."""
+        shifts = [st.shift if st.odometry is None or k not in path else self._turned(path[k], st.odometry)
+                  for k, st in enumerate(self._steps)]
         filtered: list[npt.NDArray[np.float32]] = []
         belief: npt.NDArray[np.float32] | None = None
-        for st in self._steps:
-            belief = self._filter(belief, st, self.smooth_temper)
+        for st, sh in zip(self._steps, shifts, strict=True):
+            belief = self._filter(belief, st, self.smooth_temper, shift=sh)
             filtered.append(belief)
         beta = np.ones(self.motion.n, dtype=np.float32)
-        out: list[TrackFix] = []
+        out: list[npt.NDArray[np.float32]] = []
         for k in range(len(self._steps) - 1, -1, -1):
             st = self._steps[k]
             post = filtered[k] * beta
             post /= post.sum()
-            out.append(self._tracked(self.fix_of(st.evidence, _log(post)), st, self.smooth_temper))
+            out.append(post)
             if k == 0:
                 break
             # beta_{k-1} = T_k (lik_k * beta_k); T_k shifts by the odometry, then diffuses, or jumps anywhere.
@@ -358,8 +439,8 @@ class Tracker:
             back = v
             for _ in range(st.m):
                 back = self.motion.p @ back
-            if st.shift is not None:
-                back = st.shift.backward(back)
+            if (sh := shifts[k]) is not None:
+                back = sh.backward(back)
             beta = ((1.0 - st.jump) * back + st.jump * float(v.mean())).astype(np.float32)
             beta /= beta.max()
         out.reverse()
@@ -409,16 +490,99 @@ class Tracker:
         return TrackFix.at(fix, step.t, math.sqrt(var))
 
     def _filter(self, belief: npt.NDArray[np.float32] | None, step: _Step,
-                temper: float, keep_levels: bool = False) -> npt.NDArray[np.float32]:
-        """The belief after ``step``'s motion and scan; ``keep_levels`` tempers the shape on each level only."""
-        lik = self.motion.shape_tempered(step.evidence.loglik, temper) if keep_levels else _likelihood(
-            step.evidence, temper)
-        post = lik if belief is None else self._predict(belief, step.m, step.jump, step.shift) * lik
+                temper: float, keep_levels: bool = False, shift: _Shift | None = None) -> npt.NDArray[np.float32]:
+        """The belief after ``step``'s motion and scan; ``keep_levels`` tempers the shape on each level only.
+
+        ``shift`` replaces the step's own (a heading's turn of the odometry).
+        """
+        return self._advance(belief, self._lik(step, temper, keep_levels), step,
+                             step.shift if shift is None else shift)[0]
+
+    def _lik(self, step: _Step, temper: float, keep_levels: bool) -> npt.NDArray[np.float32]:
+        if keep_levels:
+            return self.motion.shape_tempered(step.evidence.loglik, temper)
+        return _likelihood(step.evidence, temper)
+
+    def _advance(self, belief: npt.NDArray[np.float32] | None, lik: npt.NDArray[np.float32], step: _Step,
+                 shift: _Shift | None) -> tuple[npt.NDArray[np.float32], float]:
+        """The belief after the step's motion (by ``shift``) and its scan, and the log of its normaliser."""
+        post = lik if belief is None else self._predict(belief, step.m, step.jump, shift) * lik
         total = float(post.sum())
+        if total > 0 and math.isfinite(total):
+            return (post / total).astype(np.float32), math.log(total)
         # A scan that contradicts the whole belief restarts from the scan alone.
-        out: npt.NDArray[np.float32] = (post / total if total > 0 and math.isfinite(total)
-                                        else lik / lik.sum()).astype(np.float32)
+        return (lik / lik.sum()).astype(np.float32), -math.inf
+
+    def _start_bank(self) -> None:
+        """The headings to weigh, evenly spaced, each starting from the belief so far."""
+        k = self.heading_hypotheses
+        assert self._belief is not None
+        self._bank_width = 2.0 * math.pi / k
+        self._bank = [_Heading(math.remainder(j * self._bank_width, 2.0 * math.pi), self._belief.copy(), 0.0, {})
+                      for j in range(k)]
+        self._heading_var = self._bank_width ** 2 / 12.0
+
+    def _weights(self) -> FloatArray:
+        assert self._bank is not None
+        lw = np.array([h.log_weight for h in self._bank])
+        if not math.isfinite(float(lw.max())):
+            return np.full(len(lw), 1.0 / len(lw))
+        w = np.exp(lw - lw.max())
+        out: FloatArray = w / w.sum()
         return out
+
+    def _weigh_headings(self, step: _Step, power: float, keep_levels: bool, index: int) -> npt.NDArray[np.float32]:
+        """Move each heading's belief by its turn of the odometry, weigh it by how well it predicted the scan.
+
+        A heading's weight is the product of its normalisers (the scans' likelihood under its
+        prediction): the marginal likelihood of the scans given the heading.  The belief is the
+        mixture.  A heading of weight below :attr:`heading_prune` is dropped.  When one heading, or
+        two neighbouring ones, carry :attr:`heading_collapse` of the weight, the others are dropped
+        and each of those bins is split in three (each part starting from its bin's belief and
+        weight), until the bins would be narrower than :attr:`heading_finest`: then the heading of
+        most weight is followed alone, at the cost of one belief.
+        """
+        assert self._bank is not None
+        lik = self._lik(step, power, keep_levels)
+        for h in self._bank:
+            shift = step.shift if step.odometry is None else self._turned(h.angle, step.odometry)
+            h.belief, log_z = self._advance(h.belief, lik, step, shift)
+            h.log_weight += log_z
+            if self.history and step.odometry is not None:
+                h.path[index] = h.angle
+        w = self._weights()
+        if self.heading_prune > 0 and (w < self.heading_prune).any():
+            self._bank = [h for h, v in zip(self._bank, w, strict=True) if v >= self.heading_prune]
+            w = self._weights()
+        order = np.argsort(-w)
+        group = [int(order[0])]
+        if len(self._bank) > 1 and w[group[0]] < self.heading_collapse:
+            # The weight may sit on two neighbouring bins (a heading near their edge): refine both.
+            second = int(order[1])
+            apart = abs(math.remainder(self._bank[second].angle - self._bank[group[0]].angle, 2.0 * math.pi))
+            if apart < 1.5 * self._bank_width:
+                group.append(second)
+        if len(self._bank) > 1 and float(w[group].sum()) >= self.heading_collapse:
+            best = self._bank[group[0]]
+            if self._bank_width / 3.0 >= self.heading_finest:
+                self._bank_width /= 3.0
+                self._bank = [_Heading(h.angle + j * self._bank_width, h.belief.copy(), h.log_weight, dict(h.path))
+                              for h in (self._bank[g] for g in group) for j in (-1, 0, 1)]
+            else:
+                best.log_weight = 0.0
+                self._bank = [best]
+            self._heading_var = self._bank_width ** 2 / 12.0
+            w = self._weights()
+        if len(self._bank) == 1:
+            return self._bank[0].belief
+        mix = np.zeros(self.motion.n, dtype=np.float64)
+        for h, v in zip(self._bank, w, strict=True):
+            mix += v * h.belief
+        return mix.astype(np.float32)
+
+    def _turned(self, angle: float, odo: tuple[float, float]) -> _Shift:
+        c, s = math.cos(angle), math.sin(angle)
+        return self._shift_by(np.array([c * odo[0] - s * odo[1], s * odo[0] + c * odo[1]]))
 
     def _predict(self, belief: npt.NDArray[np.float32], m: int, jump: float,
                  shift: _Shift | None) -> npt.NDArray[np.float32]:
@@ -530,6 +694,7 @@ class _Cells:
         aligned = len(place) > 0 and bool(np.allclose(place, place[0], atol=1e-9))
         self.place: FloatArray | None = place[0] if aligned else None
         self._near: dict[tuple[int, int], npt.NDArray[np.int64]] = {}
+        self._corner: dict[tuple[int, int], tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]] = {}
 
     def at(self, i: npt.NDArray[np.int64], j: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         """The candidate in cell (i, j) (grid units) on each candidate's own level, or -1."""
@@ -548,18 +713,33 @@ class _Cells:
             hit = self._near[(di, dj)] = self.at(self.ij[:, 0] + di, self.ij[:, 1] + dj)
         return hit
 
+    def corner(self, di: int, dj: int) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
+        """The candidates with a neighbour ``(di, dj)`` cells away, those neighbours, and 1 or 0 per candidate."""
+        hit = self._corner.get((di, dj))
+        if hit is None:
+            if len(self._corner) >= NEAR_CACHE:
+                self._corner.pop(next(iter(self._corner)))
+            idx = self.near(di, dj)
+            ok = np.flatnonzero(idx >= 0)
+            hit = self._corner[(di, dj)] = (ok, idx[ok], (idx >= 0).astype(np.float64))
+        return hit
+
 
 @dataclass(frozen=True)
 class _Shift:
     """Each candidate's mass moved by a step: split between the grid cells around its target (bilinear).
 
     Rounding to the nearest candidate instead would lose up to half a cell
-    every step, always the same way.
+    every step, always the same way.  Held as parts ``(source, target,
+    weight)``: candidate ``source[i]`` sends ``scale * weight[i]`` of its mass
+    to ``target[i]``.  On an aligned grid each part is one corner of the
+    cell, with a scalar weight, and its index arrays are kept per cell offset,
+    so building a step costs a few vector operations.
     """
 
-    source: npt.NDArray[np.int64]
-    target: npt.NDArray[np.int64]
-    weight: npt.NDArray[np.float32]
+    parts: tuple[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], float | FloatArray], ...]
+    #: Per source: one over the weight of its corners on the map (1 where none is: that mass stays).
+    scale: FloatArray | None = None
 
     @classmethod
     def of(cls, cells: _Cells, d: FloatArray) -> _Shift:
@@ -584,33 +764,29 @@ class _Shift:
         source = np.concatenate([source, stuck])
         target = np.concatenate([target, stuck])
         weight = np.concatenate([weight / np.maximum(total[source[:len(weight)]], 1e-12), np.ones(len(stuck))])
-        return cls(source, target, weight.astype(np.float32))
+        return cls(((source, target, weight),))
 
     @classmethod
     def _aligned(cls, cells: _Cells, d: FloatArray, place: FloatArray) -> _Shift:
-        """:meth:`of` where every candidate sits at ``place`` in its cell: four weights, four neighbour lookups."""
+        """:meth:`of` where every candidate sits at ``place`` in its cell: four weights, four kept lookups."""
         p = place + d / cells.grid_m
         f = np.floor(p)
         ux, uy = (float(v) for v in p - f)
         fi, fj = int(f[0]), int(f[1])
-        n = len(cells.xy)
-        total = np.zeros(n)
-        parts = []
+        total = np.zeros(len(cells.xy))
+        parts: list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], float | FloatArray]] = []
         for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
             w = (ux if dx else 1.0 - ux) * (uy if dy else 1.0 - uy)
             if not w > 0:
                 continue
-            idx = cells.near(fi + dx, fj + dy)
-            ok = np.flatnonzero(idx >= 0)
-            total[ok] += w
-            parts.append((ok, idx[ok], w))
-        source = np.concatenate([part[0] for part in parts])
-        target = np.concatenate([part[1] for part in parts])
-        weight = np.concatenate([np.full(len(part[0]), part[2]) for part in parts]) / np.maximum(total[source], 1e-12)
+            ok, target, on = cells.corner(fi + dx, fj + dy)
+            total += w * on
+            parts.append((ok, target, w))
         # Mass whose target is off the map stays where it is (a wall stops the robot).
         stuck = np.flatnonzero(total == 0)
-        return cls(np.concatenate([source, stuck]), np.concatenate([target, stuck]),
-                   np.concatenate([weight, np.ones(len(stuck))]).astype(np.float32))
+        total[stuck] = 1.0
+        parts.append((stuck, stuck, 1.0))
+        return cls(tuple(parts), 1.0 / total)
 
     @classmethod
     def whole(cls, cells: _Cells, step: npt.NDArray[np.int64]) -> _Shift:
@@ -619,17 +795,22 @@ class _Shift:
         target = cells.at(ij[:, 0] + step[0], ij[:, 1] + step[1])
         source = np.arange(len(target))
         target = np.where(target >= 0, target, source)
-        return cls(source, target, np.ones(len(target), dtype=np.float32))
+        return cls(((source, target, 1.0),))
 
     def forward(self, b: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
-        out: npt.NDArray[np.float32] = np.bincount(self.target, weights=b[self.source] * self.weight,
-                                                   minlength=len(b)).astype(np.float32)
-        return out
+        v = b if self.scale is None else b * self.scale
+        out = np.zeros(len(b))
+        for source, target, weight in self.parts:
+            out += np.bincount(target, weights=v[source] * weight, minlength=len(b))
+        return out.astype(np.float32)
 
     def backward(self, v: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
-        out: npt.NDArray[np.float32] = np.bincount(self.source, weights=v[self.target] * self.weight,
-                                                   minlength=len(v)).astype(np.float32)
-        return out
+        out = np.zeros(len(v))
+        for source, target, weight in self.parts:
+            out += np.bincount(source, weights=v[target] * weight, minlength=len(v))
+        if self.scale is not None:
+            out *= self.scale
+        return out.astype(np.float32)
 
 
 def _confined_step(p: sp.csr_matrix, xy: FloatArray, probes: int = 64) -> float:

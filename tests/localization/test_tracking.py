@@ -22,6 +22,9 @@ from osmag_wifi_spec.model.osmag import OsmAgMap
 
 #: A corridor walk on level 1 of the sample (y 10 m), west to east, then back.
 CORRIDOR = [(x, 10.0) for x in np.arange(5.0, 41.0, 1.4)]
+#: A walk with turns on level 1: east along the corridor, north through the door of room R6, west in it.
+TURNING = ([(x, 10.0) for x in np.arange(5.0, 21.0, 1.4)] + [(21.0, y) for y in np.arange(10.0, 15.6, 1.4)]
+           + [(x, 15.6) for x in np.arange(21.0, 15.0, -1.4)])
 
 
 @pytest.fixture(scope="module")
@@ -45,9 +48,10 @@ def _scan(loc: Localizer, x: float, y: float, level: int, rng: np.random.Generat
     return Scan.of(out)
 
 
-def _walk(loc: Localizer, seed: int, noise_db: float = 8.0) -> list[Scan]:
+def _walk(loc: Localizer, seed: int, noise_db: float = 8.0,
+          path: list[tuple[float, float]] = CORRIDOR) -> list[Scan]:
     rng = np.random.default_rng(seed)
-    return [_scan(loc, x, y, 1, rng, noise_db) for x, y in CORRIDOR]
+    return [_scan(loc, x, y, 1, rng, noise_db) for x, y in path]
 
 
 @pytest.mark.parametrize("seed", [1, 2, 3])
@@ -172,30 +176,59 @@ def test_smoothing_needs_the_history(localizer: Localizer, motion: MotionModel) 
         tracker.smooth()
 
 
-def test_odometry_heading_is_estimated_and_helps(localizer: Localizer, motion: MotionModel) -> None:
+def _turned(k: int, heading: float, path: list[tuple[float, float]] = CORRIDOR) -> Odometry | None:
+    """A walk's step to scan ``k`` as odometry sees it, in a frame the map turns by ``heading``."""
+    if k == 0:
+        return None
+    dx, dy = path[k][0] - path[k - 1][0], path[k][1] - path[k - 1][1]
+    c, s = math.cos(heading), math.sin(heading)
+    return Odometry(c * dx + s * dy, -s * dx + c * dy)
+
+
+def _errors(fixes: list, path: list[tuple[float, float]] = CORRIDOR) -> list[float]:  # type: ignore[type-arg]
+    return [math.hypot(f.x - x, f.y - y) for f, (x, y) in zip(fixes, path, strict=True)]
+
+
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_the_odometry_heading_is_found_in_the_filter(localizer: Localizer, motion: MotionModel, seed: int) -> None:
+    # Odometry in a frame turned by 77° (between the filter's first headings, 30° apart), never told:
+    # the headings weighed by how well they predict the scans find it, and the track with the turned
+    # odometry is about as good as with odometry in the map's own frame.
+    heading = math.radians(77.0)
+    scans = _walk(localizer, seed, noise_db=4.0, path=TURNING)
+    turned, straight = Tracker(localizer, motion=motion), Tracker(localizer, motion=motion)
+    fixes = [turned.update(s, 2.0 * k, _turned(k, heading, TURNING)) for k, s in enumerate(scans)]
+    aligned = [straight.update(s, 2.0 * k, _turned(k, 0.0, TURNING)) for k, s in enumerate(scans)]
+    assert turned.heading_offset is not None
+    assert abs(math.remainder(turned.heading_offset - heading, 2 * math.pi)) < math.radians(10)
+    kept = [a for a, _ in turned.heading_weights]
+    assert kept, "the filter weighs headings"
+    assert all(abs(math.remainder(a - heading, 2 * math.pi)) < math.radians(30) for a in kept), "the far ones dropped"
+    assert np.mean(_errors(fixes, TURNING)[10:]) < np.mean(_errors(aligned, TURNING)[10:]) + 0.5
+    assert (np.mean(_errors(turned.smooth(), TURNING)[10:])
+            < np.mean(_errors(straight.smooth(), TURNING)[10:]) + 0.5)
+
+
+def test_odometry_heading_fitted_to_the_scans_own_fixes_helps(localizer: Localizer, motion: MotionModel) -> None:
+    # The heading fitted to the scans' own fixes instead (heading_hypotheses=0), on noisier scans.
     scans = _walk(localizer, 9, noise_db=10.0)
     heading = math.radians(70.0)
-    c, s = math.cos(heading), math.sin(heading)
-    tracker = Tracker(localizer, motion=motion)
+    tracker = Tracker(localizer, motion=motion, heading_hypotheses=0)
     plain = Tracker(localizer, motion=motion)
-    e_odo, e_plain = [], []
-    for k, scan in enumerate(scans):
-        odo = None
-        if k:
-            dx, dy = CORRIDOR[k][0] - CORRIDOR[k - 1][0], CORRIDOR[k][1] - CORRIDOR[k - 1][1]
-            odo = Odometry(c * dx + s * dy, -s * dx + c * dy)  # the map step seen in a frame turned by -70°
-        f, g = tracker.update(scan, 2.0 * k, odo), plain.update(scan, 2.0 * k)
-        e_odo.append(math.hypot(f.x - CORRIDOR[k][0], f.y - CORRIDOR[k][1]))
-        e_plain.append(math.hypot(g.x - CORRIDOR[k][0], g.y - CORRIDOR[k][1]))
+    odo = [tracker.update(scan, 2.0 * k, _turned(k, heading)) for k, scan in enumerate(scans)]
+    without = [plain.update(scan, 2.0 * k) for k, scan in enumerate(scans)]
     assert tracker.heading_offset is not None
     assert abs(math.remainder(tracker.heading_offset - heading, 2 * math.pi)) < math.radians(20)
-    assert np.mean(e_odo[10:]) < np.mean(e_plain[10:])
+    assert np.mean(_errors(odo)[10:]) < np.mean(_errors(without)[10:])
+    with pytest.raises(OsmAgParameterError, match="heading_hypotheses"):
+        Tracker(localizer, motion=motion, heading_hypotheses=-1)
 
 
 def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
     # Scans that hear no AP of the map, 1.4 m apart east: with odometry the prediction moves with the
-    # receiver and stays about as sure as its drift allows; without, it only spreads where it was.
-    scans = _walk(localizer, 9)
+    # receiver and spreads only as its drift and the heading's doubt allow; without, it only spreads
+    # where it was.
+    scans = _walk(localizer, 9, noise_db=4.0)
     blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
     runs = {}
     for odometry in (True, False):
@@ -207,7 +240,8 @@ def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, mo
     moved = runs[True][-1].x - runs[True][0].x
     assert 4.6 <= moved <= 6.6, "four steps of 1.4 m"
     assert runs[True][-1].sigma_m < runs[False][-1].sigma_m
-    assert runs[True][-1].sigma_m - runs[True][0].sigma_m < 1.5
+    grown = {k: v[-1].sigma_m - v[0].sigma_m for k, v in runs.items()}
+    assert grown[True] < 0.5 * grown[False], grown
 
 
 def test_a_step_moves_the_belief_by_its_length_split_between_cells(localizer: Localizer) -> None:
