@@ -204,6 +204,16 @@ def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
             t = time.perf_counter()
             tr.update(scan, k * PERIOD_S)
             times.append(time.perf_counter() - t)
+    # With odometry the first updates move one belief per heading the filter weighs; later ones one to six.
+    odo_times: list[list[float]] = []
+    for w in sim_walks(base, aps_map, 7, 6.0, 6):
+        tr = Tracker(loc, motion=motion, history=False)
+        odo_times.append([])
+        for k, scan in enumerate(w.scans):
+            odo = Odometry(*(w.odometry[k] - w.odometry[k - 1]).tolist()) if k else None
+            t = time.perf_counter()
+            tr.update(scan, k * PERIOD_S, odo)
+            odo_times[-1].append(time.perf_counter() - t)
     single = []
     for w in sim_walks(base, aps_map, 7, 6.0, 2):
         for scan in w.scans:
@@ -215,6 +225,11 @@ def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
     print(f"one update on the real AP map ({loc.candidates} candidates, a scan every {PERIOD_S:g} s): median "
           f"{statistics.median(times) * 1000:.2f} ms over {len(times)} updates; the scan's likelihood alone "
           f"{statistics.median(single) * 1000:.2f} ms")
+    early = [v for ts in odo_times for v in ts[1:6]]
+    late = [v for ts in odo_times for v in ts[10:]]
+    print(f"one update with odometry: median {statistics.median([v for ts in odo_times for v in ts]) * 1000:.2f} ms; "
+          f"scans 2-6 of a walk {statistics.median(early) * 1000:.2f} ms (max {max(early) * 1000:.1f}), "
+          f"from the 11th {statistics.median(late) * 1000:.2f} ms")
 
 
 def kidnap(name: str, loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap, seed: int, pairs: int = 6) -> None:

@@ -18,16 +18,25 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``t07``: the causal filter's likelihood raised to the power 0.7 (with ``--odometry``);
 * ``odo005``: the odometry's declared noise 0.05 m a step instead of 0.1 (with ``--odometry``);
 * ``odo_t1``: with odometry, the likelihood at power 1 instead of ``1 - SHARED_ERROR``;
-* ``truehead``: the tracker is given the odometry's true heading instead of estimating it;
-* ``whole``: the odometry step moves the belief by whole grid cells, the remainder carried to the
+* ``truehead``: an oracle, not a tracker: the odometry's true heading is given to the tracker (the
+  fit's path, ``heading_hypotheses=0``) instead of estimated;
+* ``fit``: the heading fitted to the path of the scans' own fixes (2-D Procrustes, weighted
+  1/sigma², once the odometry path spreads 3 m RMS) instead of weighed in the filter;
+* ``bank8``, ``bank16``, ``bank24``: 8, 16 or 24 headings weighed in the filter at first instead of 12;
+* ``c09``, ``c0999``: a heading (or two neighbouring ones) wins at a weight of 0.9 or 0.999
+  instead of 0.99;
+* ``fine6``: bins split until narrower than 6° instead of 2°;
+* ``noprune``, ``prune3``, ``prune2``: headings are dropped below a weight of 0 (never), 1e-3 or
+  1e-2 instead of 1e-4;
+* ``whole`` (with the fit): the odometry step moves the belief by whole grid cells, the remainder carried to the
   next step, instead of splitting it bilinearly between the four cells around each target;
 * ``wide``: the spread after an odometry step of a first version, 15 % of the step and at least
   1.5 m, instead of the declared drift;
 * ``odo_levels``: the odometry's discount applied to the level odds too, not only to the shape on
   each level;
-* ``robust``: the heading's fit reweighted twice, fixes far off the turned path by their own sigma
+* ``robust`` (with the fit): the heading's fit reweighted twice, fixes far off the turned path by their own sigma
   weighing less (Cauchy);
-* ``respread``: a revised heading spreads the belief by the change times the odometry path's
+* ``respread`` (with the fit): a revised heading spreads the belief by the change times the odometry path's
   spread (what the old heading misplaced).
 
 ``--odometry`` gives the simulated walks' odometry to the tracker.  ``correlation`` prints the
@@ -158,7 +167,9 @@ VARIANTS = {
     "c0999": variant(),
     "fine6": variant(),
     "noprune": variant(),
-    "whole": variant(),
+    "prune3": variant(),
+    "prune2": variant(),
+    "whole": variant(heading_hypotheses=0),
     "wide": first_odometry(),
     "odo_levels": variant(),
     "robust": variant(heading_hypotheses=0),
@@ -167,6 +178,8 @@ VARIANTS["c09"].heading_collapse = 0.9
 VARIANTS["c0999"].heading_collapse = 0.999
 VARIANTS["fine6"].heading_finest = math.radians(6.0)
 VARIANTS["noprune"].heading_prune = 0.0
+VARIANTS["prune3"].heading_prune = 1e-3
+VARIANTS["prune2"].heading_prune = 1e-2
 VARIANTS["robust"].robust_heading_rounds = 2
 VARIANTS["respread"] = variant(heading_hypotheses=0)
 VARIANTS["respread"].respread_on_heading_change = True

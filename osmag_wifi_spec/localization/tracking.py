@@ -694,7 +694,7 @@ class _Cells:
         aligned = len(place) > 0 and bool(np.allclose(place, place[0], atol=1e-9))
         self.place: FloatArray | None = place[0] if aligned else None
         self._near: dict[tuple[int, int], npt.NDArray[np.int64]] = {}
-        self._corner: dict[tuple[int, int], tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]] = {}
+        self._corner: dict[tuple[int, int], _Corner] = {}
 
     def at(self, i: npt.NDArray[np.int64], j: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
         """The candidate in cell (i, j) (grid units) on each candidate's own level, or -1."""
@@ -713,16 +713,25 @@ class _Cells:
             hit = self._near[(di, dj)] = self.at(self.ij[:, 0] + di, self.ij[:, 1] + dj)
         return hit
 
-    def corner(self, di: int, dj: int) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]:
-        """The candidates with a neighbour ``(di, dj)`` cells away, those neighbours, and 1 or 0 per candidate."""
+    def corner(self, di: int, dj: int) -> _Corner:
+        """The candidates with a neighbour ``(di, dj)`` cells away, those neighbours, and 1 or 0 per candidate.
+
+        With the move from each candidate to that neighbour as a sparse matrix (target by source).
+        """
         hit = self._corner.get((di, dj))
         if hit is None:
             if len(self._corner) >= NEAR_CACHE:
                 self._corner.pop(next(iter(self._corner)))
             idx = self.near(di, dj)
             ok = np.flatnonzero(idx >= 0)
-            hit = self._corner[(di, dj)] = (ok, idx[ok], (idx >= 0).astype(np.float64))
+            n = len(idx)
+            move = sp.csr_matrix((np.ones(len(ok), dtype=np.float32), (idx[ok], ok)), shape=(n, n))
+            hit = self._corner[(di, dj)] = (ok, idx[ok], (idx >= 0).astype(np.float64), move)
         return hit
+
+
+#: One corner of a bilinear step on an aligned grid: sources, targets, 1 or 0 per candidate, and the move as a matrix.
+_Corner = tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray, sp.csr_matrix]
 
 
 @dataclass(frozen=True)
@@ -740,6 +749,8 @@ class _Shift:
     parts: tuple[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], float | FloatArray], ...]
     #: Per source: one over the weight of its corners on the map (1 where none is: that mass stays).
     scale: FloatArray | None = None
+    #: The aligned grid's corners as (weight, matrix), for a faster forward step; the stuck mass is the last part.
+    moves: tuple[tuple[float, sp.csr_matrix], ...] = ()
 
     @classmethod
     def of(cls, cells: _Cells, d: FloatArray) -> _Shift:
@@ -775,18 +786,20 @@ class _Shift:
         fi, fj = int(f[0]), int(f[1])
         total = np.zeros(len(cells.xy))
         parts: list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], float | FloatArray]] = []
+        moves = []
         for dx, dy in ((0, 0), (1, 0), (0, 1), (1, 1)):
             w = (ux if dx else 1.0 - ux) * (uy if dy else 1.0 - uy)
             if not w > 0:
                 continue
-            ok, target, on = cells.corner(fi + dx, fj + dy)
+            ok, target, on, move = cells.corner(fi + dx, fj + dy)
             total += w * on
             parts.append((ok, target, w))
+            moves.append((w, move))
         # Mass whose target is off the map stays where it is (a wall stops the robot).
         stuck = np.flatnonzero(total == 0)
         total[stuck] = 1.0
         parts.append((stuck, stuck, 1.0))
-        return cls(tuple(parts), 1.0 / total)
+        return cls(tuple(parts), 1.0 / total, tuple(moves))
 
     @classmethod
     def whole(cls, cells: _Cells, step: npt.NDArray[np.int64]) -> _Shift:
@@ -800,6 +813,12 @@ class _Shift:
     def forward(self, b: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         v = b if self.scale is None else b * self.scale
         out = np.zeros(len(b))
+        if self.moves:
+            for w, move in self.moves:
+                out += w * (move @ v)
+            stuck = self.parts[-1][0]
+            out[stuck] += v[stuck]
+            return out.astype(np.float32)
         for source, target, weight in self.parts:
             out += np.bincount(target, weights=v[source] * weight, minlength=len(b))
         return out.astype(np.float32)
