@@ -14,7 +14,9 @@ Prints, for the issue's targets:
   given, then ``localize-aps``), on several seeds and in a second world with
   other physics (8 dB shadowing); causal without and
   with odometry (``simulate --walks``'s: true steps with 3 % scale error and
-  5 cm noise, rotated by an unknown heading), and smoothed without and with odometry;
+  5 cm noise, rotated by an unknown heading), and smoothed without and with odometry; with
+  odometry both with the heading fitted to the scans' own fixes (the default) and with headings
+  weighed in the filter (``heading_hypotheses``);
 * the median time of one update on the real AP map, the share of errors
   within sigma_m, and a kidnapping test (the receiver jumps mid-walk; scans
   until the track is back within 3 m).
@@ -39,7 +41,7 @@ from osmag_wifi_spec.localization import simulate
 from osmag_wifi_spec.localization.calibrate import cross_validate
 from osmag_wifi_spec.localization.evaluate import Evaluation, evaluate, evaluate_walks, evaluate_walks_cv
 from osmag_wifi_spec.localization.localizer import Localizer, NoFixError, Reading, Scan
-from osmag_wifi_spec.localization.tracking import MotionModel, Odometry, Tracker
+from osmag_wifi_spec.localization.tracking import HEADING_HYPOTHESES, MotionModel, Odometry, Tracker
 from osmag_wifi_spec.localization.walks import split_walks
 from osmag_wifi_spec.model.osmag import OsmAgMap
 from osmag_wifi_spec.model.wifi import in_frame
@@ -49,7 +51,7 @@ SPEED = 0.7
 PERIOD_S = 2.0
 WALK = 40
 SKIP = 5  # the issue's simulated targets count errors after the first 5 scans of a walk
-NAMES = ("single", "causal", "smoothed", "odometry", "odometry smoothed")
+NAMES = ("single", "causal", "smoothed", "odometry", "odometry smoothed", "odo, headings", "odo, headings, smoothed")
 
 
 def stats(e: list[float] | np.ndarray) -> str:
@@ -122,9 +124,13 @@ def sim_walks(base: OsmAgMap, aps_map: OsmAgMap, seed: int, sigma: float, count:
     return out
 
 
-def track(loc: Localizer, motion: MotionModel, w: SimWalk, *, odometry: bool = False) -> tuple[list, list]:
-    """Causal and smoothed fixes of one simulated walk (with its odometry's steps, or without)."""
-    tr = Tracker(loc, motion=motion)
+def track(loc: Localizer, motion: MotionModel, w: SimWalk, *, odometry: bool = False,
+          headings: int = 0) -> tuple[list, list]:
+    """Causal and smoothed fixes of one simulated walk (with its odometry's steps, or without).
+
+    ``headings``: odometry headings weighed in the filter (0: the heading fitted to the scans' own fixes).
+    """
+    tr = Tracker(loc, motion=motion, heading_hypotheses=headings)
     causal = []
     for k, scan in enumerate(w.scans):
         odo = Odometry(*(w.odometry[k] - w.odometry[k - 1]).tolist()) if odometry and k else None
@@ -182,14 +188,16 @@ def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int,
                 single = located_alone(loc, w.scans)
                 causal, smoothed = track(loc, motion, w)
                 odo, odo_smoothed = track(loc, motion, w, odometry=True)
+                bank, bank_smoothed = track(loc, motion, w, odometry=True, headings=HEADING_HYPOTHESES)
                 for name, fixes in (("single", single), ("causal", causal), ("smoothed", smoothed),
-                                    ("odometry", odo), ("odometry smoothed", odo_smoothed)):
+                                    ("odometry", odo), ("odometry smoothed", odo_smoothed),
+                                    ("odo, headings", bank), ("odo, headings, smoothed", bank_smoothed)):
                     e, lv, wi = errors(fixes, w)
                     for acc, v in zip(res[name], (e, lv, wi), strict=True):
                         acc.extend(v)  # type: ignore[arg-type]
             print(f"  seed {seed}:")
             for name, (e, lv, wi) in res.items():
-                print(f"    {name:<17} {stats(e)}  level {np.mean(lv):6.1%}  within sigma {np.mean(wi):4.0%}")
+                print(f"    {name:<23} {stats(e)}  level {np.mean(lv):6.1%}  within sigma {np.mean(wi):4.0%}")
     simulate.TRUTH = default
     return first
 
@@ -204,10 +212,11 @@ def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
             t = time.perf_counter()
             tr.update(scan, k * PERIOD_S)
             times.append(time.perf_counter() - t)
-    # With odometry the first updates move one belief per heading the filter weighs; later ones one to six.
+    # With odometry and headings weighed in the filter the first updates move one belief per heading; later
+    # ones one to six.
     odo_times: list[list[float]] = []
     for w in sim_walks(base, aps_map, 7, 6.0, 6):
-        tr = Tracker(loc, motion=motion, history=False)
+        tr = Tracker(loc, motion=motion, history=False, heading_hypotheses=HEADING_HYPOTHESES)
         odo_times.append([])
         for k, scan in enumerate(w.scans):
             odo = Odometry(*(w.odometry[k] - w.odometry[k - 1]).tolist()) if k else None
@@ -227,7 +236,9 @@ def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
           f"{statistics.median(single) * 1000:.2f} ms")
     early = [v for ts in odo_times for v in ts[1:6]]
     late = [v for ts in odo_times for v in ts[10:]]
-    print(f"one update with odometry: median {statistics.median([v for ts in odo_times for v in ts]) * 1000:.2f} ms; "
+    every = [v for ts in odo_times for v in ts]
+    print(f"one update with odometry, {HEADING_HYPOTHESES} headings weighed: median "
+          f"{statistics.median(every) * 1000:.2f} ms; "
           f"scans 2-6 of a walk {statistics.median(early) * 1000:.2f} ms (max {max(early) * 1000:.1f}), "
           f"from the 11th {statistics.median(late) * 1000:.2f} ms")
 

@@ -17,22 +17,28 @@ The variants (docs/results.md, "Tracking", "What did not help"):
   first pass's velocity instead of the filter's;
 * ``t07``: the causal filter's likelihood raised to the power 0.7 (with ``--odometry``);
 * ``odo005``: the odometry's declared noise 0.05 m a step instead of 0.1 (with ``--odometry``);
-* ``odo_t1``: with odometry, the likelihood at power 1 instead of ``1 - SHARED_ERROR``;
+* ``odo_t1`` (with the fit): with odometry, the likelihood at power 1 instead of ``1 - SHARED_ERROR``;
 * ``truehead``: an oracle, not a tracker: the odometry's true heading is given to the tracker (the
   fit's path, ``heading_hypotheses=0``) instead of estimated;
-* ``fit``: the heading fitted to the path of the scans' own fixes (2-D Procrustes, weighted
-  1/sigma², once the odometry path spreads 3 m RMS) instead of weighed in the filter;
-* ``bank8``, ``bank16``, ``bank24``: 8, 16 or 24 headings weighed in the filter at first instead of 12;
+* ``fit``: the default's heading, fitted to the path of the scans' own fixes (2-D Procrustes,
+  weighted 1/sigma², once the odometry path spreads 3 m RMS), named for the tables;
+* ``bank``: instead, 12 headings weighed in the filter (``heading_hypotheses``), each with its own
+  belief, by the scans' marginal likelihood; the variants below change one thing of ``bank``:
+* ``bank8``, ``bank16``, ``bank24``: 8, 16 or 24 headings at first instead of 12;
 * ``c09``, ``c0999``: a heading (or two neighbouring ones) wins at a weight of 0.9 or 0.999
   instead of 0.99;
 * ``fine6``: bins split until narrower than 6° instead of 2°;
 * ``noprune``, ``prune3``, ``prune2``: headings are dropped below a weight of 0 (never), 1e-3 or
   1e-2 instead of 1e-4;
+* ``pathspread``: a weighed heading's doubt within its bin (width² / 12) spreads the belief by
+  the growth of the whole odometry path's length squared, not by each step's;
+* ``nopair``: only a single winning heading is refined, not two neighbouring ones that carry the
+  weight together;
 * ``whole`` (with the fit): the odometry step moves the belief by whole grid cells, the remainder carried to the
   next step, instead of splitting it bilinearly between the four cells around each target;
-* ``wide``: the spread after an odometry step of a first version, 15 % of the step and at least
+* ``wide`` (with the fit): the spread after an odometry step of a first version, 15 % of the step and at least
   1.5 m, instead of the declared drift;
-* ``odo_levels``: the odometry's discount applied to the level odds too, not only to the shape on
+* ``odo_levels`` (with the fit): the odometry's discount applied to the level odds too, not only to the shape on
   each level;
 * ``robust`` (with the fit): the heading's fit reweighted twice, fixes far off the turned path by their own sigma
   weighing less (Cauchy);
@@ -133,6 +139,10 @@ def resmooth(gain: float, half_window_s: float = 10.0) -> type[tracking.Tracker]
 def first_odometry() -> type[tracking.Tracker]:
     """The odometry spread of a first version: 15 % of the step, at least 1.5 m."""
     class First(Default):  # type: ignore[misc, valid-type]
+        def __init__(self, *args, **kw) -> None:  # type: ignore[no-untyped-def]
+            kw.setdefault("heading_hypotheses", 0)
+            super().__init__(*args, **kw)
+
         def _odometry_steps(self, odo):  # type: ignore[no-untyped-def]
             return self.motion.steps(max(0.15 * math.hypot(odo.dx, odo.dy), 1.5))[0]
 
@@ -157,21 +167,24 @@ VARIANTS = {
     "vel1": variant(velocity_gain=1.0),
     "t07": variant(temper=0.7),
     "odo005": variant(odometry_noise_m=0.05),
-    "odo_t1": variant(odometry_temper=1.0),
+    "odo_t1": variant(odometry_temper=1.0, heading_hypotheses=0),
     "truehead": variant(heading_hypotheses=0),
     "fit": variant(heading_hypotheses=0),
+    "bank": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
     "bank8": variant(heading_hypotheses=8),
     "bank16": variant(heading_hypotheses=16),
     "bank24": variant(heading_hypotheses=24),
-    "c09": variant(),
-    "c0999": variant(),
-    "fine6": variant(),
-    "noprune": variant(),
-    "prune3": variant(),
-    "prune2": variant(),
+    "c09": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "c0999": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "fine6": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "noprune": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "prune3": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "prune2": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "nopair": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "pathspread": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
     "whole": variant(heading_hypotheses=0),
     "wide": first_odometry(),
-    "odo_levels": variant(),
+    "odo_levels": variant(heading_hypotheses=0),
     "robust": variant(heading_hypotheses=0),
 }
 VARIANTS["c09"].heading_collapse = 0.9
@@ -180,6 +193,8 @@ VARIANTS["fine6"].heading_finest = math.radians(6.0)
 VARIANTS["noprune"].heading_prune = 0.0
 VARIANTS["prune3"].heading_prune = 1e-3
 VARIANTS["prune2"].heading_prune = 1e-2
+VARIANTS["nopair"].heading_pairs = False
+VARIANTS["pathspread"].heading_spread_by_path = True
 VARIANTS["robust"].robust_heading_rounds = 2
 VARIANTS["respread"] = variant(heading_hypotheses=0)
 VARIANTS["respread"].respread_on_heading_change = True

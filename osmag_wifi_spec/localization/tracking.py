@@ -84,9 +84,10 @@ ODOMETRY_DRIFT = DEFAULT_ODOMETRY_DRIFT
 ODOMETRY_NOISE_M = DEFAULT_ODOMETRY_NOISE_M
 #: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
 MIN_HEADING_SPREAD_M = 3.0
-#: Odometry headings the filter starts from, evenly spaced: each has its own belief, moved by the odometry
-#: turned by it and weighed by how well it predicts the scans (chosen on simulated walks of seeds 3-4,
-#: bench/study_track.py).  0 fits the heading to the scans' own fixes instead (:meth:`Tracker._learn_heading`).
+#: Odometry headings the filter weighs when asked to (``Tracker(heading_hypotheses=...)``), evenly spaced: each
+#: has its own belief, moved by the odometry turned by it and weighed by how well it predicts the scans (12
+#: chosen on simulated walks of seeds 3-4, bench/study_track.py).  Off by default: the default (0) fits the
+#: heading to the scans' own fixes (:meth:`Tracker._learn_heading`), which a bench seed still favours.
 HEADING_HYPOTHESES = 12
 #: A heading carrying this share of the weight wins: the others are dropped and its bin is split in three.
 HEADING_COLLAPSE = 0.99
@@ -238,8 +239,8 @@ class Tracker:
         The power on each scan's likelihood once odometry moves the belief (the filter keeps
         every scan then; their errors are correlated).
     heading_hypotheses
-        Odometry headings weighed in the filter, evenly spaced (0: fit the heading to the scans'
-        own fixes instead).
+        Odometry headings weighed in the filter, evenly spaced (:data:`HEADING_HYPOTHESES` is the
+        studied count); 0, the default, fits the heading to the scans' own fixes instead.
     """
 
     #: Whether the odometry's discount (``odometry_temper``) spares the level odds (a study turns it off).
@@ -254,12 +255,17 @@ class Tracker:
     heading_collapse = HEADING_COLLAPSE
     heading_finest = HEADING_FINEST
     heading_prune = HEADING_PRUNE
+    #: Whether two neighbouring headings that carry the weight together are refined together (a study turns it off).
+    heading_pairs = True
+    #: Whether a weighed heading's doubt within its bin spreads by the path since odometry began (it turns the
+    #: whole path), rather than by each step alone (a study turns it on).
+    heading_spread_by_path = False
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
                  history: bool = True, velocity_gain: float = VELOCITY_GAIN,
                  odometry_drift: float = ODOMETRY_DRIFT, odometry_noise_m: float = ODOMETRY_NOISE_M,
-                 odometry_temper: float = 1.0 - SHARED_ERROR, heading_hypotheses: int = HEADING_HYPOTHESES) -> None:
+                 odometry_temper: float = 1.0 - SHARED_ERROR, heading_hypotheses: int = 0) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
@@ -298,6 +304,7 @@ class Tracker:
         self._heading_var = 0.0  # the heading estimate's variance (rad²)
         self._carry = np.zeros(2)  # the part of the odometry's path not yet moved on the grid (m)
         self._owed = 0.0  # the odometry's drift not yet spread by the kernel (mean squared displacement, m²)
+        self._odo_length = 0.0  # the odometry path's length so far (m)
         self._cells: _Cells | None = None
         self._bank: list[_Heading] | None = None  # the headings weighed in the filter, once odometry came
         self._bank_width = 2.0 * math.pi  # the width of each heading's bin (rad)
@@ -333,6 +340,7 @@ class Tracker:
         self._heading_var = 0.0
         self._carry = np.zeros(2)
         self._owed = 0.0
+        self._odo_length = 0.0
         self._bank = None
         self._bank_width = 2.0 * math.pi
 
@@ -556,7 +564,7 @@ class Tracker:
             w = self._weights()
         order = np.argsort(-w)
         group = [int(order[0])]
-        if len(self._bank) > 1 and w[group[0]] < self.heading_collapse:
+        if self.heading_pairs and len(self._bank) > 1 and w[group[0]] < self.heading_collapse:
             # The weight may sit on two neighbouring bins (a heading near their edge): refine both.
             second = int(order[1])
             apart = abs(math.remainder(self._bank[second].angle - self._bank[group[0]].angle, 2.0 * math.pi))
@@ -623,7 +631,13 @@ class Tracker:
         as the odometry's error grows and no faster.
         """
         d2 = odo.dx * odo.dx + odo.dy * odo.dy
-        self._owed += (self.odometry_drift ** 2 + self._heading_var) * d2 + 2.0 * self.odometry_noise_m ** 2
+        turned = d2
+        if self._bank is not None and self.heading_spread_by_path:
+            # A heading off by a fixed angle misplaces the end of the path by that angle times its length.
+            step = math.sqrt(d2)
+            turned = (self._odo_length + step) ** 2 - self._odo_length ** 2
+            self._odo_length += step
+        self._owed += self.odometry_drift ** 2 * d2 + self._heading_var * turned + 2.0 * self.odometry_noise_m ** 2
         m = int(min(self._owed // max(self.motion.step_ms, 1e-9), MAX_STEPS))
         self._owed -= m * self.motion.step_ms
         return m

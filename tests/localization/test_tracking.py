@@ -10,6 +10,7 @@ import pytest
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.localizer import Localizer, Reading, Scan
 from osmag_wifi_spec.localization.tracking import (
+    HEADING_HYPOTHESES,
     SHARED_ERROR,
     MotionModel,
     Odometry,
@@ -196,7 +197,7 @@ def test_the_odometry_heading_is_found_in_the_filter(localizer: Localizer, motio
     # odometry is about as good as with odometry in the map's own frame.
     heading = math.radians(77.0)
     scans = _walk(localizer, seed, noise_db=4.0, path=TURNING)
-    turned, straight = Tracker(localizer, motion=motion), Tracker(localizer, motion=motion)
+    turned, straight = (Tracker(localizer, motion=motion, heading_hypotheses=HEADING_HYPOTHESES) for _ in range(2))
     fixes = [turned.update(s, 2.0 * k, _turned(k, heading, TURNING)) for k, s in enumerate(scans)]
     aligned = [straight.update(s, 2.0 * k, _turned(k, 0.0, TURNING)) for k, s in enumerate(scans)]
     assert turned.heading_offset is not None
@@ -210,7 +211,7 @@ def test_the_odometry_heading_is_found_in_the_filter(localizer: Localizer, motio
 
 
 def test_odometry_heading_fitted_to_the_scans_own_fixes_helps(localizer: Localizer, motion: MotionModel) -> None:
-    # The heading fitted to the scans' own fixes instead (heading_hypotheses=0), on noisier scans.
+    # The default: the heading fitted to the scans' own fixes (heading_hypotheses=0), on noisier scans.
     scans = _walk(localizer, 9, noise_db=10.0)
     heading = math.radians(70.0)
     tracker = Tracker(localizer, motion=motion, heading_hypotheses=0)
@@ -226,13 +227,30 @@ def test_odometry_heading_fitted_to_the_scans_own_fixes_helps(localizer: Localiz
 
 def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
     # Scans that hear no AP of the map, 1.4 m apart east: with odometry the prediction moves with the
-    # receiver and spreads only as its drift and the heading's doubt allow; without, it only spreads
-    # where it was.
-    scans = _walk(localizer, 9, noise_db=4.0)
+    # receiver and stays about as sure as its drift allows; without, it only spreads where it was.
+    scans = _walk(localizer, 9)
     blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
     runs = {}
     for odometry in (True, False):
         tracker = Tracker(localizer, motion=motion)
+        for k in range(15):
+            tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
+        fixes = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None) for j in range(5)]
+        runs[odometry] = fixes
+    moved = runs[True][-1].x - runs[True][0].x
+    assert 4.6 <= moved <= 6.6, "four steps of 1.4 m"
+    assert runs[True][-1].sigma_m < runs[False][-1].sigma_m
+    assert runs[True][-1].sigma_m - runs[True][0].sigma_m < 1.5
+
+
+def test_weighed_headings_carry_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
+    # As above with the headings weighed in the filter: along a straight corridor they stay a few
+    # degrees apart (its walls take up a small turn), so the prediction spreads by that doubt too.
+    scans = _walk(localizer, 9, noise_db=4.0)
+    blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
+    runs = {}
+    for odometry in (True, False):
+        tracker = Tracker(localizer, motion=motion, heading_hypotheses=HEADING_HYPOTHESES)
         for k in range(15):
             tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
         fixes = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None) for j in range(5)]
