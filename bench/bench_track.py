@@ -15,8 +15,8 @@ Prints, for the issue's targets:
   other physics (8 dB shadowing); causal without and
   with odometry (``simulate --walks``'s: true steps with 3 % scale error and
   5 cm noise, rotated by an unknown heading), and smoothed without and with odometry; with
-  odometry both with the heading fitted to the scans' own fixes (the default) and with headings
-  weighed in the filter (``heading_hypotheses``);
+  odometry both with headings weighed in the filter (the default) and with the heading fitted to
+  the scans' own fixes (``heading_hypotheses=0``);
 * the median time of one update on the real AP map, the share of errors
   within sigma_m, and a kidnapping test (the receiver jumps mid-walk; scans
   until the track is back within 3 m).
@@ -51,7 +51,7 @@ SPEED = 0.7
 PERIOD_S = 2.0
 WALK = 40
 SKIP = 5  # the issue's simulated targets count errors after the first 5 scans of a walk
-NAMES = ("single", "causal", "smoothed", "odometry", "odometry smoothed", "odo, headings", "odo, headings, smoothed")
+NAMES = ("single", "causal", "smoothed", "odometry", "odometry smoothed", "odo, fit heading", "odo, fit, smoothed")
 
 
 def stats(e: list[float] | np.ndarray) -> str:
@@ -125,7 +125,7 @@ def sim_walks(base: OsmAgMap, aps_map: OsmAgMap, seed: int, sigma: float, count:
 
 
 def track(loc: Localizer, motion: MotionModel, w: SimWalk, *, odometry: bool = False,
-          headings: int = 0) -> tuple[list, list]:
+          headings: int = HEADING_HYPOTHESES) -> tuple[list, list]:
     """Causal and smoothed fixes of one simulated walk (with its odometry's steps, or without).
 
     ``headings``: odometry headings weighed in the filter (0: the heading fitted to the scans' own fixes).
@@ -188,10 +188,10 @@ def simulated(base: OsmAgMap, truth_map: OsmAgMap, seeds: list[int], walks: int,
                 single = located_alone(loc, w.scans)
                 causal, smoothed = track(loc, motion, w)
                 odo, odo_smoothed = track(loc, motion, w, odometry=True)
-                bank, bank_smoothed = track(loc, motion, w, odometry=True, headings=HEADING_HYPOTHESES)
+                fit, fit_smoothed = track(loc, motion, w, odometry=True, headings=0)
                 for name, fixes in (("single", single), ("causal", causal), ("smoothed", smoothed),
                                     ("odometry", odo), ("odometry smoothed", odo_smoothed),
-                                    ("odo, headings", bank), ("odo, headings, smoothed", bank_smoothed)):
+                                    ("odo, fit heading", fit), ("odo, fit, smoothed", fit_smoothed)):
                     e, lv, wi = errors(fixes, w)
                     for acc, v in zip(res[name], (e, lv, wi), strict=True):
                         acc.extend(v)  # type: ignore[arg-type]
@@ -212,8 +212,7 @@ def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
             t = time.perf_counter()
             tr.update(scan, k * PERIOD_S)
             times.append(time.perf_counter() - t)
-    # With odometry and headings weighed in the filter the first updates move one belief per heading; later
-    # ones one to six.
+    # With odometry the first updates once the path spreads 3 m move one belief per heading; later ones one to six.
     odo_times: list[list[float]] = []
     for w in sim_walks(base, aps_map, 7, 6.0, 6):
         tr = Tracker(loc, motion=motion, history=False, heading_hypotheses=HEADING_HYPOTHESES)

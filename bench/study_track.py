@@ -20,16 +20,20 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``odo_t1`` (with the fit): with odometry, the likelihood at power 1 instead of ``1 - SHARED_ERROR``;
 * ``truehead``: an oracle, not a tracker: the odometry's true heading is given to the tracker (the
   fit's path, ``heading_hypotheses=0``) instead of estimated;
-* ``fit``: the default's heading, fitted to the path of the scans' own fixes (2-D Procrustes,
-  weighted 1/sigma², once the odometry path spreads 3 m RMS), named for the tables;
-* ``bank``: instead, 12 headings weighed in the filter (``heading_hypotheses``), each with its own
-  belief, by the scans' marginal likelihood; the variants below change one thing of ``bank``:
+* ``whole``, ``wide``, ``odo_t1``, ``odo_levels``, ``robust``, ``respread``: with the fit (they were
+  measured against it when it was the default);
+* ``fit``: the heading fitted to the path of the scans' own fixes (2-D Procrustes, weighted
+  1/sigma², once the odometry path spreads 3 m RMS; ``heading_hypotheses=0``) instead of 12
+  headings weighed in the filter, each with its own belief, by the scans' marginal likelihood
+  (the default, also named ``bank``); the variants below change one thing of the default:
 * ``bank8``, ``bank16``, ``bank24``: 8, 16 or 24 headings at first instead of 12;
 * ``c09``, ``c0999``: a heading (or two neighbouring ones) wins at a weight of 0.9 or 0.999
   instead of 0.99;
 * ``fine6``: bins split until narrower than 6° instead of 2°;
 * ``noprune``, ``prune3``, ``prune2``: headings are dropped below a weight of 0 (never), 1e-3 or
   1e-2 instead of 1e-4;
+* ``nowait``: the headings are weighed from the first odometry step, not once the odometry path
+  spreads 3 m RMS (the fit's wait, until which odometry moves nothing);
 * ``pathspread``: a weighed heading's doubt within its bin (width² / 12) spreads the belief by
   the growth of the whole odometry path's length squared, not by each step's;
 * ``nopair``: only a single winning heading is refined, not two neighbouring ones that carry the
@@ -182,6 +186,7 @@ VARIANTS = {
     "prune2": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
     "nopair": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
     "pathspread": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
+    "nowait": variant(heading_hypotheses=tracking.HEADING_HYPOTHESES),
     "whole": variant(heading_hypotheses=0),
     "wide": first_odometry(),
     "odo_levels": variant(heading_hypotheses=0),
@@ -195,6 +200,7 @@ VARIANTS["prune3"].heading_prune = 1e-3
 VARIANTS["prune2"].heading_prune = 1e-2
 VARIANTS["nopair"].heading_pairs = False
 VARIANTS["pathspread"].heading_spread_by_path = True
+VARIANTS["nowait"].heading_bank_wait_m = 0.0
 VARIANTS["robust"].robust_heading_rounds = 2
 VARIANTS["respread"] = variant(heading_hypotheses=0)
 VARIANTS["respread"].respread_on_heading_change = True

@@ -84,10 +84,9 @@ ODOMETRY_DRIFT = DEFAULT_ODOMETRY_DRIFT
 ODOMETRY_NOISE_M = DEFAULT_ODOMETRY_NOISE_M
 #: The odometry path must spread this far (RMS about its centre, m) before its heading is estimated.
 MIN_HEADING_SPREAD_M = 3.0
-#: Odometry headings the filter weighs when asked to (``Tracker(heading_hypotheses=...)``), evenly spaced: each
-#: has its own belief, moved by the odometry turned by it and weighed by how well it predicts the scans (12
-#: chosen on simulated walks of seeds 3-4, bench/study_track.py).  Off by default: the default (0) fits the
-#: heading to the scans' own fixes (:meth:`Tracker._learn_heading`), which a bench seed still favours.
+#: Odometry headings the filter weighs, evenly spaced: each has its own belief, moved by the odometry turned
+#: by it and weighed by how well it predicts the scans (chosen on simulated walks of seeds 3-4,
+#: bench/study_track.py).  0 fits the heading to the scans' own fixes instead (:meth:`Tracker._learn_heading`).
 HEADING_HYPOTHESES = 12
 #: A heading carrying this share of the weight wins: the others are dropped and its bin is split in three.
 HEADING_COLLAPSE = 0.99
@@ -239,8 +238,8 @@ class Tracker:
         The power on each scan's likelihood once odometry moves the belief (the filter keeps
         every scan then; their errors are correlated).
     heading_hypotheses
-        Odometry headings weighed in the filter, evenly spaced (:data:`HEADING_HYPOTHESES` is the
-        studied count); 0, the default, fits the heading to the scans' own fixes instead.
+        Odometry headings weighed in the filter, evenly spaced, once the odometry path spreads
+        :data:`MIN_HEADING_SPREAD_M` (0: fit the heading to the scans' own fixes instead).
     """
 
     #: Whether the odometry's discount (``odometry_temper``) spares the level odds (a study turns it off).
@@ -260,12 +259,15 @@ class Tracker:
     #: Whether a weighed heading's doubt within its bin spreads by the path since odometry began (it turns the
     #: whole path), rather than by each step alone (a study turns it on).
     heading_spread_by_path = False
+    #: The odometry path's spread (RMS, m) before the headings are weighed; until then odometry moves nothing
+    #: and the belief spreads as without it, so that a wrong start is left as fast (a study sets it).
+    heading_bank_wait_m = MIN_HEADING_SPREAD_M
 
     def __init__(self, localizer: Localizer, *, max_speed: float = DEFAULT_MAX_SPEED, mix: float = DEFAULT_MIX,
                  temper: float = TEMPER, smooth_temper: float = SMOOTH_TEMPER, motion: MotionModel | None = None,
                  history: bool = True, velocity_gain: float = VELOCITY_GAIN,
                  odometry_drift: float = ODOMETRY_DRIFT, odometry_noise_m: float = ODOMETRY_NOISE_M,
-                 odometry_temper: float = 1.0 - SHARED_ERROR, heading_hypotheses: int = 0) -> None:
+                 odometry_temper: float = 1.0 - SHARED_ERROR, heading_hypotheses: int = HEADING_HYPOTHESES) -> None:
         if not (math.isfinite(max_speed) and max_speed > 0):
             raise OsmAgParameterError(f"max_speed {max_speed:g} m/s: give a positive speed", param="max_speed")
         if not 0.0 <= mix < 1.0:
@@ -359,9 +361,15 @@ class Tracker:
             if dt < 0:
                 raise OsmAgParameterError(f"scan time {t:g} s is before the previous {self._last_t:g} s", param="t")
             m, rest = self.motion.steps(self.spread_rms(dt))
-            if odometry is not None and self.heading_hypotheses > 0:
-                if self._bank is None:
+            if odometry is not None and self.heading_hypotheses > 0 and self._bank is None:
+                # The bank starts once the odometry path spreads heading_bank_wait_m (RMS); until then, as the fit.
+                last = self._odo_path[-1] if self._odo_path else (0.0, 0.0)
+                self._odo_path.append((last[0] + odometry.dx, last[1] + odometry.dy))
+                path = np.array([(0.0, 0.0), *self._odo_path])
+                spread = math.sqrt(float(np.mean(np.sum((path - path.mean(axis=0)) ** 2, axis=1))))
+                if spread >= self.heading_bank_wait_m:
                     self._start_bank()
+            if odometry is not None and self._bank is not None:
                 weighed = True
                 m, rest = self._odometry_steps(odometry), 0.0
             elif odometry is not None:

@@ -10,7 +10,6 @@ import pytest
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.localizer import Localizer, Reading, Scan
 from osmag_wifi_spec.localization.tracking import (
-    HEADING_HYPOTHESES,
     SHARED_ERROR,
     MotionModel,
     Odometry,
@@ -23,9 +22,11 @@ from osmag_wifi_spec.model.osmag import OsmAgMap
 
 #: A corridor walk on level 1 of the sample (y 10 m), west to east, then back.
 CORRIDOR = [(x, 10.0) for x in np.arange(5.0, 41.0, 1.4)]
-#: A walk with turns on level 1: east along the corridor, north through the door of room R6, west in it.
-TURNING = ([(x, 10.0) for x in np.arange(5.0, 21.0, 1.4)] + [(21.0, y) for y in np.arange(10.0, 15.6, 1.4)]
-           + [(x, 15.6) for x in np.arange(21.0, 15.0, -1.4)])
+#: A walk with turns on level 1: east along the corridor, north through the door of room R6, west in it,
+#: and back the same way.
+_THERE = ([(x, 10.0) for x in np.arange(5.0, 21.0, 1.4)] + [(21.0, y) for y in np.arange(10.0, 15.6, 1.4)]
+          + [(x, 15.6) for x in np.arange(21.0, 15.0, -1.4)])
+TURNING = _THERE + _THERE[-2::-1]
 
 
 @pytest.fixture(scope="module")
@@ -197,7 +198,7 @@ def test_the_odometry_heading_is_found_in_the_filter(localizer: Localizer, motio
     # odometry is about as good as with odometry in the map's own frame.
     heading = math.radians(77.0)
     scans = _walk(localizer, seed, noise_db=4.0, path=TURNING)
-    turned, straight = (Tracker(localizer, motion=motion, heading_hypotheses=HEADING_HYPOTHESES) for _ in range(2))
+    turned, straight = Tracker(localizer, motion=motion), Tracker(localizer, motion=motion)
     fixes = [turned.update(s, 2.0 * k, _turned(k, heading, TURNING)) for k, s in enumerate(scans)]
     aligned = [straight.update(s, 2.0 * k, _turned(k, 0.0, TURNING)) for k, s in enumerate(scans)]
     assert turned.heading_offset is not None
@@ -228,11 +229,12 @@ def test_odometry_heading_fitted_to_the_scans_own_fixes_helps(localizer: Localiz
 def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
     # Scans that hear no AP of the map, 1.4 m apart east: with odometry the prediction moves with the
     # receiver and stays about as sure as its drift allows; without, it only spreads where it was.
+    # (The heading fitted to the scans' own fixes: the noisy corridor does not settle weighed headings.)
     scans = _walk(localizer, 9)
     blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
     runs = {}
     for odometry in (True, False):
-        tracker = Tracker(localizer, motion=motion)
+        tracker = Tracker(localizer, motion=motion, heading_hypotheses=0)
         for k in range(15):
             tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
         fixes = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None) for j in range(5)]
@@ -244,13 +246,13 @@ def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, mo
 
 
 def test_weighed_headings_carry_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
-    # As above with the headings weighed in the filter: along a straight corridor they stay a few
+    # As above with the headings weighed in the filter (the default): along a straight corridor they stay a few
     # degrees apart (its walls take up a small turn), so the prediction spreads by that doubt too.
     scans = _walk(localizer, 9, noise_db=4.0)
     blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
     runs = {}
     for odometry in (True, False):
-        tracker = Tracker(localizer, motion=motion, heading_hypotheses=HEADING_HYPOTHESES)
+        tracker = Tracker(localizer, motion=motion)
         for k in range(15):
             tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
         fixes = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None) for j in range(5)]
