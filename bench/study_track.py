@@ -25,7 +25,9 @@ The variants (docs/results.md, "Tracking", "What did not help"):
 * ``fit``: the heading fitted to the path of the scans' own fixes (2-D Procrustes, weighted
   1/sigma², once the odometry path spreads 3 m RMS; ``heading_hypotheses=0``) instead of 12
   headings weighed in the filter, each with its own belief, by the scans' marginal likelihood
-  (the default, also named ``bank``); the variants below change one thing of the default:
+  (the default, also named ``bank``); the variants below change one thing of the default
+  (``bank8``, ``c09``, ``c0999``, ``noprune``, ``prune3``, ``prune2`` and ``pathspread`` of
+  ``nowait``, the first version, against which they were measured):
 * ``bank8``, ``bank16``, ``bank24``: 8, 16 or 24 headings at first instead of 12;
 * ``c09``, ``c0999``: a heading (or two neighbouring ones) wins at a weight of 0.9 or 0.999
   instead of 0.99;
@@ -201,6 +203,9 @@ VARIANTS["prune2"].heading_prune = 1e-2
 VARIANTS["nopair"].heading_pairs = False
 VARIANTS["pathspread"].heading_spread_by_path = True
 VARIANTS["nowait"].heading_bank_wait_m = 0.0
+# Measured against the first version, which weighed the headings from the first odometry step.
+for _name in ("bank8", "c09", "c0999", "noprune", "prune3", "prune2", "pathspread"):
+    VARIANTS[_name].heading_bank_wait_m = 0.0
 VARIANTS["robust"].robust_heading_rounds = 2
 VARIANTS["respread"] = variant(heading_hypotheses=0)
 VARIANTS["respread"].respread_on_heading_change = True
