@@ -821,7 +821,7 @@ class _Shift:
         stuck = np.flatnonzero(total == 0)
         total[stuck] = 1.0
         parts.append((stuck, stuck, 1.0))
-        return cls(tuple(parts), 1.0 / total, tuple(moves))
+        return cls(tuple(parts), (1.0 / total).astype(np.float32), tuple(moves))
 
     @classmethod
     def whole(cls, cells: _Cells, step: npt.NDArray[np.int64]) -> _Shift:
@@ -834,13 +834,14 @@ class _Shift:
 
     def forward(self, b: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         v = b if self.scale is None else b * self.scale
-        out = np.zeros(len(b))
         if self.moves:
+            moved: npt.NDArray[np.float32] = np.zeros(len(b), dtype=np.float32)
             for w, move in self.moves:
-                out += w * (move @ v)
+                moved += np.float32(w) * (move @ v)
             stuck = self.parts[-1][0]
-            out[stuck] += v[stuck]
-            return out.astype(np.float32)
+            moved[stuck] += v[stuck]
+            return moved
+        out = np.zeros(len(b))
         for source, target, weight in self.parts:
             out += np.bincount(target, weights=v[source] * weight, minlength=len(b))
         return out.astype(np.float32)
