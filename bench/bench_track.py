@@ -237,7 +237,8 @@ def speed(loc: Localizer, base: OsmAgMap, aps_map: OsmAgMap) -> None:
     late = [v for ts in odo_times for v in ts[10:]]
     every = [v for ts in odo_times for v in ts]
     print(f"one update with odometry, {HEADING_HYPOTHESES} headings weighed: median "
-          f"{statistics.median(every) * 1000:.2f} ms; "
+          f"{statistics.median(every) * 1000:.2f} ms (p95 {np.percentile(every, 95) * 1000:.1f}, "
+          f"max {max(every) * 1000:.1f}); "
           f"scans 2-6 of a walk {statistics.median(early) * 1000:.2f} ms (max {max(early) * 1000:.1f}), "
           f"from the 11th {statistics.median(late) * 1000:.2f} ms")
 

@@ -26,8 +26,10 @@ The fix is the localizer's fix of the belief (level by mass, posterior mean,
 covariance).  :meth:`Tracker.smooth` runs the backward pass of the
 forward-backward algorithm over the stored beliefs and gives every scan's
 fix given all the scans.  Optional odometry (relative steps in its own frame)
-shifts the belief by the step rotated by an estimated heading offset, and
-narrows the diffusion to the odometry's drift.
+shifts the belief by the step rotated into the map, and narrows the diffusion
+to the odometry's drift.  The rotation is unknown: the filter keeps a belief
+per heading (a few, evenly spaced, then refined) and weighs each by how well
+it predicted the scans.
 
 The transition is never a dense candidate-by-candidate matrix: one sparse
 kernel with about ``pi * STEP_M**2 / grid**2`` entries a row.
@@ -582,7 +584,8 @@ class Tracker:
             best = self._bank[group[0]]
             if self._bank_width / 3.0 >= self.heading_finest:
                 self._bank_width /= 3.0
-                self._bank = [_Heading(h.angle + j * self._bank_width, h.belief.copy(), h.log_weight, dict(h.path))
+                self._bank = [_Heading(math.remainder(h.angle + j * self._bank_width, 2.0 * math.pi), h.belief.copy(),
+                                       h.log_weight, dict(h.path))
                               for h in (self._bank[g] for g in group) for j in (-1, 0, 1)]
             else:
                 best.log_weight = 0.0
