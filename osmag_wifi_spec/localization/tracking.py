@@ -373,11 +373,11 @@ class Tracker:
                     self._start_bank()
             if odometry is not None and self._bank is not None:
                 weighed = True
-                m, rest = self._odometry_steps(odometry), 0.0
+                m, rest = self._odometry_steps(odometry)
             elif odometry is not None:
                 shift = self._odometry_shift(odometry)
                 if shift is not None:
-                    m, rest = self._odometry_steps(odometry), 0.0
+                    m, rest = self._odometry_steps(odometry)
             elif (d := self.drift(dt)) is not None:
                 shift = self._shift_by(d)
             jump = 1.0 - (1.0 - self.mix) * (1.0 - rest)
@@ -389,7 +389,7 @@ class Tracker:
         power = min(self.temper, self.odometry_temper) if moved else self.temper
         step = _Step(t, ev, None if own is None else own[2], m, jump, shift,
                      (odometry.dx, odometry.dy) if weighed and odometry is not None else None)
-        keep = self.keep_level_odds and power != self.temper
+        keep = self.keep_level_odds and moved
         if self._bank is not None:
             self._belief = self._weigh_headings(step, power, keep, len(self._steps))
         else:
@@ -633,13 +633,14 @@ class Tracker:
         self._carry = total - cells * g
         return _Shift.whole(self._cells, cells.astype(np.int64))
 
-    def _odometry_steps(self, odo: Odometry) -> int:
+    def _odometry_steps(self, odo: Odometry) -> tuple[int, float]:
         """Kernel applications owed to the odometry's drift over this step.
 
         The declared drift and noise and the heading's uncertainty add up to a
         mean squared displacement; the kernel is applied once each time that
         reaches one application's (the rest is carried), so the belief spreads
-        as the odometry's error grows and no faster.
+        as the odometry's error grows and no faster.  Returns the applications
+        and the share of the belief spread evenly (above :data:`MAX_STEPS`).
         """
         d2 = odo.dx * odo.dx + odo.dy * odo.dy
         turned = d2
@@ -649,9 +650,13 @@ class Tracker:
             turned = (self._odo_length + step) ** 2 - self._odo_length ** 2
             self._odo_length += step
         self._owed += self.odometry_drift ** 2 * d2 + self._heading_var * turned + 2.0 * self.odometry_noise_m ** 2
-        m = int(min(self._owed // max(self.motion.step_ms, 1e-9), MAX_STEPS))
-        self._owed -= m * self.motion.step_ms
-        return m
+        ms = max(self.motion.step_ms, 1e-9)
+        m = int(min(self._owed // ms, MAX_STEPS))
+        # Beyond the longest diffusion the rest goes to the even spread, as without odometry: owed, it would
+        # pile up and spread every later step whatever its length.
+        rest = 0.0 if self._owed <= MAX_STEPS * ms else 1.0 - MAX_STEPS * ms / self._owed
+        self._owed = min(self._owed - m * ms, ms)
+        return m, rest
 
     def _shift_by(self, d: FloatArray) -> _Shift:
         if self._cells is None:

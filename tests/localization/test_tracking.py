@@ -10,6 +10,7 @@ import pytest
 from osmag_wifi_spec.errors import OsmAgParameterError
 from osmag_wifi_spec.localization.localizer import Localizer, Reading, Scan
 from osmag_wifi_spec.localization.tracking import (
+    MAX_STEPS,
     SHARED_ERROR,
     MotionModel,
     Odometry,
@@ -325,3 +326,15 @@ def test_real_map_kernel_is_sparse_and_the_real_walks_track(real_data, tmp_path)
 
 test_real_map_kernel_is_sparse_and_the_real_walks_track = pytest.mark.realdata(
     pytest.mark.slow(test_real_map_kernel_is_sparse_and_the_real_walks_track))
+
+
+def test_a_large_declared_odometry_error_spreads_evenly_and_does_not_pile_up(localizer: Localizer,
+                                                                             motion: MotionModel) -> None:
+    # An odometry declared far worse than one step's diffusion can spend: the surplus goes to the even
+    # spread (as a long gap does), and a short step after it spreads no more than a short step should.
+    tracker = Tracker(localizer, motion=motion, odometry_noise_m=20.0, heading_hypotheses=0)
+    spent = [tracker._odometry_steps(Odometry(1.4, 0.0)) for _ in range(5)]
+    assert all(m == MAX_STEPS and 0.0 < rest < 1.0 for m, rest in spent)
+    assert spent[-1][1] == pytest.approx(spent[0][1], abs=0.01), "the surplus is not carried into the next step"
+    quiet = Tracker(localizer, motion=motion, odometry_noise_m=0.1, heading_hypotheses=0)
+    assert quiet._odometry_steps(Odometry(1.4, 0.0))[1] == 0.0
