@@ -17,6 +17,7 @@ from osmag_wifi_spec.localization.tracking import (
     OdometryTrack,
     TimedScans,
     Tracker,
+    TrackFix,
     track_scans,
 )
 from osmag_wifi_spec.model.osmag import OsmAgMap
@@ -227,19 +228,25 @@ def test_odometry_heading_fitted_to_the_scans_own_fixes_helps(localizer: Localiz
         Tracker(localizer, motion=motion, heading_hypotheses=-1)
 
 
+def _blind_runs(localizer: Localizer, motion: MotionModel, scans: list[Scan], **options: int
+                ) -> dict[bool, list[TrackFix]]:
+    """With and without odometry of 1.4 m east a step: 15 scans, then 5 that hear no AP of the map."""
+    blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
+    runs = {}
+    for odometry in (True, False):
+        tracker = Tracker(localizer, motion=motion, **options)
+        for k in range(15):
+            tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
+        runs[odometry] = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None)
+                          for j in range(5)]
+    return runs
+
+
 def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
     # Scans that hear no AP of the map, 1.4 m apart east: with odometry the prediction moves with the
     # receiver and stays about as sure as its drift allows; without, it only spreads where it was.
     # (The heading fitted to the scans' own fixes: the noisy corridor does not settle weighed headings.)
-    scans = _walk(localizer, 9)
-    blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
-    runs = {}
-    for odometry in (True, False):
-        tracker = Tracker(localizer, motion=motion, heading_hypotheses=0)
-        for k in range(15):
-            tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
-        fixes = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None) for j in range(5)]
-        runs[odometry] = fixes
+    runs = _blind_runs(localizer, motion, _walk(localizer, 9), heading_hypotheses=0)
     moved = runs[True][-1].x - runs[True][0].x
     assert 4.6 <= moved <= 6.6, "four steps of 1.4 m"
     assert runs[True][-1].sigma_m < runs[False][-1].sigma_m
@@ -249,15 +256,7 @@ def test_odometry_carries_the_track_through_blind_scans(localizer: Localizer, mo
 def test_weighed_headings_carry_the_track_through_blind_scans(localizer: Localizer, motion: MotionModel) -> None:
     # As above with the headings weighed in the filter (the default): along a straight corridor they stay a few
     # degrees apart (its walls take up a small turn), so the prediction spreads by that doubt too.
-    scans = _walk(localizer, 9, noise_db=4.0)
-    blind = Scan.of([Reading("aa:bb:cc:dd:ee:ff", -50.0, 5180.0)])
-    runs = {}
-    for odometry in (True, False):
-        tracker = Tracker(localizer, motion=motion)
-        for k in range(15):
-            tracker.update(scans[k], 2.0 * k, Odometry(1.4, 0.0) if odometry and k else None)
-        fixes = [tracker.update(blind, 30.0 + 2.0 * j, Odometry(1.4, 0.0) if odometry else None) for j in range(5)]
-        runs[odometry] = fixes
+    runs = _blind_runs(localizer, motion, _walk(localizer, 9, noise_db=4.0))
     moved = runs[True][-1].x - runs[True][0].x
     assert 4.6 <= moved <= 6.6, "four steps of 1.4 m"
     assert runs[True][-1].sigma_m < runs[False][-1].sigma_m
