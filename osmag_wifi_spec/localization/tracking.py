@@ -38,6 +38,7 @@ kernel with about ``pi * STEP_M**2 / grid**2`` entries a row.
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, fields
 from itertools import pairwise
@@ -90,6 +91,8 @@ MIN_HEADING_SPREAD_M = 3.0
 #: by it and weighed by how well it predicts the scans (chosen on simulated walks of seeds 3-4,
 #: bench/study_track.py).  0 fits the heading to the scans' own fixes instead (:meth:`Tracker._learn_heading`).
 HEADING_HYPOTHESES = 12
+#: The scans on each side of a fix whose own sigmas make the shared part of its sigma_m.
+FUSED_SCANS = 30
 #: A heading carrying this share of the weight wins: the others are dropped and its bin is split in three.
 HEADING_COLLAPSE = 0.99
 #: Bins are split until narrower than this (rad); the last winner is then followed alone.
@@ -204,6 +207,8 @@ class _Step:
     shift: _Shift | None
     #: The odometry step (its own frame) when headings are weighed in the filter: each heading's shift is its turn.
     odometry: tuple[float, float] | None = None
+    #: The motion's spread (m², its mean squared displacement) summed over the track up to this scan.
+    spread_m2: float = 0.0
 
 
 @dataclass
@@ -300,6 +305,8 @@ class Tracker:
         self._last_t: float | None = None
         self.motion = motion if motion is not None else MotionModel(localizer)
         self._steps: list[_Step] = []
+        #: The last scans the belief fused (:data:`FUSED_SCANS`), for the shared part of sigma_m.
+        self._fused: deque[_Step] = deque(maxlen=FUSED_SCANS)
         self._belief: npt.NDArray[np.float32] | None = None
         self._odo_path: list[tuple[float, float]] = []  # the odometry's positions, in its frame
         self._fix_path: list[tuple[float, float, float]] = []  # (x, y, weight) of the scans' own fixes
@@ -334,6 +341,7 @@ class Tracker:
     def reset(self) -> None:
         """Forget the track: the next scan starts a new one."""
         self._steps.clear()
+        self._fused.clear()
         self._belief = None
         self._last_t = None
         self._recent.clear()
@@ -387,8 +395,9 @@ class Tracker:
         # the localizer already tempers (level_temperature) and which must add up to leave a wrong level.
         moved = weighed or (shift is not None and odometry is not None)
         power = min(self.temper, self.odometry_temper) if moved else self.temper
+        spread = (self._fused[-1].spread_m2 if self._fused else 0.0) + m * self.motion.step_ms
         step = _Step(t, ev, None if own is None else own[2], m, jump, shift,
-                     (odometry.dx, odometry.dy) if weighed and odometry is not None else None)
+                     (odometry.dx, odometry.dy) if weighed and odometry is not None else None, spread)
         keep = self.keep_level_odds and moved
         if self._bank is not None:
             self._belief = self._weigh_headings(step, power, keep, len(self._steps))
@@ -397,7 +406,8 @@ class Tracker:
         self._last_t = t
         if self.history:
             self._steps.append(step)
-        fix = self._tracked(self.fix_of(ev, _log(self._belief)), step, power)
+        self._fused.append(step)
+        fix = self._tracked(self.fix_of(ev, _log(self._belief)), step, power, self._fused)
         if odometry is not None and self.heading_hypotheses == 0:
             self._learn_heading(odometry, own)
         self._recent = [r for r in self._recent if t - r[0] <= VELOCITY_WINDOW_S and r[3] == fix.level]
@@ -431,8 +441,10 @@ class Tracker:
             mixed = [lineages[0][0] * p for p in mixed]
             for w, path in lineages[1:]:
                 mixed = [a + w * p for a, p in zip(mixed, self._smoothed(path), strict=True)]
-        return [self._tracked(self.fix_of(st.evidence, _log(p)), st, self.smooth_temper)
-                for st, p in zip(self._steps, mixed, strict=True)]
+        w = FUSED_SCANS
+        return [self._tracked(self.fix_of(st.evidence, _log(p)), st, self.smooth_temper,
+                              self._steps[max(k - w, 0):k + w + 1])
+                for k, (st, p) in enumerate(zip(self._steps, mixed, strict=True))]
 
     def _smoothed(self, path: dict[int, float]) -> list[npt.NDArray[np.float32]]:
         """Each step's posterior given all the scans, the odometry turned by ``path``'s heading at each step."""
@@ -494,17 +506,26 @@ class Tracker:
     # -- steps ----------------------------------------------------------------------
 
     @staticmethod
-    def _tracked(fix: Fix, step: _Step, temper: float) -> TrackFix:
+    def _tracked(fix: Fix, step: _Step, temper: float, fused: Sequence[_Step]) -> TrackFix:
         """``fix`` of the belief with an honest ``sigma_m``: the shared part of the scans' errors kept.
 
         The belief is the product of the scans' likelihoods (each to the power ``temper``): its
-        spread, times ``sqrt(temper)``, is that of n independent scans' mean (the localizer's
-        ``fix_sigma_scale`` is in both).  Their errors are correlated by :data:`SHARED_ERROR`, so
-        the mean's variance is that share of one scan's own variance plus the rest of the
-        belief's.  A scan without readings shares the belief's.
+        spread, times ``sqrt(temper)``, is that of the scans' inverse-variance weighted mean (the
+        localizer's ``fix_sigma_scale`` is in both).  Their errors are correlated by
+        :data:`SHARED_ERROR`, so the mean's variance is that share of the squared weighted mean of
+        the scans' own sigmas plus the rest of the belief's.  A scan of ``fused`` (those around
+        ``step``) weighs by its own variance plus the motion's spread between it and ``step``:
+        the belief has forgotten scans the receiver has moved far from.  Without a scan of
+        readings, the belief's spread stands for them.
         """
-        own = fix.sigma_m if step.single_sigma is None else step.single_sigma
-        var = (1.0 - SHARED_ERROR) * temper * fix.sigma_m ** 2 + SHARED_ERROR * own ** 2
+        own = np.array([f.single_sigma for f in fused if f.single_sigma is not None])
+        if len(own):
+            apart = np.abs(np.array([f.spread_m2 for f in fused if f.single_sigma is not None]) - step.spread_m2)
+            weight = 1.0 / (own ** 2 / temper + apart)
+            shared = float(weight @ own / weight.sum())
+        else:
+            shared = fix.sigma_m
+        var = (1.0 - SHARED_ERROR) * temper * fix.sigma_m ** 2 + SHARED_ERROR * shared ** 2
         return TrackFix.at(fix, step.t, math.sqrt(var))
 
     def _filter(self, belief: npt.NDArray[np.float32] | None, step: _Step,

@@ -101,17 +101,33 @@ def test_fixes_carry_their_time_and_the_fix_fields(localizer: Localizer, motion:
 
 def test_tracked_sigma_keeps_the_error_the_scans_share(localizer: Localizer, motion: MotionModel) -> None:
     # Fusing scans narrows the belief, but the errors its scans share do not average out: a tracked
-    # fix is never surer than that share of its scan's own fix, and no less often right than single scans.
+    # fix is never surer than that share of the surest scan it fused, and no less often right than single scans.
     tracked, single = [], []
     for seed in range(1, 7):
         scans = _walk(localizer, seed)
         tracker = Tracker(localizer, motion=motion)
+        surest = math.inf
         for k, (scan, (x, y)) in enumerate(zip(scans, CORRIDOR, strict=True)):
             f, alone = tracker.update(scan, 2.0 * k), localizer.locate(scan)
-            assert f.sigma_m >= math.sqrt(SHARED_ERROR) * alone.sigma_m * 0.999
+            surest = min(surest, alone.sigma_m)
+            assert f.sigma_m >= math.sqrt(SHARED_ERROR) * surest * 0.999
             tracked.append(math.hypot(f.x - x, f.y - y) <= f.sigma_m)
             single.append(math.hypot(alone.x - x, alone.y - y) <= alone.sigma_m)
     assert np.mean(tracked) >= np.mean(single)
+
+
+def test_one_vague_scan_does_not_make_a_steady_track_unsure(localizer: Localizer, motion: MotionModel) -> None:
+    # A scan that hears only its strongest AP locates alone with a wide sigma; the track, fused over the
+    # scans before it, hardly moves, and its sigma_m must not jump to the vague scan's.
+    scans = _walk(localizer, 3, noise_db=4.0)
+    tracker = Tracker(localizer, motion=motion)
+    before = [tracker.update(scan, 2.0 * k) for k, scan in enumerate(scans[:15])]
+    strongest = max(scans[15].readings, key=lambda r: r.rssi)
+    vague = Scan.of([strongest])
+    alone = localizer.locate(vague)
+    after = tracker.update(vague, 30.0)
+    assert alone.sigma_m > 2.0 * before[-1].sigma_m, "the vague scan alone is unsure"
+    assert after.sigma_m < 1.5 * before[-1].sigma_m
 
 
 def test_time_going_back_is_refused(localizer: Localizer, motion: MotionModel) -> None:
