@@ -99,7 +99,7 @@ HEADING_COLLAPSE = 0.99
 HEADING_FINEST = math.radians(2.0)
 #: A heading whose weight falls below this is dropped (its belief is no longer moved).
 HEADING_PRUNE = 1e-4
-#: Cell offsets whose neighbour lookups a map keeps (80 kB each on the real map): steps repeat them.
+#: Cell offsets whose neighbour lookups a map keeps (160 kB each on the real map): steps repeat them.
 NEAR_CACHE = 64
 
 
@@ -395,9 +395,9 @@ class Tracker:
         # the localizer already tempers (level_temperature) and which must add up to leave a wrong level.
         moved = weighed or (shift is not None and odometry is not None)
         power = min(self.temper, self.odometry_temper) if moved else self.temper
-        spread = (self._fused[-1].spread_m2 if self._fused else 0.0) + m * self.motion.step_ms
+        spread_m2 = (self._fused[-1].spread_m2 if self._fused else 0.0) + m * self.motion.step_ms
         step = _Step(t, ev, None if own is None else own[2], m, jump, shift,
-                     (odometry.dx, odometry.dy) if weighed and odometry is not None else None, spread)
+                     (odometry.dx, odometry.dy) if weighed and odometry is not None else None, spread_m2)
         keep = self.keep_level_odds and moved
         if self._bank is not None:
             self._belief = self._weigh_headings(step, power, keep, len(self._steps))
